@@ -1,0 +1,10 @@
+//! Placeholder: this module is being written.
+
+/// Errors of this area.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GisError {
+    /// An I/O error.
+    #[error(transparent)]
+    Io(#[from] std::io::Error),
+}

@@ -1,0 +1,2 @@
+//! The `georibbon` command-line tool.
+fn main() {}
