@@ -1,10 +1,54 @@
-//! Placeholder: this module is being written.
+//! Orientations: strike/dip in the notations geologists write, as unit vectors, and
+//! their interpolation along a line.
+//!
+//! Pure geometry: this module knows no files.
 
-/// Errors of this area.
+mod along;
+mod orientation;
+mod parse;
+
+pub use along::{interpolate_along, AlongOptions, KnotSpacing, OrientedSample};
+pub use orientation::{Orientation, VERTICAL_DIP_DEG};
+pub use parse::{parse_azimuth_deg, parse_orientation, Notation};
+
+/// Errors of orientation handling.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum OrientError {
-    /// An I/O error.
+    /// An angle outside its valid range, or not finite.
+    #[error("{what} {value} is outside [{min}, {max}] degrees")]
+    OutOfRange {
+        /// Which angle.
+        what: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// A zero or non-finite normal vector.
+    #[error("normal vector ({x}, {y}, {z}) has no direction")]
+    ZeroNormal {
+        /// x component.
+        x: f64,
+        /// y component.
+        y: f64,
+        /// z component.
+        z: f64,
+    },
+    /// An orientation string that could not be parsed.
+    #[error("cannot read orientation {text:?}: {reason}")]
+    Parse {
+        /// The text.
+        text: String,
+        /// What was wrong.
+        reason: String,
+    },
+    /// Interpolation along a line could not be done.
+    #[error("orientation interpolation: {0}")]
+    Interpolation(String),
+    /// A curve operation failed during interpolation.
     #[error(transparent)]
-    Io(#[from] std::io::Error),
+    Curve(#[from] crate::curve::CurveError),
 }
