@@ -1,10 +1,52 @@
-//! Placeholder: this module is being written.
+//! Structural ribbons: a draped map trace extended into the subsurface as a
+//! triangulated strip, following the local plane orientation.
+//!
+//! Takes in-memory lines and orientations, never paths.
 
-/// Errors of this area.
+mod builder;
+mod polarity;
+
+pub use builder::{build_ribbon, Extent, Ribbon, RibbonOptions};
+pub use polarity::{extension_directions, propagate_polarity};
+
+/// Errors building a ribbon.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum RibbonError {
-    /// An I/O error.
-    #[error(transparent)]
-    Io(#[from] std::io::Error),
+    /// The trace has fewer than two distinct vertices.
+    #[error("a ribbon needs a trace of at least two distinct vertices, got {0}")]
+    TooShort(usize),
+    /// The trace and its orientations differ in length.
+    #[error("trace has {vertices} vertices but {orientations} orientations were given")]
+    LengthMismatch {
+        /// Trace vertices.
+        vertices: usize,
+        /// Orientations given.
+        orientations: usize,
+    },
+    /// A ribbon option is invalid.
+    #[error("invalid ribbon option {option} = {value}: {reason}")]
+    InvalidOption {
+        /// The option's name.
+        option: &'static str,
+        /// Its value.
+        value: String,
+        /// Why it is invalid.
+        reason: &'static str,
+    },
+    /// A non-finite coordinate in the trace.
+    #[error("trace vertex {index} has a non-finite coordinate ({x}, {y}, {z})")]
+    NonFinite {
+        /// Vertex index.
+        index: usize,
+        /// x.
+        x: f64,
+        /// y.
+        y: f64,
+        /// z.
+        z: f64,
+    },
+    /// The plane is perpendicular to the trace everywhere: no down-dip direction.
+    #[error("the plane is perpendicular to the trace at every vertex: no direction to extend in")]
+    NoDirection,
 }
