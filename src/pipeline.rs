@@ -305,6 +305,27 @@ impl Default for OutputConfig {
 }
 
 impl Config {
+    /// A configuration with the given inputs, buffer and down-dip width, and defaults for
+    /// everything else (for callers that build it in code, like the CLI's `ribbon`).
+    pub fn new(traces: PathBuf, stations: PathBuf, dem: PathBuf, buffer: f64, width: f64) -> Self {
+        Self {
+            name: default_name(),
+            inputs: Inputs { traces, stations, dem },
+            traces: TracesConfig::default(),
+            stations: StationsConfig::default(),
+            drape: DrapeConfig::default(),
+            tie: TieConfig { buffer },
+            orient: OrientConfig::default(),
+            ribbon: RibbonConfig { width, up_width: 0.0, row_spacing: default_row_spacing() },
+            output: OutputConfig::default(),
+        }
+    }
+
+    /// Check the values (distances positive and finite); `path` names the source.
+    pub fn check(&self, path: &Path) -> Result<(), PipelineError> {
+        self.validate(path)
+    }
+
     /// Parse a pipeline file's text; `path` is used in messages.
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, PipelineError> {
         let cfg: Config = toml::from_str(text).map_err(|e| PipelineError::Config {

@@ -7,6 +7,10 @@ use clap::{Parser, Subcommand};
 
 mod convert;
 mod curve;
+mod gis_info;
+mod gocad_info;
+mod info;
+mod run;
 
 /// georibbon: a field geologist's 2D map to 3D structural objects (GOCAD ASCII).
 #[derive(Debug, Parser)]
@@ -23,6 +27,14 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Debug, Subcommand)]
 pub enum Command {
+    /// Run the whole flow (read, drape, tie, orient, ribbon, write GOCAD) from a TOML file.
+    Run(run::RunArgs),
+    /// Drape map traces on a DEM and write them as a GOCAD PLine.
+    Drape(run::DrapeArgs),
+    /// Build structural ribbons from traces, stations and a DEM; write a GOCAD TSurf.
+    Ribbon(run::RibbonArgs),
+    /// Describe a GOCAD, Shapefile or DEM file: kind, counts, extent, CRS, properties.
+    Info(info::InfoArgs),
     /// Fit, shape and sample a Bezier or B-spline curve through nodes from a CSV file.
     Curve(curve::CurveArgs),
     /// Convert between GOCAD ASCII and other formats (CSV, OBJ, VTK, Shapefile -> GOCAD).
@@ -35,6 +47,10 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Run(a) => run::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Drape(a) => run::drape(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Ribbon(a) => run::ribbon(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
         Command::Curve(a) => curve::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Diff(a) => convert::run_diff(a, cli.quiet),

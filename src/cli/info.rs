@@ -1,0 +1,37 @@
+//! `georibbon info FILE`: what a GOCAD, Shapefile or DEM file holds.
+
+use std::path::PathBuf;
+
+use anyhow::{bail, Result};
+
+use super::{gis_info, gocad_info};
+
+/// Arguments of `georibbon info`.
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp) or a DEM (.asc .tif).
+    pub file: PathBuf,
+}
+
+/// Run `georibbon info`.
+pub fn run(a: &InfoArgs) -> Result<()> {
+    let ext = a
+        .file
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .unwrap_or_default();
+    let text = match ext.as_str() {
+        "ts" | "pl" | "vs" | "gp" | "so" | "wl" | "gocad" => gocad_info::describe(&a.file)?,
+        "shp" | "asc" | "tif" | "tiff" => gis_info::describe(&a.file)?,
+        _ => bail!(
+            "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, or a DEM .asc/.tif)",
+            a.file.display()
+        ),
+    };
+    print!("{text}");
+    if !text.ends_with('\n') {
+        println!();
+    }
+    Ok(())
+}
