@@ -1,0 +1,542 @@
+//! C2 cubic interpolating splines: one global tridiagonal solve (O(n)) for the node
+//! tangents; open curves with natural, not-a-knot, Bessel or clamped ends, closed curves
+//! as periodic splines (cyclic tridiagonal, Sherman–Morrison).
+
+use glam::DVec3;
+
+use super::pieces::{Lin, Pieces};
+use super::{check_finite, check_params, CurveError, Nurbs, ParamCurve, RationalBezier};
+
+/// End conditions of an open C2 spline (both ends use the same kind).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EndCondition {
+    /// Zero second derivative at both ends (the curve straightens out at its ends).
+    Natural,
+    /// The third derivative is continuous at the second and the next-to-last node, so
+    /// the first two and the last two spans are one cubic each (SciPy's default).
+    /// With 3 nodes the curve is the parabola through them, with 2 a straight line
+    /// (as SciPy's `CubicSpline`).
+    NotAKnot,
+    /// The end tangents are those of the parabola through the first (last) three nodes
+    /// (the straight chord for 2 nodes).
+    Bessel,
+    /// Given end tangents, as derivatives with respect to the curve parameter
+    /// (`dP/dt`, on the knot scale: for chord-length knots a unit vector means
+    /// unit speed).
+    Clamped {
+        /// Tangent at the first node.
+        start: DVec3,
+        /// Tangent at the last node.
+        end: DVec3,
+    },
+}
+
+/// One end of the internal solver.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum End<V> {
+    Natural,
+    NotAKnot,
+    Bessel,
+    Slope(V),
+}
+
+impl EndCondition {
+    pub(crate) fn ends(&self) -> (End<DVec3>, End<DVec3>) {
+        match *self {
+            EndCondition::Natural => (End::Natural, End::Natural),
+            EndCondition::NotAKnot => (End::NotAKnot, End::NotAKnot),
+            EndCondition::Bessel => (End::Bessel, End::Bessel),
+            EndCondition::Clamped { start, end } => (End::Slope(start), End::Slope(end)),
+        }
+    }
+
+    pub(crate) fn check(&self) -> Result<(), CurveError> {
+        if let EndCondition::Clamped { start, end } = self {
+            for (i, v) in [start, end].into_iter().enumerate() {
+                if !v.is_finite() {
+                    let value = if v.x.is_finite() { if v.y.is_finite() { v.z } else { v.y } } else { v.x };
+                    return Err(CurveError::NonFiniteValue { what: "clamped end tangent", index: i, value });
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Solve a tridiagonal system in place (Thomas). `a[0]` and `c[n-1]` are unused.
+pub(crate) fn thomas<V: Lin>(a: &[f64], b: &[f64], c: &[f64], r: &mut [V]) {
+    let n = b.len();
+    let mut cp = vec![0.0; n];
+    let mut beta = b[0];
+    r[0] = r[0] * (1.0 / beta);
+    cp[0] = if n > 1 { c[0] / beta } else { 0.0 };
+    for i in 1..n {
+        beta = b[i] - a[i] * cp[i - 1];
+        cp[i] = if i + 1 < n { c[i] / beta } else { 0.0 };
+        r[i] = (r[i] - r[i - 1] * a[i]) * (1.0 / beta);
+    }
+    for i in (0..n - 1).rev() {
+        r[i] = r[i] - r[i + 1] * cp[i];
+    }
+}
+
+fn bessel_start<V: Lin>(h: &[f64], d: &[V]) -> V {
+    if h.len() < 2 {
+        return d[0];
+    }
+    (d[0] * (2.0 * h[0] + h[1]) - d[1] * h[0]) * (1.0 / (h[0] + h[1]))
+}
+
+fn bessel_end<V: Lin>(h: &[f64], d: &[V]) -> V {
+    let n = h.len();
+    if n < 2 {
+        return d[0];
+    }
+    (d[n - 1] * (2.0 * h[n - 1] + h[n - 2]) - d[n - 2] * h[n - 1]) * (1.0 / (h[n - 2] + h[n - 1]))
+}
+
+/// Node tangents of the open C2 (or, with `extra`, ν-) spline through `p` at knots `t`.
+/// `extra[i]` adds `extra[i] h_{i-1} h_i / 2` to the diagonal of interior row `i`
+/// (the ν-spline tension; zero gives the C2 spline).
+pub(crate) fn open_slopes<V: Lin>(t: &[f64], p: &[V], start: End<V>, end: End<V>, extra: Option<&[f64]>) -> Vec<V> {
+    let n = p.len() - 1; // spans
+    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let d: Vec<V> = (0..n).map(|i| (p[i + 1] - p[i]) * (1.0 / h[i])).collect();
+    let (mut start, mut end) = (start, end);
+    if n == 1 {
+        if matches!(start, End::NotAKnot) {
+            start = End::Slope(d[0]);
+        }
+        if matches!(end, End::NotAKnot) {
+            end = End::Slope(d[0]);
+        }
+    }
+    if n == 2 && matches!(start, End::NotAKnot) && matches!(end, End::NotAKnot) {
+        // The parabola through three nodes (SciPy's special case).
+        let m1 = (d[0] * h[1] + d[1] * h[0]) * (1.0 / (h[0] + h[1]));
+        return vec![bessel_start(&h, &d), m1, bessel_end(&h, &d)];
+    }
+    if matches!(start, End::Bessel) {
+        start = End::Slope(bessel_start(&h, &d));
+    }
+    if matches!(end, End::Bessel) {
+        end = End::Slope(bessel_end(&h, &d));
+    }
+    let mut a = vec![0.0; n + 1];
+    let mut b = vec![0.0; n + 1];
+    let mut c = vec![0.0; n + 1];
+    let mut r = vec![V::default(); n + 1];
+    for i in 1..n {
+        a[i] = h[i];
+        b[i] = 2.0 * (h[i - 1] + h[i]) + extra.map_or(0.0, |e| e[i] * h[i - 1] * h[i] * 0.5);
+        c[i] = h[i - 1];
+        r[i] = (d[i - 1] * h[i] + d[i] * h[i - 1]) * 3.0;
+    }
+    match start {
+        End::Slope(m) => {
+            b[0] = 1.0;
+            r[0] = m;
+        }
+        End::Natural | End::Bessel => {
+            b[0] = 2.0;
+            c[0] = 1.0;
+            r[0] = d[0] * 3.0;
+        }
+        End::NotAKnot => {
+            let s = h[0] + h[1];
+            b[0] = h[1];
+            c[0] = s;
+            r[0] = (d[0] * ((h[0] + 2.0 * s) * h[1]) + d[1] * (h[0] * h[0])) * (1.0 / s);
+        }
+    }
+    match end {
+        End::Slope(m) => {
+            b[n] = 1.0;
+            a[n] = 0.0;
+            r[n] = m;
+        }
+        End::Natural | End::Bessel => {
+            a[n] = 1.0;
+            b[n] = 2.0;
+            r[n] = d[n - 1] * 3.0;
+        }
+        End::NotAKnot => {
+            let s = h[n - 2] + h[n - 1];
+            a[n] = s;
+            b[n] = h[n - 2];
+            r[n] = (d[n - 2] * (h[n - 1] * h[n - 1]) + d[n - 1] * ((2.0 * s + h[n - 1]) * h[n - 2])) * (1.0 / s);
+        }
+    }
+    thomas(&a, &b, &c, &mut r);
+    r
+}
+
+/// Node tangents of the periodic C2 (or ν-) spline: `t` has `p.len() + 1` knots, the
+/// last for the closing span back to `p[0]`. Returns `p.len() + 1` tangents (the last
+/// equal to the first).
+pub(crate) fn periodic_slopes<V: Lin>(t: &[f64], p: &[V], extra: Option<&[f64]>) -> Vec<V> {
+    let n = p.len();
+    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
+    let d: Vec<V> = (0..n).map(|i| (p[(i + 1) % n] - p[i]) * (1.0 / h[i])).collect();
+    let mut a = vec![0.0; n];
+    let mut b = vec![0.0; n];
+    let mut c = vec![0.0; n];
+    let mut r = vec![V::default(); n];
+    for i in 0..n {
+        let hp = h[(i + n - 1) % n];
+        a[i] = h[i];
+        b[i] = 2.0 * (hp + h[i]) + extra.map_or(0.0, |e| e[i] * hp * h[i] * 0.5);
+        c[i] = hp;
+        r[i] = (d[(i + n - 1) % n] * h[i] + d[i] * hp) * 3.0;
+    }
+    // Corners: A[0][n-1] = a[0] (beta), A[n-1][0] = c[n-1] (alpha).
+    let beta = a[0];
+    let alpha = c[n - 1];
+    let gamma = -b[0];
+    let mut bb = b.clone();
+    bb[0] -= gamma;
+    bb[n - 1] -= alpha * beta / gamma;
+    thomas(&a, &bb, &c, &mut r);
+    let mut u = vec![0.0; n];
+    u[0] = gamma;
+    u[n - 1] = alpha;
+    thomas(&a, &bb, &c, &mut u);
+    let fact_num = r[0] + r[n - 1] * (beta / gamma);
+    let fact_den = 1.0 + u[0] + u[n - 1] * beta / gamma;
+    let fact = fact_num * (1.0 / fact_den);
+    for i in 0..n {
+        r[i] = r[i] - fact * u[i];
+    }
+    r.push(r[0]);
+    r
+}
+
+/// A C2 cubic interpolating spline through 3D nodes: one cubic per span, continuous
+/// first and second derivatives at every interior node (and across the seam of a
+/// closed curve).
+///
+/// Outside the domain an open spline *extrapolates* its end cubics (as SciPy's
+/// `CubicSpline` with `extrapolate=True`); a closed spline wraps the parameter around
+/// its period.
+#[derive(Debug, Clone, PartialEq)]
+pub struct C2Spline {
+    pub(crate) pieces: Pieces<DVec3>,
+    nodes: Vec<DVec3>,
+    closed: bool,
+}
+
+impl C2Spline {
+    /// Interpolate `points` at the strictly increasing parameters `params` (open curve).
+    /// Works from 2 nodes (a straight line, whatever the end condition but clamped).
+    /// Consecutive equal nodes are allowed here (the parameters are given).
+    ///
+    /// # Errors
+    /// [`CurveError::TooFewNodes`] (< 2), [`CurveError::NonFiniteNode`],
+    /// [`CurveError::LengthMismatch`] / [`CurveError::ParamsNotIncreasing`] for bad
+    /// `params`, [`CurveError::NonFiniteValue`] for non-finite clamped tangents.
+    pub fn interpolate(params: &[f64], points: &[DVec3], ends: EndCondition) -> Result<C2Spline, CurveError> {
+        if points.len() < 2 {
+            return Err(CurveError::TooFewNodes { kind: "C2 spline", needed: 2, got: points.len() });
+        }
+        check_finite(points)?;
+        check_params(params, points.len(), "parameters, one per node")?;
+        ends.check()?;
+        let (s, e) = ends.ends();
+        let m = open_slopes(params, points, s, e, None);
+        Ok(C2Spline {
+            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, false),
+            nodes: points.to_vec(),
+            closed: false,
+        })
+    }
+
+    /// Interpolate a closed curve: `points` are the distinct nodes (do not repeat the
+    /// first), `params` has `points.len() + 1` strictly increasing values, the last for
+    /// the closing span (as [`super::parameterize`] returns with `closed = true`).
+    /// The curve is periodic and C2 everywhere, including the seam.
+    ///
+    /// # Errors
+    /// [`CurveError::TooFewNodes`] (< 3), [`CurveError::NonFiniteNode`], bad `params`.
+    pub fn interpolate_closed(params: &[f64], points: &[DVec3]) -> Result<C2Spline, CurveError> {
+        if points.len() < 3 {
+            return Err(CurveError::TooFewNodes { kind: "closed C2 spline", needed: 3, got: points.len() });
+        }
+        check_finite(points)?;
+        check_params(params, points.len() + 1, "parameters, one per node plus the closing one")?;
+        let m = periodic_slopes(params, points, None);
+        Ok(C2Spline {
+            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, true),
+            nodes: points.to_vec(),
+            closed: true,
+        })
+    }
+
+    /// The point at `t` (extrapolating beyond an open curve's ends, wrapping a closed
+    /// one).
+    pub fn eval(&self, t: f64) -> DVec3 {
+        self.pieces.eval(t)
+    }
+
+    /// Evaluate at many parameters; O(1) per value when `ts` is sorted (a cursor walks
+    /// the spans), O(log n) otherwise.
+    pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
+        self.pieces.eval_many(ts)
+    }
+
+    /// The `order`-th derivative at `t` (zero for order > 3).
+    pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
+        self.pieces.derivative(t, order)
+    }
+
+    /// The domain `(first knot, last knot)`.
+    pub fn domain(&self) -> (f64, f64) {
+        self.pieces.domain()
+    }
+
+    /// The knots (one per node, plus the closing one for a closed curve).
+    pub fn knots(&self) -> &[f64] {
+        &self.pieces.knots
+    }
+
+    /// The interpolated nodes.
+    pub fn nodes(&self) -> &[DVec3] {
+        &self.nodes
+    }
+
+    /// Whether the spline is closed (periodic).
+    pub fn is_closed(&self) -> bool {
+        self.closed
+    }
+
+    /// The cubic Bézier control points of every span.
+    pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
+        (0..self.pieces.coef.len()).map(|i| self.pieces.bezier(i)).collect()
+    }
+
+    /// The exact NURBS: degree 3, knots `t_0^4, t_1, ..., t_{n-1}, t_n^4` (simple
+    /// interior knots: the representation itself is C2), `n + 3` control points, unit
+    /// weights.
+    pub fn to_nurbs(&self) -> Nurbs {
+        cubic_c2_to_nurbs(&self.pieces.knots, &self.bezier_points().iter().map(|b| b.map(|p| p.extend(1.0))).collect::<Vec<_>>())
+    }
+}
+
+/// The de Boor points of a C2 cubic spline from its Bézier points: the inner points of
+/// span `i` lie on the de Boor leg `D_{i+1} D_{i+2}`, which the knots divide in the
+/// ratio `h_{i-1} : h_i : h_{i+1}` (with `h_{-1} = h_n = 0` for clamped ends).
+pub(crate) fn cubic_c2_to_nurbs(knots: &[f64], bez: &[[glam::DVec4; 4]]) -> Nurbs {
+    let n = bez.len();
+    let h: Vec<f64> = knots.windows(2).map(|w| w[1] - w[0]).collect();
+    let mut ctrl = Vec::with_capacity(n + 3);
+    ctrl.push(bez[0][0]);
+    for i in 0..n {
+        let hp = if i == 0 { 0.0 } else { h[i - 1] };
+        let b1 = bez[i][1];
+        let b2 = bez[i][2];
+        ctrl.push(b1 - (b2 - b1) * (hp / h[i]));
+    }
+    ctrl.push(bez[n - 1][2]);
+    ctrl.push(bez[n - 1][3]);
+    let mut k = vec![knots[0]; 4];
+    k.extend_from_slice(&knots[1..n]);
+    k.extend(std::iter::repeat_n(knots[n], 4));
+    Nurbs::from_parts_unchecked(3, k, ctrl)
+}
+
+impl ParamCurve for C2Spline {
+    fn domain(&self) -> (f64, f64) {
+        C2Spline::domain(self)
+    }
+    fn eval(&self, t: f64) -> DVec3 {
+        C2Spline::eval(self, t)
+    }
+    fn derivative(&self, t: f64, order: usize) -> DVec3 {
+        C2Spline::derivative(self, t, order)
+    }
+    fn breakpoints(&self) -> Vec<f64> {
+        self.pieces.knots.clone()
+    }
+    fn is_closed(&self) -> bool {
+        self.closed
+    }
+    fn bezier_segments(&self) -> Vec<RationalBezier> {
+        self.bezier_points()
+            .iter()
+            .map(|b| RationalBezier::from_homogeneous_unchecked(b.iter().map(|p| p.extend(1.0)).collect()))
+            .collect()
+    }
+    fn to_nurbs(&self) -> Nurbs {
+        C2Spline::to_nurbs(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::curve::{parameterize, Parameterization};
+
+    fn nodes() -> Vec<DVec3> {
+        vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 2.0, 0.5),
+            DVec3::new(3.0, 2.5, 1.0),
+            DVec3::new(4.0, 0.0, 0.0),
+            DVec3::new(6.0, -1.0, 2.0),
+            DVec3::new(7.5, 1.0, 1.0),
+        ]
+    }
+
+    fn check_c2(s: &C2Spline, what: &str) {
+        let k = s.knots().to_vec();
+        let scale = 1.0 + s.nodes().iter().map(|p| p.length()).fold(0.0, f64::max);
+        for (i, p) in s.nodes().iter().enumerate() {
+            assert!((s.eval(k[i]) - *p).length() <= 1e-12 * scale, "{what}: node {i} missed");
+        }
+        let last = k.len() - 1;
+        let interior = if s.is_closed() { 0..last } else { 1..last };
+        for i in interior {
+            let (l, r) = if i == 0 { (last - 1, 0) } else { (i - 1, i) };
+            let t = k[i];
+            let tl = if i == 0 { k[last] } else { t };
+            for order in 1..=2 {
+                let left = s.pieces.deriv_in(l, tl, order);
+                let right = s.pieces.deriv_in(r, t, order);
+                assert!((left - right).length() <= 1e-9 * scale * (1.0 + left.length()), "{what}: order {order} jump at knot {i}: {left} vs {right}");
+            }
+        }
+    }
+
+    #[test]
+    fn c2_interpolates_and_is_c2_for_all_ends() {
+        let p = nodes();
+        let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
+        for ends in [
+            EndCondition::Natural,
+            EndCondition::NotAKnot,
+            EndCondition::Bessel,
+            EndCondition::Clamped { start: DVec3::X, end: DVec3::Y },
+        ] {
+            let s = C2Spline::interpolate(&t, &p, ends).unwrap();
+            check_c2(&s, &format!("{ends:?}"));
+            let (a, b) = s.domain();
+            match ends {
+                EndCondition::Natural => {
+                    assert!(s.derivative(a, 2).length() < 1e-12 && s.pieces.deriv_in(4, b, 2).length() < 1e-12);
+                }
+                EndCondition::Clamped { start, end } => {
+                    assert!((s.derivative(a, 1) - start).length() < 1e-12);
+                    assert!((s.derivative(b, 1) - end).length() < 1e-12);
+                }
+                EndCondition::NotAKnot => {
+                    let j0 = s.pieces.deriv_in(0, t[1], 3) - s.pieces.deriv_in(1, t[1], 3);
+                    let j1 = s.pieces.deriv_in(3, t[4], 3) - s.pieces.deriv_in(4, t[4], 3);
+                    assert!(j0.length() < 1e-9 && j1.length() < 1e-9, "third-derivative jumps {j0} {j1}");
+                }
+                EndCondition::Bessel => {}
+            }
+        }
+    }
+
+    #[test]
+    fn c2_reproduces_cubic_polynomial_with_not_a_knot() {
+        // Not-a-knot and clamped-with-exact-tangents reproduce any cubic exactly.
+        let f = |t: f64| DVec3::new(t * t * t - 2.0 * t, 0.5 * t * t + 1.0, -t * t * t + t);
+        let df = |t: f64| DVec3::new(3.0 * t * t - 2.0, t, -3.0 * t * t + 1.0);
+        let t = [0.0, 0.3, 1.1, 1.5, 2.6, 3.0];
+        let p: Vec<DVec3> = t.iter().map(|&x| f(x)).collect();
+        let a = C2Spline::interpolate(&t, &p, EndCondition::NotAKnot).unwrap();
+        let b = C2Spline::interpolate(&t, &p, EndCondition::Clamped { start: df(0.0), end: df(3.0) }).unwrap();
+        for k in 0..=60 {
+            let x = k as f64 * 0.05;
+            assert!((a.eval(x) - f(x)).length() < 1e-12, "not-a-knot at {x}");
+            assert!((b.eval(x) - f(x)).length() < 1e-12, "clamped at {x}");
+        }
+    }
+
+    #[test]
+    fn c2_two_and_three_nodes() {
+        let p = [DVec3::ZERO, DVec3::new(2.0, 2.0, 1.0)];
+        for ends in [EndCondition::Natural, EndCondition::NotAKnot, EndCondition::Bessel] {
+            let s = C2Spline::interpolate(&[0.0, 3.0], &p, ends).unwrap();
+            assert!((s.eval(1.5) - DVec3::new(1.0, 1.0, 0.5)).length() < 1e-14, "{ends:?}");
+        }
+        // Three nodes on a parabola: not-a-knot and Bessel both give the parabola.
+        let f = |t: f64| DVec3::new(t, t * t, 2.0 * t * t - t);
+        let t = [0.0, 0.7, 2.0];
+        let q: Vec<DVec3> = t.iter().map(|&x| f(x)).collect();
+        for ends in [EndCondition::NotAKnot, EndCondition::Bessel] {
+            let s = C2Spline::interpolate(&t, &q, ends).unwrap();
+            for k in 0..=20 {
+                let x = k as f64 * 0.1;
+                assert!((s.eval(x) - f(x)).length() < 1e-12, "{ends:?} at {x}");
+            }
+        }
+        let n = C2Spline::interpolate(&t, &q, EndCondition::Natural).unwrap();
+        check_c2(&n, "natural 3 nodes");
+    }
+
+    #[test]
+    fn c2_closed_is_periodic_and_c2_at_seam() {
+        let p: Vec<DVec3> = (0..7)
+            .map(|i| {
+                let a = i as f64 * 0.9;
+                DVec3::new(3.0 * a.cos() + 0.3 * i as f64, 2.0 * a.sin(), 0.2 * i as f64)
+            })
+            .collect();
+        let t = parameterize(&p, Parameterization::Centripetal, true).unwrap();
+        let s = C2Spline::interpolate_closed(&t, &p).unwrap();
+        check_c2(&s, "closed");
+        let (a, b) = s.domain();
+        assert!((s.eval(b) - p[0]).length() < 1e-12);
+        assert!((s.eval(a + 0.3) - s.eval(b + 0.3)).length() < 1e-12);
+        // A periodic spline through points on a circle at uniform knots is close to it.
+        let c: Vec<DVec3> = (0..24).map(|i| {
+            let a = i as f64 / 24.0 * std::f64::consts::TAU;
+            DVec3::new(a.cos(), a.sin(), 0.0)
+        }).collect();
+        let tc: Vec<f64> = (0..=24).map(|i| i as f64 / 24.0 * std::f64::consts::TAU).collect();
+        let sc = C2Spline::interpolate_closed(&tc, &c).unwrap();
+        for k in 0..100 {
+            let x = k as f64 * 0.0628;
+            assert!((sc.eval(x).length() - 1.0).abs() < 2e-5, "circle at {x}: {}", sc.eval(x).length());
+        }
+    }
+
+    #[test]
+    fn c2_to_nurbs_agrees_with_de_boor() {
+        let p = nodes();
+        let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
+        for s in [
+            C2Spline::interpolate(&t, &p, EndCondition::NotAKnot).unwrap(),
+            C2Spline::interpolate_closed(&parameterize(&p, Parameterization::ChordLength, true).unwrap(), &p).unwrap(),
+        ] {
+            let nb = s.to_nurbs();
+            assert_eq!(nb.homogeneous().len(), s.knots().len() + 2);
+            let (a, b) = s.domain();
+            for k in 0..=200 {
+                let x = a + (b - a) * k as f64 / 200.0;
+                assert!((nb.eval(x) - s.eval(x)).length() < 1e-12, "t={x}");
+                assert!((nb.derivative(x, 1) - s.derivative(x, 1)).length() < 1e-10, "t={x}");
+            }
+        }
+    }
+
+    #[test]
+    fn c2_rejects_bad_input() {
+        let p = nodes();
+        assert!(matches!(C2Spline::interpolate(&[0.0], &p[..1], EndCondition::Natural), Err(CurveError::TooFewNodes { .. })));
+        assert!(matches!(
+            C2Spline::interpolate(&[0.0, 1.0, 1.0], &p[..3], EndCondition::Natural),
+            Err(CurveError::ParamsNotIncreasing { index: 2, .. })
+        ));
+        assert!(matches!(C2Spline::interpolate(&[0.0, 1.0], &p[..3], EndCondition::Natural), Err(CurveError::LengthMismatch { .. })));
+        let mut q = p.clone();
+        q[1].z = f64::NAN;
+        assert!(matches!(C2Spline::interpolate(&[0.0, 1.0, 2.0], &q[..3], EndCondition::Natural), Err(CurveError::NonFiniteNode { index: 1, .. })));
+        assert!(matches!(
+            C2Spline::interpolate(&[0.0, 1.0, 2.0], &p[..3], EndCondition::Clamped { start: DVec3::NAN, end: DVec3::X }),
+            Err(CurveError::NonFiniteValue { .. })
+        ));
+        assert!(matches!(C2Spline::interpolate_closed(&[0.0, 1.0, 2.0], &p[..2]), Err(CurveError::TooFewNodes { needed: 3, .. })));
+    }
+}
