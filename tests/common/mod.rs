@@ -1,0 +1,59 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The crate root.
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shipped demo data set.
+pub fn demo_dir() -> PathBuf {
+    root().join("testdata/demo")
+}
+
+/// `../shared/realdata`, if present.
+pub fn realdata() -> Option<PathBuf> {
+    let p = root().join("../shared/realdata");
+    p.is_dir().then_some(p)
+}
+
+/// Copy the demo inputs (not its outputs) into `dir`.
+pub fn copy_demo(dir: &Path) {
+    for e in std::fs::read_dir(demo_dir()).expect("demo dir") {
+        let e = e.expect("entry");
+        if e.file_type().expect("type").is_file() {
+            std::fs::copy(e.path(), dir.join(e.file_name())).expect("copy");
+        }
+    }
+}
+
+/// Run the `georibbon` binary.
+pub fn georibbon(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_georibbon"))
+        .args(args)
+        .output()
+        .expect("run georibbon")
+}
+
+/// Files in `dir` (recursively), as sorted relative paths; empty if it does not exist.
+pub fn files_in(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    fn walk(base: &Path, d: &Path, out: &mut Vec<String>) {
+        if let Ok(rd) = std::fs::read_dir(d) {
+            for e in rd.flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    walk(base, &p, out);
+                } else {
+                    out.push(p.strip_prefix(base).unwrap_or(&p).display().to_string());
+                }
+            }
+        }
+    }
+    walk(dir, dir, &mut out);
+    out.sort();
+    out
+}
