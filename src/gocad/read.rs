@@ -1,0 +1,1254 @@
+//! The GOCAD ASCII reader: a streaming, byte-level line scanner (hand-written) with a
+//! fast float parser (`lexical-core`). See `formats/gocad.md` for what it accepts.
+
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::{BufRead, BufReader};
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::lex::{parse_f64, parse_u64, text_tokens, text_value, trim, Tokens};
+use super::model::{
+    Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine, Property,
+    PropertyClassHeader, TFace, TSurf, VSet, ZPositive,
+};
+use super::{GocadError, ReadOptions, ReadOutput, Warning};
+
+/// Read every object of the file at `path` with default options (warnings dropped;
+/// use [`read`] or [`Reader`] to see them). Errors name the file.
+pub fn read_path(path: &Path) -> Result<Vec<Object>, GocadError> {
+    let f = File::open(path).map_err(|e| {
+        GocadError::Io(std::io::Error::new(
+            e.kind(),
+            format!("opening {}: {e}", path.display()),
+        ))
+    })?;
+    let r = BufReader::with_capacity(1 << 18, f);
+    read(r, &ReadOptions::default())
+        .map(|o| o.objects)
+        .map_err(|e| e.with_path(path))
+}
+
+/// Read every object of a GOCAD ASCII stream, with the warnings about lines skipped.
+pub fn read<R: BufRead>(r: R, opts: &ReadOptions) -> Result<ReadOutput, GocadError> {
+    let mut reader = Reader::new(r, opts.clone());
+    let mut objects = Vec::new();
+    while let Some(o) = reader.next_object()? {
+        objects.push(o);
+    }
+    if objects.is_empty() && reader.saw_unknown_object == 0 {
+        return Err(GocadError::Parse {
+            path: None,
+            line: reader.lineno,
+            message: "no GOCAD object found".into(),
+            text: String::new(),
+        });
+    }
+    Ok(ReadOutput {
+        objects,
+        warnings: reader.warnings,
+    })
+}
+
+/// A streaming reader: yields one object at a time, so a file of many objects never
+/// needs more memory than its largest object.
+#[derive(Debug)]
+pub struct Reader<R> {
+    r: R,
+    opts: ReadOptions,
+    line: Vec<u8>,
+    lineno: usize,
+    /// The previous line ended in CR: skip one LF at the start of the next.
+    skip_lf: bool,
+    warnings: Vec<Warning>,
+    failed: bool,
+    saw_unknown_object: usize,
+}
+
+fn cut(line: &[u8]) -> String {
+    let s = String::from_utf8_lossy(line);
+    let s = s.trim();
+    if s.chars().count() > 200 {
+        let mut t: String = s.chars().take(200).collect();
+        t.push_str("...");
+        t
+    } else {
+        s.to_string()
+    }
+}
+
+fn perr(lineno: usize, line: &[u8], message: impl Into<String>) -> GocadError {
+    GocadError::Parse {
+        path: None,
+        line: lineno,
+        message: message.into(),
+        text: cut(line),
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    VSet,
+    PLine,
+    TSurf,
+}
+
+/// Map from file ids to vertex indices: dense for compact ids, hashed otherwise.
+#[derive(Debug, Default)]
+struct IdMap {
+    dense: Vec<u32>,
+    sparse: HashMap<u64, usize>,
+}
+
+const NO_INDEX: u32 = u32::MAX;
+
+impl IdMap {
+    /// Insert; `false` if the id is already used.
+    fn insert(&mut self, id: u64, idx: usize, count: usize) -> bool {
+        let dense_ok = idx < NO_INDEX as usize;
+        if (id as usize as u64) == id && (id as usize) < self.dense.len() {
+            let slot = &mut self.dense[id as usize];
+            if *slot != NO_INDEX {
+                return false;
+            }
+            if dense_ok {
+                *slot = idx as u32;
+                return true;
+            }
+        }
+        // Grow the dense table only while ids stay compact (at most ~2x the count).
+        let bound = 2 * count as u64 + 1024;
+        if dense_ok && id <= bound && !self.sparse.contains_key(&id) {
+            let want = ((id as usize) + 1)
+                .max(self.dense.len() * 2)
+                .min(bound as usize + 1);
+            self.dense.resize(want, NO_INDEX);
+            self.dense[id as usize] = idx as u32;
+            return true;
+        }
+        if self.get(id).is_some() {
+            return false;
+        }
+        self.sparse.insert(id, idx);
+        true
+    }
+
+    #[inline]
+    fn get(&self, id: u64) -> Option<usize> {
+        if let Some(&v) = usize::try_from(id).ok().and_then(|i| self.dense.get(i)) {
+            if v != NO_INDEX {
+                return Some(v as usize);
+            }
+        }
+        if self.sparse.is_empty() {
+            None
+        } else {
+            self.sparse.get(&id).copied()
+        }
+    }
+}
+
+/// The declaration lines of properties, kept until the first vertex.
+#[derive(Debug, Default)]
+struct PropDecl {
+    lines: Vec<(String, usize, String)>,
+}
+
+struct Builder {
+    kind: Kind,
+    start_line: usize,
+    header: Header,
+    crs: Option<CoordinateSystem>,
+    meta: Metadata,
+    points: Vec<DVec3>,
+    decl: PropDecl,
+    props: Vec<Property>,
+    /// Sum of esizes.
+    nvals: usize,
+    body: bool,
+    ids: IdMap,
+    tfaces: Vec<TFace>,
+    ilines: Vec<ILine>,
+    implicit_part: bool,
+    bstones: Vec<usize>,
+    borders: Vec<Border>,
+    elements: usize,
+    warned_vrtx_props: bool,
+}
+
+impl Builder {
+    fn new(kind: Kind, start_line: usize) -> Self {
+        Builder {
+            kind,
+            start_line,
+            header: Header::default(),
+            crs: None,
+            meta: Metadata::default(),
+            points: Vec::new(),
+            decl: PropDecl::default(),
+            props: Vec::new(),
+            nvals: 0,
+            body: false,
+            ids: IdMap::default(),
+            tfaces: Vec::new(),
+            ilines: Vec::new(),
+            implicit_part: false,
+            bstones: Vec::new(),
+            borders: Vec::new(),
+            elements: 0,
+            warned_vrtx_props: false,
+        }
+    }
+
+    fn kind_name(&self) -> &'static str {
+        match self.kind {
+            Kind::VSet => "VSet",
+            Kind::PLine => "PLine",
+            Kind::TSurf => "TSurf",
+        }
+    }
+
+    fn finish(mut self) -> Object {
+        if self.crs.as_ref().map(|c| c.zpositive) == Some(ZPositive::Depth) {
+            for p in &mut self.points {
+                p.z = -p.z;
+            }
+        }
+        match self.kind {
+            Kind::VSet => Object::VSet(VSet {
+                header: self.header,
+                crs: self.crs,
+                points: self.points,
+                properties: self.props,
+                meta: self.meta,
+            }),
+            Kind::PLine => Object::PLine(PLine {
+                header: self.header,
+                crs: self.crs,
+                points: self.points,
+                properties: self.props,
+                parts: self.ilines,
+                meta: self.meta,
+            }),
+            Kind::TSurf => Object::TSurf(TSurf {
+                header: self.header,
+                crs: self.crs,
+                points: self.points,
+                properties: self.props,
+                parts: self.tfaces,
+                bstones: self.bstones,
+                borders: self.borders,
+                meta: self.meta,
+            }),
+        }
+    }
+
+    /// Build the property list from the declaration lines (at the first body line).
+    fn start_body(
+        &mut self,
+        opts: &ReadOptions,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(), GocadError> {
+        if self.body {
+            return Ok(());
+        }
+        self.body = true;
+        let decl = std::mem::take(&mut self.decl);
+        let find = |k: &str| decl.lines.iter().find(|(key, _, _)| key == k);
+        let Some((_, pline, ptext)) = find("PROPERTIES") else {
+            for (k, l, _) in &decl.lines {
+                warnings.push(Warning {
+                    line: *l,
+                    message: format!("{k} without PROPERTIES ignored"),
+                });
+            }
+            return Ok(());
+        };
+        let names = text_tokens(ptext);
+        let n = names.len();
+        let mut props: Vec<Property> = names.iter().map(|s| Property::new(s, 1, vec![])).collect();
+        for (key, line, text) in &decl.lines {
+            let toks = text_tokens(text);
+            let mismatch = |what: &str| {
+                perr(
+                    *line,
+                    format!("{key} {text}").as_bytes(),
+                    format!(
+                        "{} {what} for {n} properties declared by PROPERTIES at line {pline}",
+                        toks.len()
+                    ),
+                )
+            };
+            let lenient = |warnings: &mut Vec<Warning>, meta: &mut Metadata| {
+                warnings.push(Warning {
+                    line: *line,
+                    message: format!(
+                        "{key} has {} entries for {n} properties; kept verbatim",
+                        toks.len()
+                    ),
+                });
+                meta.extra_lines.push(format!("{key} {text}"));
+            };
+            let opt = |s: &str| (s != "**none**").then(|| s.to_string());
+            match key.as_str() {
+                "PROPERTIES" => {}
+                "ESIZES" => {
+                    if toks.len() != n {
+                        return Err(mismatch("ESIZES"));
+                    }
+                    for (p, t) in props.iter_mut().zip(&toks) {
+                        match parse_u64(t.as_bytes()) {
+                            Some(e) if e >= 1 && e <= opts.limits.max_values_per_vertex as u64 => {
+                                p.esize = e as usize
+                            }
+                            _ => {
+                                return Err(perr(
+                                    *line,
+                                    text.as_bytes(),
+                                    format!(
+                                        "ESIZES entry {t:?} is not a size from 1 to {}",
+                                        opts.limits.max_values_per_vertex
+                                    ),
+                                ))
+                            }
+                        }
+                    }
+                }
+                "NO_DATA_VALUES" => {
+                    if toks.len() != n {
+                        return Err(mismatch("NO_DATA_VALUES"));
+                    }
+                    for (p, t) in props.iter_mut().zip(&toks) {
+                        if t == "**none**" {
+                            continue;
+                        }
+                        match parse_f64(t.as_bytes()) {
+                            Some(v) => p.no_data = Some(v),
+                            None => {
+                                return Err(perr(
+                                    *line,
+                                    text.as_bytes(),
+                                    format!("NO_DATA_VALUES entry {t:?} is not a number"),
+                                ))
+                            }
+                        }
+                    }
+                }
+                "UNITS" | "PROPERTY_CLASSES" | "PROPERTY_KINDS" => {
+                    if toks.len() != n {
+                        lenient(warnings, &mut self.meta);
+                        continue;
+                    }
+                    for (p, t) in props.iter_mut().zip(&toks) {
+                        let v = opt(t);
+                        match key.as_str() {
+                            "UNITS" => p.unit = v,
+                            "PROPERTY_CLASSES" => p.class = v,
+                            _ => p.kind = v,
+                        }
+                    }
+                }
+                "PROP_LEGAL_RANGES" => {
+                    if toks.len() != 2 * n {
+                        lenient(warnings, &mut self.meta);
+                        continue;
+                    }
+                    for (p, t) in props.iter_mut().zip(toks.chunks(2)) {
+                        if t[0] != "**none**" || t[1] != "**none**" {
+                            p.legal_range = Some([t[0].clone(), t[1].clone()]);
+                        }
+                    }
+                }
+                "PROPERTY_SUBCLASSES" => match split_subclasses(&toks, n) {
+                    Some(groups) => {
+                        for (p, g) in props.iter_mut().zip(groups) {
+                            p.subclass = g;
+                        }
+                    }
+                    None => lenient(warnings, &mut self.meta),
+                },
+                _ => {}
+            }
+        }
+        let nvals: usize = props.iter().map(|p| p.esize).sum();
+        if nvals > opts.limits.max_values_per_vertex {
+            return Err(GocadError::LimitExceeded {
+                path: None,
+                line: *pline,
+                what: "values per vertex (sum of ESIZES)",
+                limit: opts.limits.max_values_per_vertex,
+            });
+        }
+        self.nvals = nvals;
+        self.props = props;
+        Ok(())
+    }
+
+    fn part_for_vertex(&mut self) {
+        let n = self.points.len();
+        match self.kind {
+            Kind::VSet => {}
+            Kind::PLine => {
+                if self.ilines.is_empty() {
+                    self.ilines.push(ILine::new(n..n, Vec::new()));
+                    self.implicit_part = true;
+                }
+            }
+            Kind::TSurf => {
+                if self.tfaces.is_empty() {
+                    self.tfaces.push(TFace::new(n..n, Vec::new()));
+                    self.implicit_part = true;
+                }
+            }
+        }
+    }
+
+    fn new_part(&mut self) {
+        let n = self.points.len();
+        if self.implicit_part {
+            // Vertices came before the first TFACE/ILINE: they belong to it.
+            self.implicit_part = false;
+            let empty = match self.kind {
+                Kind::PLine => self.ilines.last().is_some_and(|p| p.segments.is_empty()),
+                Kind::TSurf => self.tfaces.last().is_some_and(|p| p.triangles.is_empty()),
+                Kind::VSet => false,
+            };
+            if empty {
+                return;
+            }
+        }
+        match self.kind {
+            Kind::PLine => self.ilines.push(ILine::new(n..n, Vec::new())),
+            Kind::TSurf => self.tfaces.push(TFace::new(n..n, Vec::new())),
+            Kind::VSet => {}
+        }
+    }
+
+    #[inline]
+    fn vertex(
+        &mut self,
+        line: &[u8],
+        lineno: usize,
+        with_props: bool,
+        opts: &ReadOptions,
+        warnings: &mut Vec<Warning>,
+    ) -> Result<(), GocadError> {
+        let n = self.points.len();
+        if n >= opts.limits.max_vertices {
+            return Err(GocadError::LimitExceeded {
+                path: None,
+                line: lineno,
+                what: "vertices per object",
+                limit: opts.limits.max_vertices,
+            });
+        }
+        let mut t = Tokens::new(line);
+        t.next();
+        let id = t.next().and_then(parse_u64).ok_or_else(|| {
+            perr(
+                lineno,
+                line,
+                "vertex id missing or not a non-negative integer",
+            )
+        })?;
+        let mut xyz = [0.0; 3];
+        for (k, c) in xyz.iter_mut().enumerate() {
+            *c = match t.next() {
+                Some(tok) => parse_f64(tok).ok_or_else(|| {
+                    perr(
+                        lineno,
+                        line,
+                        format!("coordinate {} is not a finite number", ["x", "y", "z"][k]),
+                    )
+                })?,
+                None => {
+                    return Err(perr(
+                        lineno,
+                        line,
+                        format!("vertex has {k} coordinates, expected 3"),
+                    ))
+                }
+            };
+        }
+        if !self.props.is_empty() {
+            if with_props {
+                let mut got = 0;
+                for p in &mut self.props {
+                    for _ in 0..p.esize {
+                        let v = t.next().and_then(parse_f64).ok_or_else(|| {
+                            perr(
+                                lineno,
+                                line,
+                                format!(
+                                    "PVRTX has {got} property values where PROPERTIES/ESIZES need {}",
+                                    self.nvals
+                                ),
+                            )
+                        })?;
+                        p.values.push(v);
+                        got += 1;
+                    }
+                }
+                if let Some(extra) = t.next() {
+                    if parse_f64(extra).is_some() {
+                        return Err(perr(
+                            lineno,
+                            line,
+                            format!(
+                                "PVRTX has more property values than the {} PROPERTIES/ESIZES need",
+                                self.nvals
+                            ),
+                        ));
+                    }
+                }
+            } else {
+                if !self.warned_vrtx_props {
+                    self.warned_vrtx_props = true;
+                    warnings.push(Warning {
+                        line: lineno,
+                        message: "VRTX without values in an object with PROPERTIES: no-data values (or NaN) used".into(),
+                    });
+                }
+                for p in &mut self.props {
+                    let v = p.no_data.unwrap_or(f64::NAN);
+                    p.values.extend(std::iter::repeat_n(v, p.esize));
+                }
+            }
+        }
+        if !self.ids.insert(id, n, n) {
+            return Err(perr(lineno, line, format!("duplicate vertex id {id}")));
+        }
+        self.part_for_vertex();
+        self.points.push(DVec3::from_array(xyz));
+        match self.kind {
+            Kind::PLine => {
+                if let Some(p) = self.ilines.last_mut() {
+                    p.vertices.end = n + 1;
+                }
+            }
+            Kind::TSurf => {
+                if let Some(p) = self.tfaces.last_mut() {
+                    p.vertices.end = n + 1;
+                }
+            }
+            Kind::VSet => {}
+        }
+        Ok(())
+    }
+
+    fn atom(&mut self, line: &[u8], lineno: usize) -> Result<(), GocadError> {
+        let mut t = Tokens::new(line);
+        t.next();
+        let id = t
+            .next()
+            .and_then(parse_u64)
+            .ok_or_else(|| perr(lineno, line, "atom id missing or not an integer"))?;
+        let r = t
+            .next()
+            .and_then(parse_u64)
+            .ok_or_else(|| perr(lineno, line, "atom's vertex id missing or not an integer"))?;
+        let idx = self.ids.get(r).ok_or_else(|| {
+            perr(
+                lineno,
+                line,
+                format!("atom refers to unknown vertex id {r}"),
+            )
+        })?;
+        if !self.ids.insert(id, idx, self.points.len()) {
+            return Err(perr(lineno, line, format!("duplicate vertex id {id}")));
+        }
+        self.part_for_vertex();
+        Ok(())
+    }
+
+    #[inline]
+    fn ids_n<const N: usize>(
+        &self,
+        line: &[u8],
+        lineno: usize,
+        what: &str,
+    ) -> Result<[usize; N], GocadError> {
+        let mut t = Tokens::new(line);
+        t.next();
+        let mut out = [0usize; N];
+        for (k, o) in out.iter_mut().enumerate() {
+            let tok = t.next().ok_or_else(|| {
+                perr(
+                    lineno,
+                    line,
+                    format!("{what} has {k} vertex ids, expected {N}"),
+                )
+            })?;
+            let id = parse_u64(tok).ok_or_else(|| {
+                perr(
+                    lineno,
+                    line,
+                    format!(
+                        "{what} vertex id {:?} is not an integer",
+                        String::from_utf8_lossy(tok)
+                    ),
+                )
+            })?;
+            *o = self.ids.get(id).ok_or_else(|| {
+                perr(lineno, line, format!("{what} names unknown vertex id {id}"))
+            })?;
+        }
+        Ok(out)
+    }
+
+    fn element_limit(&mut self, lineno: usize, opts: &ReadOptions) -> Result<(), GocadError> {
+        self.elements += 1;
+        if self.elements > opts.limits.max_elements {
+            return Err(GocadError::LimitExceeded {
+                path: None,
+                line: lineno,
+                what: "elements (triangles + segments) per object",
+                limit: opts.limits.max_elements,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Split `PROPERTY_SUBCLASSES` tokens into one group per property: each group is a
+/// subclass word (`QUANTITY` + type, `LINEARFUNCTION` + type + 2 numbers, `**none**`)
+/// or, for other words, an equal share of the tokens.
+fn split_subclasses(toks: &[String], n: usize) -> Option<Vec<Option<Vec<String>>>> {
+    let mut out = Vec::with_capacity(n);
+    let mut i = 0;
+    let mut known = true;
+    while i < toks.len() && out.len() < n {
+        let arity = match toks[i].to_ascii_uppercase().as_str() {
+            "**NONE**" => 0,
+            "QUANTITY" => 1,
+            "LINEARFUNCTION" => 3,
+            _ => {
+                known = false;
+                break;
+            }
+        };
+        if i + arity >= toks.len() {
+            known = false;
+            break;
+        }
+        if toks[i] == "**none**" {
+            out.push(None);
+        } else {
+            out.push(Some(toks[i..=i + arity].to_vec()));
+        }
+        i += arity + 1;
+    }
+    if known && out.len() == n && i == toks.len() {
+        return Some(out);
+    }
+    if n > 0 && toks.len() % n == 0 {
+        let k = toks.len() / n;
+        return Some(
+            toks.chunks(k)
+                .map(|c| (c != ["**none**"]).then(|| c.to_vec()))
+                .collect(),
+        );
+    }
+    None
+}
+
+fn keyword(line: &[u8]) -> &[u8] {
+    Tokens::new(line).next().unwrap_or(b"")
+}
+
+fn is_comment_or_blank(line: &[u8]) -> bool {
+    let t = trim(line);
+    t.is_empty() || t[0] == b'#'
+}
+
+fn key_value(s: &str) -> Option<(String, String)> {
+    let (k, v) = s.split_once(':')?;
+    Some((k.trim().to_string(), v.trim().to_string()))
+}
+
+impl<R: BufRead> Reader<R> {
+    /// A reader over `r`.
+    pub fn new(r: R, opts: ReadOptions) -> Self {
+        Reader {
+            r,
+            opts,
+            line: Vec::with_capacity(256),
+            lineno: 0,
+            skip_lf: false,
+            warnings: Vec::new(),
+            failed: false,
+            saw_unknown_object: 0,
+        }
+    }
+
+    /// Warnings so far.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+
+    /// The number of the line last read (1-based).
+    pub fn line_number(&self) -> usize {
+        self.lineno
+    }
+
+    /// Read the next line into `self.line` (without its ending). `false` at end of input.
+    /// LF, CRLF and lone CR all end a line.
+    fn next_line(&mut self) -> Result<bool, GocadError> {
+        self.line.clear();
+        let max = self.opts.limits.max_line_length;
+        let mut any = false;
+        loop {
+            let buf = match self.r.fill_buf() {
+                Ok(b) => b,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                Err(e) => return Err(e.into()),
+            };
+            if buf.is_empty() {
+                break;
+            }
+            if self.skip_lf {
+                self.skip_lf = false;
+                if buf[0] == b'\n' {
+                    self.r.consume(1);
+                    continue;
+                }
+            }
+            any = true;
+            match memchr::memchr2(b'\n', b'\r', buf) {
+                Some(i) => {
+                    if self.line.len() + i > max {
+                        return Err(self.too_long());
+                    }
+                    self.line.extend_from_slice(&buf[..i]);
+                    let cr = buf[i] == b'\r';
+                    self.r.consume(i + 1);
+                    if cr {
+                        self.skip_lf = true;
+                    }
+                    break;
+                }
+                None => {
+                    let len = buf.len();
+                    if self.line.len() + len > max {
+                        return Err(self.too_long());
+                    }
+                    self.line.extend_from_slice(buf);
+                    self.r.consume(len);
+                }
+            }
+        }
+        if !any {
+            return Ok(false);
+        }
+        self.lineno += 1;
+        if self.lineno == 1 && self.line.starts_with(b"\xEF\xBB\xBF") {
+            self.line.drain(..3);
+        }
+        Ok(true)
+    }
+
+    fn too_long(&self) -> GocadError {
+        GocadError::LimitExceeded {
+            path: None,
+            line: self.lineno + 1,
+            what: "line length in bytes",
+            limit: self.opts.limits.max_line_length,
+        }
+    }
+
+    fn warn(&mut self, message: String) {
+        self.warnings.push(Warning {
+            line: self.lineno,
+            message,
+        });
+    }
+
+    fn err(&self, message: impl Into<String>) -> GocadError {
+        perr(self.lineno, &self.line, message)
+    }
+
+    fn text(&self) -> String {
+        String::from_utf8_lossy(trim(&self.line)).into_owned()
+    }
+
+    /// The next object, `None` at the end of the input.
+    pub fn next_object(&mut self) -> Result<Option<Object>, GocadError> {
+        if self.failed {
+            return Ok(None);
+        }
+        let r = self.next_object_inner();
+        if r.is_err() {
+            self.failed = true;
+        }
+        r
+    }
+
+    fn next_object_inner(&mut self) -> Result<Option<Object>, GocadError> {
+        loop {
+            if !self.next_line()? {
+                return Ok(None);
+            }
+            if is_comment_or_blank(&self.line) {
+                continue;
+            }
+            let mut t = Tokens::new(&self.line);
+            let kw = t.next().unwrap_or(b"");
+            if !kw.eq_ignore_ascii_case(b"GOCAD") {
+                return Err(self.err("expected a `GOCAD <type> <version>` line"));
+            }
+            let ty = t.next().unwrap_or(b"");
+            let kind = if ty.eq_ignore_ascii_case(b"VSet") {
+                Kind::VSet
+            } else if ty.eq_ignore_ascii_case(b"PLine") {
+                Kind::PLine
+            } else if ty.eq_ignore_ascii_case(b"TSurf") {
+                Kind::TSurf
+            } else {
+                let ty = String::from_utf8_lossy(ty).into_owned();
+                self.warn(format!(
+                    "GOCAD object type {ty:?} is not supported; skipped"
+                ));
+                self.saw_unknown_object += 1;
+                self.skip_object()?;
+                continue;
+            };
+            return self.read_object(kind).map(Some);
+        }
+    }
+
+    fn skip_object(&mut self) -> Result<(), GocadError> {
+        let start = self.lineno;
+        while self.next_line()? {
+            if keyword(&self.line) == b"END" {
+                return Ok(());
+            }
+        }
+        Err(GocadError::Parse {
+            path: None,
+            line: self.lineno,
+            message: format!("missing END of the object started at line {start}"),
+            text: String::new(),
+        })
+    }
+
+    /// Read `{ key:value ... }` lines up to a line `}`.
+    fn read_block(&mut self, what: &str) -> Result<Vec<(String, String)>, GocadError> {
+        let start = self.lineno;
+        let mut out = Vec::new();
+        loop {
+            if !self.next_line()? {
+                return Err(GocadError::Parse {
+                    path: None,
+                    line: self.lineno,
+                    message: format!(
+                        "missing `}}` closing the {what} block opened at line {start}"
+                    ),
+                    text: String::new(),
+                });
+            }
+            let s = self.text();
+            if s == "}" {
+                return Ok(out);
+            }
+            if s.is_empty() || s.starts_with('#') {
+                continue;
+            }
+            let (body, closes) = match s.strip_suffix('}') {
+                Some(b) if !b.contains('{') => (b.trim_end().to_string(), true),
+                _ => (s, false),
+            };
+            match key_value(&body) {
+                Some(kv) => out.push(kv),
+                None => {
+                    if !body.is_empty() {
+                        self.warn(format!("{what} line without `key:value` skipped: {body:?}"))
+                    }
+                }
+            }
+            if closes {
+                return Ok(out);
+            }
+        }
+    }
+
+    fn read_crs(&mut self, b: &mut Builder) -> Result<(), GocadError> {
+        let start = self.lineno;
+        let mut crs = CoordinateSystem::new("");
+        loop {
+            if !self.next_line()? {
+                return Err(GocadError::Parse {
+                    path: None,
+                    line: self.lineno,
+                    message: format!(
+                        "missing END_ORIGINAL_COORDINATE_SYSTEM for the block opened at line {start}"
+                    ),
+                    text: String::new(),
+                });
+            }
+            if is_comment_or_blank(&self.line) {
+                continue;
+            }
+            let s = self.text();
+            let (key, rest) = match s.find(|c: char| c.is_ascii_whitespace()) {
+                Some(i) => (&s[..i], s[i..].trim()),
+                None => (s.as_str(), ""),
+            };
+            match key {
+                "END_ORIGINAL_COORDINATE_SYSTEM" => break,
+                "NAME" => crs.name = text_value(rest),
+                "PROJECTION" => crs.projection = Some(text_value(rest)),
+                "DATUM" => crs.datum = Some(text_value(rest)),
+                "AXIS_NAME" | "AXIS_UNIT" => {
+                    let toks = text_tokens(rest);
+                    let arr: [String; 3] = toks
+                        .try_into()
+                        .map_err(|_| self.err(format!("{key} needs three entries")))?;
+                    if key == "AXIS_NAME" {
+                        crs.axis_name = arr;
+                    } else {
+                        crs.axis_unit = arr;
+                    }
+                }
+                "ZPOSITIVE" => crs.zpositive = self.zpositive(rest)?,
+                "END" => return Err(self.err("END inside the coordinate system block")),
+                _ => crs.extra.push((key.to_string(), rest.to_string())),
+            }
+        }
+        b.crs = Some(crs);
+        Ok(())
+    }
+
+    fn zpositive(&self, rest: &str) -> Result<ZPositive, GocadError> {
+        if rest.eq_ignore_ascii_case("Depth") {
+            Ok(ZPositive::Depth)
+        } else if rest.eq_ignore_ascii_case("Elevation") {
+            Ok(ZPositive::Elevation)
+        } else {
+            Err(self.err("ZPOSITIVE must be Elevation or Depth"))
+        }
+    }
+
+    /// Skip lines up to one whose keyword is `end` (or the object's END, which is
+    /// then reported as found).
+    fn skip_until(&mut self, end: &[u8]) -> Result<bool, GocadError> {
+        let start = self.lineno;
+        while self.next_line()? {
+            let k = keyword(&self.line);
+            if k == end {
+                return Ok(false);
+            }
+            if k == b"END" {
+                self.warn(format!(
+                    "block opened at line {start} not closed by {} before END",
+                    String::from_utf8_lossy(end)
+                ));
+                return Ok(true);
+            }
+        }
+        Err(GocadError::Parse {
+            path: None,
+            line: self.lineno,
+            message: format!("missing END of the object (block opened at line {start})"),
+            text: String::new(),
+        })
+    }
+
+    fn read_object(&mut self, kind: Kind) -> Result<Object, GocadError> {
+        let mut b = Builder::new(kind, self.lineno);
+        let opts = self.opts.clone();
+        loop {
+            if !self.next_line()? {
+                return Err(GocadError::Parse {
+                    path: None,
+                    line: self.lineno,
+                    message: format!(
+                        "missing END of {} '{}' started at line {}",
+                        b.kind_name(),
+                        b.header.name,
+                        b.start_line
+                    ),
+                    text: String::new(),
+                });
+            }
+            let kw = keyword(&self.line);
+            // Hot path first.
+            match kw {
+                b"VRTX" | b"PVRTX" => {
+                    b.start_body(&opts, &mut self.warnings)?;
+                    let with_props = kw == b"PVRTX";
+                    b.vertex(
+                        &self.line,
+                        self.lineno,
+                        with_props,
+                        &opts,
+                        &mut self.warnings,
+                    )?;
+                    continue;
+                }
+                b"TRGL" => {
+                    if kind != Kind::TSurf {
+                        return Err(self.err(format!("TRGL in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    let tr = b.ids_n::<3>(&self.line, self.lineno, "TRGL")?;
+                    b.element_limit(self.lineno, &opts)?;
+                    if b.tfaces.is_empty() {
+                        b.part_for_vertex();
+                    }
+                    if let Some(p) = b.tfaces.last_mut() {
+                        p.triangles.push(tr);
+                    }
+                    continue;
+                }
+                b"SEG" => {
+                    if kind != Kind::PLine {
+                        return Err(self.err(format!("SEG in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    let s = b.ids_n::<2>(&self.line, self.lineno, "SEG")?;
+                    b.element_limit(self.lineno, &opts)?;
+                    if b.ilines.is_empty() {
+                        b.part_for_vertex();
+                    }
+                    if let Some(p) = b.ilines.last_mut() {
+                        p.segments.push(s);
+                    }
+                    continue;
+                }
+                _ => {}
+            }
+            if is_comment_or_blank(&self.line) {
+                continue;
+            }
+            match kw {
+                b"END" => return Ok(b.finish()),
+                b"ATOM" | b"PATOM" => {
+                    b.start_body(&opts, &mut self.warnings)?;
+                    b.atom(&self.line, self.lineno)?;
+                }
+                b"TFACE" | b"3DFACE" => {
+                    if kind != Kind::TSurf {
+                        return Err(self.err(format!("TFACE in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    b.new_part();
+                }
+                b"ILINE" => {
+                    if kind != Kind::PLine {
+                        return Err(self.err(format!("ILINE in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    b.new_part();
+                }
+                b"BSTONE" => {
+                    if kind != Kind::TSurf {
+                        return Err(self.err(format!("BSTONE in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    let [v] = b.ids_n::<1>(&self.line, self.lineno, "BSTONE")?;
+                    b.bstones.push(v);
+                }
+                b"BORDER" => {
+                    if kind != Kind::TSurf {
+                        return Err(self.err(format!("BORDER in a {}", b.kind_name())));
+                    }
+                    b.start_body(&opts, &mut self.warnings)?;
+                    // BORDER <own id> <vertex id> <vertex id>
+                    let mut t = Tokens::new(&self.line);
+                    t.next();
+                    if t.next().and_then(parse_u64).is_none() {
+                        return Err(self.err("BORDER id missing or not an integer"));
+                    }
+                    let rest = t.rest();
+                    let mut l2 = b"BORDER ".to_vec();
+                    l2.extend_from_slice(rest);
+                    let [from, to] = b
+                        .ids_n::<2>(&l2, self.lineno, "BORDER")
+                        .map_err(|_| self.err("BORDER needs two known vertex ids"))?;
+                    b.borders.push(Border { from, to });
+                }
+                b"GOCAD" => {
+                    return Err(self.err(format!(
+                        "missing END of {} '{}' started at line {} before the next object",
+                        b.kind_name(),
+                        b.header.name,
+                        b.start_line
+                    )))
+                }
+                _ => self.object_keyword(&mut b)?,
+            }
+        }
+    }
+
+    /// Keywords other than the geometry ones.
+    fn object_keyword(&mut self, b: &mut Builder) -> Result<(), GocadError> {
+        let s = self.text();
+        let (key, rest) = match s.find(|c: char| c.is_ascii_whitespace()) {
+            Some(i) => (s[..i].to_string(), s[i..].trim().to_string()),
+            None => (s.clone(), String::new()),
+        };
+        if key == "HEADER" || key.starts_with("HEADER{") {
+            let after = s["HEADER".len()..].trim_start();
+            let inline = after.strip_prefix('{').unwrap_or(after).trim();
+            let entries = if let Some(one) = inline.strip_suffix('}') {
+                // HEADER {name:x} on one line.
+                one.split(';').filter_map(key_value).collect()
+            } else {
+                let mut e: Vec<(String, String)> = Vec::new();
+                if let Some(kv) = key_value(inline) {
+                    e.push(kv);
+                }
+                e.extend(self.read_block("HEADER")?);
+                e
+            };
+            for (k, v) in entries {
+                if k == "name" && b.header.name.is_empty() {
+                    b.header.name = v;
+                } else {
+                    b.header.entries.push((k, v));
+                }
+            }
+            return Ok(());
+        }
+        if key == "GOCAD_ORIGINAL_COORDINATE_SYSTEM" {
+            return self.read_crs(b);
+        }
+        if key == "PROPERTY_CLASS_HEADER" {
+            let name = rest.strip_suffix('{').unwrap_or(&rest).trim().to_string();
+            let entries = if rest.ends_with('{') {
+                self.read_block("PROPERTY_CLASS_HEADER")?
+            } else {
+                Vec::new()
+            };
+            b.meta
+                .class_headers
+                .push(PropertyClassHeader { name, entries });
+            return Ok(());
+        }
+        if b.body {
+            // Unmodelled keywords after the geometry started are skipped.
+            if rest.ends_with('{') {
+                self.warn(format!("block {key} skipped"));
+                self.read_block(&key)?;
+            } else if key.ends_with("REGION_INDICATORS") || key == "REGION" && rest.is_empty() {
+                self.warn(format!("block {key} skipped"));
+                let end = format!("END_{key}");
+                if self.skip_until(end.as_bytes())? {
+                    return Err(self.err("unterminated block"));
+                }
+            } else {
+                self.warn(format!("keyword {key} not modelled; line skipped"));
+            }
+            return Ok(());
+        }
+        match key.as_str() {
+            "PROPERTIES"
+            | "ESIZES"
+            | "NO_DATA_VALUES"
+            | "UNITS"
+            | "PROPERTY_CLASSES"
+            | "PROPERTY_KINDS"
+            | "PROPERTY_SUBCLASSES"
+            | "PROP_LEGAL_RANGES" => {
+                if b.decl.lines.iter().any(|(k, _, _)| *k == key) {
+                    return Err(self.err(format!("{key} given twice")));
+                }
+                b.decl.lines.push((key, self.lineno, rest));
+            }
+            "GEOLOGICAL_FEATURE" => b.meta.geological_feature = Some(text_value(&rest)),
+            "GEOLOGICAL_TYPE" => b.meta.geological_type = Some(text_value(&rest)),
+            "STRATIGRAPHIC_POSITION" => b.meta.stratigraphic_position = Some(text_value(&rest)),
+            "ZPOSITIVE" => {
+                let z = self.zpositive(&rest)?;
+                b.crs
+                    .get_or_insert_with(CoordinateSystem::default)
+                    .zpositive = z;
+            }
+            _ => {
+                b.meta.extra_lines.push(s.clone());
+                if rest.ends_with('{') {
+                    let start = self.lineno;
+                    loop {
+                        if !self.next_line()? {
+                            return Err(GocadError::Parse {
+                                path: None,
+                                line: self.lineno,
+                                message: format!(
+                                    "missing `}}` closing the {key} block opened at line {start}"
+                                ),
+                                text: String::new(),
+                            });
+                        }
+                        let l = self.text();
+                        b.meta.extra_lines.push(l.clone());
+                        if l == "}" {
+                            break;
+                        }
+                        if keyword(&self.line) == b"END" {
+                            return Err(self.err(format!(
+                                "END inside the {key} block opened at line {start}"
+                            )));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl<R: BufRead> Iterator for Reader<R> {
+    type Item = Result<Object, GocadError>;
+    fn next(&mut self) -> Option<Self::Item> {
+        self.next_object().transpose()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rd(s: &str) -> Result<ReadOutput, GocadError> {
+        read(s.as_bytes(), &ReadOptions::default())
+    }
+
+    #[test]
+    fn idmap_dense_and_sparse_agree() {
+        let mut m = IdMap::default();
+        let ids = [0u64, 1, 5, 1_000_000_000_000, 7, 3, 2_000];
+        for (i, &id) in ids.iter().enumerate() {
+            assert!(m.insert(id, i, i), "insert {id}");
+        }
+        for (i, &id) in ids.iter().enumerate() {
+            assert_eq!(m.get(id), Some(i), "id {id}");
+            assert!(!m.insert(id, 99, 99), "duplicate {id} accepted");
+        }
+        assert_eq!(m.get(4), None);
+        assert_eq!(m.get(u64::MAX), None);
+    }
+
+    #[test]
+    fn reader_minimal_tsurf() {
+        let out = rd("GOCAD TSurf 1\nHEADER {\nname:t\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nEND\n").unwrap();
+        let Object::TSurf(t) = &out.objects[0] else {
+            panic!("not a TSurf")
+        };
+        assert_eq!(t.header.name, "t");
+        assert_eq!(t.points.len(), 3);
+        assert_eq!(t.parts[0].triangles, vec![[0, 1, 2]]);
+        assert_eq!(t.parts[0].vertices, 0..3);
+    }
+
+    #[test]
+    fn split_subclasses_known_and_equal_share() {
+        let t = |s: &str| s.split(' ').map(String::from).collect::<Vec<_>>();
+        let g = split_subclasses(&t("QUANTITY Float LINEARFUNCTION Float 1 0"), 2).unwrap();
+        assert_eq!(g[0].as_deref(), Some(&t("QUANTITY Float")[..]));
+        assert_eq!(g[1].as_deref(), Some(&t("LINEARFUNCTION Float 1 0")[..]));
+        // Unknown arity: an equal share per property.
+        let g = split_subclasses(&t("FOO a FOO b"), 2).unwrap();
+        assert_eq!(g[1].as_deref(), Some(&t("FOO b")[..]));
+        assert!(split_subclasses(&t("A B C"), 2).is_none());
+    }
+}

@@ -1,0 +1,576 @@
+//! The GOCAD ASCII writer: deterministic, 1-based sequential ids, shortest-round-trip
+//! floats, LF line endings.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::lex::{quote_token, quote_value};
+use super::model::{CoordinateSystem, Metadata, Object, Property, ZPositive};
+use super::GocadError;
+
+const FLUSH_AT: usize = 1 << 16;
+const NONE: &str = "**none**";
+
+/// Append the shortest decimal text that reads back as exactly `v` (ryu), without a
+/// trailing `.0` (`314590`, `6074550.2241210938`, `1e16`, `1.5e-7`).
+///
+/// Exponent notation appears only where ryu chooses it (|v| >= 1e16 or < 1e-5); every
+/// C `strtod`, Python `float` and Java `Double.parseDouble` accepts it. `v` must be
+/// finite (the writer checks before calling).
+#[inline]
+pub fn format_f64(v: f64, out: &mut Vec<u8>) {
+    let mut b = ryu::Buffer::new();
+    let s = b.format_finite(v).as_bytes();
+    let s = s.strip_suffix(b".0").unwrap_or(s);
+    out.extend_from_slice(s);
+}
+
+#[inline]
+fn push_u64(mut v: u64, out: &mut Vec<u8>) {
+    let mut tmp = [0u8; 20];
+    let mut i = tmp.len();
+    loop {
+        i -= 1;
+        tmp[i] = b'0' + (v % 10) as u8;
+        v /= 10;
+        if v == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&tmp[i..]);
+}
+
+struct Out<'w, W: Write> {
+    w: &'w mut W,
+    buf: Vec<u8>,
+}
+
+impl<W: Write> Out<'_, W> {
+    #[inline]
+    fn line_done(&mut self) -> Result<(), GocadError> {
+        self.buf.push(b'\n');
+        if self.buf.len() >= FLUSH_AT {
+            self.w.write_all(&self.buf)?;
+            self.buf.clear();
+        }
+        Ok(())
+    }
+    fn text(&mut self, s: &str) -> Result<(), GocadError> {
+        self.buf.extend_from_slice(s.as_bytes());
+        self.line_done()
+    }
+    fn finish(mut self) -> Result<(), GocadError> {
+        self.w.write_all(&self.buf)?;
+        self.buf.clear();
+        Ok(())
+    }
+}
+
+/// Write `objects` as GOCAD ASCII, one after the other, each ending with `END`.
+///
+/// Every object is checked first (property lengths, part ranges, indices in range,
+/// finite numbers, no line breaks or double quotes in text); an invalid object gives
+/// [`GocadError::Invalid`] before anything of it is written.
+pub fn write<W: Write>(w: &mut W, objects: &[Object]) -> Result<(), GocadError> {
+    for o in objects {
+        validate(o)?;
+    }
+    let mut out = Out {
+        w,
+        buf: Vec::with_capacity(FLUSH_AT + 4096),
+    };
+    for o in objects {
+        write_object(&mut out, o)?;
+    }
+    out.finish()
+}
+
+/// Write `objects` to `path` atomically (temporary file + rename).
+pub fn write_path(path: &Path, objects: &[Object]) -> Result<(), GocadError> {
+    crate::fsutil::write_atomic(path, |w| write(w, objects))
+}
+
+fn invalid(o: &Object, message: String) -> GocadError {
+    GocadError::Invalid {
+        object: o.name().to_string(),
+        message,
+    }
+}
+
+fn check_text(o: &Object, what: &str, s: &str, token: bool) -> Result<(), GocadError> {
+    if s.contains(['\n', '\r']) {
+        return Err(invalid(o, format!("{what} {s:?} contains a line break")));
+    }
+    if token && s.contains('"') {
+        return Err(invalid(o, format!("{what} {s:?} contains a double quote")));
+    }
+    Ok(())
+}
+
+fn validate(o: &Object) -> Result<(), GocadError> {
+    let n = o.vertex_count();
+    let h = o.header();
+    check_text(o, "header name", &h.name, false)?;
+    for (k, v) in &h.entries {
+        check_text(o, "header key", k, false)?;
+        check_text(o, "header value", v, false)?;
+        if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" {
+            return Err(invalid(o, format!("header key {k:?} cannot be written")));
+        }
+    }
+    if let Some(c) = o.crs() {
+        check_text(o, "CRS name", &c.name, true)?;
+        for s in c.axis_name.iter().chain(c.axis_unit.iter()) {
+            check_text(o, "CRS axis", s, true)?;
+        }
+        for s in c.projection.iter().chain(c.datum.iter()) {
+            check_text(o, "CRS value", s, true)?;
+        }
+        for (k, v) in &c.extra {
+            check_text(o, "CRS key", k, true)?;
+            check_text(o, "CRS value", v, false)?;
+        }
+    }
+    let m = o.meta();
+    for s in m
+        .geological_feature
+        .iter()
+        .chain(m.geological_type.iter())
+        .chain(m.stratigraphic_position.iter())
+    {
+        check_text(o, "geology keyword", s, true)?;
+    }
+    for s in &m.extra_lines {
+        check_text(o, "extra line", s, false)?;
+    }
+    for c in &m.class_headers {
+        check_text(o, "property class header", &c.name, false)?;
+        for (k, v) in &c.entries {
+            check_text(o, "property class key", k, false)?;
+            check_text(o, "property class value", v, false)?;
+        }
+    }
+    for (i, p) in o.points().iter().enumerate() {
+        if !p.is_finite() {
+            return Err(invalid(o, format!("vertex {i} is not finite: {p}")));
+        }
+    }
+    for p in o.properties() {
+        check_text(o, "property name", &p.name, true)?;
+        if p.esize == 0 {
+            return Err(invalid(o, format!("property '{}' has esize 0", p.name)));
+        }
+        if p.values.len() != n.saturating_mul(p.esize) {
+            return Err(invalid(
+                o,
+                format!(
+                    "property '{}' has {} values, expected {n} vertices x esize {}",
+                    p.name,
+                    p.values.len(),
+                    p.esize
+                ),
+            ));
+        }
+        if let Some(i) = p.values.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                o,
+                format!(
+                    "property '{}' value {} of vertex {} is not finite; use a no-data value",
+                    p.name,
+                    p.values[i],
+                    i / p.esize
+                ),
+            ));
+        }
+        if p.no_data.is_some_and(|v| !v.is_finite()) {
+            return Err(invalid(
+                o,
+                format!("property '{}' no-data value is not finite", p.name),
+            ));
+        }
+        for s in p
+            .unit
+            .iter()
+            .chain(p.class.iter())
+            .chain(p.kind.iter())
+            .chain(p.subclass.iter().flatten())
+            .chain(p.legal_range.iter().flatten())
+        {
+            check_text(o, "property attribute", s, true)?;
+        }
+    }
+    let ranges: Vec<std::ops::Range<usize>> = match o {
+        Object::VSet(_) => Vec::new(),
+        Object::PLine(l) => l.parts.iter().map(|p| p.vertices.clone()).collect(),
+        Object::TSurf(t) => t.parts.iter().map(|p| p.vertices.clone()).collect(),
+    };
+    if !matches!(o, Object::VSet(_)) {
+        let mut at = 0;
+        for (k, r) in ranges.iter().enumerate() {
+            if r.start != at || r.end < r.start {
+                return Err(invalid(
+                    o,
+                    format!("part {k} owns vertices {r:?}; parts must tile 0..{n} in order"),
+                ));
+            }
+            at = r.end;
+        }
+        if at != n {
+            return Err(invalid(
+                o,
+                format!("parts own vertices 0..{at} but the object has {n} vertices"),
+            ));
+        }
+    }
+    let bad = |what: &str, i: usize| invalid(o, format!("{what} refers to vertex {i} of {n}"));
+    match o {
+        Object::VSet(_) => {}
+        Object::PLine(l) => {
+            for s in l.parts.iter().flat_map(|p| &p.segments) {
+                if let Some(&i) = s.iter().find(|&&i| i >= n) {
+                    return Err(bad("a segment", i));
+                }
+            }
+        }
+        Object::TSurf(t) => {
+            for tr in t.parts.iter().flat_map(|p| &p.triangles) {
+                if let Some(&i) = tr.iter().find(|&&i| i >= n) {
+                    return Err(bad("a triangle", i));
+                }
+            }
+            if let Some(&i) = t.bstones.iter().find(|&&i| i >= n) {
+                return Err(bad("a BSTONE", i));
+            }
+            for b in &t.borders {
+                if b.from >= n || b.to >= n {
+                    return Err(bad("a BORDER", b.from.max(b.to)));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+fn write_crs<W: Write>(out: &mut Out<'_, W>, c: &CoordinateSystem) -> Result<(), GocadError> {
+    out.text("GOCAD_ORIGINAL_COORDINATE_SYSTEM")?;
+    out.text(&format!("NAME {}", quote_value(&c.name)))?;
+    if let Some(p) = &c.projection {
+        out.text(&format!("PROJECTION {}", quote_value(p)))?;
+    }
+    if let Some(d) = &c.datum {
+        out.text(&format!("DATUM {}", quote_value(d)))?;
+    }
+    let three = |a: &[String; 3]| {
+        a.iter()
+            .map(|s| quote_token(s))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    out.text(&format!("AXIS_NAME {}", three(&c.axis_name)))?;
+    out.text(&format!("AXIS_UNIT {}", three(&c.axis_unit)))?;
+    out.text(&format!("ZPOSITIVE {}", c.zpositive.as_str()))?;
+    for (k, v) in &c.extra {
+        if v.is_empty() {
+            out.text(k)?;
+        } else {
+            out.text(&format!("{k} {v}"))?;
+        }
+    }
+    out.text("END_ORIGINAL_COORDINATE_SYSTEM")
+}
+
+fn prop_line<W: Write, F>(
+    out: &mut Out<'_, W>,
+    key: &str,
+    props: &[Property],
+    f: F,
+) -> Result<(), GocadError>
+where
+    F: Fn(&Property) -> Option<String>,
+{
+    let vals: Vec<Option<String>> = props.iter().map(&f).collect();
+    if vals.iter().all(Option::is_none) {
+        return Ok(());
+    }
+    let mut line = key.to_string();
+    for v in vals {
+        line.push(' ');
+        line.push_str(v.as_deref().unwrap_or(NONE));
+    }
+    out.text(&line)
+}
+
+fn write_properties<W: Write>(out: &mut Out<'_, W>, props: &[Property]) -> Result<(), GocadError> {
+    if props.is_empty() {
+        return Ok(());
+    }
+    prop_line(out, "PROPERTIES", props, |p| Some(quote_token(&p.name)))?;
+    if props.iter().any(|p| p.legal_range.is_some()) {
+        // A property without a range needs two placeholders.
+        prop_line(out, "PROP_LEGAL_RANGES", props, |p| {
+            Some(match &p.legal_range {
+                Some(r) => format!("{} {}", quote_token(&r[0]), quote_token(&r[1])),
+                None => format!("{NONE} {NONE}"),
+            })
+        })?;
+    }
+    prop_line(out, "NO_DATA_VALUES", props, |p| {
+        p.no_data.map(|v| {
+            let mut b = Vec::new();
+            format_f64(v, &mut b);
+            String::from_utf8_lossy(&b).into_owned()
+        })
+    })?;
+    prop_line(out, "PROPERTY_CLASSES", props, |p| {
+        p.class.as_deref().map(quote_token)
+    })?;
+    prop_line(out, "PROPERTY_KINDS", props, |p| {
+        p.kind.as_deref().map(quote_token)
+    })?;
+    prop_line(out, "PROPERTY_SUBCLASSES", props, |p| {
+        p.subclass.as_ref().map(|t| {
+            t.iter()
+                .map(|s| quote_token(s))
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+    })?;
+    prop_line(out, "ESIZES", props, |p| Some(p.esize.to_string()))?;
+    prop_line(out, "UNITS", props, |p| p.unit.as_deref().map(quote_token))
+}
+
+fn write_meta_head<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), GocadError> {
+    if let Some(s) = &m.geological_feature {
+        out.text(&format!("GEOLOGICAL_FEATURE {}", quote_value(s)))?;
+    }
+    if let Some(s) = &m.geological_type {
+        out.text(&format!("GEOLOGICAL_TYPE {}", quote_value(s)))?;
+    }
+    if let Some(s) = &m.stratigraphic_position {
+        out.text(&format!("STRATIGRAPHIC_POSITION {s}"))?;
+    }
+    for l in &m.extra_lines {
+        out.text(l)?;
+    }
+    Ok(())
+}
+
+fn write_class_headers<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), GocadError> {
+    for c in &m.class_headers {
+        out.text(&format!("PROPERTY_CLASS_HEADER {} {{", c.name))?;
+        for (k, v) in &c.entries {
+            out.text(&format!("{k}: {v}"))?;
+        }
+        out.text("}")?;
+    }
+    Ok(())
+}
+
+struct Body<'a> {
+    points: &'a [DVec3],
+    props: &'a [Property],
+    zsign: f64,
+    /// Primary file id of each vertex.
+    ids: Vec<u64>,
+    next_id: u64,
+}
+
+impl Body<'_> {
+    fn vertices<W: Write>(
+        &mut self,
+        out: &mut Out<'_, W>,
+        range: std::ops::Range<usize>,
+    ) -> Result<(), GocadError> {
+        let kw: &[u8] = if self.props.is_empty() {
+            b"VRTX "
+        } else {
+            b"PVRTX "
+        };
+        for i in range {
+            let p = self.points[i];
+            let id = self.next_id;
+            self.next_id += 1;
+            self.ids[i] = id;
+            let b = &mut out.buf;
+            b.extend_from_slice(kw);
+            push_u64(id, b);
+            b.push(b' ');
+            format_f64(p.x, b);
+            b.push(b' ');
+            format_f64(p.y, b);
+            b.push(b' ');
+            format_f64(p.z * self.zsign, b);
+            for pr in self.props {
+                for &v in &pr.values[i * pr.esize..(i + 1) * pr.esize] {
+                    b.push(b' ');
+                    format_f64(v, b);
+                }
+            }
+            out.line_done()?;
+        }
+        Ok(())
+    }
+
+    /// ATOM lines for vertices referenced by `elems` but owned by another part; returns
+    /// the id to use for each such vertex in this part.
+    fn atoms<W: Write>(
+        &mut self,
+        out: &mut Out<'_, W>,
+        range: &std::ops::Range<usize>,
+        elems: impl Iterator<Item = usize>,
+    ) -> Result<HashMap<usize, u64>, GocadError> {
+        let mut map = HashMap::new();
+        for v in elems {
+            if range.contains(&v) || map.contains_key(&v) {
+                continue;
+            }
+            let id = self.next_id;
+            self.next_id += 1;
+            map.insert(v, id);
+            let b = &mut out.buf;
+            b.extend_from_slice(b"ATOM ");
+            push_u64(id, b);
+            b.push(b' ');
+            push_u64(self.ids[v], b);
+            out.line_done()?;
+        }
+        Ok(map)
+    }
+}
+
+fn write_object<W: Write>(out: &mut Out<'_, W>, o: &Object) -> Result<(), GocadError> {
+    out.text(&format!("GOCAD {} 1", o.kind()))?;
+    out.text("HEADER {")?;
+    let h = o.header();
+    out.text(&format!("name:{}", h.name))?;
+    for (k, v) in &h.entries {
+        out.text(&format!("{k}:{v}"))?;
+    }
+    out.text("}")?;
+    if let Some(c) = o.crs() {
+        write_crs(out, c)?;
+    }
+    write_meta_head(out, o.meta())?;
+    write_properties(out, o.properties())?;
+    write_class_headers(out, o.meta())?;
+    let zsign = match o.crs().map(|c| c.zpositive) {
+        Some(ZPositive::Depth) => -1.0,
+        _ => 1.0,
+    };
+    let mut body = Body {
+        points: o.points(),
+        props: o.properties(),
+        zsign,
+        ids: vec![0; o.vertex_count()],
+        next_id: 1,
+    };
+    match o {
+        Object::VSet(v) => body.vertices(out, 0..v.points.len())?,
+        Object::PLine(l) => {
+            for part in &l.parts {
+                out.text("ILINE")?;
+                body.vertices(out, part.vertices.clone())?;
+                let foreign = body.atoms(
+                    out,
+                    &part.vertices,
+                    part.segments.iter().flat_map(|s| s.iter().copied()),
+                )?;
+                for s in &part.segments {
+                    let b = &mut out.buf;
+                    b.extend_from_slice(b"SEG");
+                    for &v in s {
+                        b.push(b' ');
+                        push_u64(foreign.get(&v).copied().unwrap_or(body.ids[v]), b);
+                    }
+                    out.line_done()?;
+                }
+            }
+        }
+        Object::TSurf(t) => {
+            for part in &t.parts {
+                out.text("TFACE")?;
+                body.vertices(out, part.vertices.clone())?;
+                let foreign = body.atoms(
+                    out,
+                    &part.vertices,
+                    part.triangles.iter().flat_map(|s| s.iter().copied()),
+                )?;
+                for tr in &part.triangles {
+                    let b = &mut out.buf;
+                    b.extend_from_slice(b"TRGL");
+                    for &v in tr {
+                        b.push(b' ');
+                        push_u64(foreign.get(&v).copied().unwrap_or(body.ids[v]), b);
+                    }
+                    out.line_done()?;
+                }
+            }
+            for &s in &t.bstones {
+                out.buf.extend_from_slice(b"BSTONE ");
+                push_u64(body.ids[s], &mut out.buf);
+                out.line_done()?;
+            }
+            for b in &t.borders {
+                let id = body.next_id;
+                body.next_id += 1;
+                let buf = &mut out.buf;
+                buf.extend_from_slice(b"BORDER ");
+                push_u64(id, buf);
+                buf.push(b' ');
+                push_u64(body.ids[b.from], buf);
+                buf.push(b' ');
+                push_u64(body.ids[b.to], buf);
+                out.line_done()?;
+            }
+        }
+    }
+    out.text("END")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gocad::{TSurf, VSet};
+
+    fn fmt(v: f64) -> String {
+        let mut b = Vec::new();
+        format_f64(v, &mut b);
+        String::from_utf8(b).unwrap()
+    }
+
+    #[test]
+    fn format_f64_shortest_roundtrip() {
+        for v in [
+            0.0,
+            -0.0,
+            314590.0,
+            6_074_550.224_121_094,
+            0.1,
+            1e16,
+            1.5e-7,
+            -44070.2578125,
+            f64::MAX,
+            f64::MIN_POSITIVE,
+            5e-324,
+        ] {
+            let s = fmt(v);
+            let back: f64 = s.parse().unwrap();
+            assert_eq!(back.to_bits(), v.to_bits(), "{v:e} -> {s}");
+        }
+        assert_eq!(fmt(314590.0), "314590");
+        assert_eq!(fmt(0.1), "0.1");
+        assert_eq!(fmt(6_074_550.224_121_094), "6074550.224121094");
+    }
+
+    #[test]
+    fn writer_rejects_bad_triangle_index_and_nan() {
+        let ts = TSurf::from_triangles("t", vec![DVec3::ZERO; 3], vec![[0, 1, 3]]);
+        let e = write(&mut Vec::new(), &[ts.into()]).unwrap_err();
+        assert!(e.to_string().contains("vertex 3"), "{e}");
+        let v = VSet::new("v", vec![DVec3::new(f64::NAN, 0.0, 0.0)]);
+        assert!(write(&mut Vec::new(), &[v.into()]).is_err());
+    }
+}
