@@ -1,10 +1,32 @@
-//! Placeholder: this module is being written.
+//! GIS inputs: map traces and strike/dip stations from Shapefiles and CSV, DEMs from ESRI
+//! ASCII grids and GeoTIFF, `.prj` CRS text, draping lines on a DEM and tying stations to
+//! draped traces.
+//!
+//! Conventions: coordinates are `f64`, x = east, y = north, z = up, in the units of the
+//! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
+//! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
+//!
+//! The file formats and field-name conventions are specified in `formats/stations.md`
+//! and `formats/dem.md`.
 
-/// Errors of this area.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum GisError {
-    /// An I/O error.
-    #[error(transparent)]
-    Io(#[from] std::io::Error),
-}
+mod attr;
+mod crs;
+mod csv;
+pub mod dem;
+mod drape;
+mod error;
+mod shp;
+mod station;
+mod tie;
+
+pub use attr::AttrValue;
+pub use crs::Crs;
+pub use csv::{read_stations_csv, write_stations_csv};
+pub use dem::{Dem, GeoTransform, SampleError};
+pub use drape::{drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, Spacing};
+pub use error::{GisError, Location, SourceRef};
+pub use shp::{
+    read_stations_shp, read_traces, write_stations_shp, write_traces, Trace, TraceOptions,
+};
+pub use station::{Station, StationOptions};
+pub use tie::{tie, Tie, TieOptions};

@@ -1,0 +1,289 @@
+//! GeoTIFF reader and writer on top of the `tiff` crate: the GeoTIFF tags (pixel scale,
+//! tiepoint, transformation, GeoKey directory) and GDAL's nodata tag.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use tiff::decoder::{Decoder, DecodingResult, Limits};
+use tiff::encoder::{colortype, TiffEncoder};
+use tiff::tags::Tag;
+use tiff::ColorType;
+
+use super::{Dem, GeoTransform};
+use crate::gis::error::{GisError, IoContext};
+
+/// The sample type of a written GeoTIFF.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum TiffSampleType {
+    /// 32-bit IEEE float (half the size; values rounded to f32).
+    F32,
+    /// 64-bit IEEE float (exact).
+    #[default]
+    F64,
+}
+
+/// GeoKey ids used here (GeoTIFF 1.1).
+const GT_MODEL_TYPE: u16 = 1024;
+const GT_RASTER_TYPE: u16 = 1025;
+const GEOGRAPHIC_TYPE: u16 = 2048;
+const PROJECTED_CS_TYPE: u16 = 3072;
+const RASTER_PIXEL_IS_POINT: u16 = 2;
+
+/// Images larger than this (decoded bytes) are refused.
+const MAX_DECODED_BYTES: usize = 4 << 30;
+
+fn tiff_err(path: &Path) -> impl Fn(tiff::TiffError) -> GisError + '_ {
+    move |source| GisError::Tiff {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn unsupported(path: &Path, message: String) -> GisError {
+    GisError::Unsupported {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// The GeoKeys this reader uses: `(key, value)` of directly stored SHORT keys.
+pub(crate) fn geokeys(dir: &[u16]) -> Vec<(u16, u16)> {
+    if dir.len() < 4 {
+        return Vec::new();
+    }
+    let n = dir[3] as usize;
+    (0..n)
+        .filter_map(|k| dir.get(4 + 4 * k..8 + 4 * k))
+        .filter(|e| e[1] == 0)
+        .map(|e| (e[0], e[3]))
+        .collect()
+}
+
+pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
+    let f = File::open(path).at(path)?;
+    let mut limits = Limits::default();
+    limits.decoding_buffer_size = MAX_DECODED_BYTES;
+    limits.intermediate_buffer_size = MAX_DECODED_BYTES;
+    let te = tiff_err(path);
+    let mut dec = Decoder::new(BufReader::new(f))
+        .map_err(&te)?
+        .with_limits(limits);
+    let (w, h) = dec.dimensions().map_err(&te)?;
+    match dec.colortype().map_err(&te)? {
+        ColorType::Gray(_) => {}
+        other => {
+            return Err(unsupported(
+                path,
+                format!("colour type {other:?}; a DEM needs a single band"),
+            ))
+        }
+    }
+    let f64v =
+        |tag: Tag, dec: &mut Decoder<BufReader<File>>| -> Result<Option<Vec<f64>>, GisError> {
+            match dec.find_tag(tag).map_err(&te)? {
+                Some(v) => Ok(Some(v.into_f64_vec().map_err(&te)?)),
+                None => Ok(None),
+            }
+        };
+    let scale = f64v(Tag::ModelPixelScaleTag, &mut dec)?;
+    let tie = f64v(Tag::ModelTiepointTag, &mut dec)?;
+    let mtx = f64v(Tag::ModelTransformationTag, &mut dec)?;
+    let keys = match dec.find_tag(Tag::GeoKeyDirectoryTag).map_err(&te)? {
+        Some(v) => geokeys(&v.into_u16_vec().map_err(&te)?),
+        None => Vec::new(),
+    };
+    let nodata_text = match dec.find_tag(Tag::GdalNodata).map_err(&te)? {
+        Some(v) => Some(v.into_string().map_err(&te)?),
+        None => None,
+    };
+    let img = dec.read_image().map_err(&te)?;
+    let (data, is_f32): (Vec<f64>, bool) = match img {
+        DecodingResult::U8(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::U16(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::U32(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::U64(v) => (v.into_iter().map(|x| x as f64).collect(), false),
+        DecodingResult::I8(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::I16(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::I32(v) => (v.into_iter().map(f64::from).collect(), false),
+        DecodingResult::I64(v) => (v.into_iter().map(|x| x as f64).collect(), false),
+        DecodingResult::F16(v) => (v.into_iter().map(|x| x.to_f64()).collect(), true),
+        DecodingResult::F32(v) => (v.into_iter().map(f64::from).collect(), true),
+        DecodingResult::F64(v) => (v, false),
+    };
+    let (w, h) = (w as usize, h as usize);
+    if data.len() != w * h {
+        return Err(unsupported(
+            path,
+            format!(
+                "{} samples for {w} x {h} pixels (several bands?)",
+                data.len()
+            ),
+        ));
+    }
+    let mut t = if let Some(m) = mtx {
+        if m.len() < 16 {
+            return Err(GisError::Dem {
+                path: path.to_path_buf(),
+                line: None,
+                message: "ModelTransformation needs 16 values".into(),
+            });
+        }
+        if m[1] != 0.0 || m[4] != 0.0 {
+            return Err(unsupported(
+                path,
+                "a rotated or sheared raster (ModelTransformation with rotation terms)".into(),
+            ));
+        }
+        GeoTransform {
+            x0: m[3],
+            y0: m[7],
+            dx: m[0],
+            dy: m[5],
+        }
+    } else {
+        let (Some(s), Some(tp)) = (scale, tie) else {
+            return Err(GisError::Dem {
+                path: path.to_path_buf(),
+                line: None,
+                message: "no georeferencing (needs ModelPixelScale + ModelTiepoint, or ModelTransformation)".into(),
+            });
+        };
+        if s.len() < 2 || tp.len() < 6 {
+            return Err(GisError::Dem {
+                path: path.to_path_buf(),
+                line: None,
+                message: "short ModelPixelScale or ModelTiepoint".into(),
+            });
+        }
+        if tp.len() > 6 {
+            return Err(unsupported(
+                path,
+                "several tiepoints (ground control points) instead of a pixel scale".into(),
+            ));
+        }
+        GeoTransform {
+            x0: tp[3] - tp[0] * s[0],
+            y0: tp[4] + tp[1] * s[1],
+            dx: s[0],
+            dy: -s[1],
+        }
+    };
+    if !(t.dx > 0.0 && t.dy < 0.0) {
+        return Err(unsupported(
+            path,
+            format!(
+                "cell size {} x {}: only north-up rasters (dx > 0, dy < 0)",
+                t.dx, t.dy
+            ),
+        ));
+    }
+    if keys
+        .iter()
+        .any(|&(k, v)| k == GT_RASTER_TYPE && v == RASTER_PIXEL_IS_POINT)
+    {
+        // The tiepoint names the centre of pixel (0, 0): move to its corner.
+        t.x0 -= 0.5 * t.dx;
+        t.y0 -= 0.5 * t.dy;
+    }
+    let epsg = keys
+        .iter()
+        .find(|&&(k, v)| k == PROJECTED_CS_TYPE && v != 0 && v != 32767)
+        .or_else(|| {
+            keys.iter()
+                .find(|&&(k, v)| k == GEOGRAPHIC_TYPE && v != 0 && v != 32767)
+        })
+        .map(|&(_, v)| u32::from(v));
+    let nodata = match nodata_text {
+        Some(s) => {
+            let s = s.trim_matches(|c: char| c == '\0' || c.is_whitespace());
+            let v: f64 = s.parse().map_err(|_| GisError::Dem {
+                path: path.to_path_buf(),
+                line: None,
+                message: format!("GDAL_NODATA {s:?} is not a number"),
+            })?;
+            // Compare in the sample type: an f32 raster's nodata is the nearest f32.
+            Some(if is_f32 { f64::from(v as f32) } else { v })
+        }
+        None => None,
+    };
+    Ok(Dem::new(w, h, t, data)?.with_nodata(nodata).with_epsg(epsg))
+}
+
+pub(super) fn write(dem: &Dem, path: &Path, sample: TiffSampleType) -> Result<(), GisError> {
+    let (w, h) = (
+        u32::try_from(dem.ncols).map_err(|_| unsupported(path, "more than 2^32 columns".into()))?,
+        u32::try_from(dem.nrows).map_err(|_| unsupported(path, "more than 2^32 rows".into()))?,
+    );
+    let t = dem.transform;
+    let scale = [t.dx, -t.dy, 0.0];
+    let tie = [0.0, 0.0, 0.0, t.x0, t.y0, 0.0];
+    let mut keys: Vec<[u16; 4]> = Vec::new();
+    let epsg = match dem.epsg {
+        Some(e) => Some(
+            u16::try_from(e)
+                .map_err(|_| unsupported(path, format!("EPSG code {e} does not fit a GeoKey")))?,
+        ),
+        None => None,
+    };
+    if let Some(e) = epsg {
+        // EPSG geographic 2D CRSs are numbered 4000-4999; everything else is taken as projected.
+        let geographic = (4000..5000).contains(&e);
+        keys.push([GT_MODEL_TYPE, 0, 1, if geographic { 2 } else { 1 }]);
+        keys.push([GT_RASTER_TYPE, 0, 1, 1]);
+        keys.push([
+            if geographic {
+                GEOGRAPHIC_TYPE
+            } else {
+                PROJECTED_CS_TYPE
+            },
+            0,
+            1,
+            e,
+        ]);
+    } else {
+        keys.push([GT_RASTER_TYPE, 0, 1, 1]);
+    }
+    let mut dir: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
+    dir.extend(keys.iter().flatten());
+    let nodata = dem.nodata.map(|nd| match sample {
+        TiffSampleType::F32 => f64::from(nd as f32),
+        TiffSampleType::F64 => nd,
+    });
+    let nodata_text = nodata.map(|v| {
+        if v.is_nan() {
+            "nan".to_string()
+        } else {
+            format!("{v}")
+        }
+    });
+    crate::fsutil::write_atomic::<GisError, _>(path, |out| {
+        let te = tiff_err(path);
+        let mut enc = TiffEncoder::new(out).map_err(&te)?;
+        macro_rules! body {
+            ($ct:ty, $data:expr) => {{
+                let mut img = enc.new_image::<$ct>(w, h).map_err(&te)?;
+                let e = img.encoder();
+                e.write_tag(Tag::ModelPixelScaleTag, &scale[..])
+                    .map_err(&te)?;
+                e.write_tag(Tag::ModelTiepointTag, &tie[..]).map_err(&te)?;
+                e.write_tag(Tag::GeoKeyDirectoryTag, &dir[..])
+                    .map_err(&te)?;
+                if let Some(s) = &nodata_text {
+                    e.write_tag(Tag::GdalNodata, s.as_str()).map_err(&te)?;
+                }
+                img.write_data($data).map_err(&te)?;
+            }};
+        }
+        match sample {
+            TiffSampleType::F64 => body!(colortype::Gray64Float, &dem.data),
+            TiffSampleType::F32 => {
+                let v: Vec<f32> = dem.data.iter().map(|&x| x as f32).collect();
+                body!(colortype::Gray32Float, &v)
+            }
+        }
+        Ok(())
+    })
+    .map_err(|e| e.in_file(path))
+}

@@ -1,0 +1,466 @@
+//! Digital elevation models: a north-up grid with its geotransform, nodata and CRS,
+//! read from ESRI ASCII grids and GeoTIFF, written back to both, and sampled bilinearly.
+//!
+//! # Pixel-centre convention
+//!
+//! [`GeoTransform`] gives the top-left **corner** of the top-left cell (`x0`, `y0`) and
+//! the cell size (`dx > 0`, `dy < 0`). Cell `(row, col)` covers
+//! `[x0 + col dx, x0 + (col+1) dx] x [y0 + (row+1) dy, y0 + row dy]` and its value sits
+//! at its **centre** `(x0 + (col + 0.5) dx, y0 + (row + 0.5) dy)`. Bilinear sampling
+//! interpolates between the four surrounding centres. In the outer half-cell (between
+//! the outermost centres and the grid's edge) the sample is **clamped**: the coordinate
+//! that lies outside the centres is moved onto the outermost centre line, so the value
+//! is the linear interpolation along the edge (or the corner cell's value). Beyond the
+//! edge the sample is [`SampleError::OffDem`]. This is what GDAL and `scipy`'s
+//! `map_coordinates(mode="nearest")` do for the same grid.
+//!
+//! A cell is nodata when its value equals [`Dem::nodata`] or is NaN. A sample is
+//! [`SampleError::NoData`] when any of the cells it takes a non-zero weight from is
+//! nodata (so sampling exactly at a valid cell's centre next to a nodata cell works).
+
+mod ascii;
+mod geotiff;
+
+use std::path::Path;
+
+pub use geotiff::TiffSampleType;
+
+use super::error::GisError;
+
+/// The affine map from grid to map coordinates of a north-up raster (no rotation).
+///
+/// `x0`, `y0` is the top-left corner of the top-left cell; `dx > 0` is the cell width,
+/// `dy < 0` the (signed) cell height. See the module docs for the pixel-centre convention.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeoTransform {
+    /// x of the top-left corner of the top-left cell.
+    pub x0: f64,
+    /// y of the top-left corner of the top-left cell.
+    pub y0: f64,
+    /// Cell width (x step per column), > 0.
+    pub dx: f64,
+    /// Cell height (y step per row), < 0 (row 0 is the northernmost).
+    pub dy: f64,
+}
+
+impl GeoTransform {
+    /// The map position of the centre of cell `(row, col)`.
+    pub fn cell_centre(&self, row: usize, col: usize) -> (f64, f64) {
+        (
+            self.x0 + (col as f64 + 0.5) * self.dx,
+            self.y0 + (row as f64 + 0.5) * self.dy,
+        )
+    }
+}
+
+/// The map extent of a DEM (outer cell edges).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Extent {
+    /// West edge.
+    pub xmin: f64,
+    /// South edge.
+    pub ymin: f64,
+    /// East edge.
+    pub xmax: f64,
+    /// North edge.
+    pub ymax: f64,
+}
+
+/// Why a DEM could not be sampled at a point.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SampleError {
+    /// The point is outside the DEM's extent (or not finite).
+    #[error("point ({x}, {y}) is off the DEM (extent x {xmin}..{xmax}, y {ymin}..{ymax})")]
+    OffDem {
+        /// x of the point.
+        x: f64,
+        /// y of the point.
+        y: f64,
+        /// West edge of the DEM.
+        xmin: f64,
+        /// East edge of the DEM.
+        xmax: f64,
+        /// South edge of the DEM.
+        ymin: f64,
+        /// North edge of the DEM.
+        ymax: f64,
+    },
+    /// The point takes weight from a nodata cell.
+    #[error("point ({x}, {y}) falls on nodata (cell row {row}, column {col})")]
+    NoData {
+        /// x of the point.
+        x: f64,
+        /// y of the point.
+        y: f64,
+        /// Row of the nodata cell.
+        row: usize,
+        /// Column of the nodata cell.
+        col: usize,
+    },
+}
+
+/// A north-up elevation grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dem {
+    /// Number of columns (cells along x).
+    pub ncols: usize,
+    /// Number of rows (cells along y).
+    pub nrows: usize,
+    /// Grid-to-map transform (top-left corner, cell size).
+    pub transform: GeoTransform,
+    /// Cell values, row-major, row 0 = north, `nrows * ncols` long.
+    pub data: Vec<f64>,
+    /// The nodata value, if any (NaN cells are always nodata).
+    pub nodata: Option<f64>,
+    /// CRS as WKT (from a `.prj` beside the file), if any.
+    pub crs_wkt: Option<String>,
+    /// EPSG code (from the GeoTIFF GeoKeys or the `.prj` AUTHORITY), if any.
+    pub epsg: Option<u32>,
+}
+
+impl Dem {
+    /// A DEM from its parts, checked: sizes > 0, `data.len() == ncols * nrows`, `dx > 0`,
+    /// `dy < 0`, finite transform.
+    pub fn new(
+        ncols: usize,
+        nrows: usize,
+        transform: GeoTransform,
+        data: Vec<f64>,
+    ) -> Result<Dem, GisError> {
+        let bad = |m: String| GisError::InvalidInput {
+            what: "DEM".into(),
+            message: m,
+        };
+        if ncols == 0 || nrows == 0 {
+            return Err(bad(format!("{ncols} x {nrows} cells; both must be > 0")));
+        }
+        if ncols.checked_mul(nrows) != Some(data.len()) {
+            return Err(bad(format!(
+                "{ncols} x {nrows} cells but {} values",
+                data.len()
+            )));
+        }
+        let t = transform;
+        if !(t.x0.is_finite() && t.y0.is_finite() && t.dx.is_finite() && t.dy.is_finite())
+            || t.dx <= 0.0
+            || t.dy >= 0.0
+        {
+            return Err(bad(format!(
+                "transform {t:?}: need finite values, dx > 0 and dy < 0 (north-up)"
+            )));
+        }
+        Ok(Dem {
+            ncols,
+            nrows,
+            transform,
+            data,
+            nodata: None,
+            crs_wkt: None,
+            epsg: None,
+        })
+    }
+
+    /// Set the nodata value.
+    pub fn with_nodata(mut self, nodata: Option<f64>) -> Self {
+        self.nodata = nodata;
+        self
+    }
+
+    /// Set the CRS WKT (written as `.prj`); the EPSG code is taken from its AUTHORITY if present.
+    pub fn with_crs_wkt(mut self, wkt: Option<String>) -> Self {
+        if let Some(w) = &wkt {
+            self.epsg = self.epsg.or_else(|| super::crs::Crs::from_wkt(w).epsg);
+        }
+        self.crs_wkt = wkt;
+        self
+    }
+
+    /// Set the EPSG code.
+    pub fn with_epsg(mut self, epsg: Option<u32>) -> Self {
+        self.epsg = epsg;
+        self
+    }
+
+    /// Read a DEM, choosing the reader by extension: `.asc` (ESRI ASCII grid) or
+    /// `.tif`/`.tiff` (GeoTIFF). A `.prj` beside the file supplies [`Dem::crs_wkt`].
+    pub fn read_path(path: &Path) -> Result<Dem, GisError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
+        let mut dem = match ext.as_str() {
+            "asc" => ascii::read(path)?,
+            "tif" | "tiff" => geotiff::read(path)?,
+            _ => {
+                return Err(GisError::UnknownFormat {
+                    path: path.to_path_buf(),
+                    expected: ".asc (ESRI ASCII grid), .tif or .tiff (GeoTIFF)",
+                })
+            }
+        };
+        if let Some(prj) = super::shp::sidecar(path, "prj") {
+            let crs = super::crs::Crs::read_prj(&prj)?;
+            dem.epsg = dem.epsg.or(crs.epsg);
+            dem.crs_wkt = Some(crs.wkt);
+        }
+        Ok(dem)
+    }
+
+    /// Write an ESRI ASCII grid (`xllcorner`/`yllcorner`, `cellsize` when square cells
+    /// else `dx`/`dy`, `NODATA_value` when set), values in shortest round-trip form, and
+    /// a `.prj` beside it when [`Dem::crs_wkt`] is set. NaN cells are written as the
+    /// nodata value (an error if there is none). Written atomically.
+    pub fn write_asc(&self, path: &Path) -> Result<(), GisError> {
+        ascii::write(self, path)?;
+        self.write_prj(path)
+    }
+
+    /// Write a GeoTIFF with f64 samples (exact), see [`Dem::write_geotiff_with`].
+    pub fn write_geotiff(&self, path: &Path) -> Result<(), GisError> {
+        self.write_geotiff_with(path, TiffSampleType::F64)
+    }
+
+    /// Write a striped, uncompressed GeoTIFF with f32 or f64 samples: ModelPixelScale,
+    /// ModelTiepoint (PixelIsArea, corner of the top-left cell), GeoKeys (raster type,
+    /// and model type + EPSG code when [`Dem::epsg`] is set), GDAL_NODATA when set, and
+    /// a `.prj` beside it when [`Dem::crs_wkt`] is set. Written atomically.
+    pub fn write_geotiff_with(&self, path: &Path, sample: TiffSampleType) -> Result<(), GisError> {
+        geotiff::write(self, path, sample)?;
+        self.write_prj(path)
+    }
+
+    fn write_prj(&self, path: &Path) -> Result<(), GisError> {
+        if let Some(w) = &self.crs_wkt {
+            super::error::write_bytes_atomic(&path.with_extension("prj"), w.as_bytes())?;
+        }
+        Ok(())
+    }
+
+    /// The cell size `(dx, |dy|)`.
+    pub fn cell_size(&self) -> (f64, f64) {
+        (self.transform.dx, -self.transform.dy)
+    }
+
+    /// The outer edges of the grid.
+    pub fn extent(&self) -> Extent {
+        let t = &self.transform;
+        Extent {
+            xmin: t.x0,
+            xmax: t.x0 + self.ncols as f64 * t.dx,
+            ymin: t.y0 + self.nrows as f64 * t.dy,
+            ymax: t.y0,
+        }
+    }
+
+    /// Whether `v` is a nodata value (equal to [`Dem::nodata`] or NaN).
+    #[inline]
+    pub fn is_nodata(&self, v: f64) -> bool {
+        v.is_nan() || self.nodata == Some(v)
+    }
+
+    /// The value of cell `(row, col)`, `None` when outside the grid.
+    pub fn get(&self, row: usize, col: usize) -> Option<f64> {
+        (row < self.nrows && col < self.ncols).then(|| self.data[row * self.ncols + col])
+    }
+
+    /// The number of nodata cells.
+    pub fn nodata_count(&self) -> usize {
+        self.data.iter().filter(|&&v| self.is_nodata(v)).count()
+    }
+
+    /// The smallest and largest valid values, `None` when every cell is nodata.
+    pub fn z_range(&self) -> Option<(f64, f64)> {
+        self.data
+            .iter()
+            .filter(|&&v| !self.is_nodata(v))
+            .fold(None, |acc, &v| match acc {
+                None => Some((v, v)),
+                Some((a, b)) => Some((a.min(v), b.max(v))),
+            })
+    }
+
+    /// Bilinear elevation at map position `(x, y)` with the pixel-centre convention and
+    /// clamping in the outer half-cell (see the module docs).
+    #[inline]
+    pub fn sample_bilinear(&self, x: f64, y: f64) -> Result<f64, SampleError> {
+        let t = &self.transform;
+        let (nc, nr) = (self.ncols, self.nrows);
+        let u = (x - t.x0) / t.dx;
+        let v = (y - t.y0) / t.dy;
+        // Written so that NaN fails the test.
+        if !(u >= 0.0 && u <= nc as f64 && v >= 0.0 && v <= nr as f64) {
+            let e = self.extent();
+            return Err(SampleError::OffDem {
+                x,
+                y,
+                xmin: e.xmin,
+                xmax: e.xmax,
+                ymin: e.ymin,
+                ymax: e.ymax,
+            });
+        }
+        let fu = (u - 0.5).clamp(0.0, (nc - 1) as f64);
+        let fv = (v - 0.5).clamp(0.0, (nr - 1) as f64);
+        let c0 = (fu as usize).min(nc.saturating_sub(2));
+        let r0 = (fv as usize).min(nr.saturating_sub(2));
+        let c1 = (c0 + 1).min(nc - 1);
+        let r1 = (r0 + 1).min(nr - 1);
+        let a = fu - c0 as f64;
+        let b = fv - r0 as f64;
+        let z00 = self.data[r0 * nc + c0];
+        let z01 = self.data[r0 * nc + c1];
+        let z10 = self.data[r1 * nc + c0];
+        let z11 = self.data[r1 * nc + c1];
+        let check = |z: f64, w: f64, row: usize, col: usize| -> Result<f64, SampleError> {
+            if self.is_nodata(z) {
+                if w > 0.0 {
+                    return Err(SampleError::NoData { x, y, row, col });
+                }
+                return Ok(0.0);
+            }
+            Ok(z)
+        };
+        let z00 = check(z00, (1.0 - a) * (1.0 - b), r0, c0)?;
+        let z01 = check(z01, a * (1.0 - b), r0, c1)?;
+        let z10 = check(z10, (1.0 - a) * b, r1, c0)?;
+        let z11 = check(z11, a * b, r1, c1)?;
+        let top = (1.0 - a) * z00 + a * z01;
+        let bot = (1.0 - a) * z10 + a * z11;
+        Ok((1.0 - b) * top + b * bot)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plane_dem() -> Dem {
+        // z = 2x + 3y + 1 sampled at cell centres: bilinear reproduces a plane exactly.
+        let t = GeoTransform {
+            x0: 100.0,
+            y0: 200.0,
+            dx: 10.0,
+            dy: -5.0,
+        };
+        let (nc, nr) = (7, 4);
+        let mut data = Vec::new();
+        for r in 0..nr {
+            for c in 0..nc {
+                let (x, y) = t.cell_centre(r, c);
+                data.push(2.0 * x + 3.0 * y + 1.0);
+            }
+        }
+        Dem::new(nc, nr, t, data).unwrap()
+    }
+
+    #[test]
+    fn dem_sample_bilinear_reproduces_plane_inside_centres() {
+        let d = plane_dem();
+        for &(x, y) in &[
+            (105.0, 197.5),
+            (123.4, 190.1),
+            (164.9, 182.5),
+            (140.0, 185.0),
+        ] {
+            let z = d.sample_bilinear(x, y).unwrap();
+            let want = 2.0 * x + 3.0 * y + 1.0;
+            assert!(
+                (z - want).abs() < 1e-9,
+                "at ({x}, {y}) wanted {want} got {z}"
+            );
+        }
+    }
+
+    #[test]
+    fn dem_sample_bilinear_clamps_outer_half_cell_and_rejects_outside() {
+        let d = plane_dem();
+        // West edge x=100 is half a cell west of the first centre x=105: clamped to x=105.
+        let z = d.sample_bilinear(100.0, 190.0).unwrap();
+        assert!(
+            (z - (2.0 * 105.0 + 3.0 * 190.0 + 1.0)).abs() < 1e-9,
+            "got {z}"
+        );
+        // The corner takes the corner cell's value.
+        assert_eq!(
+            d.sample_bilinear(170.0, 180.0).unwrap(),
+            d.get(3, 6).unwrap()
+        );
+        for &(x, y) in &[
+            (99.999, 190.0),
+            (170.001, 190.0),
+            (150.0, 200.001),
+            (150.0, 179.999),
+            (f64::NAN, 190.0),
+        ] {
+            assert!(
+                matches!(d.sample_bilinear(x, y), Err(SampleError::OffDem { .. })),
+                "({x}, {y})"
+            );
+        }
+    }
+
+    #[test]
+    fn dem_sample_bilinear_nodata_only_with_weight() {
+        let mut d = plane_dem().with_nodata(Some(-9999.0));
+        d.data[1 * 7 + 2] = -9999.0; // row 1, col 2, centre (125, 192.5)
+        let e = d.sample_bilinear(124.0, 192.0).unwrap_err();
+        assert_eq!(
+            e,
+            SampleError::NoData {
+                x: 124.0,
+                y: 192.0,
+                row: 1,
+                col: 2
+            }
+        );
+        // Exactly at the neighbouring centre (135, 192.5): zero weight on the nodata cell.
+        let z = d.sample_bilinear(135.0, 192.5).unwrap();
+        assert_eq!(z, d.get(1, 3).unwrap());
+        d.data[0] = f64::NAN;
+        assert!(matches!(
+            d.sample_bilinear(101.0, 199.0),
+            Err(SampleError::NoData { row: 0, col: 0, .. })
+        ));
+    }
+
+    #[test]
+    fn dem_single_cell_is_constant() {
+        let d = Dem::new(
+            1,
+            1,
+            GeoTransform {
+                x0: 0.0,
+                y0: 1.0,
+                dx: 1.0,
+                dy: -1.0,
+            },
+            vec![42.0],
+        )
+        .unwrap();
+        assert_eq!(d.sample_bilinear(0.3, 0.9).unwrap(), 42.0);
+        assert_eq!(
+            d.extent(),
+            Extent {
+                xmin: 0.0,
+                ymin: 0.0,
+                xmax: 1.0,
+                ymax: 1.0
+            }
+        );
+    }
+
+    #[test]
+    fn dem_new_rejects_bad_shapes() {
+        let t = GeoTransform {
+            x0: 0.0,
+            y0: 0.0,
+            dx: 1.0,
+            dy: -1.0,
+        };
+        assert!(Dem::new(2, 2, t, vec![0.0; 3]).is_err());
+        assert!(Dem::new(2, 2, GeoTransform { dy: 1.0, ..t }, vec![0.0; 4]).is_err());
+        assert!(Dem::new(0, 2, t, vec![]).is_err());
+    }
+}

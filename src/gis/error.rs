@@ -1,0 +1,295 @@
+//! The error type of the GIS inputs, sorted by who is at fault.
+
+use std::fmt;
+use std::io;
+use std::path::{Path, PathBuf};
+
+use super::drape::DrapeError;
+
+/// Where a record came from: a file and a feature index or a CSV line, for messages.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SourceRef {
+    /// The file the record was read from.
+    pub path: PathBuf,
+    /// The record inside the file.
+    pub location: Location,
+}
+
+/// The position of a record inside its file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Location {
+    /// A Shapefile feature (record), 0-based as in QGIS and GDAL.
+    Feature(usize),
+    /// A CSV line, 1-based; the header is line 1.
+    Line(u64),
+    /// An object built in memory (not read from a file); its index in the input slice.
+    Index(usize),
+}
+
+impl SourceRef {
+    /// A Shapefile feature.
+    pub fn feature(path: &Path, index: usize) -> Self {
+        SourceRef {
+            path: path.to_path_buf(),
+            location: Location::Feature(index),
+        }
+    }
+    /// A CSV line.
+    pub fn line(path: &Path, line: u64) -> Self {
+        SourceRef {
+            path: path.to_path_buf(),
+            location: Location::Line(line),
+        }
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Location::Feature(i) => write!(f, "feature {i}"),
+            Location::Line(l) => write!(f, "line {l}"),
+            Location::Index(i) => write!(f, "item {i}"),
+        }
+    }
+}
+
+impl fmt::Display for SourceRef {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}, {}", self.path.display(), self.location)
+    }
+}
+
+fn fmt_station(s: &Option<String>) -> String {
+    match s {
+        Some(id) => format!(" (station \"{id}\")"),
+        None => String::new(),
+    }
+}
+
+fn fmt_path(p: &Path) -> String {
+    if p.as_os_str().is_empty() {
+        "(file unknown)".to_string()
+    } else {
+        p.display().to_string()
+    }
+}
+
+fn fmt_line(l: &Option<u64>) -> String {
+    l.map(|l| format!(" line {l}:")).unwrap_or_default()
+}
+
+/// Errors reading GIS inputs (Shapefile, CSV, DEM, `.prj`) and writing them back.
+///
+/// Variants are grouped by who is at fault: the input data (format and content errors),
+/// the caller (usage), and the system (I/O). Each carries the path and, where relevant,
+/// the feature or line, the field and the offending value.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GisError {
+    // ---- the input file is wrong or incomplete ----
+    /// A file that belongs to a dataset is missing (a Shapefile's `.dbf` or `.shx`).
+    #[error("{}: the {what} file {} is missing (a Shapefile needs .shp, .shx and .dbf side by side)", fmt_path(.main), .path.display())]
+    MissingFile {
+        /// The file that was opened (e.g. the `.shp`).
+        main: PathBuf,
+        /// The missing sidecar file.
+        path: PathBuf,
+        /// What the missing file is (".dbf attribute table", ".shx index").
+        what: &'static str,
+    },
+    /// The Shapefile could not be decoded.
+    #[error("{}: not a valid Shapefile: {source}", fmt_path(.path))]
+    Shapefile {
+        /// The `.shp` file.
+        path: PathBuf,
+        /// The decoder's error.
+        #[source]
+        source: shapefile::Error,
+    },
+    /// The Shapefile holds a geometry type this reader does not take.
+    #[error("{}: {}holds {found} geometry, expected {expected}", fmt_path(.path), .feature.map(|f| format!("feature {f} ")).unwrap_or_default())]
+    UnsupportedShape {
+        /// The `.shp` file.
+        path: PathBuf,
+        /// The feature, when one feature differs from the file's type.
+        feature: Option<usize>,
+        /// The shape type found.
+        found: String,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// A geometry is unusable: an empty part, fewer than 2 distinct vertices, a NaN.
+    #[error("{}, feature {feature}{}: {reason}", fmt_path(.path), .part.map(|p| format!(" part {p}")).unwrap_or_default())]
+    BadGeometry {
+        /// The file.
+        path: PathBuf,
+        /// The feature (0-based).
+        feature: usize,
+        /// The part of a multipart feature (0-based), when relevant.
+        part: Option<usize>,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A field named in the options is not in the file.
+    #[error("{}: no field \"{field}\" (the {role} field); the file has: {}", fmt_path(.path), .available.join(", "))]
+    MissingField {
+        /// The file.
+        path: PathBuf,
+        /// The field name asked for.
+        field: String,
+        /// What the field was for ("dip", "x", ...).
+        role: &'static str,
+        /// The fields the file has.
+        available: Vec<String>,
+    },
+    /// No field was given for a role and none of the common names was found.
+    #[error("{}: no {role} field given and none of the usual names found (tried {}); the file has: {}; name it in the options", fmt_path(.path), .tried.join(", "), .available.join(", "))]
+    NoField {
+        /// The file.
+        path: PathBuf,
+        /// What the field is for ("dip", "dip direction or strike", ...).
+        role: &'static str,
+        /// The names that were tried (case-insensitively).
+        tried: Vec<&'static str>,
+        /// The fields the file has.
+        available: Vec<String>,
+    },
+    /// A field value is invalid (out of range, not a number, empty, NaN).
+    #[error("{at}{}, field \"{field}\": value {value:?} {reason}", fmt_station(.station))]
+    InvalidValue {
+        /// The file and feature or line.
+        at: SourceRef,
+        /// The station or trace id, when known.
+        station: Option<String>,
+        /// The field.
+        field: String,
+        /// The offending value as written in the file.
+        value: String,
+        /// Why it is rejected.
+        reason: String,
+    },
+    /// The CSV file could not be parsed.
+    #[error("{}:{} CSV error: {source}", fmt_path(.path), fmt_line(.line))]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The line, when known.
+        line: Option<u64>,
+        /// The parser's error.
+        #[source]
+        source: ::csv::Error,
+    },
+    /// A DEM file is malformed (bad header, wrong number of values, bad tags).
+    #[error("{}:{} invalid DEM: {message}", fmt_path(.path), fmt_line(.line))]
+    Dem {
+        /// The file.
+        path: PathBuf,
+        /// The line (ASCII grids), when known.
+        line: Option<u64>,
+        /// What is wrong.
+        message: String,
+    },
+    /// The TIFF decoder or encoder failed.
+    #[error("{}: TIFF error: {source}", fmt_path(.path))]
+    Tiff {
+        /// The file.
+        path: PathBuf,
+        /// The decoder's error.
+        #[source]
+        source: tiff::TiffError,
+    },
+    /// A valid file uses a feature this reader does not support (a rotated GeoTIFF, several bands).
+    #[error("{}: unsupported: {message}", fmt_path(.path))]
+    Unsupported {
+        /// The file.
+        path: PathBuf,
+        /// What is not supported.
+        message: String,
+    },
+    /// Draping a trace failed (off the DEM or on nodata).
+    #[error("trace \"{trace}\": {source}")]
+    Drape {
+        /// The trace id.
+        trace: String,
+        /// The draping error.
+        #[source]
+        source: DrapeError,
+    },
+
+    // ---- the caller asked for something impossible ----
+    /// The file extension does not name a format this reader knows.
+    #[error("{}: unknown format (extension); expected {expected}", fmt_path(.path))]
+    UnknownFormat {
+        /// The file.
+        path: PathBuf,
+        /// The extensions that are understood.
+        expected: &'static str,
+    },
+    /// In-memory data given to a writer or constructor is invalid.
+    #[error("invalid {what}: {message}")]
+    InvalidInput {
+        /// What was being built or written.
+        what: String,
+        /// What is wrong.
+        message: String,
+    },
+
+    // ---- the system ----
+    /// Reading or writing a file failed.
+    #[error("{}: {source}", fmt_path(.path))]
+    Io {
+        /// The file (empty only if the error came from a context without a path).
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: io::Error,
+    },
+}
+
+impl From<io::Error> for GisError {
+    /// An I/O error without its path; every function of this module attaches the path
+    /// with [`GisError::in_file`] before returning.
+    fn from(source: io::Error) -> Self {
+        GisError::Io {
+            path: PathBuf::new(),
+            source,
+        }
+    }
+}
+
+impl GisError {
+    /// Attach `path` to an I/O error that has none (used around [`crate::fsutil::write_atomic`]).
+    pub fn in_file(self, path: &Path) -> Self {
+        match self {
+            GisError::Io { path: p, source } if p.as_os_str().is_empty() => GisError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            GisError::Tiff { path: p, source } if p.as_os_str().is_empty() => GisError::Tiff {
+                path: path.to_path_buf(),
+                source,
+            },
+            other => other,
+        }
+    }
+}
+
+/// `io::Result` -> `Result<_, GisError>` with the path.
+pub(crate) trait IoContext<T> {
+    fn at(self, path: &Path) -> Result<T, GisError>;
+}
+
+impl<T> IoContext<T> for io::Result<T> {
+    fn at(self, path: &Path) -> Result<T, GisError> {
+        self.map_err(|source| GisError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+/// Write `bytes` to `path` atomically, with the path in any error.
+pub(crate) fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), GisError> {
+    use std::io::Write;
+    crate::fsutil::write_atomic::<io::Error, _>(path, |w| w.write_all(bytes)).at(path)
+}
