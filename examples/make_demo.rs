@@ -79,7 +79,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     gis::write_stations_csv(&csv_path, &stations, Some(PRJ))?;
     gis::write_stations_shp(&out.join("stations.shp"), &stations, Some(PRJ))?;
-    std::fs::write(out.join("map.svg"), map_svg(&grid, &demo_traces, &demo_stations))?;
+    std::fs::write(
+        out.join("map.svg"),
+        map_svg(&grid, &demo_traces, &demo_stations),
+    )?;
     println!(
         "wrote {}: DEM {}x{} cells of {} m, {} traces, {} stations ({} overturned)",
         out.display(),

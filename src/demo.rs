@@ -92,7 +92,8 @@ impl FoldModel {
     }
     /// The stratigraphic function of horizon `h` (zero on the horizon, positive above).
     pub fn scalar(&self, h: usize, p: DVec3) -> f64 {
-        p.z - self.zref[h] - self.amplitude * self.phase(p).cos()
+        p.z - self.zref[h]
+            - self.amplitude * self.phase(p).cos()
             - self.plunge_gradient * (p.y - self.yc)
     }
     /// Its gradient: the (unnormalised) way-up normal of the horizon through `p`.
@@ -155,7 +156,11 @@ impl Grid {
     pub fn bilinear(&self, x: f64, y: f64) -> Option<f64> {
         let fc = (x - self.x0) / self.cell - 0.5;
         let fr = (self.ytop - y) / self.cell - 0.5;
-        if !(fc >= 0.0 && fr >= 0.0 && fc <= (self.ncols - 1) as f64 && fr <= (self.nrows - 1) as f64) {
+        if !(fc >= 0.0
+            && fr >= 0.0
+            && fc <= (self.ncols - 1) as f64
+            && fr <= (self.nrows - 1) as f64)
+        {
             return None;
         }
         let c = (fc.floor() as usize).min(self.ncols - 2);
@@ -237,10 +242,10 @@ impl Default for DemoModel {
                 yc,
                 zc: 1100.0,
                 zref: vec![1150.0, 1000.0],
-                amplitude: 240.0,
-                wavelength: 3600.0,
-                shear: 3.0,
-                plunge_gradient: 12f64.to_radians().tan(),
+                amplitude: 800.0,
+                wavelength: 5000.0,
+                shear: 1.1,
+                plunge_gradient: 25f64.to_radians().tan(),
             },
             fault_point: DVec3::new(xc + 1500.0, yc, 1100.0),
             fault: Orientation::from_dip_direction_deg(75.0, 120.0)
@@ -275,7 +280,8 @@ impl DemoModel {
         let river_y = -200.0 + 350.0 * (u / 900.0).sin() + 120.0 * (u / 330.0).cos();
         z -= 110.0 * (-((v - river_y) / 260.0).powi(2) / 2.0).exp();
         // Small-scale roughness: a few fixed sinusoids.
-        z += 9.0 * (u / 137.0 + 0.3).sin() * (v / 173.0).cos() + 5.0 * (u / 61.0).cos() * (v / 79.0 + 1.1).sin();
+        z += 9.0 * (u / 137.0 + 0.3).sin() * (v / 173.0).cos()
+            + 5.0 * (u / 61.0).cos() * (v / 79.0 + 1.1).sin();
         z
     }
 
@@ -345,7 +351,9 @@ impl DemoModel {
                 let (px, py, tx, ty) = point_at(&tr.points, &cum, s);
                 let off = rng.range(-60.0, 60.0);
                 let (x, y) = (px - ty * off, py + tx * off);
-                let Some(z) = dem.bilinear(px, py) else { continue };
+                let Some(z) = dem.bilinear(px, py) else {
+                    continue;
+                };
                 let truth = match tr.horizon {
                     Some(_) => self.fold.orientation(DVec3::new(px, py, z)),
                     None => self.fault,
@@ -368,15 +376,25 @@ impl DemoModel {
         let mut tries = 0;
         while strays < 6 && tries < 10_000 {
             tries += 1;
-            let x = rng.range(self.x0 + 200.0, self.x0 + self.ncols as f64 * self.cell - 200.0);
-            let y = rng.range(self.ytop - self.nrows as f64 * self.cell + 200.0, self.ytop - 200.0);
+            let x = rng.range(
+                self.x0 + 200.0,
+                self.x0 + self.ncols as f64 * self.cell - 200.0,
+            );
+            let y = rng.range(
+                self.ytop - self.nrows as f64 * self.cell + 200.0,
+                self.ytop - 200.0,
+            );
             let far = traces.iter().all(|t| {
-                t.points.windows(2).all(|w| seg_dist(x, y, w[0], w[1]) > 400.0)
+                t.points
+                    .windows(2)
+                    .all(|w| seg_dist(x, y, w[0], w[1]) > 400.0)
             });
             if !far {
                 continue;
             }
-            let Some(z) = dem.bilinear(x, y) else { continue };
+            let Some(z) = dem.bilinear(x, y) else {
+                continue;
+            };
             let truth = self.fold.orientation(DVec3::new(x, y, z));
             out.push(DemoStation {
                 id: format!("S{:03}", out.len() + 1),
@@ -396,7 +414,11 @@ impl DemoModel {
 fn seg_dist(x: f64, y: f64, a: (f64, f64), b: (f64, f64)) -> f64 {
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 { (((x - a.0) * dx + (y - a.1) * dy) / l2).clamp(0.0, 1.0) } else { 0.0 };
+    let t = if l2 > 0.0 {
+        (((x - a.0) * dx + (y - a.1) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
     (x - a.0 - t * dx).hypot(y - a.1 - t * dy)
 }
 
@@ -412,7 +434,11 @@ fn cumulative_2d(p: &[(f64, f64)]) -> Vec<f64> {
 fn point_at(p: &[(f64, f64)], cum: &[f64], s: f64) -> (f64, f64, f64, f64) {
     let j = cum.partition_point(|&c| c <= s).clamp(1, p.len() - 1);
     let seg = cum[j] - cum[j - 1];
-    let t = if seg > 0.0 { (s - cum[j - 1]) / seg } else { 0.0 };
+    let t = if seg > 0.0 {
+        (s - cum[j - 1]) / seg
+    } else {
+        0.0
+    };
     let (a, b) = (p[j - 1], p[j]);
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
     let l = dx.hypot(dy).max(1e-300);
@@ -460,7 +486,12 @@ pub fn zero_contours(dem: &Grid, f: impl Fn(f64, f64, f64) -> f64) -> Vec<Vec<(f
     };
     for r in 0..nr - 1 {
         for c in 0..nc - 1 {
-            let v = [g[r * nc + c], g[r * nc + c + 1], g[(r + 1) * nc + c + 1], g[(r + 1) * nc + c]];
+            let v = [
+                g[r * nc + c],
+                g[r * nc + c + 1],
+                g[(r + 1) * nc + c + 1],
+                g[(r + 1) * nc + c],
+            ];
             // Edges in order: top (0-1), right (1-2), bottom (3-2), left (0-3).
             let e = [hid(r, c), vid(r, c + 1), hid(r + 1, c), vid(r, c)];
             let crosses = [
@@ -542,7 +573,11 @@ mod tests {
         let h = 1e-4;
         for (axis, e) in [DVec3::X, DVec3::Y, DVec3::Z].into_iter().enumerate() {
             let fd = (m.fold.scalar(0, p + e * h) - m.fold.scalar(0, p - e * h)) / (2.0 * h);
-            assert!((fd - g[axis]).abs() < 1e-6, "axis {axis}: fd {fd} vs {}", g[axis]);
+            assert!(
+                (fd - g[axis]).abs() < 1e-6,
+                "axis {axis}: fd {fd} vs {}",
+                g[axis]
+            );
         }
     }
 
@@ -561,7 +596,10 @@ mod tests {
         assert!(m.fold.distance_to_horizon(0, q).unwrap() < 1e-9);
         let n = m.fold.gradient(q).normalize();
         let off = m.fold.distance_to_horizon(0, q + n * 5.0).unwrap();
-        assert!((off - 5.0).abs() < 0.05, "5 m off along the normal measured {off}");
+        assert!(
+            (off - 5.0).abs() < 0.05,
+            "5 m off along the normal measured {off}"
+        );
         assert!(d0 > 0.0);
     }
 

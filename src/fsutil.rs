@@ -30,7 +30,27 @@ where
         fill(&mut w)?;
         w.flush()?;
     }
+    set_output_permissions(tmp.as_file(), path)?;
     tmp.persist(path).map_err(|e| E::from(e.error))?;
+    Ok(())
+}
+
+/// Temporary files are created private (0600); an output is an ordinary file: keep the
+/// permissions of the file it replaces, else make it readable by all (0644).
+fn set_output_permissions(file: &std::fs::File, dest: &Path) -> io::Result<()> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let perms = match std::fs::metadata(dest) {
+            Ok(m) => m.permissions(),
+            Err(_) => std::fs::Permissions::from_mode(0o644),
+        };
+        file.set_permissions(perms)?;
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, dest);
+    }
     Ok(())
 }
 
@@ -51,5 +71,16 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "temporary file left behind: {names:?}");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn write_atomic_output_is_world_readable() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("out.txt");
+        write_atomic::<io::Error, _>(&p, |w| w.write_all(b"x")).unwrap();
+        let mode = std::fs::metadata(&p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, 0o644, "mode {mode:o}");
     }
 }

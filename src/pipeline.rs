@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 use serde::Deserialize;
 
-use crate::gis::{self, Dem, DrapeOptions, Station, StationOptions, TieOptions, Trace, TraceOptions};
+use crate::gis::{
+    self, Dem, DrapeOptions, Station, StationOptions, TieOptions, Trace, TraceOptions,
+};
 use crate::gocad::{self, CoordinateSystem, Object, PLine, TSurf, VSet};
 use crate::orient::{interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample};
 use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
@@ -66,7 +68,7 @@ pub enum PipelineError {
         /// Northing.
         y: f64,
         /// What went wrong.
-        source: gis::DrapeError,
+        source: gis::SampleError,
     },
     /// A station's orientation is invalid.
     #[error("station {station:?} ({source_ref}): {source}")]
@@ -310,13 +312,21 @@ impl Config {
     pub fn new(traces: PathBuf, stations: PathBuf, dem: PathBuf, buffer: f64, width: f64) -> Self {
         Self {
             name: default_name(),
-            inputs: Inputs { traces, stations, dem },
+            inputs: Inputs {
+                traces,
+                stations,
+                dem,
+            },
             traces: TracesConfig::default(),
             stations: StationsConfig::default(),
             drape: DrapeConfig::default(),
             tie: TieConfig { buffer },
             orient: OrientConfig::default(),
-            ribbon: RibbonConfig { width, up_width: 0.0, row_spacing: default_row_spacing() },
+            ribbon: RibbonConfig {
+                width,
+                up_width: 0.0,
+                row_spacing: default_row_spacing(),
+            },
             output: OutputConfig::default(),
         }
     }
@@ -351,19 +361,39 @@ impl Config {
             message: format!("{key} = {v}: {why}"),
         };
         if !(self.tie.buffer.is_finite() && self.tie.buffer > 0.0) {
-            return Err(bad("tie.buffer", self.tie.buffer, "must be a distance > 0 metres"));
+            return Err(bad(
+                "tie.buffer",
+                self.tie.buffer,
+                "must be a distance > 0 metres",
+            ));
         }
         if !(self.ribbon.width.is_finite() && self.ribbon.width >= 0.0) {
-            return Err(bad("ribbon.width", self.ribbon.width, "must be a distance >= 0 metres"));
+            return Err(bad(
+                "ribbon.width",
+                self.ribbon.width,
+                "must be a distance >= 0 metres",
+            ));
         }
         if !(self.ribbon.up_width.is_finite() && self.ribbon.up_width >= 0.0) {
-            return Err(bad("ribbon.up_width", self.ribbon.up_width, "must be a distance >= 0 metres"));
+            return Err(bad(
+                "ribbon.up_width",
+                self.ribbon.up_width,
+                "must be a distance >= 0 metres",
+            ));
         }
         if self.ribbon.width + self.ribbon.up_width <= 0.0 {
-            return Err(bad("ribbon.width", self.ribbon.width, "the ribbon must have a width"));
+            return Err(bad(
+                "ribbon.width",
+                self.ribbon.width,
+                "the ribbon must have a width",
+            ));
         }
         if !(self.ribbon.row_spacing.is_finite() && self.ribbon.row_spacing > 0.0) {
-            return Err(bad("ribbon.row_spacing", self.ribbon.row_spacing, "must be a distance > 0 metres"));
+            return Err(bad(
+                "ribbon.row_spacing",
+                self.ribbon.row_spacing,
+                "must be a distance > 0 metres",
+            ));
         }
         if let Some(s) = self.drape.spacing {
             if !(s.is_finite() && s > 0.0) {
@@ -389,13 +419,17 @@ impl Config {
     fn station_options(&self) -> StationOptions {
         let s = &self.stations;
         let mut o = StationOptions::new();
-        let set = |o: StationOptions, f: &Option<String>, w: fn(StationOptions, String) -> StationOptions| match f {
+        let set = |o: StationOptions,
+                   f: &Option<String>,
+                   w: fn(StationOptions, String) -> StationOptions| match f {
             Some(v) => w(o, v.clone()),
             None => o,
         };
         o = set(o, &s.id_field, |o, v| o.with_id_field(v));
         o = set(o, &s.dip_field, |o, v| o.with_dip_field(v));
-        o = set(o, &s.dip_direction_field, |o, v| o.with_dip_direction_field(v));
+        o = set(o, &s.dip_direction_field, |o, v| {
+            o.with_dip_direction_field(v)
+        });
         o = set(o, &s.strike_field, |o, v| o.with_strike_field(v));
         o = set(o, &s.overturned_field, |o, v| o.with_overturned_field(v));
         o = set(o, &s.x_field, |o, v| o.with_x_field(v));
@@ -477,7 +511,12 @@ pub fn drape_traces(
     for t in traces {
         let points = gis::drape(&dem, &t.line, &opts).map_err(|source| PipelineError::Drape {
             trace: t.id.clone(),
-            source_ref: format!("{}, feature {} part {}", traces_path.display(), t.feature, t.part),
+            source_ref: format!(
+                "{}, feature {} part {}",
+                traces_path.display(),
+                t.feature,
+                t.part
+            ),
             dem: dem_path.to_path_buf(),
             source,
         })?;
@@ -506,7 +545,12 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
     }
-    let (dem, traces) = drape_traces(&cfg.inputs.traces, &cfg.inputs.dem, &trace_opts, cfg.drape.spacing)?;
+    let (dem, traces) = drape_traces(
+        &cfg.inputs.traces,
+        &cfg.inputs.dem,
+        &trace_opts,
+        cfg.drape.spacing,
+    )?;
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let stations = read_stations(&cfg.inputs.stations, &sopts)?;
@@ -529,15 +573,16 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
                 source,
             })?
             .with_overturned(st.overturned);
-        let z = gis::drape_point(&dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
-            station: st.id.clone(),
-            source_ref: st.source.to_string(),
-            x: st.x,
-            y: st.y,
-            source,
-        })?;
+        let z =
+            gis::drape_point(&dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
+                station: st.id.clone(),
+                source_ref: st.source.to_string(),
+                x: st.x,
+                y: st.y,
+                source,
+            })?;
         tied.push(TiedStation {
-            position: DVec3::new(st.x, st.y, z),
+            position: z,
             orientation,
             trace: tie.trace,
             s: tie.s,
@@ -587,14 +632,16 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             continue;
         }
         let at = arc_lengths(&t.points);
-        let orients = interpolate_along(&at, &samples, &along).map_err(|source| PipelineError::Orient {
-            trace: t.trace.id.clone(),
-            source,
-        })?;
-        let r = build_ribbon(&t.points, &orients, &ropts).map_err(|source| PipelineError::Ribbon {
-            trace: t.trace.id.clone(),
-            source,
-        })?;
+        let orients =
+            interpolate_along(&at, &samples, &along).map_err(|source| PipelineError::Orient {
+                trace: t.trace.id.clone(),
+                source,
+            })?;
+        let r =
+            build_ribbon(&t.points, &orients, &ropts).map_err(|source| PipelineError::Ribbon {
+                trace: t.trace.id.clone(),
+                source,
+            })?;
         if !r.upward_columns.is_empty() {
             warnings.push(format!(
                 "ribbon of trace {:?} points upward at {} of its {} vertices: the stations' \
@@ -614,7 +661,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             untied.join(", ")
         ));
     }
-    let crs = dem.crs_wkt.as_deref().map(|w| CoordinateSystem::new(&gis::Crs::from_wkt(w).name()));
+    let crs = gocad_crs(&dem);
     Ok(Model {
         traces,
         tied,
@@ -623,6 +670,19 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         crs,
         warnings,
     })
+}
+
+/// The GOCAD coordinate-system block for a DEM's CRS: its WKT name (spaces replaced by
+/// underscores, as GOCAD names are single tokens), or `None` when the DEM has no CRS.
+pub fn gocad_crs(dem: &Dem) -> Option<CoordinateSystem> {
+    let wkt = dem.crs_wkt.as_deref()?;
+    let crs = gis::Crs::from_wkt(wkt);
+    let name = match (crs.name, crs.epsg) {
+        (Some(n), _) => n.split_whitespace().collect::<Vec<_>>().join("_"),
+        (None, Some(e)) => format!("EPSG_{e}"),
+        (None, None) => return None,
+    };
+    Some(CoordinateSystem::new(&name))
 }
 
 /// Read stations from a `.shp` (Point) or `.csv` file, by extension.
@@ -646,11 +706,21 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<(VSet, PLine, Vec<TSurf>), 
         model.tied.iter().map(|t| t.position).collect(),
     );
     let dips = model.tied.iter().map(|t| t.orientation.dip_deg()).collect();
-    let azis = model.tied.iter().map(|t| t.orientation.dip_direction_deg()).collect();
+    let azis = model
+        .tied
+        .iter()
+        .map(|t| t.orientation.dip_direction_deg())
+        .collect();
     let pol = model
         .tied
         .iter()
-        .map(|t| if t.orientation.is_overturned() { -1.0 } else { 1.0 })
+        .map(|t| {
+            if t.orientation.is_overturned() {
+                -1.0
+            } else {
+                1.0
+            }
+        })
         .collect();
     let offs = model.tied.iter().map(|t| t.offset).collect();
     vs.add_property("dip", 1, dips)?;
@@ -710,10 +780,18 @@ pub struct Report {
 }
 
 /// Run a pipeline file. `out_dir` overrides `output.dir`.
-pub fn run(path: &Path, out_dir: Option<&Path>, progress: &mut dyn Progress) -> Result<Report, PipelineError> {
+pub fn run(
+    path: &Path,
+    out_dir: Option<&Path>,
+    progress: &mut dyn Progress,
+) -> Result<Report, PipelineError> {
     let mut cfg = Config::from_path(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-    cfg.resolve_paths(if base.as_os_str().is_empty() { Path::new(".") } else { &base });
+    cfg.resolve_paths(if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        &base
+    });
     if let Some(d) = out_dir {
         cfg.output.dir = d.to_path_buf();
     }
@@ -734,7 +812,10 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
         planned.push((out.dir.join(&out.traces), vec![Object::PLine(pl)]));
     }
     if !out.ribbons.is_empty() {
-        planned.push((out.dir.join(&out.ribbons), surfs.into_iter().map(Object::TSurf).collect()));
+        planned.push((
+            out.dir.join(&out.ribbons),
+            surfs.into_iter().map(Object::TSurf).collect(),
+        ));
     }
     for (p, _) in &planned {
         check_not_input(p, &inputs)?;
@@ -767,7 +848,9 @@ pub fn check_not_input(out: &Path, inputs: &[&PathBuf]) -> Result<(), PipelineEr
     if let Some(o) = canon(out) {
         for i in inputs {
             if canon(i).as_deref() == Some(o.as_path()) {
-                return Err(PipelineError::OutputIsInput { path: out.to_path_buf() });
+                return Err(PipelineError::OutputIsInput {
+                    path: out.to_path_buf(),
+                });
             }
         }
     }
@@ -800,7 +883,9 @@ width = 300.0
     #[test]
     fn config_unknown_key_is_named() {
         let text = MINIMAL.replace("width = 300.0", "width = 300.0\nwidht = 3");
-        let e = Config::from_toml(&text, Path::new("p.toml")).unwrap_err().to_string();
+        let e = Config::from_toml(&text, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("widht") && e.contains("p.toml"), "{e}");
     }
 
@@ -816,15 +901,22 @@ width = 300.0
                 .to_string();
             assert!(e.contains(key), "{to}: {e}");
         }
-        let e = Config::from_toml(&MINIMAL.replace("[tie]\nbuffer = 100.0\n", ""), Path::new("p.toml"))
-            .unwrap_err()
-            .to_string();
+        let e = Config::from_toml(
+            &MINIMAL.replace("[tie]\nbuffer = 100.0\n", ""),
+            Path::new("p.toml"),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("tie"), "{e}");
     }
 
     #[test]
     fn arc_lengths_closed_form() {
-        let p = [DVec3::ZERO, DVec3::new(3.0, 4.0, 0.0), DVec3::new(3.0, 4.0, 12.0)];
+        let p = [
+            DVec3::ZERO,
+            DVec3::new(3.0, 4.0, 0.0),
+            DVec3::new(3.0, 4.0, 12.0),
+        ];
         assert_eq!(arc_lengths(&p), vec![0.0, 5.0, 17.0]);
     }
 }

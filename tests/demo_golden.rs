@@ -20,7 +20,10 @@ fn demo_outputs_match_golden_and_read_back() {
     .unwrap();
     assert_eq!(report.outputs.len(), 3, "{report:?}");
     assert!(report.ribbons >= 3, "{report:?}");
-    assert!(report.untied >= 1, "the demo has stray stations: {report:?}");
+    assert!(
+        report.untied >= 1,
+        "the demo has stray stations: {report:?}"
+    );
 
     // Read back with the project's own reader: identical counts.
     let vs = gocad::read_path(&tmp.path().join("stations.vs")).unwrap();

@@ -182,15 +182,16 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "traces".into());
     let mut pl = PLine::from_polylines(&name, &lines);
-    pl.crs = dem
-        .crs_wkt
-        .as_deref()
-        .map(|w| gocad::CoordinateSystem::new(&georibbon::gis::Crs::from_wkt(w).name()));
+    pl.crs = pipeline::gocad_crs(&dem);
     gocad::write_path(&a.output, &[Object::PLine(pl)])
         .with_context(|| format!("writing {}", a.output.display()))?;
     if !quiet {
         let n: usize = lines.iter().map(Vec::len).sum();
-        println!("{} traces draped ({n} vertices); wrote {}", lines.len(), a.output.display());
+        println!(
+            "{} traces draped ({n} vertices); wrote {}",
+            lines.len(),
+            a.output.display()
+        );
     }
     Ok(())
 }
@@ -210,7 +211,13 @@ fn file_name(p: &Path) -> Result<(PathBuf, String)> {
 
 /// Run `georibbon ribbon`.
 pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
-    let mut cfg = Config::new(a.traces.clone(), a.stations.clone(), a.dem.clone(), a.buffer, a.width);
+    let mut cfg = Config::new(
+        a.traces.clone(),
+        a.stations.clone(),
+        a.dem.clone(),
+        a.buffer,
+        a.width,
+    );
     cfg.ribbon.up_width = a.up_width;
     cfg.ribbon.row_spacing = a.row_spacing;
     cfg.stations.dip_field = a.dip_field.clone();
@@ -235,7 +242,10 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     let model = pipeline::build(&cfg, &mut bars)?;
     let (vs, pl, surfs) = pipeline::to_gocad(&model, &cfg.name)?;
     let inputs = [&cfg.inputs.traces, &cfg.inputs.stations, &cfg.inputs.dem];
-    let mut planned = vec![(a.output.clone(), surfs.into_iter().map(Object::TSurf).collect::<Vec<_>>())];
+    let mut planned = vec![(
+        a.output.clone(),
+        surfs.into_iter().map(Object::TSurf).collect::<Vec<_>>(),
+    )];
     if let Some(p) = &a.stations_out {
         planned.push((p.clone(), vec![Object::VSet(vs)]));
     }

@@ -101,7 +101,9 @@ pub fn interpolate_along(
             KnotSpacing::ArcLength => s,
             KnotSpacing::Uniform => {
                 // Piecewise-linear map from arc length to station rank.
-                let j = knots_s.partition_point(|&k| k <= s).clamp(1, knots_s.len() - 1);
+                let j = knots_s
+                    .partition_point(|&k| k <= s)
+                    .clamp(1, knots_s.len() - 1);
                 let (a, b) = (knots_s[j - 1], knots_s[j]);
                 (j - 1) as f64 + (s - a) / (b - a)
             }
@@ -169,7 +171,9 @@ fn resolve_vertical_polarity(merged: &[(f64, DVec3)]) -> Vec<DVec3> {
         o.map(|o| o.is_vertical()).unwrap_or(false)
     };
     let mut normals: Vec<DVec3> = merged.iter().map(|m| m.1).collect();
-    let anchors: Vec<usize> = (0..normals.len()).filter(|&i| !vertical(normals[i])).collect();
+    let anchors: Vec<usize> = (0..normals.len())
+        .filter(|&i| !vertical(normals[i]))
+        .collect();
     if anchors.is_empty() {
         for i in 1..normals.len() {
             if normals[i].dot(normals[i - 1]) < 0.0 {
@@ -211,7 +215,11 @@ mod tests {
 
     #[test]
     fn interpolate_along_reproduces_samples_and_is_unit() {
-        let samples = [smp(0.0, 10.0, 80.0), smp(120.0, 35.0, 100.0), smp(300.0, 60.0, 95.0)];
+        let samples = [
+            smp(0.0, 10.0, 80.0),
+            smp(120.0, 35.0, 100.0),
+            smp(300.0, 60.0, 95.0),
+        ];
         let at: Vec<f64> = (0..=40).map(|i| i as f64 * 10.0 - 50.0).collect();
         for knots in [KnotSpacing::ArcLength, KnotSpacing::Uniform] {
             let got = interpolate_along(&at, &samples, &AlongOptions::default().with_knots(knots))
@@ -236,7 +244,11 @@ mod tests {
         // A vertical plane written with dip direction 270 between two stations dipping
         // east: its normal (-1, 0, 0) is flipped to (1, 0, 0), so the interpolation
         // rotates smoothly instead of passing through zero.
-        let samples = [smp(0.0, 80.0, 90.0), smp(100.0, 90.0, 270.0), smp(200.0, 80.0, 90.0)];
+        let samples = [
+            smp(0.0, 80.0, 90.0),
+            smp(100.0, 90.0, 270.0),
+            smp(200.0, 80.0, 90.0),
+        ];
         let at: Vec<f64> = (0..=20).map(|i| i as f64 * 10.0).collect();
         let got = interpolate_along(&at, &samples, &AlongOptions::default()).unwrap();
         for w in got.windows(2) {

@@ -168,12 +168,11 @@ impl Orientation {
 
     /// Angle between the two planes in degrees, ignoring polarity, `[0, 90]`.
     pub fn angle_to_deg(&self, other: &Orientation) -> f64 {
-        self.normal
-            .dot(other.normal)
-            .abs()
-            .clamp(0.0, 1.0)
-            .acos()
-            .to_degrees()
+        // atan2 of |cross| and |dot| stays accurate for nearly parallel planes, where
+        // acos(dot) loses half the digits.
+        let c = self.normal.cross(other.normal).length();
+        let d = self.normal.dot(other.normal).abs();
+        c.atan2(d).to_degrees()
     }
 }
 
@@ -212,7 +211,11 @@ mod tests {
         assert!((d.cross(s) - n).length() < 1e-12, "{:?}", d.cross(s));
         // Closed form of the normal for dip 20 towards 135.
         let (sd, cd) = 20f64.to_radians().sin_cos();
-        let want = DVec3::new(sd * 135f64.to_radians().sin(), sd * 135f64.to_radians().cos(), cd);
+        let want = DVec3::new(
+            sd * 135f64.to_radians().sin(),
+            sd * 135f64.to_radians().cos(),
+            cd,
+        );
         assert!((n - want).length() < 1e-15);
     }
 

@@ -72,7 +72,10 @@ pub fn parse_azimuth_deg(text: &str) -> Result<f64, OrientError> {
         }
         let angle = parse_number(&t[1..t.len() - 1], text)?;
         if !(0.0..=90.0).contains(&angle) {
-            return Err(perr(text, format!("quadrant angle {angle} is outside [0, 90]")));
+            return Err(perr(
+                text,
+                format!("quadrant angle {angle} is outside [0, 90]"),
+            ));
         }
         let az = match (first, last) {
             ('N', 'E') => angle,

@@ -134,7 +134,8 @@ pub fn build_ribbon(
             z: p.z,
         });
     }
-    let distinct = trace.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!trace.is_empty());
+    let distinct =
+        trace.windows(2).filter(|w| w[0] != w[1]).count() + usize::from(!trace.is_empty());
     if trace.len() < 2 || distinct < 2 {
         return Err(RibbonError::TooShort(distinct.min(trace.len())));
     }
@@ -146,7 +147,11 @@ pub fn build_ribbon(
     for (name, v) in [("up-dip extent", up), ("down-dip extent", down)] {
         if !v.is_finite() || v < 0.0 {
             return Err(RibbonError::InvalidOption {
-                option: if name.starts_with("up") { "up" } else { "width" },
+                option: if name.starts_with("up") {
+                    "up"
+                } else {
+                    "width"
+                },
                 value: v.to_string(),
                 reason: "must be a finite distance >= 0 metres",
             });
@@ -256,18 +261,27 @@ mod tests {
         for overturned in [false, true] {
             let oo = o.with_overturned(overturned);
             let opts = RibbonOptions::default()
-                .with_extent(Extent::Both { up: 40.0, down: 200.0 })
+                .with_extent(Extent::Both {
+                    up: 40.0,
+                    down: 200.0,
+                })
                 .with_row_spacing(30.0);
             let r = build_ribbon(&trace, &vec![oo; 6], &opts).unwrap();
             assert_eq!(r.offsets.first().copied(), Some(-40.0));
             assert_eq!(r.offsets.last().copied(), Some(200.0));
             for p in &r.points {
                 let dist = (*p - trace[0]).dot(o.normal());
-                assert!(dist.abs() < 1e-6, "off plane by {dist} (overturned {overturned})");
+                assert!(
+                    dist.abs() < 1e-6,
+                    "off plane by {dist} (overturned {overturned})"
+                );
             }
             for t in &r.triangles {
                 let n = tri_normal(&r, *t);
-                assert!(n.dot(oo.normal()) > 0.0, "triangle {t:?} faces away (overturned {overturned})");
+                assert!(
+                    n.dot(oo.normal()) > 0.0,
+                    "triangle {t:?} faces away (overturned {overturned})"
+                );
             }
             // The down-dip row is deeper than the trace by offset * sin(dip).
             let deep = r.points[r.index(2, r.rows - 1)];
@@ -281,7 +295,9 @@ mod tests {
     fn ribbon_unmarked_polarity_flip_is_reported() {
         // Same plane, but the middle stations' normals reversed without a mark.
         let o = Orientation::from_dip_direction_deg(40.0, 90.0).unwrap();
-        let trace: Vec<DVec3> = (0..5).map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0)).collect();
+        let trace: Vec<DVec3> = (0..5)
+            .map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0))
+            .collect();
         let seq = [o, o, o.reversed(), o, o];
         let r = build_ribbon(&trace, &seq, &RibbonOptions::default()).unwrap();
         assert_eq!(r.upward_columns, vec![2]);

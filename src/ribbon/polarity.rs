@@ -96,12 +96,18 @@ mod tests {
     fn extension_directions_go_down_dip_for_either_trace_sense() {
         // A trace running north on a plane dipping 40 E, digitised both ways.
         let o = Orientation::from_dip_direction_deg(40.0, 90.0).unwrap();
-        let fwd: Vec<DVec3> = (0..5).map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0)).collect();
+        let fwd: Vec<DVec3> = (0..5)
+            .map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0))
+            .collect();
         let rev: Vec<DVec3> = fwd.iter().rev().copied().collect();
         for tr in [&fwd, &rev] {
             let d = extension_directions(tr, &[o; 5]).unwrap();
             for v in &d {
-                assert!((*v - o.dip_vector()).length() < 1e-12, "{v:?} vs {:?}", o.dip_vector());
+                assert!(
+                    (*v - o.dip_vector()).length() < 1e-12,
+                    "{v:?} vs {:?}",
+                    o.dip_vector()
+                );
             }
         }
     }
@@ -113,13 +119,21 @@ mod tests {
         let seq = [
             Orientation::from_dip_direction_deg(60.0, 90.0).unwrap(),
             Orientation::from_dip_direction_deg(89.0, 90.0).unwrap(),
-            Orientation::from_dip_direction_deg(70.0, 270.0).unwrap().with_overturned(true),
+            Orientation::from_dip_direction_deg(70.0, 270.0)
+                .unwrap()
+                .with_overturned(true),
         ];
-        let tr: Vec<DVec3> = (0..3).map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0)).collect();
+        let tr: Vec<DVec3> = (0..3)
+            .map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0))
+            .collect();
         let d = extension_directions(&tr, &seq).unwrap();
         for (v, o) in d.iter().zip(&seq) {
             assert!(v.z < 0.0, "{v:?} for {o:?}");
-            assert!((*v - o.dip_vector()).length() < 1e-9, "{v:?} vs {:?}", o.dip_vector());
+            assert!(
+                (*v - o.dip_vector()).length() < 1e-9,
+                "{v:?} vs {:?}",
+                o.dip_vector()
+            );
         }
     }
 
