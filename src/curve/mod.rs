@@ -39,9 +39,12 @@ mod sample;
 
 pub use bezier::Bezier;
 pub use c2::{C2Spline, EndCondition};
+pub use g2::G2Spline;
+pub use hermite::{C1Options, C1Spline, Shape, TangentMethod};
 pub use nurbs::Nurbs;
 pub use param::{merge_duplicate_nodes, parameterize, Parameterization};
 pub use rational::RationalBezier;
+pub use rational_c2::RationalC2Spline;
 
 /// Errors of curve construction and evaluation, sorted by who is at fault: the input
 /// nodes/parameters/weights (usage), or an option that makes no sense.

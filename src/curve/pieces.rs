@@ -9,25 +9,11 @@ use glam::{DVec3, DVec4};
 pub(crate) trait Lin:
     Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> + Neg<Output = Self>
 {
-    /// Euclidean norm.
-    fn norm(self) -> f64;
 }
 
-impl Lin for f64 {
-    fn norm(self) -> f64 {
-        self.abs()
-    }
-}
-impl Lin for DVec3 {
-    fn norm(self) -> f64 {
-        self.length()
-    }
-}
-impl Lin for DVec4 {
-    fn norm(self) -> f64 {
-        self.length()
-    }
-}
+impl Lin for f64 {}
+impl Lin for DVec3 {}
+impl Lin for DVec4 {}
 
 /// Index `i` with `knots[i] <= t < knots[i+1]`, clamped to `0..=knots.len()-2`, found by
 /// exponential search from `hint` (O(log distance)).
