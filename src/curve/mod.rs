@@ -45,6 +45,10 @@ pub use nurbs::Nurbs;
 pub use param::{merge_duplicate_nodes, parameterize, Parameterization};
 pub use rational::RationalBezier;
 pub use rational_c2::RationalC2Spline;
+pub use sample::{
+    arc_length, nearest, sample_by_arc_length, sample_by_count, sample_by_tolerance, Nearest,
+    Sample, DEFAULT_ACCURACY,
+};
 
 /// Errors of curve construction and evaluation, sorted by who is at fault: the input
 /// nodes/parameters/weights (usage), or an option that makes no sense.
