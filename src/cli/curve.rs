@@ -1,10 +1,489 @@
-//! `georibbon curve` (placeholder).
+//! `georibbon curve`: fit a curve through nodes from a CSV file, sample it, and write
+//! the samples as CSV (`t,x,y,z`) or a GOCAD PLine, optionally with the nodes and the
+//! intermediate (phantom) Bézier nodes as a GOCAD VSet.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use clap::ValueEnum;
+use glam::DVec3;
+
+use georibbon::curve::{
+    arc_length, merge_duplicate_nodes, parameterize, sample_by_arc_length, sample_by_count,
+    sample_by_tolerance, Bezier, C1Options, C1Spline, C2Spline, EndCondition, G2Spline,
+    ParamCurve, Parameterization, RationalBezier, RationalC2Spline, Sample, Shape,
+    TangentMethod, DEFAULT_ACCURACY,
+};
+
+/// The curve kinds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Kind {
+    /// One Bézier curve with the nodes as control points (passes through the first and
+    /// last node only).
+    Bezier,
+    /// One rational Bézier curve, weights from the weight column.
+    RationalBezier,
+    /// C1 cubic interpolating spline (tangent estimate + Kochanek–Bartels shape).
+    C1,
+    /// C2 cubic interpolating spline.
+    C2,
+    /// Rational C2 interpolating spline, node weights from the weight column.
+    RationalC2,
+    /// G2 ν-spline, tension per node.
+    G2,
+}
+
+/// Parameterizations.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ParamArg {
+    /// t_i = i.
+    Uniform,
+    /// Chord length.
+    Chord,
+    /// Square root of chord length.
+    Centripetal,
+    /// Foley–Nielson.
+    Foley,
+}
+
+/// End conditions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum EndsArg {
+    /// Tangents of the end parabolas.
+    Bessel,
+    /// Zero second derivative.
+    Natural,
+    /// Given tangents (--start-tangent, --end-tangent).
+    Clamped,
+    /// Continuous third derivative at the second and next-to-last node.
+    NotAKnot,
+}
+
+/// Tangent estimates.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum TangentsArg {
+    /// Parabola through three nodes.
+    Bessel,
+    /// Mean of adjacent chord slopes.
+    CatmullRom,
+    /// Farin's FMILL.
+    Fmill,
+    /// Akima.
+    Akima,
+}
 
 /// Arguments of `georibbon curve`.
 #[derive(Debug, clap::Args)]
-pub struct CurveArgs {}
+#[command(group(clap::ArgGroup::new("sampling").required(true).args(["samples", "tolerance"])))]
+pub struct CurveArgs {
+    /// Input CSV with a header and columns x,y,z (optionally w, tension, bias,
+    /// continuity); see formats/curve-csv.md.
+    #[arg(long, short = 'i', value_name = "NODES.csv")]
+    pub input: PathBuf,
+    /// The curve kind.
+    #[arg(long, value_enum)]
+    pub kind: Kind,
+    /// Parameterization of the nodes (interpolating kinds). [default: chord]
+    #[arg(long, value_enum)]
+    pub param: Option<ParamArg>,
+    /// End conditions (c2, rational-c2, g2; open curves). [default: not-a-knot]
+    #[arg(long, value_enum)]
+    pub ends: Option<EndsArg>,
+    /// Tangent at the first node for --ends clamped, as "x,y,z" (dP/dt).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub start_tangent: Option<String>,
+    /// Tangent at the last node for --ends clamped, as "x,y,z" (dP/dt).
+    #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
+    pub end_tangent: Option<String>,
+    /// Close the curve (the last node joins the first; do not repeat the first node).
+    #[arg(long)]
+    pub closed: bool,
+    /// Tangent estimate (c1). [default: bessel]
+    #[arg(long, value_enum)]
+    pub tangents: Option<TangentsArg>,
+    /// Tension: Kochanek–Bartels tension (c1, <= 1) or ν-spline tension (g2, >= 0).
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub tension: Option<f64>,
+    /// Kochanek–Bartels bias in [-1, 1] (c1).
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub bias: Option<f64>,
+    /// Kochanek–Bartels continuity in [-1, 1] (c1).
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub continuity: Option<f64>,
+    /// Tangent length scale >= 0 (c1).
+    #[arg(long, value_name = "V")]
+    pub tangent_scale: Option<f64>,
+    /// Name of the weight column (rational kinds). [default: w, or unit weights if absent]
+    #[arg(long, value_name = "NAME")]
+    pub weight_column: Option<String>,
+    /// Merge consecutive nodes closer than this distance instead of failing on them.
+    #[arg(long, value_name = "DIST")]
+    pub merge_duplicates: Option<f64>,
+    /// Number of samples (at equal parameter steps, or equal arc length with
+    /// --by-arc-length).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Sample adaptively so the polyline stays within this chordal distance of the curve.
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
+    /// With --samples: space the samples at equal arc length instead of equal parameter.
+    #[arg(long, requires = "samples")]
+    pub by_arc_length: bool,
+    /// Output file: .csv (header t,x,y,z) or .pl (GOCAD PLine).
+    #[arg(long, short = 'o', value_name = "OUT.csv|OUT.pl")]
+    pub output: PathBuf,
+    /// Also write the nodes and the intermediate Bézier nodes as a GOCAD VSet.
+    #[arg(long, value_name = "NODES.vs")]
+    pub nodes_out: Option<PathBuf>,
+}
+
+/// Bad curve input in the CSV file.
+#[derive(Debug, thiserror::Error)]
+pub enum CurveInputError {
+    /// A required column is missing.
+    #[error("{file}: no column '{column}' in the header (found: {found})")]
+    MissingColumn {
+        /// The file.
+        file: String,
+        /// The column.
+        column: String,
+        /// The header fields.
+        found: String,
+    },
+    /// A field is not a number.
+    #[error("{file}: line {line}, column '{column}': '{value}' is not a number")]
+    BadNumber {
+        /// The file.
+        file: String,
+        /// 1-based line number.
+        line: u64,
+        /// The column.
+        column: String,
+        /// The text found.
+        value: String,
+    },
+    /// The CSV itself is malformed.
+    #[error("{file}: {source}")]
+    Csv {
+        /// The file.
+        file: String,
+        /// The CSV error.
+        source: csv::Error,
+    },
+}
+
+/// Nodes read from the CSV file.
+struct Nodes {
+    points: Vec<DVec3>,
+    weights: Option<Vec<f64>>,
+    tension: Option<Vec<f64>>,
+    bias: Option<Vec<f64>>,
+    continuity: Option<Vec<f64>>,
+    lines: Vec<u64>,
+}
+
+fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveInputError> {
+    let file = path.display().to_string();
+    let mut rdr = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|source| CurveInputError::Csv { file: file.clone(), source })?;
+    let headers = rdr.headers().map_err(|source| CurveInputError::Csv { file: file.clone(), source })?.clone();
+    let find = |name: &str| headers.iter().position(|h| h.eq_ignore_ascii_case(name));
+    let need = |name: &str| {
+        find(name).ok_or_else(|| CurveInputError::MissingColumn {
+            file: file.clone(),
+            column: name.to_string(),
+            found: headers.iter().collect::<Vec<_>>().join(","),
+        })
+    };
+    let (ix, iy, iz) = (need("x")?, need("y")?, need("z")?);
+    let iw = match weight_column {
+        Some(name) => Some(need(name)?),
+        None => find("w"),
+    };
+    let (it, ib, ic) = (find("tension"), find("bias"), find("continuity"));
+    let mut n = Nodes {
+        points: Vec::new(),
+        weights: iw.map(|_| Vec::new()),
+        tension: it.map(|_| Vec::new()),
+        bias: ib.map(|_| Vec::new()),
+        continuity: ic.map(|_| Vec::new()),
+        lines: Vec::new(),
+    };
+    for rec in rdr.records() {
+        let rec = rec.map_err(|source| CurveInputError::Csv { file: file.clone(), source })?;
+        let line = rec.position().map_or(0, |p| p.line());
+        let num = |i: usize| -> Result<f64, CurveInputError> {
+            let s = rec.get(i).unwrap_or("");
+            s.parse::<f64>().map_err(|_| CurveInputError::BadNumber {
+                file: file.clone(),
+                line,
+                column: headers.get(i).unwrap_or("?").to_string(),
+                value: s.to_string(),
+            })
+        };
+        n.points.push(DVec3::new(num(ix)?, num(iy)?, num(iz)?));
+        for (idx, col) in [(iw, &mut n.weights), (it, &mut n.tension), (ib, &mut n.bias), (ic, &mut n.continuity)] {
+            if let (Some(i), Some(v)) = (idx, col.as_mut()) {
+                v.push(num(i)?);
+            }
+        }
+        n.lines.push(line);
+    }
+    Ok(n)
+}
+
+fn parse_vec(s: &str, flag: &str) -> anyhow::Result<DVec3> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        bail!("{flag} needs three comma-separated numbers x,y,z, got '{s}'");
+    }
+    let mut v = [0.0; 3];
+    for (k, p) in parts.iter().enumerate() {
+        v[k] = p.parse().with_context(|| format!("{flag}: '{p}' is not a number"))?;
+    }
+    Ok(DVec3::from_array(v))
+}
+
+/// Reject options that do not apply to the chosen kind, so nothing is silently ignored.
+fn check_applicable(a: &CurveArgs) -> anyhow::Result<()> {
+    let k = a.kind;
+    let name = k.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default();
+    let interp = !matches!(k, Kind::Bezier | Kind::RationalBezier);
+    let checks: [(bool, bool, &str); 10] = [
+        (a.param.is_some(), interp, "--param"),
+        (a.ends.is_some(), matches!(k, Kind::C2 | Kind::RationalC2 | Kind::G2) && !a.closed, "--ends"),
+        (a.tangents.is_some(), k == Kind::C1, "--tangents"),
+        (a.tension.is_some(), matches!(k, Kind::C1 | Kind::G2), "--tension"),
+        (a.bias.is_some(), k == Kind::C1, "--bias"),
+        (a.continuity.is_some(), k == Kind::C1, "--continuity"),
+        (a.tangent_scale.is_some(), k == Kind::C1, "--tangent-scale"),
+        (a.weight_column.is_some(), matches!(k, Kind::RationalBezier | Kind::RationalC2), "--weight-column"),
+        (a.start_tangent.is_some(), a.ends == Some(EndsArg::Clamped), "--start-tangent"),
+        (a.end_tangent.is_some(), a.ends == Some(EndsArg::Clamped), "--end-tangent"),
+    ];
+    for (given, ok, flag) in checks {
+        if given && !ok {
+            let ctx = if a.closed { " closed" } else { "" };
+            bail!("{flag} does not apply to a{ctx} {name} curve");
+        }
+    }
+    Ok(())
+}
+
+fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
+    let pts = &n.points;
+    let unit = vec![1.0; pts.len()];
+    let weights = n.weights.as_ref().unwrap_or(&unit);
+    let param = match a.param.unwrap_or(ParamArg::Chord) {
+        ParamArg::Uniform => Parameterization::Uniform,
+        ParamArg::Chord => Parameterization::ChordLength,
+        ParamArg::Centripetal => Parameterization::Centripetal,
+        ParamArg::Foley => Parameterization::Foley,
+    };
+    let ends = || -> anyhow::Result<EndCondition> {
+        Ok(match a.ends.unwrap_or(EndsArg::NotAKnot) {
+            EndsArg::Bessel => EndCondition::Bessel,
+            EndsArg::Natural => EndCondition::Natural,
+            EndsArg::NotAKnot => EndCondition::NotAKnot,
+            EndsArg::Clamped => {
+                let (Some(s), Some(e)) = (&a.start_tangent, &a.end_tangent) else {
+                    bail!("--ends clamped needs --start-tangent and --end-tangent");
+                };
+                EndCondition::Clamped { start: parse_vec(s, "--start-tangent")?, end: parse_vec(e, "--end-tangent")? }
+            }
+        })
+    };
+    let t = || parameterize(pts, param, a.closed);
+    let closed = a.closed;
+    Ok(match a.kind {
+        Kind::Bezier | Kind::RationalBezier => {
+            let mut p = pts.clone();
+            let mut w = weights.clone();
+            if closed {
+                p.push(p[0]);
+                w.push(w[0]);
+            }
+            if a.kind == Kind::Bezier {
+                Box::new(Bezier::new(p)?)
+            } else {
+                Box::new(RationalBezier::new(&p, &w)?)
+            }
+        }
+        Kind::C2 => {
+            let t = t()?;
+            Box::new(if closed { C2Spline::interpolate_closed(&t, pts)? } else { C2Spline::interpolate(&t, pts, ends()?)? })
+        }
+        Kind::RationalC2 => {
+            let t = t()?;
+            Box::new(if closed {
+                RationalC2Spline::interpolate_closed(&t, pts, weights)?
+            } else {
+                RationalC2Spline::interpolate(&t, pts, weights, ends()?)?
+            })
+        }
+        Kind::G2 => {
+            let t = t()?;
+            let nu = match &n.tension {
+                Some(v) => v.clone(),
+                None => vec![a.tension.unwrap_or(0.0); pts.len()],
+            };
+            Box::new(if closed { G2Spline::interpolate_closed(&t, pts, &nu)? } else { G2Spline::interpolate(&t, pts, &nu, ends()?)? })
+        }
+        Kind::C1 => {
+            let t = t()?;
+            let method = match a.tangents.unwrap_or(TangentsArg::Bessel) {
+                TangentsArg::Bessel => TangentMethod::Bessel,
+                TangentsArg::CatmullRom => TangentMethod::CatmullRom,
+                TangentsArg::Fmill => TangentMethod::Fmill,
+                TangentsArg::Akima => TangentMethod::Akima,
+            };
+            let g = Shape::default()
+                .with_tension(a.tension.unwrap_or(0.0))
+                .with_bias(a.bias.unwrap_or(0.0))
+                .with_continuity(a.continuity.unwrap_or(0.0))
+                .with_scale(a.tangent_scale.unwrap_or(1.0));
+            let per: Vec<Option<Shape>> = if n.tension.is_some() || n.bias.is_some() || n.continuity.is_some() {
+                (0..pts.len())
+                    .map(|i| {
+                        let mut s = g;
+                        if let Some(v) = &n.tension {
+                            s = s.with_tension(v[i]);
+                        }
+                        if let Some(v) = &n.bias {
+                            s = s.with_bias(v[i]);
+                        }
+                        if let Some(v) = &n.continuity {
+                            s = s.with_continuity(v[i]);
+                        }
+                        Some(s)
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let o = C1Options::default().with_tangents(method).with_shape(g).with_per_node(per);
+            Box::new(if closed { C1Spline::interpolate_closed(&t, pts, &o)? } else { C1Spline::interpolate(&t, pts, &o)? })
+        }
+    })
+}
 
 /// Run `georibbon curve`.
-pub fn run(_args: &CurveArgs, _quiet: bool) -> anyhow::Result<()> {
-    anyhow::bail!("not yet implemented")
+pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
+    check_applicable(args)?;
+    let input = args.input.display().to_string();
+    let mut nodes = read_nodes(&args.input, args.weight_column.as_deref())?;
+    if let Some(tol) = args.merge_duplicates {
+        let (kept, idx) = merge_duplicate_nodes(&nodes.points, tol, args.closed).with_context(|| format!("merging duplicate nodes of {input}"))?;
+        let pick = |v: &mut Option<Vec<f64>>| {
+            if let Some(x) = v {
+                *x = idx.iter().map(|&i| x[i]).collect();
+            }
+        };
+        pick(&mut nodes.weights);
+        pick(&mut nodes.tension);
+        pick(&mut nodes.bias);
+        pick(&mut nodes.continuity);
+        nodes.lines = idx.iter().map(|&i| nodes.lines[i]).collect();
+        nodes.points = kept;
+    }
+    let curve = build(args, &nodes).map_err(|e| {
+        // Name the CSV line of an offending node.
+        if let Some(georibbon::curve::CurveError::NonFiniteNode { index, .. } | georibbon::curve::CurveError::DuplicateNode { index, .. }) =
+            e.downcast_ref::<georibbon::curve::CurveError>()
+        {
+            if let Some(line) = nodes.lines.get(*index) {
+                return e.context(format!("{input}: node on line {line}"));
+            }
+        }
+        e.context(format!("building the {:?} curve from {input}", args.kind))
+    })?;
+    let samples: Vec<Sample> = match (args.samples, args.tolerance) {
+        (Some(n), _) if args.by_arc_length => sample_by_arc_length(curve.as_ref(), n, DEFAULT_ACCURACY)?,
+        (Some(n), _) => sample_by_count(curve.as_ref(), n)?,
+        (None, Some(t)) => sample_by_tolerance(curve.as_ref(), t)?,
+        (None, None) => bail!("give --samples N or --tolerance T"),
+    };
+    let out = &args.output;
+    let ext = out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let name = out.file_stem().and_then(|s| s.to_str()).unwrap_or("curve").to_string();
+    match ext.as_deref() {
+        Some("csv") => write_csv(out, &samples),
+        Some("pl") => write_gocad_pline_placeholder(out, &name, &samples, curve.is_closed()),
+        _ => bail!("output {} must end in .csv or .pl", out.display()),
+    }
+    .with_context(|| format!("writing {}", out.display()))?;
+    if let Some(vs) = &args.nodes_out {
+        let inter = curve.intermediate_nodes();
+        let vname = vs.file_stem().and_then(|s| s.to_str()).unwrap_or("nodes").to_string();
+        write_gocad_vset_placeholder(vs, &vname, &nodes.points, &inter).with_context(|| format!("writing {}", vs.display()))?;
+    }
+    if !quiet {
+        let len = arc_length(curve.as_ref(), 1e-6)?;
+        eprintln!(
+            "{:?} curve through {} nodes, length {len:.6}: wrote {} samples to {}",
+            args.kind,
+            nodes.points.len(),
+            samples.len(),
+            out.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_csv(path: &Path, samples: &[Sample]) -> anyhow::Result<()> {
+    georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
+        writeln!(w, "t,x,y,z")?;
+        for s in samples {
+            writeln!(w, "{},{},{},{}", s.t, s.point.x, s.point.y, s.point.z)?;
+        }
+        Ok(())
+    })
+}
+
+/// Minimal GOCAD PLine writer (to be replaced by `crate::gocad`'s writer): one ILINE
+/// through the samples; a closed curve gets a closing SEG instead of a repeated vertex.
+fn write_gocad_pline_placeholder(path: &Path, name: &str, samples: &[Sample], closed: bool) -> anyhow::Result<()> {
+    let mut pts: Vec<DVec3> = samples.iter().map(|s| s.point).collect();
+    if closed && pts.len() > 2 && pts[0] == pts[pts.len() - 1] {
+        pts.pop();
+    }
+    georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
+        writeln!(w, "GOCAD PLine 1")?;
+        writeln!(w, "HEADER {{")?;
+        writeln!(w, "name:{name}")?;
+        writeln!(w, "}}")?;
+        writeln!(w, "ILINE")?;
+        for (i, p) in pts.iter().enumerate() {
+            writeln!(w, "VRTX {} {} {} {}", i + 1, p.x, p.y, p.z)?;
+        }
+        for i in 1..pts.len() {
+            writeln!(w, "SEG {} {}", i, i + 1)?;
+        }
+        if closed && pts.len() > 2 {
+            writeln!(w, "SEG {} 1", pts.len())?;
+        }
+        writeln!(w, "END")?;
+        Ok(())
+    })
+}
+
+/// Minimal GOCAD VSet writer (to be replaced by `crate::gocad`'s writer): the nodes
+/// (property `kind` = 0) then the intermediate Bézier nodes (`kind` = 1).
+fn write_gocad_vset_placeholder(path: &Path, name: &str, nodes: &[DVec3], inter: &[DVec3]) -> anyhow::Result<()> {
+    georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
+        writeln!(w, "GOCAD VSet 1")?;
+        writeln!(w, "HEADER {{")?;
+        writeln!(w, "name:{name}")?;
+        writeln!(w, "}}")?;
+        writeln!(w, "PROPERTIES kind")?;
+        for (i, (p, k)) in nodes.iter().map(|p| (p, 0)).chain(inter.iter().map(|p| (p, 1))).enumerate() {
+            writeln!(w, "PVRTX {} {} {} {} {}", i + 1, p.x, p.y, p.z, k)?;
+        }
+        writeln!(w, "END")?;
+        Ok(())
+    })
 }
