@@ -21,7 +21,10 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 /// Run and return (success, stderr).
 fn run(args: &[&str]) -> (bool, String) {
     let o = bin().args(args).output().unwrap();
-    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 fn read_csv(p: &Path) -> Vec<[f64; 4]> {
@@ -41,21 +44,43 @@ fn curve_cli_c2_csv_matches_library() {
     let d = tempfile::tempdir().unwrap();
     let inp = write(d.path(), "n.csv", NODES);
     let out = d.path().join("o.csv");
-    let (ok, err) = run(&["-q", "curve", "-i", inp.to_str().unwrap(), "--kind", "c2", "--ends", "natural", "--samples", "11", "-o", out.to_str().unwrap()]);
+    let (ok, err) = run(&[
+        "-q",
+        "curve",
+        "-i",
+        inp.to_str().unwrap(),
+        "--kind",
+        "c2",
+        "--ends",
+        "natural",
+        "--samples",
+        "11",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     let rows = read_csv(&out);
     assert_eq!(rows.len(), 11);
-    let pts: Vec<DVec3> = NODES.lines().skip(1).map(|l| {
-        let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-        DVec3::new(v[0], v[1], v[2])
-    }).collect();
+    let pts: Vec<DVec3> = NODES
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            DVec3::new(v[0], v[1], v[2])
+        })
+        .collect();
     let t = parameterize(&pts, Parameterization::ChordLength, false).unwrap();
     let s = C2Spline::interpolate(&t, &pts, EndCondition::Natural).unwrap();
     assert_eq!(rows[0][0], 0.0);
     assert_eq!(rows[10][0], t[4], "t is on the curve's own knot scale");
     for r in &rows {
         let p = s.eval(r[0]);
-        assert_eq!([r[1], r[2], r[3]], [p.x, p.y, p.z], "full precision output at t={}", r[0]);
+        assert_eq!(
+            [r[1], r[2], r[3]],
+            [p.x, p.y, p.z],
+            "full precision output at t={}",
+            r[0]
+        );
     }
 }
 
@@ -67,19 +92,42 @@ fn curve_cli_every_kind_writes_pline_and_vset() {
         for closed in [false, true] {
             let out = d.path().join(format!("{kind}{closed}.pl"));
             let vs = d.path().join(format!("{kind}{closed}.vs"));
-            let mut a = vec!["-q", "curve", "-i", inp.to_str().unwrap(), "--kind", kind, "--tolerance", "0.01", "-o", out.to_str().unwrap(), "--nodes-out", vs.to_str().unwrap()];
+            let mut a = vec![
+                "-q",
+                "curve",
+                "-i",
+                inp.to_str().unwrap(),
+                "--kind",
+                kind,
+                "--tolerance",
+                "0.01",
+                "-o",
+                out.to_str().unwrap(),
+                "--nodes-out",
+                vs.to_str().unwrap(),
+            ];
             if closed {
                 a.push("--closed");
             }
             let (ok, err) = run(&a);
             assert!(ok, "{kind} closed={closed}: {err}");
             let pl = std::fs::read_to_string(&out).unwrap();
-            assert!(pl.starts_with("GOCAD PLine 1\n") && pl.ends_with("END\n"), "{kind}");
+            assert!(
+                pl.starts_with("GOCAD PLine 1\n") && pl.ends_with("END\n"),
+                "{kind}"
+            );
             let nv = pl.lines().filter(|l| l.starts_with("VRTX")).count();
             let ns = pl.lines().filter(|l| l.starts_with("SEG")).count();
-            assert_eq!(ns, if closed { nv } else { nv - 1 }, "{kind} closed={closed}");
+            assert_eq!(
+                ns,
+                if closed { nv } else { nv - 1 },
+                "{kind} closed={closed}"
+            );
             let v = std::fs::read_to_string(&vs).unwrap();
-            let nodes = v.lines().filter(|l| l.starts_with("PVRTX") && l.ends_with(" 0")).count();
+            let nodes = v
+                .lines()
+                .filter(|l| l.starts_with("PVRTX") && l.ends_with(" 0"))
+                .count();
             assert_eq!(nodes, 5, "{kind}");
         }
     }
@@ -92,35 +140,131 @@ fn curve_cli_bad_input_is_a_clear_error() {
     let out = dir.join("o.csv");
     let o = out.to_str().unwrap();
     let cases: Vec<(PathBuf, Vec<&str>, &str)> = vec![
-        (write(dir, "one.csv", "x,y,z\n1,2,3\n"), vec!["--kind", "c2"], "at least 2 nodes, got 1"),
-        (write(dir, "two.csv", "x,y,z\n1,2,3\n2,2,3\n"), vec!["--kind", "c2", "--closed"], "at least 3 nodes, got 2"),
-        (write(dir, "nan.csv", "x,y,z\n0,0,0\n1,NaN,1\n2,0,0\n"), vec!["--kind", "c1"], "line 3: node 1 has a non-finite coordinate"),
-        (write(dir, "inf.csv", "x,y,z\n0,0,0\n1,inf,1\n"), vec!["--kind", "c2"], "non-finite"),
-        (write(dir, "dup.csv", "x,y,z\n0,0,0\n1,1,1\n1,1,1\n2,0,0\n"), vec!["--kind", "c2"], "nodes 1 and 2 coincide"),
-        (write(dir, "abc.csv", "x,y,z\n0,0,0\n1,abc,1\n"), vec!["--kind", "c2"], "line 3, column 'y': 'abc' is not a number"),
-        (write(dir, "noz.csv", "x,y\n0,0\n1,1\n"), vec!["--kind", "c2"], "no column 'z'"),
-        (write(dir, "w0.csv", "x,y,z,w\n0,0,0,1\n1,1,0,0\n2,0,0,1\n"), vec!["--kind", "rational-c2"], "weight 1 is 0"),
-        (write(dir, "wneg.csv", "x,y,z,w\n0,0,0,1\n1,1,0,-1\n2,0,0,1\n"), vec!["--kind", "rational-bezier"], "weight 1 is -1"),
-        (write(dir, "wdiv.csv", "x,y,z,w\n0,0,0,1\n1,2,0.5,1000\n3,2.5,1,0.001\n4,0,0,1000\n6,-1,2,1\n"), vec!["--kind", "rational-c2", "--ends", "natural"], "would diverge"),
-        (write(dir, "ok.csv", NODES), vec!["--kind", "c2", "--ends", "sideways"], "invalid value 'sideways' for '--ends"),
-        (write(dir, "ok2.csv", NODES), vec!["--kind", "c2", "--tangents", "akima"], "--tangents does not apply to a c2 curve"),
-        (write(dir, "ok3.csv", NODES), vec!["--kind", "c1", "--tension", "2"], "invalid tension 2"),
-        (write(dir, "ok4.csv", NODES), vec!["--kind", "c2", "--ends", "clamped"], "needs --start-tangent and --end-tangent"),
-        (write(dir, "ok5.csv", NODES), vec!["--kind", "c2", "--closed", "--ends", "natural"], "--ends does not apply to a closed c2 curve"),
-        (write(dir, "ok6.csv", NODES), vec!["--kind", "c2", "--weight-column", "q"], "--weight-column does not apply"),
-        (write(dir, "ok7.csv", NODES), vec!["--kind", "rational-c2", "--weight-column", "q"], "no column 'q'"),
+        (
+            write(dir, "one.csv", "x,y,z\n1,2,3\n"),
+            vec!["--kind", "c2"],
+            "at least 2 nodes, got 1",
+        ),
+        (
+            write(dir, "two.csv", "x,y,z\n1,2,3\n2,2,3\n"),
+            vec!["--kind", "c2", "--closed"],
+            "at least 3 nodes, got 2",
+        ),
+        (
+            write(dir, "nan.csv", "x,y,z\n0,0,0\n1,NaN,1\n2,0,0\n"),
+            vec!["--kind", "c1"],
+            "line 3: node 1 has a non-finite coordinate",
+        ),
+        (
+            write(dir, "inf.csv", "x,y,z\n0,0,0\n1,inf,1\n"),
+            vec!["--kind", "c2"],
+            "non-finite",
+        ),
+        (
+            write(dir, "dup.csv", "x,y,z\n0,0,0\n1,1,1\n1,1,1\n2,0,0\n"),
+            vec!["--kind", "c2"],
+            "nodes 1 and 2 coincide",
+        ),
+        (
+            write(dir, "abc.csv", "x,y,z\n0,0,0\n1,abc,1\n"),
+            vec!["--kind", "c2"],
+            "line 3, column 'y': 'abc' is not a number",
+        ),
+        (
+            write(dir, "noz.csv", "x,y\n0,0\n1,1\n"),
+            vec!["--kind", "c2"],
+            "no column 'z'",
+        ),
+        (
+            write(dir, "w0.csv", "x,y,z,w\n0,0,0,1\n1,1,0,0\n2,0,0,1\n"),
+            vec!["--kind", "rational-c2"],
+            "weight 1 is 0",
+        ),
+        (
+            write(dir, "wneg.csv", "x,y,z,w\n0,0,0,1\n1,1,0,-1\n2,0,0,1\n"),
+            vec!["--kind", "rational-bezier"],
+            "weight 1 is -1",
+        ),
+        (
+            write(
+                dir,
+                "wdiv.csv",
+                "x,y,z,w\n0,0,0,1\n1,2,0.5,1000\n3,2.5,1,0.001\n4,0,0,1000\n6,-1,2,1\n",
+            ),
+            vec!["--kind", "rational-c2", "--ends", "natural"],
+            "would diverge",
+        ),
+        (
+            write(dir, "ok.csv", NODES),
+            vec!["--kind", "c2", "--ends", "sideways"],
+            "invalid value 'sideways' for '--ends",
+        ),
+        (
+            write(dir, "ok2.csv", NODES),
+            vec!["--kind", "c2", "--tangents", "akima"],
+            "--tangents does not apply to a c2 curve",
+        ),
+        (
+            write(dir, "ok3.csv", NODES),
+            vec!["--kind", "c1", "--tension", "2"],
+            "invalid tension 2",
+        ),
+        (
+            write(dir, "ok4.csv", NODES),
+            vec!["--kind", "c2", "--ends", "clamped"],
+            "needs --start-tangent and --end-tangent",
+        ),
+        (
+            write(dir, "ok5.csv", NODES),
+            vec!["--kind", "c2", "--closed", "--ends", "natural"],
+            "--ends does not apply to a closed c2 curve",
+        ),
+        (
+            write(dir, "ok6.csv", NODES),
+            vec!["--kind", "c2", "--weight-column", "q"],
+            "--weight-column does not apply",
+        ),
+        (
+            write(dir, "ok7.csv", NODES),
+            vec!["--kind", "rational-c2", "--weight-column", "q"],
+            "no column 'q'",
+        ),
     ];
     for (inp, extra, want) in cases {
-        let mut a = vec!["curve", "-i", inp.to_str().unwrap(), "--samples", "5", "-o", o];
+        let mut a = vec![
+            "curve",
+            "-i",
+            inp.to_str().unwrap(),
+            "--samples",
+            "5",
+            "-o",
+            o,
+        ];
         a.extend(extra.iter());
         let (ok, err) = run(&a);
         assert!(!ok, "{inp:?} {extra:?} should fail");
-        assert!(err.contains(want), "{inp:?} {extra:?}: wanted '{want}' in: {err}");
+        assert!(
+            err.contains(want),
+            "{inp:?} {extra:?}: wanted '{want}' in: {err}"
+        );
         assert!(!out.exists(), "{inp:?}: output written despite the error");
     }
     // Explicit merging turns the duplicate error into a curve through 3 nodes.
     let dup = dir.join("dup.csv");
-    let (ok, err) = run(&["-q", "curve", "-i", dup.to_str().unwrap(), "--kind", "c2", "--merge-duplicates", "0", "--samples", "3", "-o", o]);
+    let (ok, err) = run(&[
+        "-q",
+        "curve",
+        "-i",
+        dup.to_str().unwrap(),
+        "--kind",
+        "c2",
+        "--merge-duplicates",
+        "0",
+        "--samples",
+        "3",
+        "-o",
+        o,
+    ]);
     assert!(ok, "{err}");
 }
 
@@ -129,14 +273,33 @@ fn curve_cli_arc_length_sampling_is_equally_spaced() {
     let d = tempfile::tempdir().unwrap();
     // A quarter circle of radius 2 as a rational quadratic Bézier.
     let s = std::f64::consts::FRAC_1_SQRT_2;
-    let inp = write(d.path(), "arc.csv", &format!("x,y,z,w\n2,0,0,1\n2,2,0,{s}\n0,2,0,1\n"));
+    let inp = write(
+        d.path(),
+        "arc.csv",
+        &format!("x,y,z,w\n2,0,0,1\n2,2,0,{s}\n0,2,0,1\n"),
+    );
     let out = d.path().join("a.csv");
-    let (ok, err) = run(&["-q", "curve", "-i", inp.to_str().unwrap(), "--kind", "rational-bezier", "--samples", "7", "--by-arc-length", "-o", out.to_str().unwrap()]);
+    let (ok, err) = run(&[
+        "-q",
+        "curve",
+        "-i",
+        inp.to_str().unwrap(),
+        "--kind",
+        "rational-bezier",
+        "--samples",
+        "7",
+        "--by-arc-length",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
     let rows = read_csv(&out);
     for (k, r) in rows.iter().enumerate() {
         let ang = r[2].atan2(r[1]);
-        assert!((ang - std::f64::consts::FRAC_PI_2 * k as f64 / 6.0).abs() < 1e-8, "sample {k}: {ang}");
+        assert!(
+            (ang - std::f64::consts::FRAC_PI_2 * k as f64 / 6.0).abs() < 1e-8,
+            "sample {k}: {ang}"
+        );
         assert!(((r[1] * r[1] + r[2] * r[2]).sqrt() - 2.0).abs() < 1e-12);
     }
 }

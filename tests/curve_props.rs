@@ -2,7 +2,7 @@
 //! nearly-collinear ones.
 
 use georibbon::curve::{
-    parameterize, CurveError, Bezier, C1Options, C1Spline, C2Spline, EndCondition, G2Spline, Nurbs,
+    parameterize, Bezier, C1Options, C1Spline, C2Spline, CurveError, EndCondition, G2Spline, Nurbs,
     ParamCurve, Parameterization, RationalBezier, RationalC2Spline, Shape, TangentMethod,
 };
 use glam::{DMat3, DVec3};
@@ -17,24 +17,48 @@ fn v3() -> impl Strategy<Value = DVec3> {
 fn nodes() -> impl Strategy<Value = Vec<DVec3>> {
     let walk = prop::collection::vec(v3(), 2..25).prop_map(|steps| {
         let mut p = DVec3::new(500_000.0, 6_500_000.0, 300.0);
-        steps.into_iter().map(|s| { p += s; p }).collect::<Vec<_>>()
-    });
-    let loop_ = (4usize..20, 1.0..50.0f64, prop::collection::vec(-0.2..0.2f64, 20)).prop_map(|(n, r, jit)| {
-        let mut v: Vec<DVec3> = (0..n)
-            .map(|i| {
-                let a = i as f64 / (n - 1) as f64 * std::f64::consts::TAU * (1.0 - 1e-4);
-                DVec3::new(r * (1.0 + jit[i]) * a.cos(), r * a.sin(), jit[i] * r)
+        steps
+            .into_iter()
+            .map(|s| {
+                p += s;
+                p
             })
-            .collect();
-        v[n - 1] = v[0] + (v[n - 1] - v[0]).normalize_or_zero() * r * 1e-4 + DVec3::splat(r * 1e-5);
-        v
+            .collect::<Vec<_>>()
     });
-    let line = (prop::collection::vec(0.1..10.0f64, 2..25), v3(), prop::collection::vec(-1.0..1.0f64, 25)).prop_map(|(steps, dir, jit)| {
-        let d = dir.normalize_or(DVec3::X);
-        let side = d.any_orthonormal_vector();
-        let mut s = 0.0;
-        steps.iter().enumerate().map(|(i, st)| { s += st; d * s + side * (jit[i] * 1e-7) }).collect()
-    });
+    let loop_ = (
+        4usize..20,
+        1.0..50.0f64,
+        prop::collection::vec(-0.2..0.2f64, 20),
+    )
+        .prop_map(|(n, r, jit)| {
+            let mut v: Vec<DVec3> = (0..n)
+                .map(|i| {
+                    let a = i as f64 / (n - 1) as f64 * std::f64::consts::TAU * (1.0 - 1e-4);
+                    DVec3::new(r * (1.0 + jit[i]) * a.cos(), r * a.sin(), jit[i] * r)
+                })
+                .collect();
+            v[n - 1] =
+                v[0] + (v[n - 1] - v[0]).normalize_or_zero() * r * 1e-4 + DVec3::splat(r * 1e-5);
+            v
+        });
+    let line = (
+        prop::collection::vec(0.1..10.0f64, 2..25),
+        v3(),
+        prop::collection::vec(-1.0..1.0f64, 25),
+    )
+        .prop_map(|(steps, dir, jit)| {
+            let d = dir.normalize_or(DVec3::X);
+            let side = d.any_orthonormal_vector();
+            let mut s = 0.0;
+            steps
+                .iter()
+                .enumerate()
+                .map(|(i, st)| {
+                    s += st;
+                    d * s + side * (jit[i] * 1e-7)
+                })
+                .collect()
+        });
     prop_oneof![walk, loop_, line]
 }
 
@@ -43,7 +67,9 @@ fn scale(p: &[DVec3]) -> f64 {
 }
 
 fn extent(p: &[DVec3]) -> f64 {
-    p.iter().map(|q| (*q - p[0]).length()).fold(1e-300, f64::max)
+    p.iter()
+        .map(|q| (*q - p[0]).length())
+        .fold(1e-300, f64::max)
 }
 
 /// Left and right limits of the `order`-th derivative at every interior breakpoint, from
@@ -62,23 +88,51 @@ fn jumps<C: ParamCurve>(c: &C, order: usize) -> Vec<(f64, DVec3, DVec3)> {
     out
 }
 
-fn check_interpolates<C: ParamCurve>(c: &C, t: &[f64], p: &[DVec3], what: &str) -> Result<(), TestCaseError> {
+fn check_interpolates<C: ParamCurve>(
+    c: &C,
+    t: &[f64],
+    p: &[DVec3],
+    what: &str,
+) -> Result<(), TestCaseError> {
     let s = scale(p);
     for (i, q) in p.iter().enumerate() {
         let e = (c.eval(t[i]) - *q).length();
-        prop_assert!(e <= 1e-12 * s, "{}: node {} off by {:e} (scale {})", what, i, e, s);
+        prop_assert!(
+            e <= 1e-12 * s,
+            "{}: node {} off by {:e} (scale {})",
+            what,
+            i,
+            e,
+            s
+        );
     }
     Ok(())
 }
 
-fn check_continuity<C: ParamCurve>(c: &C, p: &[DVec3], max_order: usize, what: &str) -> Result<(), TestCaseError> {
+fn check_continuity<C: ParamCurve>(
+    c: &C,
+    p: &[DVec3],
+    max_order: usize,
+    what: &str,
+) -> Result<(), TestCaseError> {
     let ext = extent(p);
-    let len = { let (a, b) = c.domain(); b - a };
+    let len = {
+        let (a, b) = c.domain();
+        b - a
+    };
     for order in 1..=max_order {
         let unit = ext / len.powi(order as i32);
         for (t, l, r) in jumps(c, order) {
             let tol = 1e-7 * (unit + l.length().max(r.length()));
-            prop_assert!((l - r).length() <= tol, "{}: order {} jump at t={}: {} vs {}", what, order, t, l, r);
+            prop_assert!(
+                (l - r).length() <= tol,
+                "{}: order {} jump at t={}: {} vs {}",
+                what,
+                order,
+                t,
+                l,
+                r
+            );
         }
     }
     Ok(())

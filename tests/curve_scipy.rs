@@ -15,13 +15,21 @@ fn vecs(v: &Value) -> Vec<DVec3> {
         .iter()
         .map(|p| {
             let a = p.as_array().expect("point");
-            DVec3::new(a[0].as_f64().unwrap(), a[1].as_f64().unwrap(), a[2].as_f64().unwrap())
+            DVec3::new(
+                a[0].as_f64().unwrap(),
+                a[1].as_f64().unwrap(),
+                a[2].as_f64().unwrap(),
+            )
         })
         .collect()
 }
 
 fn nums(v: &Value) -> Vec<f64> {
-    v.as_array().expect("array").iter().map(|x| x.as_f64().unwrap()).collect()
+    v.as_array()
+        .expect("array")
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 /// Compare vectors to REL relative to each reference vector's length, floored at 1e-6 of
@@ -36,15 +44,24 @@ fn compare(case: &str, what: &str, ts: &[f64], got: &[DVec3], want: &[DVec3], fl
         let scale = want[i].length().max(1e-6 * big).max(floor);
         let rel = (got[i] - want[i]).length() / scale;
         worst = worst.max(rel);
-        assert!(rel <= REL, "{case} {what} at t={}: got {} want {} (rel {rel:e})", ts[i], got[i], want[i]);
+        assert!(
+            rel <= REL,
+            "{case} {what} at t={}: got {} want {} (rel {rel:e})",
+            ts[i],
+            got[i],
+            want[i]
+        );
     }
     worst
 }
 
 #[test]
 fn c2_matches_scipy_cubicspline_and_make_interp_spline() {
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/testdata/reference/scipy_c2_refs.json"))
-        .expect("reference file");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/testdata/reference/scipy_c2_refs.json"
+    ))
+    .expect("reference file");
     let refs: Value = serde_json::from_str(&text).expect("json");
     let mut worst: f64 = 0.0;
     let mut compared = 0;
@@ -56,32 +73,67 @@ fn c2_matches_scipy_cubicspline_and_make_interp_spline() {
         let t = parameterize(&pts, Parameterization::ChordLength, closed).unwrap();
         assert_eq!(t.len(), t_ref.len(), "{name}");
         for (a, b) in t.iter().zip(&t_ref) {
-            assert!((a - b).abs() <= 1e-12 * b.abs().max(1.0), "{name}: knot {a} vs scipy-side {b}");
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs().max(1.0),
+                "{name}: knot {a} vs scipy-side {b}"
+            );
         }
         let ev = nums(&case["eval_t"]);
-        let extent = pts.iter().fold(0.0f64, |m, p| m.max((*p - pts[0]).length()));
+        let extent = pts
+            .iter()
+            .fold(0.0f64, |m, p| m.max((*p - pts[0]).length()));
         let len = t_ref[t_ref.len() - 1] - t_ref[0];
         let floor = |order: i32| extent / len.powi(order);
         for (bc, entry) in case["bc"].as_object().unwrap() {
             let s = match bc.as_str() {
-                "not-a-knot" => C2Spline::interpolate(&t_ref, &pts, EndCondition::NotAKnot).unwrap(),
+                "not-a-knot" => {
+                    C2Spline::interpolate(&t_ref, &pts, EndCondition::NotAKnot).unwrap()
+                }
                 "natural" => C2Spline::interpolate(&t_ref, &pts, EndCondition::Natural).unwrap(),
                 "periodic" => C2Spline::interpolate_closed(&t_ref, &pts).unwrap(),
                 other => panic!("unknown bc {other}"),
             };
             let label = format!("{name}/{bc}");
             let v: Vec<DVec3> = ev.iter().map(|&x| s.eval(x)).collect();
-            worst = worst.max(compare(&label, "value", &ev, &v, &vecs(&entry["value"]), floor(0)));
+            worst = worst.max(compare(
+                &label,
+                "value",
+                &ev,
+                &v,
+                &vecs(&entry["value"]),
+                floor(0),
+            ));
             let many = s.eval_many(&ev);
             assert_eq!(many, v, "{label}: eval_many differs from eval");
             let d1: Vec<DVec3> = ev.iter().map(|&x| s.derivative(x, 1)).collect();
-            worst = worst.max(compare(&label, "d1", &ev, &d1, &vecs(&entry["d1"]), floor(1)));
+            worst = worst.max(compare(
+                &label,
+                "d1",
+                &ev,
+                &d1,
+                &vecs(&entry["d1"]),
+                floor(1),
+            ));
             let d2: Vec<DVec3> = ev.iter().map(|&x| s.derivative(x, 2)).collect();
-            worst = worst.max(compare(&label, "d2", &ev, &d2, &vecs(&entry["d2"]), floor(2)));
+            worst = worst.max(compare(
+                &label,
+                "d2",
+                &ev,
+                &d2,
+                &vecs(&entry["d2"]),
+                floor(2),
+            ));
             if let Some(mt) = entry.get("make_interp_spline_t") {
                 let mt = nums(mt);
                 let mv: Vec<DVec3> = mt.iter().map(|&x| s.eval(x)).collect();
-                worst = worst.max(compare(&label, "make_interp_spline", &mt, &mv, &vecs(&entry["make_interp_spline_value"]), floor(0)));
+                worst = worst.max(compare(
+                    &label,
+                    "make_interp_spline",
+                    &mt,
+                    &mv,
+                    &vecs(&entry["make_interp_spline_value"]),
+                    floor(0),
+                ));
             }
             compared += 1;
         }

@@ -11,9 +11,9 @@ use glam::DVec3;
 
 use georibbon::curve::{
     arc_length, merge_duplicate_nodes, parameterize, sample_by_arc_length, sample_by_count,
-    sample_by_tolerance, Bezier, C1Options, C1Spline, C2Spline, EndCondition, G2Spline,
-    ParamCurve, Parameterization, RationalBezier, RationalC2Spline, Sample, Shape,
-    TangentMethod, DEFAULT_ACCURACY,
+    sample_by_tolerance, Bezier, C1Options, C1Spline, C2Spline, EndCondition, G2Spline, ParamCurve,
+    Parameterization, RationalBezier, RationalC2Spline, Sample, Shape, TangentMethod,
+    DEFAULT_ACCURACY,
 };
 
 /// The curve kinds.
@@ -84,6 +84,33 @@ pub struct CurveArgs {
     /// The curve kind.
     #[arg(long, value_enum)]
     pub kind: Kind,
+    /// Shape and fitting options.
+    #[command(flatten)]
+    pub opts: Box<CurveOptions>,
+    /// Close the curve (the last node joins the first; do not repeat the first node).
+    #[arg(long)]
+    pub closed: bool,
+    /// Number of samples (at equal parameter steps, or equal arc length with
+    /// --by-arc-length).
+    #[arg(long, value_name = "N")]
+    pub samples: Option<usize>,
+    /// Sample adaptively so the polyline stays within this chordal distance of the curve.
+    #[arg(long, value_name = "T")]
+    pub tolerance: Option<f64>,
+    /// With --samples: space the samples at equal arc length instead of equal parameter.
+    #[arg(long, requires = "samples")]
+    pub by_arc_length: bool,
+    /// Output file: .csv (header t,x,y,z) or .pl (GOCAD PLine).
+    #[arg(long, short = 'o', value_name = "OUT.csv|OUT.pl")]
+    pub output: PathBuf,
+    /// Also write the nodes and the intermediate Bézier nodes as a GOCAD VSet.
+    #[arg(long, value_name = "NODES.vs")]
+    pub nodes_out: Option<PathBuf>,
+}
+
+/// Fitting and shape options of `georibbon curve`.
+#[derive(Debug, clap::Args)]
+pub struct CurveOptions {
     /// Parameterization of the nodes (interpolating kinds). [default: chord]
     #[arg(long, value_enum)]
     pub param: Option<ParamArg>,
@@ -96,9 +123,6 @@ pub struct CurveArgs {
     /// Tangent at the last node for --ends clamped, as "x,y,z" (dP/dt).
     #[arg(long, value_name = "X,Y,Z", allow_hyphen_values = true)]
     pub end_tangent: Option<String>,
-    /// Close the curve (the last node joins the first; do not repeat the first node).
-    #[arg(long)]
-    pub closed: bool,
     /// Tangent estimate (c1). [default: bessel]
     #[arg(long, value_enum)]
     pub tangents: Option<TangentsArg>,
@@ -120,22 +144,6 @@ pub struct CurveArgs {
     /// Merge consecutive nodes closer than this distance instead of failing on them.
     #[arg(long, value_name = "DIST")]
     pub merge_duplicates: Option<f64>,
-    /// Number of samples (at equal parameter steps, or equal arc length with
-    /// --by-arc-length).
-    #[arg(long, value_name = "N")]
-    pub samples: Option<usize>,
-    /// Sample adaptively so the polyline stays within this chordal distance of the curve.
-    #[arg(long, value_name = "T")]
-    pub tolerance: Option<f64>,
-    /// With --samples: space the samples at equal arc length instead of equal parameter.
-    #[arg(long, requires = "samples")]
-    pub by_arc_length: bool,
-    /// Output file: .csv (header t,x,y,z) or .pl (GOCAD PLine).
-    #[arg(long, short = 'o', value_name = "OUT.csv|OUT.pl")]
-    pub output: PathBuf,
-    /// Also write the nodes and the intermediate Bézier nodes as a GOCAD VSet.
-    #[arg(long, value_name = "NODES.vs")]
-    pub nodes_out: Option<PathBuf>,
 }
 
 /// Bad curve input in the CSV file.
@@ -189,8 +197,17 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveIn
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .from_path(path)
-        .map_err(|source| CurveInputError::Csv { file: file.clone(), source })?;
-    let headers = rdr.headers().map_err(|source| CurveInputError::Csv { file: file.clone(), source })?.clone();
+        .map_err(|source| CurveInputError::Csv {
+            file: file.clone(),
+            source,
+        })?;
+    let headers = rdr
+        .headers()
+        .map_err(|source| CurveInputError::Csv {
+            file: file.clone(),
+            source,
+        })?
+        .clone();
     let find = |name: &str| headers.iter().position(|h| h.eq_ignore_ascii_case(name));
     let need = |name: &str| {
         find(name).ok_or_else(|| CurveInputError::MissingColumn {
@@ -214,7 +231,10 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveIn
         lines: Vec::new(),
     };
     for rec in rdr.records() {
-        let rec = rec.map_err(|source| CurveInputError::Csv { file: file.clone(), source })?;
+        let rec = rec.map_err(|source| CurveInputError::Csv {
+            file: file.clone(),
+            source,
+        })?;
         let line = rec.position().map_or(0, |p| p.line());
         let num = |i: usize| -> Result<f64, CurveInputError> {
             let s = rec.get(i).unwrap_or("");
@@ -226,7 +246,12 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveIn
             })
         };
         n.points.push(DVec3::new(num(ix)?, num(iy)?, num(iz)?));
-        for (idx, col) in [(iw, &mut n.weights), (it, &mut n.tension), (ib, &mut n.bias), (ic, &mut n.continuity)] {
+        for (idx, col) in [
+            (iw, &mut n.weights),
+            (it, &mut n.tension),
+            (ib, &mut n.bias),
+            (ic, &mut n.continuity),
+        ] {
             if let (Some(i), Some(v)) = (idx, col.as_mut()) {
                 v.push(num(i)?);
             }
@@ -243,7 +268,9 @@ fn parse_vec(s: &str, flag: &str) -> anyhow::Result<DVec3> {
     }
     let mut v = [0.0; 3];
     for (k, p) in parts.iter().enumerate() {
-        v[k] = p.parse().with_context(|| format!("{flag}: '{p}' is not a number"))?;
+        v[k] = p
+            .parse()
+            .with_context(|| format!("{flag}: '{p}' is not a number"))?;
     }
     Ok(DVec3::from_array(v))
 }
@@ -251,19 +278,46 @@ fn parse_vec(s: &str, flag: &str) -> anyhow::Result<DVec3> {
 /// Reject options that do not apply to the chosen kind, so nothing is silently ignored.
 fn check_applicable(a: &CurveArgs) -> anyhow::Result<()> {
     let k = a.kind;
-    let name = k.to_possible_value().map(|v| v.get_name().to_string()).unwrap_or_default();
+    let name = k
+        .to_possible_value()
+        .map(|v| v.get_name().to_string())
+        .unwrap_or_default();
     let interp = !matches!(k, Kind::Bezier | Kind::RationalBezier);
     let checks: [(bool, bool, &str); 10] = [
-        (a.param.is_some(), interp, "--param"),
-        (a.ends.is_some(), matches!(k, Kind::C2 | Kind::RationalC2 | Kind::G2) && !a.closed, "--ends"),
-        (a.tangents.is_some(), k == Kind::C1, "--tangents"),
-        (a.tension.is_some(), matches!(k, Kind::C1 | Kind::G2), "--tension"),
-        (a.bias.is_some(), k == Kind::C1, "--bias"),
-        (a.continuity.is_some(), k == Kind::C1, "--continuity"),
-        (a.tangent_scale.is_some(), k == Kind::C1, "--tangent-scale"),
-        (a.weight_column.is_some(), matches!(k, Kind::RationalBezier | Kind::RationalC2), "--weight-column"),
-        (a.start_tangent.is_some(), a.ends == Some(EndsArg::Clamped), "--start-tangent"),
-        (a.end_tangent.is_some(), a.ends == Some(EndsArg::Clamped), "--end-tangent"),
+        (a.opts.param.is_some(), interp, "--param"),
+        (
+            a.opts.ends.is_some(),
+            matches!(k, Kind::C2 | Kind::RationalC2 | Kind::G2) && !a.closed,
+            "--ends",
+        ),
+        (a.opts.tangents.is_some(), k == Kind::C1, "--tangents"),
+        (
+            a.opts.tension.is_some(),
+            matches!(k, Kind::C1 | Kind::G2),
+            "--tension",
+        ),
+        (a.opts.bias.is_some(), k == Kind::C1, "--bias"),
+        (a.opts.continuity.is_some(), k == Kind::C1, "--continuity"),
+        (
+            a.opts.tangent_scale.is_some(),
+            k == Kind::C1,
+            "--tangent-scale",
+        ),
+        (
+            a.opts.weight_column.is_some(),
+            matches!(k, Kind::RationalBezier | Kind::RationalC2),
+            "--weight-column",
+        ),
+        (
+            a.opts.start_tangent.is_some(),
+            a.opts.ends == Some(EndsArg::Clamped),
+            "--start-tangent",
+        ),
+        (
+            a.opts.end_tangent.is_some(),
+            a.opts.ends == Some(EndsArg::Clamped),
+            "--end-tangent",
+        ),
     ];
     for (given, ok, flag) in checks {
         if given && !ok {
@@ -278,22 +332,25 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
     let pts = &n.points;
     let unit = vec![1.0; pts.len()];
     let weights = n.weights.as_ref().unwrap_or(&unit);
-    let param = match a.param.unwrap_or(ParamArg::Chord) {
+    let param = match a.opts.param.unwrap_or(ParamArg::Chord) {
         ParamArg::Uniform => Parameterization::Uniform,
         ParamArg::Chord => Parameterization::ChordLength,
         ParamArg::Centripetal => Parameterization::Centripetal,
         ParamArg::Foley => Parameterization::Foley,
     };
     let ends = || -> anyhow::Result<EndCondition> {
-        Ok(match a.ends.unwrap_or(EndsArg::NotAKnot) {
+        Ok(match a.opts.ends.unwrap_or(EndsArg::NotAKnot) {
             EndsArg::Bessel => EndCondition::Bessel,
             EndsArg::Natural => EndCondition::Natural,
             EndsArg::NotAKnot => EndCondition::NotAKnot,
             EndsArg::Clamped => {
-                let (Some(s), Some(e)) = (&a.start_tangent, &a.end_tangent) else {
+                let (Some(s), Some(e)) = (&a.opts.start_tangent, &a.opts.end_tangent) else {
                     bail!("--ends clamped needs --start-tangent and --end-tangent");
                 };
-                EndCondition::Clamped { start: parse_vec(s, "--start-tangent")?, end: parse_vec(e, "--end-tangent")? }
+                EndCondition::Clamped {
+                    start: parse_vec(s, "--start-tangent")?,
+                    end: parse_vec(e, "--end-tangent")?,
+                }
             }
         })
     };
@@ -315,7 +372,11 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
         }
         Kind::C2 => {
             let t = t()?;
-            Box::new(if closed { C2Spline::interpolate_closed(&t, pts)? } else { C2Spline::interpolate(&t, pts, ends()?)? })
+            Box::new(if closed {
+                C2Spline::interpolate_closed(&t, pts)?
+            } else {
+                C2Spline::interpolate(&t, pts, ends()?)?
+            })
         }
         Kind::RationalC2 => {
             let t = t()?;
@@ -329,44 +390,56 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
             let t = t()?;
             let nu = match &n.tension {
                 Some(v) => v.clone(),
-                None => vec![a.tension.unwrap_or(0.0); pts.len()],
+                None => vec![a.opts.tension.unwrap_or(0.0); pts.len()],
             };
-            Box::new(if closed { G2Spline::interpolate_closed(&t, pts, &nu)? } else { G2Spline::interpolate(&t, pts, &nu, ends()?)? })
+            Box::new(if closed {
+                G2Spline::interpolate_closed(&t, pts, &nu)?
+            } else {
+                G2Spline::interpolate(&t, pts, &nu, ends()?)?
+            })
         }
         Kind::C1 => {
             let t = t()?;
-            let method = match a.tangents.unwrap_or(TangentsArg::Bessel) {
+            let method = match a.opts.tangents.unwrap_or(TangentsArg::Bessel) {
                 TangentsArg::Bessel => TangentMethod::Bessel,
                 TangentsArg::CatmullRom => TangentMethod::CatmullRom,
                 TangentsArg::Fmill => TangentMethod::Fmill,
                 TangentsArg::Akima => TangentMethod::Akima,
             };
             let g = Shape::default()
-                .with_tension(a.tension.unwrap_or(0.0))
-                .with_bias(a.bias.unwrap_or(0.0))
-                .with_continuity(a.continuity.unwrap_or(0.0))
-                .with_scale(a.tangent_scale.unwrap_or(1.0));
-            let per: Vec<Option<Shape>> = if n.tension.is_some() || n.bias.is_some() || n.continuity.is_some() {
-                (0..pts.len())
-                    .map(|i| {
-                        let mut s = g;
-                        if let Some(v) = &n.tension {
-                            s = s.with_tension(v[i]);
-                        }
-                        if let Some(v) = &n.bias {
-                            s = s.with_bias(v[i]);
-                        }
-                        if let Some(v) = &n.continuity {
-                            s = s.with_continuity(v[i]);
-                        }
-                        Some(s)
-                    })
-                    .collect()
+                .with_tension(a.opts.tension.unwrap_or(0.0))
+                .with_bias(a.opts.bias.unwrap_or(0.0))
+                .with_continuity(a.opts.continuity.unwrap_or(0.0))
+                .with_scale(a.opts.tangent_scale.unwrap_or(1.0));
+            let per: Vec<Option<Shape>> =
+                if n.tension.is_some() || n.bias.is_some() || n.continuity.is_some() {
+                    (0..pts.len())
+                        .map(|i| {
+                            let mut s = g;
+                            if let Some(v) = &n.tension {
+                                s = s.with_tension(v[i]);
+                            }
+                            if let Some(v) = &n.bias {
+                                s = s.with_bias(v[i]);
+                            }
+                            if let Some(v) = &n.continuity {
+                                s = s.with_continuity(v[i]);
+                            }
+                            Some(s)
+                        })
+                        .collect()
+                } else {
+                    Vec::new()
+                };
+            let o = C1Options::default()
+                .with_tangents(method)
+                .with_shape(g)
+                .with_per_node(per);
+            Box::new(if closed {
+                C1Spline::interpolate_closed(&t, pts, &o)?
             } else {
-                Vec::new()
-            };
-            let o = C1Options::default().with_tangents(method).with_shape(g).with_per_node(per);
-            Box::new(if closed { C1Spline::interpolate_closed(&t, pts, &o)? } else { C1Spline::interpolate(&t, pts, &o)? })
+                C1Spline::interpolate(&t, pts, &o)?
+            })
         }
     })
 }
@@ -375,9 +448,10 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
 pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
     check_applicable(args)?;
     let input = args.input.display().to_string();
-    let mut nodes = read_nodes(&args.input, args.weight_column.as_deref())?;
-    if let Some(tol) = args.merge_duplicates {
-        let (kept, idx) = merge_duplicate_nodes(&nodes.points, tol, args.closed).with_context(|| format!("merging duplicate nodes of {input}"))?;
+    let mut nodes = read_nodes(&args.input, args.opts.weight_column.as_deref())?;
+    if let Some(tol) = args.opts.merge_duplicates {
+        let (kept, idx) = merge_duplicate_nodes(&nodes.points, tol, args.closed)
+            .with_context(|| format!("merging duplicate nodes of {input}"))?;
         let pick = |v: &mut Option<Vec<f64>>| {
             if let Some(x) = v {
                 *x = idx.iter().map(|&i| x[i]).collect();
@@ -392,8 +466,10 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
     }
     let curve = build(args, &nodes).map_err(|e| {
         // Name the CSV line of an offending node.
-        if let Some(georibbon::curve::CurveError::NonFiniteNode { index, .. } | georibbon::curve::CurveError::DuplicateNode { index, .. }) =
-            e.downcast_ref::<georibbon::curve::CurveError>()
+        if let Some(
+            georibbon::curve::CurveError::NonFiniteNode { index, .. }
+            | georibbon::curve::CurveError::DuplicateNode { index, .. },
+        ) = e.downcast_ref::<georibbon::curve::CurveError>()
         {
             if let Some(line) = nodes.lines.get(*index) {
                 return e.context(format!("{input}: node on line {line}"));
@@ -402,14 +478,23 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
         e.context(format!("building the {:?} curve from {input}", args.kind))
     })?;
     let samples: Vec<Sample> = match (args.samples, args.tolerance) {
-        (Some(n), _) if args.by_arc_length => sample_by_arc_length(curve.as_ref(), n, DEFAULT_ACCURACY)?,
+        (Some(n), _) if args.by_arc_length => {
+            sample_by_arc_length(curve.as_ref(), n, DEFAULT_ACCURACY)?
+        }
         (Some(n), _) => sample_by_count(curve.as_ref(), n)?,
         (None, Some(t)) => sample_by_tolerance(curve.as_ref(), t)?,
         (None, None) => bail!("give --samples N or --tolerance T"),
     };
     let out = &args.output;
-    let ext = out.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
-    let name = out.file_stem().and_then(|s| s.to_str()).unwrap_or("curve").to_string();
+    let ext = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    let name = out
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("curve")
+        .to_string();
     match ext.as_deref() {
         Some("csv") => write_csv(out, &samples),
         Some("pl") => write_gocad_pline_placeholder(out, &name, &samples, curve.is_closed()),
@@ -418,8 +503,13 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
     .with_context(|| format!("writing {}", out.display()))?;
     if let Some(vs) = &args.nodes_out {
         let inter = curve.intermediate_nodes();
-        let vname = vs.file_stem().and_then(|s| s.to_str()).unwrap_or("nodes").to_string();
-        write_gocad_vset_placeholder(vs, &vname, &nodes.points, &inter).with_context(|| format!("writing {}", vs.display()))?;
+        let vname = vs
+            .file_stem()
+            .and_then(|s| s.to_str())
+            .unwrap_or("nodes")
+            .to_string();
+        write_gocad_vset_placeholder(vs, &vname, &nodes.points, &inter)
+            .with_context(|| format!("writing {}", vs.display()))?;
     }
     if !quiet {
         let len = arc_length(curve.as_ref(), 1e-6)?;
@@ -446,7 +536,12 @@ fn write_csv(path: &Path, samples: &[Sample]) -> anyhow::Result<()> {
 
 /// Minimal GOCAD PLine writer (to be replaced by `crate::gocad`'s writer): one ILINE
 /// through the samples; a closed curve gets a closing SEG instead of a repeated vertex.
-fn write_gocad_pline_placeholder(path: &Path, name: &str, samples: &[Sample], closed: bool) -> anyhow::Result<()> {
+fn write_gocad_pline_placeholder(
+    path: &Path,
+    name: &str,
+    samples: &[Sample],
+    closed: bool,
+) -> anyhow::Result<()> {
     let mut pts: Vec<DVec3> = samples.iter().map(|s| s.point).collect();
     if closed && pts.len() > 2 && pts[0] == pts[pts.len() - 1] {
         pts.pop();
@@ -473,14 +568,24 @@ fn write_gocad_pline_placeholder(path: &Path, name: &str, samples: &[Sample], cl
 
 /// Minimal GOCAD VSet writer (to be replaced by `crate::gocad`'s writer): the nodes
 /// (property `kind` = 0) then the intermediate Bézier nodes (`kind` = 1).
-fn write_gocad_vset_placeholder(path: &Path, name: &str, nodes: &[DVec3], inter: &[DVec3]) -> anyhow::Result<()> {
+fn write_gocad_vset_placeholder(
+    path: &Path,
+    name: &str,
+    nodes: &[DVec3],
+    inter: &[DVec3],
+) -> anyhow::Result<()> {
     georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
         writeln!(w, "GOCAD VSet 1")?;
         writeln!(w, "HEADER {{")?;
         writeln!(w, "name:{name}")?;
         writeln!(w, "}}")?;
         writeln!(w, "PROPERTIES kind")?;
-        for (i, (p, k)) in nodes.iter().map(|p| (p, 0)).chain(inter.iter().map(|p| (p, 1))).enumerate() {
+        for (i, (p, k)) in nodes
+            .iter()
+            .map(|p| (p, 0))
+            .chain(inter.iter().map(|p| (p, 1)))
+            .enumerate()
+        {
             writeln!(w, "PVRTX {} {} {} {} {}", i + 1, p.x, p.y, p.z, k)?;
         }
         writeln!(w, "END")?;

@@ -291,7 +291,9 @@ mod tests {
             let t = k as f64 / 10.0;
             assert!((b.eval(t) - closed_form(&b, t)).length() < 1e-14, "t={t}");
             let s = 1.0 - t;
-            let d1 = (p[1] - p[0]) * 3.0 * s * s + (p[2] - p[1]) * 6.0 * t * s + (p[3] - p[2]) * 3.0 * t * t;
+            let d1 = (p[1] - p[0]) * 3.0 * s * s
+                + (p[2] - p[1]) * 6.0 * t * s
+                + (p[3] - p[2]) * 3.0 * t * t;
             assert!((b.derivative(t, 1) - d1).length() < 1e-13, "t={t}");
             let d3 = (p[3] - p[2] * 3.0 + p[1] * 3.0 - p[0]) * 6.0;
             assert!((b.derivative(t, 3) - d3).length() < 1e-12, "t={t}");
@@ -308,7 +310,10 @@ mod tests {
         for k in 0..=20 {
             let u = k as f64 / 20.0;
             assert!((l.eval(u) - b.eval(0.3 * u)).length() < 1e-14, "left u={u}");
-            assert!((r.eval(u) - b.eval(0.3 + 0.7 * u)).length() < 1e-14, "right u={u}");
+            assert!(
+                (r.eval(u) - b.eval(0.3 + 0.7 * u)).length() < 1e-14,
+                "right u={u}"
+            );
             assert!((e.eval(u) - b.eval(u)).length() < 1e-14, "elevated u={u}");
         }
     }
@@ -321,11 +326,17 @@ mod tests {
         let mut shi = DVec3::splat(f64::NEG_INFINITY);
         for k in 0..=20000 {
             let p = b.eval(k as f64 / 20000.0);
-            assert!(p.cmpge(lo - 1e-12).all() && p.cmple(hi + 1e-12).all(), "{p} outside {lo} {hi}");
+            assert!(
+                p.cmpge(lo - 1e-12).all() && p.cmple(hi + 1e-12).all(),
+                "{p} outside {lo} {hi}"
+            );
             slo = slo.min(p);
             shi = shi.max(p);
         }
-        assert!((slo - lo).length() < 1e-7 && (shi - hi).length() < 1e-7, "{lo} {hi} vs {slo} {shi}");
+        assert!(
+            (slo - lo).length() < 1e-7 && (shi - hi).length() < 1e-7,
+            "{lo} {hi} vs {slo} {shi}"
+        );
     }
 
     #[test]
@@ -335,12 +346,18 @@ mod tests {
         let mut r = Vec::new();
         bernstein_roots(&c, &mut r);
         assert_eq!(r.len(), 2, "{r:?}");
-        assert!((r[0] - 0.25).abs() < 1e-12 && (r[1] - 0.7).abs() < 1e-12, "{r:?}");
+        assert!(
+            (r[0] - 0.25).abs() < 1e-12 && (r[1] - 0.7).abs() < 1e-12,
+            "{r:?}"
+        );
     }
 
     #[test]
     fn bezier_rejects_bad_input() {
-        assert!(matches!(Bezier::new(vec![DVec3::ZERO]), Err(CurveError::TooFewNodes { .. })));
+        assert!(matches!(
+            Bezier::new(vec![DVec3::ZERO]),
+            Err(CurveError::TooFewNodes { .. })
+        ));
         assert!(matches!(
             Bezier::new(vec![DVec3::ZERO, DVec3::new(f64::INFINITY, 0.0, 0.0)]),
             Err(CurveError::NonFiniteNode { index: 1, .. })

@@ -54,8 +54,20 @@ impl EndCondition {
         if let EndCondition::Clamped { start, end } = self {
             for (i, v) in [start, end].into_iter().enumerate() {
                 if !v.is_finite() {
-                    let value = if v.x.is_finite() { if v.y.is_finite() { v.z } else { v.y } } else { v.x };
-                    return Err(CurveError::NonFiniteValue { what: "clamped end tangent", index: i, value });
+                    let value = if v.x.is_finite() {
+                        if v.y.is_finite() {
+                            v.z
+                        } else {
+                            v.y
+                        }
+                    } else {
+                        v.x
+                    };
+                    return Err(CurveError::NonFiniteValue {
+                        what: "clamped end tangent",
+                        index: i,
+                        value,
+                    });
                 }
             }
         }
@@ -98,7 +110,13 @@ fn bessel_end<V: Lin>(h: &[f64], d: &[V]) -> V {
 /// Node tangents of the open C2 (or, with `extra`, ν-) spline through `p` at knots `t`.
 /// `extra[i]` adds `extra[i] h_{i-1} h_i / 2` to the diagonal of interior row `i`
 /// (the ν-spline tension; zero gives the C2 spline).
-pub(crate) fn open_slopes<V: Lin>(t: &[f64], p: &[V], start: End<V>, end: End<V>, extra: Option<&[f64]>) -> Vec<V> {
+pub(crate) fn open_slopes<V: Lin>(
+    t: &[f64],
+    p: &[V],
+    start: End<V>,
+    end: End<V>,
+    extra: Option<&[f64]>,
+) -> Vec<V> {
     let n = p.len() - 1; // spans
     let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
     let d: Vec<V> = (0..n).map(|i| (p[i + 1] - p[i]) * (1.0 / h[i])).collect();
@@ -164,7 +182,9 @@ pub(crate) fn open_slopes<V: Lin>(t: &[f64], p: &[V], start: End<V>, end: End<V>
             let s = h[n - 2] + h[n - 1];
             a[n] = s;
             b[n] = h[n - 2];
-            r[n] = (d[n - 2] * (h[n - 1] * h[n - 1]) + d[n - 1] * ((2.0 * s + h[n - 1]) * h[n - 2])) * (1.0 / s);
+            r[n] = (d[n - 2] * (h[n - 1] * h[n - 1])
+                + d[n - 1] * ((2.0 * s + h[n - 1]) * h[n - 2]))
+                * (1.0 / s);
         }
     }
     thomas(&a, &b, &c, &mut r);
@@ -177,7 +197,9 @@ pub(crate) fn open_slopes<V: Lin>(t: &[f64], p: &[V], start: End<V>, end: End<V>
 pub(crate) fn periodic_slopes<V: Lin>(t: &[f64], p: &[V], extra: Option<&[f64]>) -> Vec<V> {
     let n = p.len();
     let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let d: Vec<V> = (0..n).map(|i| (p[(i + 1) % n] - p[i]) * (1.0 / h[i])).collect();
+    let d: Vec<V> = (0..n)
+        .map(|i| (p[(i + 1) % n] - p[i]) * (1.0 / h[i]))
+        .collect();
     let mut a = vec![0.0; n];
     let mut b = vec![0.0; n];
     let mut c = vec![0.0; n];
@@ -234,9 +256,17 @@ impl C2Spline {
     /// [`CurveError::TooFewNodes`] (< 2), [`CurveError::NonFiniteNode`],
     /// [`CurveError::LengthMismatch`] / [`CurveError::ParamsNotIncreasing`] for bad
     /// `params`, [`CurveError::NonFiniteValue`] for non-finite clamped tangents.
-    pub fn interpolate(params: &[f64], points: &[DVec3], ends: EndCondition) -> Result<C2Spline, CurveError> {
+    pub fn interpolate(
+        params: &[f64],
+        points: &[DVec3],
+        ends: EndCondition,
+    ) -> Result<C2Spline, CurveError> {
         if points.len() < 2 {
-            return Err(CurveError::TooFewNodes { kind: "C2 spline", needed: 2, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "C2 spline",
+                needed: 2,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
         check_params(params, points.len(), "parameters, one per node")?;
@@ -259,10 +289,18 @@ impl C2Spline {
     /// [`CurveError::TooFewNodes`] (< 3), [`CurveError::NonFiniteNode`], bad `params`.
     pub fn interpolate_closed(params: &[f64], points: &[DVec3]) -> Result<C2Spline, CurveError> {
         if points.len() < 3 {
-            return Err(CurveError::TooFewNodes { kind: "closed C2 spline", needed: 3, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "closed C2 spline",
+                needed: 3,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
-        check_params(params, points.len() + 1, "parameters, one per node plus the closing one")?;
+        check_params(
+            params,
+            points.len() + 1,
+            "parameters, one per node plus the closing one",
+        )?;
         let m = periodic_slopes(params, points, None);
         Ok(C2Spline {
             pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, true),
@@ -310,14 +348,23 @@ impl C2Spline {
 
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len()).map(|i| self.pieces.bezier(i)).collect()
+        (0..self.pieces.coef.len())
+            .map(|i| self.pieces.bezier(i))
+            .collect()
     }
 
     /// The exact NURBS: degree 3, knots `t_0^4, t_1, ..., t_{n-1}, t_n^4` (simple
     /// interior knots: the representation itself is C2), `n + 3` control points, unit
     /// weights.
     pub fn to_nurbs(&self) -> Nurbs {
-        cubic_c2_to_nurbs(&self.pieces.knots, &self.bezier_points().iter().map(|b| b.map(|p| p.extend(1.0))).collect::<Vec<_>>())
+        cubic_c2_to_nurbs(
+            &self.pieces.knots,
+            &self
+                .bezier_points()
+                .iter()
+                .map(|b| b.map(|p| p.extend(1.0)))
+                .collect::<Vec<_>>(),
+        )
     }
 }
 
@@ -362,7 +409,11 @@ impl ParamCurve for C2Spline {
     fn bezier_segments(&self) -> Vec<RationalBezier> {
         self.bezier_points()
             .iter()
-            .map(|b| RationalBezier::from_homogeneous_unchecked(b.iter().map(|p| p.extend(1.0)).collect()))
+            .map(|b| {
+                RationalBezier::from_homogeneous_unchecked(
+                    b.iter().map(|p| p.extend(1.0)).collect(),
+                )
+            })
             .collect()
     }
     fn to_nurbs(&self) -> Nurbs {
@@ -390,7 +441,10 @@ mod tests {
         let k = s.knots().to_vec();
         let scale = 1.0 + s.nodes().iter().map(|p| p.length()).fold(0.0, f64::max);
         for (i, p) in s.nodes().iter().enumerate() {
-            assert!((s.eval(k[i]) - *p).length() <= 1e-12 * scale, "{what}: node {i} missed");
+            assert!(
+                (s.eval(k[i]) - *p).length() <= 1e-12 * scale,
+                "{what}: node {i} missed"
+            );
         }
         let last = k.len() - 1;
         let interior = if s.is_closed() { 0..last } else { 1..last };
@@ -401,7 +455,10 @@ mod tests {
             for order in 1..=2 {
                 let left = s.pieces.deriv_in(l, tl, order);
                 let right = s.pieces.deriv_in(r, t, order);
-                assert!((left - right).length() <= 1e-9 * scale * (1.0 + left.length()), "{what}: order {order} jump at knot {i}: {left} vs {right}");
+                assert!(
+                    (left - right).length() <= 1e-9 * scale * (1.0 + left.length()),
+                    "{what}: order {order} jump at knot {i}: {left} vs {right}"
+                );
             }
         }
     }
@@ -414,14 +471,20 @@ mod tests {
             EndCondition::Natural,
             EndCondition::NotAKnot,
             EndCondition::Bessel,
-            EndCondition::Clamped { start: DVec3::X, end: DVec3::Y },
+            EndCondition::Clamped {
+                start: DVec3::X,
+                end: DVec3::Y,
+            },
         ] {
             let s = C2Spline::interpolate(&t, &p, ends).unwrap();
             check_c2(&s, &format!("{ends:?}"));
             let (a, b) = s.domain();
             match ends {
                 EndCondition::Natural => {
-                    assert!(s.derivative(a, 2).length() < 1e-12 && s.pieces.deriv_in(4, b, 2).length() < 1e-12);
+                    assert!(
+                        s.derivative(a, 2).length() < 1e-12
+                            && s.pieces.deriv_in(4, b, 2).length() < 1e-12
+                    );
                 }
                 EndCondition::Clamped { start, end } => {
                     assert!((s.derivative(a, 1) - start).length() < 1e-12);
@@ -430,7 +493,10 @@ mod tests {
                 EndCondition::NotAKnot => {
                     let j0 = s.pieces.deriv_in(0, t[1], 3) - s.pieces.deriv_in(1, t[1], 3);
                     let j1 = s.pieces.deriv_in(3, t[4], 3) - s.pieces.deriv_in(4, t[4], 3);
-                    assert!(j0.length() < 1e-9 && j1.length() < 1e-9, "third-derivative jumps {j0} {j1}");
+                    assert!(
+                        j0.length() < 1e-9 && j1.length() < 1e-9,
+                        "third-derivative jumps {j0} {j1}"
+                    );
                 }
                 EndCondition::Bessel => {}
             }
@@ -445,7 +511,15 @@ mod tests {
         let t = [0.0, 0.3, 1.1, 1.5, 2.6, 3.0];
         let p: Vec<DVec3> = t.iter().map(|&x| f(x)).collect();
         let a = C2Spline::interpolate(&t, &p, EndCondition::NotAKnot).unwrap();
-        let b = C2Spline::interpolate(&t, &p, EndCondition::Clamped { start: df(0.0), end: df(3.0) }).unwrap();
+        let b = C2Spline::interpolate(
+            &t,
+            &p,
+            EndCondition::Clamped {
+                start: df(0.0),
+                end: df(3.0),
+            },
+        )
+        .unwrap();
         for k in 0..=60 {
             let x = k as f64 * 0.05;
             assert!((a.eval(x) - f(x)).length() < 1e-12, "not-a-knot at {x}");
@@ -456,9 +530,16 @@ mod tests {
     #[test]
     fn c2_two_and_three_nodes() {
         let p = [DVec3::ZERO, DVec3::new(2.0, 2.0, 1.0)];
-        for ends in [EndCondition::Natural, EndCondition::NotAKnot, EndCondition::Bessel] {
+        for ends in [
+            EndCondition::Natural,
+            EndCondition::NotAKnot,
+            EndCondition::Bessel,
+        ] {
             let s = C2Spline::interpolate(&[0.0, 3.0], &p, ends).unwrap();
-            assert!((s.eval(1.5) - DVec3::new(1.0, 1.0, 0.5)).length() < 1e-14, "{ends:?}");
+            assert!(
+                (s.eval(1.5) - DVec3::new(1.0, 1.0, 0.5)).length() < 1e-14,
+                "{ends:?}"
+            );
         }
         // Three nodes on a parabola: not-a-knot and Bessel both give the parabola.
         let f = |t: f64| DVec3::new(t, t * t, 2.0 * t * t - t);
@@ -480,7 +561,11 @@ mod tests {
         let p: Vec<DVec3> = (0..7)
             .map(|i| {
                 let a = i as f64 * 0.9;
-                DVec3::new(3.0 * a.cos() + 0.3 * i as f64, 2.0 * a.sin(), 0.2 * i as f64)
+                DVec3::new(
+                    3.0 * a.cos() + 0.3 * i as f64,
+                    2.0 * a.sin(),
+                    0.2 * i as f64,
+                )
             })
             .collect();
         let t = parameterize(&p, Parameterization::Centripetal, true).unwrap();
@@ -490,15 +575,23 @@ mod tests {
         assert!((s.eval(b) - p[0]).length() < 1e-12);
         assert!((s.eval(a + 0.3) - s.eval(b + 0.3)).length() < 1e-12);
         // A periodic spline through points on a circle at uniform knots is close to it.
-        let c: Vec<DVec3> = (0..24).map(|i| {
-            let a = i as f64 / 24.0 * std::f64::consts::TAU;
-            DVec3::new(a.cos(), a.sin(), 0.0)
-        }).collect();
-        let tc: Vec<f64> = (0..=24).map(|i| i as f64 / 24.0 * std::f64::consts::TAU).collect();
+        let c: Vec<DVec3> = (0..24)
+            .map(|i| {
+                let a = i as f64 / 24.0 * std::f64::consts::TAU;
+                DVec3::new(a.cos(), a.sin(), 0.0)
+            })
+            .collect();
+        let tc: Vec<f64> = (0..=24)
+            .map(|i| i as f64 / 24.0 * std::f64::consts::TAU)
+            .collect();
         let sc = C2Spline::interpolate_closed(&tc, &c).unwrap();
         for k in 0..100 {
             let x = k as f64 * 0.0628;
-            assert!((sc.eval(x).length() - 1.0).abs() < 2e-5, "circle at {x}: {}", sc.eval(x).length());
+            assert!(
+                (sc.eval(x).length() - 1.0).abs() < 2e-5,
+                "circle at {x}: {}",
+                sc.eval(x).length()
+            );
         }
     }
 
@@ -508,7 +601,11 @@ mod tests {
         let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
         for s in [
             C2Spline::interpolate(&t, &p, EndCondition::NotAKnot).unwrap(),
-            C2Spline::interpolate_closed(&parameterize(&p, Parameterization::ChordLength, true).unwrap(), &p).unwrap(),
+            C2Spline::interpolate_closed(
+                &parameterize(&p, Parameterization::ChordLength, true).unwrap(),
+                &p,
+            )
+            .unwrap(),
         ] {
             let nb = s.to_nurbs();
             assert_eq!(nb.homogeneous().len(), s.knots().len() + 2);
@@ -516,7 +613,10 @@ mod tests {
             for k in 0..=200 {
                 let x = a + (b - a) * k as f64 / 200.0;
                 assert!((nb.eval(x) - s.eval(x)).length() < 1e-12, "t={x}");
-                assert!((nb.derivative(x, 1) - s.derivative(x, 1)).length() < 1e-10, "t={x}");
+                assert!(
+                    (nb.derivative(x, 1) - s.derivative(x, 1)).length() < 1e-10,
+                    "t={x}"
+                );
             }
         }
     }
@@ -524,19 +624,38 @@ mod tests {
     #[test]
     fn c2_rejects_bad_input() {
         let p = nodes();
-        assert!(matches!(C2Spline::interpolate(&[0.0], &p[..1], EndCondition::Natural), Err(CurveError::TooFewNodes { .. })));
+        assert!(matches!(
+            C2Spline::interpolate(&[0.0], &p[..1], EndCondition::Natural),
+            Err(CurveError::TooFewNodes { .. })
+        ));
         assert!(matches!(
             C2Spline::interpolate(&[0.0, 1.0, 1.0], &p[..3], EndCondition::Natural),
             Err(CurveError::ParamsNotIncreasing { index: 2, .. })
         ));
-        assert!(matches!(C2Spline::interpolate(&[0.0, 1.0], &p[..3], EndCondition::Natural), Err(CurveError::LengthMismatch { .. })));
+        assert!(matches!(
+            C2Spline::interpolate(&[0.0, 1.0], &p[..3], EndCondition::Natural),
+            Err(CurveError::LengthMismatch { .. })
+        ));
         let mut q = p.clone();
         q[1].z = f64::NAN;
-        assert!(matches!(C2Spline::interpolate(&[0.0, 1.0, 2.0], &q[..3], EndCondition::Natural), Err(CurveError::NonFiniteNode { index: 1, .. })));
         assert!(matches!(
-            C2Spline::interpolate(&[0.0, 1.0, 2.0], &p[..3], EndCondition::Clamped { start: DVec3::NAN, end: DVec3::X }),
+            C2Spline::interpolate(&[0.0, 1.0, 2.0], &q[..3], EndCondition::Natural),
+            Err(CurveError::NonFiniteNode { index: 1, .. })
+        ));
+        assert!(matches!(
+            C2Spline::interpolate(
+                &[0.0, 1.0, 2.0],
+                &p[..3],
+                EndCondition::Clamped {
+                    start: DVec3::NAN,
+                    end: DVec3::X
+                }
+            ),
             Err(CurveError::NonFiniteValue { .. })
         ));
-        assert!(matches!(C2Spline::interpolate_closed(&[0.0, 1.0, 2.0], &p[..2]), Err(CurveError::TooFewNodes { needed: 3, .. })));
+        assert!(matches!(
+            C2Spline::interpolate_closed(&[0.0, 1.0, 2.0], &p[..2]),
+            Err(CurveError::TooFewNodes { needed: 3, .. })
+        ));
     }
 }

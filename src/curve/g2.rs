@@ -25,14 +25,26 @@ pub struct G2Spline {
 
 fn check_tensions(n: usize, tensions: &[f64]) -> Result<(), CurveError> {
     if tensions.len() != n {
-        return Err(CurveError::LengthMismatch { what: "tensions, one per node", expected: n, got: tensions.len() });
+        return Err(CurveError::LengthMismatch {
+            what: "tensions, one per node",
+            expected: n,
+            got: tensions.len(),
+        });
     }
     for (i, &v) in tensions.iter().enumerate() {
         if !v.is_finite() {
-            return Err(CurveError::NonFiniteValue { what: "tension", index: i, value: v });
+            return Err(CurveError::NonFiniteValue {
+                what: "tension",
+                index: i,
+                value: v,
+            });
         }
         if v < 0.0 {
-            return Err(CurveError::InvalidOption { option: "ν-spline tension", value: v.to_string(), reason: "must be >= 0" });
+            return Err(CurveError::InvalidOption {
+                option: "ν-spline tension",
+                value: v.to_string(),
+                reason: "must be >= 0",
+            });
         }
     }
     Ok(())
@@ -44,9 +56,18 @@ impl G2Spline {
     /// # Errors
     /// As [`super::C2Spline::interpolate`], plus [`CurveError::LengthMismatch`],
     /// [`CurveError::NonFiniteValue`] or [`CurveError::InvalidOption`] for the tensions.
-    pub fn interpolate(params: &[f64], points: &[DVec3], tensions: &[f64], ends: EndCondition) -> Result<Self, CurveError> {
+    pub fn interpolate(
+        params: &[f64],
+        points: &[DVec3],
+        tensions: &[f64],
+        ends: EndCondition,
+    ) -> Result<Self, CurveError> {
         if points.len() < 2 {
-            return Err(CurveError::TooFewNodes { kind: "G2 spline", needed: 2, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "G2 spline",
+                needed: 2,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
         check_params(params, points.len(), "parameters, one per node")?;
@@ -66,12 +87,24 @@ impl G2Spline {
     ///
     /// # Errors
     /// As [`G2Spline::interpolate`], with at least 3 nodes.
-    pub fn interpolate_closed(params: &[f64], points: &[DVec3], tensions: &[f64]) -> Result<Self, CurveError> {
+    pub fn interpolate_closed(
+        params: &[f64],
+        points: &[DVec3],
+        tensions: &[f64],
+    ) -> Result<Self, CurveError> {
         if points.len() < 3 {
-            return Err(CurveError::TooFewNodes { kind: "closed G2 spline", needed: 3, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "closed G2 spline",
+                needed: 3,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
-        check_params(params, points.len() + 1, "parameters, one per node plus the closing one")?;
+        check_params(
+            params,
+            points.len() + 1,
+            "parameters, one per node plus the closing one",
+        )?;
         check_tensions(points.len(), tensions)?;
         let m = periodic_slopes(params, points, Some(tensions));
         Ok(G2Spline {
@@ -116,18 +149,29 @@ impl G2Spline {
     }
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len()).map(|i| self.pieces.bezier(i)).collect()
+        (0..self.pieces.coef.len())
+            .map(|i| self.pieces.bezier(i))
+            .collect()
     }
     /// The exact NURBS: degree 3 with double interior knots (the curve is C1 in its
     /// parameter, G2 geometrically; simple knots where the tension is 0 would also do).
     pub fn to_nurbs(&self) -> Nurbs {
         let bez = self.bezier_points();
         if self.tensions.iter().all(|&v| v == 0.0) {
-            return cubic_c2_to_nurbs(&self.pieces.knots, &bez.iter().map(|b| b.map(|p| p.extend(1.0))).collect::<Vec<_>>());
+            return cubic_c2_to_nurbs(
+                &self.pieces.knots,
+                &bez.iter()
+                    .map(|b| b.map(|p| p.extend(1.0)))
+                    .collect::<Vec<_>>(),
+            );
         }
         let k = &self.pieces.knots;
         let mut knots = vec![k[0]; 4];
-        let mut ctrl = vec![bez[0][0].extend(1.0), bez[0][1].extend(1.0), bez[0][2].extend(1.0)];
+        let mut ctrl = vec![
+            bez[0][0].extend(1.0),
+            bez[0][1].extend(1.0),
+            bez[0][2].extend(1.0),
+        ];
         for i in 1..bez.len() {
             knots.extend([k[i], k[i]]);
             ctrl.push(bez[i][1].extend(1.0));
@@ -158,7 +202,11 @@ impl ParamCurve for G2Spline {
     fn bezier_segments(&self) -> Vec<RationalBezier> {
         self.bezier_points()
             .iter()
-            .map(|b| RationalBezier::from_homogeneous_unchecked(b.iter().map(|p| p.extend(1.0)).collect()))
+            .map(|b| {
+                RationalBezier::from_homogeneous_unchecked(
+                    b.iter().map(|p| p.extend(1.0)).collect(),
+                )
+            })
             .collect()
     }
     fn to_nurbs(&self) -> Nurbs {
@@ -188,7 +236,10 @@ mod tests {
         for closed in [false, true] {
             let t = parameterize(&p, Parameterization::ChordLength, closed).unwrap();
             let (g, c) = if closed {
-                (G2Spline::interpolate_closed(&t, &p, &[0.0; 6]).unwrap(), C2Spline::interpolate_closed(&t, &p).unwrap())
+                (
+                    G2Spline::interpolate_closed(&t, &p, &[0.0; 6]).unwrap(),
+                    C2Spline::interpolate_closed(&t, &p).unwrap(),
+                )
             } else {
                 (
                     G2Spline::interpolate(&t, &p, &[0.0; 6], EndCondition::NotAKnot).unwrap(),
@@ -216,27 +267,48 @@ mod tests {
             let d2r = g.pieces.deriv_in(i, t[i], 2);
             assert!((d1l - d1r).length() < 1e-10, "C1 at {i}");
             // The jump of the second derivative is ν_i times the tangent.
-            assert!((d2r - d2l - d1r * nu[i]).length() < 1e-9 * (1.0 + d2r.length()), "ν jump at {i}");
+            assert!(
+                (d2r - d2l - d1r * nu[i]).length() < 1e-9 * (1.0 + d2r.length()),
+                "ν jump at {i}"
+            );
             let kl = d1l.cross(d2l) / d1l.length().powi(3);
             let kr = d1r.cross(d2r) / d1r.length().powi(3);
-            assert!((kl - kr).length() < 1e-9 * (1.0 + kl.length()), "curvature vector at {i}: {kl} {kr}");
+            assert!(
+                (kl - kr).length() < 1e-9 * (1.0 + kl.length()),
+                "curvature vector at {i}: {kl} {kr}"
+            );
         }
         // Large tensions: spans approach their chords.
         let tight = G2Spline::interpolate(&t, &p, &[1e6; 6], EndCondition::Natural).unwrap();
         for i in 1..p.len() - 2 {
             let q = tight.eval(0.5 * (t[i] + t[i + 1]));
             let mid = (p[i] + p[i + 1]) * 0.5;
-            assert!((q - mid).length() < 1e-3 * (p[i + 1] - p[i]).length(), "span {i}: {q} vs {mid}");
+            assert!(
+                (q - mid).length() < 1e-3 * (p[i + 1] - p[i]).length(),
+                "span {i}: {q} vs {mid}"
+            );
         }
-        assert!(matches!(G2Spline::interpolate(&t, &p, &[-1.0; 6], EndCondition::Natural), Err(CurveError::InvalidOption { .. })));
-        assert!(matches!(G2Spline::interpolate(&t, &p, &[0.0; 5], EndCondition::Natural), Err(CurveError::LengthMismatch { .. })));
+        assert!(matches!(
+            G2Spline::interpolate(&t, &p, &[-1.0; 6], EndCondition::Natural),
+            Err(CurveError::InvalidOption { .. })
+        ));
+        assert!(matches!(
+            G2Spline::interpolate(&t, &p, &[0.0; 5], EndCondition::Natural),
+            Err(CurveError::LengthMismatch { .. })
+        ));
     }
 
     #[test]
     fn g2_to_nurbs_exact() {
         let p = nodes();
         let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
-        let g = G2Spline::interpolate(&t, &p, &[0.0, 2.0, 2.0, 2.0, 2.0, 0.0], EndCondition::Bessel).unwrap();
+        let g = G2Spline::interpolate(
+            &t,
+            &p,
+            &[0.0, 2.0, 2.0, 2.0, 2.0, 0.0],
+            EndCondition::Bessel,
+        )
+        .unwrap();
         let nb = g.to_nurbs();
         let (a, b) = g.domain();
         for k in 0..=100 {

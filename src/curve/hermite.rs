@@ -99,12 +99,16 @@ impl Shape {
             })
         };
         if !(self.tension.is_finite() && self.tension <= 1.0) {
-            return bad("tension", self.tension, "must be finite and <= 1 (above 1 the tangents flip)");
+            return bad(
+                "tension",
+                self.tension,
+                "must be finite and <= 1 (above 1 the tangents flip)",
+            );
         }
-        if !(self.bias.abs() <= 1.0) {
+        if self.bias.is_nan() || self.bias.abs() > 1.0 {
             return bad("bias", self.bias, "must be within [-1, 1]");
         }
-        if !(self.continuity.abs() <= 1.0) {
+        if self.continuity.is_nan() || self.continuity.abs() > 1.0 {
             return bad("continuity", self.continuity, "must be within [-1, 1]");
         }
         if !(self.scale.is_finite() && self.scale >= 0.0) {
@@ -164,7 +168,11 @@ impl C1Spline {
     /// [`CurveError::TooFewNodes`] (< 2), [`CurveError::NonFiniteNode`], bad `params`,
     /// [`CurveError::InvalidOption`] for shape parameters out of range,
     /// [`CurveError::LengthMismatch`] when `per_node` is neither empty nor one per node.
-    pub fn interpolate(params: &[f64], points: &[DVec3], opts: &C1Options) -> Result<C1Spline, CurveError> {
+    pub fn interpolate(
+        params: &[f64],
+        points: &[DVec3],
+        opts: &C1Options,
+    ) -> Result<C1Spline, CurveError> {
         Self::build(params, points, opts, false)
     }
 
@@ -173,23 +181,40 @@ impl C1Spline {
     ///
     /// # Errors
     /// As [`C1Spline::interpolate`], with at least 3 nodes.
-    pub fn interpolate_closed(params: &[f64], points: &[DVec3], opts: &C1Options) -> Result<C1Spline, CurveError> {
+    pub fn interpolate_closed(
+        params: &[f64],
+        points: &[DVec3],
+        opts: &C1Options,
+    ) -> Result<C1Spline, CurveError> {
         Self::build(params, points, opts, true)
     }
 
-    fn build(params: &[f64], points: &[DVec3], opts: &C1Options, closed: bool) -> Result<C1Spline, CurveError> {
+    fn build(
+        params: &[f64],
+        points: &[DVec3],
+        opts: &C1Options,
+        closed: bool,
+    ) -> Result<C1Spline, CurveError> {
         let needed = if closed { 3 } else { 2 };
         let n = points.len();
         if n < needed {
             return Err(CurveError::TooFewNodes {
-                kind: if closed { "closed C1 spline" } else { "C1 spline" },
+                kind: if closed {
+                    "closed C1 spline"
+                } else {
+                    "C1 spline"
+                },
                 needed,
                 got: n,
             });
         }
         check_finite(points)?;
         let np = if closed { n + 1 } else { n };
-        check_params(params, np, "parameters, one per node (plus the closing one when closed)")?;
+        check_params(
+            params,
+            np,
+            "parameters, one per node (plus the closing one when closed)",
+        )?;
         opts.shape.check()?;
         if !opts.per_node.is_empty() && opts.per_node.len() != n {
             return Err(CurveError::LengthMismatch {
@@ -203,21 +228,38 @@ impl C1Spline {
         }
         let spans = if closed { n } else { n - 1 };
         let h: Vec<f64> = params.windows(2).map(|w| w[1] - w[0]).collect();
-        let d: Vec<DVec3> = (0..spans).map(|i| (points[(i + 1) % n] - points[i]) / h[i]).collect();
+        let d: Vec<DVec3> = (0..spans)
+            .map(|i| (points[(i + 1) % n] - points[i]) / h[i])
+            .collect();
         let base = tangents(opts.tangents, points, &h, &d, closed);
         let mut in_tan = Vec::with_capacity(np);
         let mut out_tan = Vec::with_capacity(np);
         for i in 0..n {
-            let s = opts.per_node.get(i).copied().flatten().unwrap_or(opts.shape);
-            let dm = if i > 0 { Some(d[i - 1]) } else if closed { Some(d[spans - 1]) } else { None };
+            let s = opts
+                .per_node
+                .get(i)
+                .copied()
+                .flatten()
+                .unwrap_or(opts.shape);
+            let dm = if i > 0 {
+                Some(d[i - 1])
+            } else if closed {
+                Some(d[spans - 1])
+            } else {
+                None
+            };
             let dp = if i < spans { Some(d[i]) } else { None };
             let k = s.scale * (1.0 - s.tension);
             let m = base[i];
             let (tin, tout) = match (dm, dp) {
                 (Some(dm), Some(dp)) => {
                     let (b, c) = (s.bias, s.continuity);
-                    let out = m + dm * (((1.0 + b) * (1.0 + c) - 1.0) / 2.0) + dp * (((1.0 - b) * (1.0 - c) - 1.0) / 2.0);
-                    let inn = m + dm * (((1.0 + b) * (1.0 - c) - 1.0) / 2.0) + dp * (((1.0 - b) * (1.0 + c) - 1.0) / 2.0);
+                    let out = m
+                        + dm * (((1.0 + b) * (1.0 + c) - 1.0) / 2.0)
+                        + dp * (((1.0 - b) * (1.0 - c) - 1.0) / 2.0);
+                    let inn = m
+                        + dm * (((1.0 + b) * (1.0 - c) - 1.0) / 2.0)
+                        + dp * (((1.0 - b) * (1.0 + c) - 1.0) / 2.0);
                     (inn * k, out * k)
                 }
                 _ => (m * k, m * k),
@@ -276,7 +318,9 @@ impl C1Spline {
     }
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len()).map(|i| self.pieces.bezier(i)).collect()
+        (0..self.pieces.coef.len())
+            .map(|i| self.pieces.bezier(i))
+            .collect()
     }
     /// The exact NURBS: degree 3, double interior knots where the curve is C1, triple
     /// ones at corners (continuity != 0).
@@ -284,7 +328,11 @@ impl C1Spline {
         let bez = self.bezier_points();
         let k = &self.pieces.knots;
         let mut knots = vec![k[0]; 4];
-        let mut ctrl = vec![bez[0][0].extend(1.0), bez[0][1].extend(1.0), bez[0][2].extend(1.0)];
+        let mut ctrl = vec![
+            bez[0][0].extend(1.0),
+            bez[0][1].extend(1.0),
+            bez[0][2].extend(1.0),
+        ];
         for i in 1..bez.len() {
             let smooth = self.in_tan[i] == self.out_tan[i];
             knots.extend(std::iter::repeat_n(k[i], if smooth { 2 } else { 3 }));
@@ -301,7 +349,13 @@ impl C1Spline {
 }
 
 /// Base tangent estimates at every node (n values).
-fn tangents(method: TangentMethod, p: &[DVec3], h: &[f64], d: &[DVec3], closed: bool) -> Vec<DVec3> {
+fn tangents(
+    method: TangentMethod,
+    p: &[DVec3],
+    h: &[f64],
+    d: &[DVec3],
+    closed: bool,
+) -> Vec<DVec3> {
     let n = p.len();
     let m = d.len(); // spans
     if !closed && m == 1 {
@@ -316,12 +370,20 @@ fn tangents(method: TangentMethod, p: &[DVec3], h: &[f64], d: &[DVec3], closed: 
             let d0 = d[0];
             let d1 = d[1];
             let e1 = d0 * 2.0 - d1;
-            if k == -1 { e1 } else { e1 * 2.0 - d0 }
+            if k == -1 {
+                e1
+            } else {
+                e1 * 2.0 - d0
+            }
         } else if k as usize >= m {
             let a = d[m - 1];
             let b = d[m - 2];
             let e1 = a * 2.0 - b;
-            if k as usize == m { e1 } else { e1 * 2.0 - a }
+            if k as usize == m {
+                e1
+            } else {
+                e1 * 2.0 - a
+            }
         } else {
             d[k as usize]
         }
@@ -348,7 +410,8 @@ fn tangents(method: TangentMethod, p: &[DVec3], h: &[f64], d: &[DVec3], closed: 
                     if first {
                         (d[0] * (2.0 * h[0] + h[1]) - d[1] * h[0]) / (h[0] + h[1])
                     } else {
-                        (d[m - 1] * (2.0 * h[m - 1] + h[m - 2]) - d[m - 2] * h[m - 1]) / (h[m - 2] + h[m - 1])
+                        (d[m - 1] * (2.0 * h[m - 1] + h[m - 2]) - d[m - 2] * h[m - 1])
+                            / (h[m - 2] + h[m - 1])
                     }
                 };
                 match method {
@@ -398,7 +461,11 @@ impl ParamCurve for C1Spline {
     fn bezier_segments(&self) -> Vec<RationalBezier> {
         self.bezier_points()
             .iter()
-            .map(|b| RationalBezier::from_homogeneous_unchecked(b.iter().map(|p| p.extend(1.0)).collect()))
+            .map(|b| {
+                RationalBezier::from_homogeneous_unchecked(
+                    b.iter().map(|p| p.extend(1.0)).collect(),
+                )
+            })
             .collect()
     }
     fn to_nurbs(&self) -> Nurbs {
@@ -427,25 +494,49 @@ mod tests {
         let p = nodes();
         for closed in [false, true] {
             let t = parameterize(&p, Parameterization::Centripetal, closed).unwrap();
-            for m in [TangentMethod::Bessel, TangentMethod::CatmullRom, TangentMethod::Fmill, TangentMethod::Akima] {
-                let o = C1Options::default().with_tangents(m).with_shape(Shape::default().with_tension(0.3).with_bias(-0.4));
-                let s = if closed { C1Spline::interpolate_closed(&t, &p, &o) } else { C1Spline::interpolate(&t, &p, &o) }.unwrap();
+            for m in [
+                TangentMethod::Bessel,
+                TangentMethod::CatmullRom,
+                TangentMethod::Fmill,
+                TangentMethod::Akima,
+            ] {
+                let o = C1Options::default()
+                    .with_tangents(m)
+                    .with_shape(Shape::default().with_tension(0.3).with_bias(-0.4));
+                let s = if closed {
+                    C1Spline::interpolate_closed(&t, &p, &o)
+                } else {
+                    C1Spline::interpolate(&t, &p, &o)
+                }
+                .unwrap();
                 for (i, q) in p.iter().enumerate() {
-                    assert!((s.eval(t[i]) - *q).length() < 1e-12, "{m:?} closed={closed} node {i}");
+                    assert!(
+                        (s.eval(t[i]) - *q).length() < 1e-12,
+                        "{m:?} closed={closed} node {i}"
+                    );
                 }
                 let last = t.len() - 1;
                 for i in 1..last {
                     let l = s.pieces.deriv_in(i - 1, t[i], 1);
                     let r = s.pieces.deriv_in(i, t[i], 1);
-                    assert!((l - r).length() < 1e-10 * (1.0 + l.length()), "{m:?} closed={closed} C1 jump at {i}: {l} {r}");
+                    assert!(
+                        (l - r).length() < 1e-10 * (1.0 + l.length()),
+                        "{m:?} closed={closed} C1 jump at {i}: {l} {r}"
+                    );
                 }
                 if closed {
-                    assert!((s.pieces.deriv_in(last - 1, t[last], 1) - s.derivative(t[0], 1)).length() < 1e-10);
+                    assert!(
+                        (s.pieces.deriv_in(last - 1, t[last], 1) - s.derivative(t[0], 1)).length()
+                            < 1e-10
+                    );
                 }
                 let nb = s.to_nurbs();
                 for k in 0..=100 {
                     let x = t[0] + (t[last] - t[0]) * k as f64 / 100.0;
-                    assert!((nb.eval(x) - s.eval(x)).length() < 1e-12, "{m:?} NURBS at {x}");
+                    assert!(
+                        (nb.eval(x) - s.eval(x)).length() < 1e-12,
+                        "{m:?} NURBS at {x}"
+                    );
                 }
             }
         }
@@ -461,21 +552,44 @@ mod tests {
         let s = C1Spline::interpolate(&t, &p, &C1Options::default()).unwrap();
         for k in 0..=37 {
             let x = k as f64 * 0.1;
-            assert!((s.eval(x) - f(x)).length() < 1e-12, "Bessel parabola at {x}");
+            assert!(
+                (s.eval(x) - f(x)).length() < 1e-12,
+                "Bessel parabola at {x}"
+            );
         }
-        let fm = C1Spline::interpolate(&t, &p, &C1Options::default().with_tangents(TangentMethod::Fmill)).unwrap();
+        let fm = C1Spline::interpolate(
+            &t,
+            &p,
+            &C1Options::default().with_tangents(TangentMethod::Fmill),
+        )
+        .unwrap();
         for i in 1..4 {
             let want = (p[i + 1] - p[i - 1]) / (t[i + 1] - t[i - 1]);
             assert!((fm.out_tangents()[i] - want).length() < 1e-14);
         }
         // Akima keeps collinear runs straight: nodes 0..3 on a line stay on it.
-        let q = [DVec3::ZERO, DVec3::X, DVec3::X * 2.0, DVec3::X * 3.0, DVec3::new(4.0, 3.0, 0.0), DVec3::new(5.0, 3.0, 1.0)];
+        let q = [
+            DVec3::ZERO,
+            DVec3::X,
+            DVec3::X * 2.0,
+            DVec3::X * 3.0,
+            DVec3::new(4.0, 3.0, 0.0),
+            DVec3::new(5.0, 3.0, 1.0),
+        ];
         let tq = parameterize(&q, Parameterization::ChordLength, false).unwrap();
-        let a = C1Spline::interpolate(&tq, &q, &C1Options::default().with_tangents(TangentMethod::Akima)).unwrap();
+        let a = C1Spline::interpolate(
+            &tq,
+            &q,
+            &C1Options::default().with_tangents(TangentMethod::Akima),
+        )
+        .unwrap();
         for k in 0..=20 {
             let x = tq[2] * k as f64 / 20.0;
             let v = a.eval(x);
-            assert!(v.y.abs() < 1e-12 && v.z.abs() < 1e-12, "Akima left the line at {x}: {v}");
+            assert!(
+                v.y.abs() < 1e-12 && v.z.abs() < 1e-12,
+                "Akima left the line at {x}: {v}"
+            );
         }
     }
 
@@ -487,12 +601,19 @@ mod tests {
         let (tn, b, c) = (0.25, 0.5, -0.3);
         let o = C1Options::default()
             .with_tangents(TangentMethod::CatmullRom)
-            .with_shape(Shape::default().with_tension(tn).with_bias(b).with_continuity(c));
+            .with_shape(
+                Shape::default()
+                    .with_tension(tn)
+                    .with_bias(b)
+                    .with_continuity(c),
+            );
         let s = C1Spline::interpolate(&t, &p, &o).unwrap();
         for i in 1..p.len() - 1 {
             let (a0, a1) = (p[i] - p[i - 1], p[i + 1] - p[i]);
-            let out = a0 * ((1.0 - tn) * (1.0 + b) * (1.0 + c) / 2.0) + a1 * ((1.0 - tn) * (1.0 - b) * (1.0 - c) / 2.0);
-            let inn = a0 * ((1.0 - tn) * (1.0 + b) * (1.0 - c) / 2.0) + a1 * ((1.0 - tn) * (1.0 - b) * (1.0 + c) / 2.0);
+            let out = a0 * ((1.0 - tn) * (1.0 + b) * (1.0 + c) / 2.0)
+                + a1 * ((1.0 - tn) * (1.0 - b) * (1.0 - c) / 2.0);
+            let inn = a0 * ((1.0 - tn) * (1.0 + b) * (1.0 - c) / 2.0)
+                + a1 * ((1.0 - tn) * (1.0 - b) * (1.0 + c) / 2.0);
             assert!((s.out_tangents()[i] - out).length() < 1e-14, "out {i}");
             assert!((s.in_tangents()[i] - inn).length() < 1e-14, "in {i}");
             assert!((s.pieces.deriv_in(i - 1, t[i], 1) - inn).length() < 1e-12);
@@ -504,7 +625,12 @@ mod tests {
         let z = C1Spline::interpolate(&t, &p, &C1Options::default().with_per_node(per)).unwrap();
         assert_eq!(z.out_tangents()[2], DVec3::ZERO);
         assert!(z.out_tangents()[3].length() > 0.1);
-        let z0 = C1Spline::interpolate(&t, &p, &C1Options::default().with_shape(Shape::default().with_scale(0.0))).unwrap();
+        let z0 = C1Spline::interpolate(
+            &t,
+            &p,
+            &C1Options::default().with_shape(Shape::default().with_scale(0.0)),
+        )
+        .unwrap();
         assert!(z0.out_tangents().iter().all(|v| *v == DVec3::ZERO));
     }
 
@@ -519,7 +645,10 @@ mod tests {
             Shape::default().with_scale(-1.0),
         ] {
             let r = C1Spline::interpolate(&t, &p, &C1Options::default().with_shape(sh));
-            assert!(matches!(r, Err(CurveError::InvalidOption { .. })), "{sh:?}: {r:?}");
+            assert!(
+                matches!(r, Err(CurveError::InvalidOption { .. })),
+                "{sh:?}: {r:?}"
+            );
         }
         let r = C1Spline::interpolate(&t, &p, &C1Options::default().with_per_node(vec![None; 2]));
         assert!(matches!(r, Err(CurveError::LengthMismatch { .. })));

@@ -94,7 +94,9 @@ pub enum CurveError {
         z: f64,
     },
     /// The parameters are not finite and strictly increasing.
-    #[error("parameter {index} is {value}, not finite and greater than the previous one ({previous})")]
+    #[error(
+        "parameter {index} is {value}, not finite and greater than the previous one ({previous})"
+    )]
     ParamsNotIncreasing {
         /// Index of the offending parameter.
         index: usize,
@@ -262,7 +264,11 @@ pub(crate) fn check_params(
         });
     }
     for (i, &t) in params.iter().enumerate() {
-        let prev = if i == 0 { f64::NEG_INFINITY } else { params[i - 1] };
+        let prev = if i == 0 {
+            f64::NEG_INFINITY
+        } else {
+            params[i - 1]
+        };
         if !t.is_finite() || t <= prev {
             return Err(CurveError::ParamsNotIncreasing {
                 index: i,

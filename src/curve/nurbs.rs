@@ -26,13 +26,21 @@ impl Nurbs {
     /// knots are not finite and non-decreasing, the ends are not clamped, an interior
     /// knot is repeated more than `p` times, or a control point is not finite;
     /// [`CurveError::NonPositiveWeight`] for a weight <= 0.
-    pub fn try_new(degree: usize, knots: Vec<f64>, control: Vec<DVec4>) -> Result<Self, CurveError> {
+    pub fn try_new(
+        degree: usize,
+        knots: Vec<f64>,
+        control: Vec<DVec4>,
+    ) -> Result<Self, CurveError> {
         let bad = |s: String| Err(CurveError::InvalidNurbs(s));
         if degree == 0 {
             return bad("degree must be at least 1".into());
         }
         if control.len() < degree + 1 {
-            return bad(format!("degree {degree} needs at least {} control points, got {}", degree + 1, control.len()));
+            return bad(format!(
+                "degree {degree} needs at least {} control points, got {}",
+                degree + 1,
+                control.len()
+            ));
         }
         if knots.len() != control.len() + degree + 1 {
             return bad(format!(
@@ -44,12 +52,22 @@ impl Nurbs {
         }
         for (i, w) in knots.windows(2).enumerate() {
             if !(w[0].is_finite() && w[1].is_finite()) || w[1] < w[0] {
-                return bad(format!("knots {i} and {} ({}, {}) are not finite and non-decreasing", i + 1, w[0], w[1]));
+                return bad(format!(
+                    "knots {i} and {} ({}, {}) are not finite and non-decreasing",
+                    i + 1,
+                    w[0],
+                    w[1]
+                ));
             }
         }
         let m = knots.len();
-        if knots[..=degree].iter().any(|&k| k != knots[0]) || knots[m - degree - 1..].iter().any(|&k| k != knots[m - 1]) {
-            return bad(format!("the knot vector must be clamped (first and last knot repeated {} times)", degree + 1));
+        if knots[..=degree].iter().any(|&k| k != knots[0])
+            || knots[m - degree - 1..].iter().any(|&k| k != knots[m - 1])
+        {
+            return bad(format!(
+                "the knot vector must be clamped (first and last knot repeated {} times)",
+                degree + 1
+            ));
         }
         if knots[degree] >= knots[m - degree - 1] {
             return bad("the domain is empty".into());
@@ -58,7 +76,10 @@ impl Nurbs {
         for i in degree + 1..m - degree - 1 {
             run = if knots[i] == knots[i - 1] { run + 1 } else { 1 };
             if run > degree {
-                return bad(format!("interior knot {} is repeated more than {degree} times", knots[i]));
+                return bad(format!(
+                    "interior knot {} is repeated more than {degree} times",
+                    knots[i]
+                ));
             }
         }
         for (index, c) in control.iter().enumerate() {
@@ -69,14 +90,23 @@ impl Nurbs {
                 return Err(CurveError::NonPositiveWeight { index, weight: c.w });
             }
         }
-        Ok(Nurbs { degree, knots, ctrl: control })
+        Ok(Nurbs {
+            degree,
+            knots,
+            ctrl: control,
+        })
     }
 
     /// A NURBS from Cartesian control points and weights.
     ///
     /// # Errors
     /// As [`Nurbs::try_new`], plus [`CurveError::LengthMismatch`].
-    pub fn from_points(degree: usize, knots: Vec<f64>, points: &[DVec3], weights: &[f64]) -> Result<Self, CurveError> {
+    pub fn from_points(
+        degree: usize,
+        knots: Vec<f64>,
+        points: &[DVec3],
+        weights: &[f64],
+    ) -> Result<Self, CurveError> {
         if points.len() != weights.len() {
             return Err(CurveError::LengthMismatch {
                 what: "weights, one per control point",
@@ -89,7 +119,11 @@ impl Nurbs {
                 return Err(CurveError::NonPositiveWeight { index, weight: w });
             }
         }
-        let hom = points.iter().zip(weights).map(|(p, &w)| (*p * w).extend(w)).collect();
+        let hom = points
+            .iter()
+            .zip(weights)
+            .map(|(p, &w)| (*p * w).extend(w))
+            .collect();
         Self::try_new(degree, knots, hom)
     }
 
@@ -107,11 +141,19 @@ impl Nurbs {
             ctrl.extend(h[1..].iter().map(|q| *q * scale));
         }
         knots.extend(std::iter::repeat_n(breaks[segs.len()], p + 1));
-        Nurbs { degree: p, knots, ctrl }
+        Nurbs {
+            degree: p,
+            knots,
+            ctrl,
+        }
     }
 
     pub(crate) fn from_parts_unchecked(degree: usize, knots: Vec<f64>, ctrl: Vec<DVec4>) -> Nurbs {
-        Nurbs { degree, knots, ctrl }
+        Nurbs {
+            degree,
+            knots,
+            ctrl,
+        }
     }
 
     /// The degree.
@@ -141,7 +183,10 @@ impl Nurbs {
 
     /// The parameter domain `(knots[p], knots[m - p - 1])`.
     pub fn domain(&self) -> (f64, f64) {
-        (self.knots[self.degree], self.knots[self.knots.len() - self.degree - 1])
+        (
+            self.knots[self.degree],
+            self.knots[self.knots.len() - self.degree - 1],
+        )
     }
 
     /// The knot span `k` (`knots[k] <= t < knots[k+1]`, `p <= k < n`) containing `t`;
@@ -278,7 +323,11 @@ impl Nurbs {
         }
         let mut knots = self.knots.clone();
         knots.insert(k + 1, t);
-        Nurbs { degree: p, knots, ctrl }
+        Nurbs {
+            degree: p,
+            knots,
+            ctrl,
+        }
     }
 
     /// The distinct knot values of the domain, start and end included.
@@ -377,7 +426,13 @@ mod tests {
             DVec3::new(6.0, 0.0, 0.0),
         ];
         let w = [1.0, 0.5, 2.0, 1.0, 3.0, 1.0];
-        Nurbs::from_points(3, vec![0.0, 0.0, 0.0, 0.0, 1.0, 2.5, 4.0, 4.0, 4.0, 4.0], &pts, &w).unwrap()
+        Nurbs::from_points(
+            3,
+            vec![0.0, 0.0, 0.0, 0.0, 1.0, 2.5, 4.0, 4.0, 4.0, 4.0],
+            &pts,
+            &w,
+        )
+        .unwrap()
     }
 
     #[test]
@@ -387,7 +442,10 @@ mod tests {
             let t = 4.0 * k as f64 / 400.0;
             let (s, n) = c.basis_functions(t);
             let sum: f64 = n.iter().sum();
-            assert!((sum - 1.0).abs() < 1e-14 && n.iter().all(|&x| x >= -1e-15), "t={t} N={n:?}");
+            assert!(
+                (sum - 1.0).abs() < 1e-14 && n.iter().all(|&x| x >= -1e-15),
+                "t={t} N={n:?}"
+            );
             let h: DVec4 = (0..=3).map(|j| c.homogeneous()[s - 3 + j] * n[j]).sum();
             let via_basis = h.truncate() / h.w;
             assert!((via_basis - c.eval(t)).length() < 1e-13, "t={t}");
@@ -406,7 +464,10 @@ mod tests {
                 let u = k as f64 / 20.0;
                 let t = br[i] + u * (br[i + 1] - br[i]);
                 let a = c.eval(t);
-                assert!((s.eval(u) - a).length() < 1e-13, "de Casteljau vs de Boor at t={t}");
+                assert!(
+                    (s.eval(u) - a).length() < 1e-13,
+                    "de Casteljau vs de Boor at t={t}"
+                );
                 assert!((ins.eval(t) - a).length() < 1e-13, "after insertion t={t}");
             }
         }
@@ -428,7 +489,10 @@ mod tests {
                 for order in 1..=4 {
                     let a = c.derivative(t, order);
                     let b = s.derivative(u, order) / h.powi(order as i32);
-                    assert!((a - b).length() < 1e-9 * b.length().max(1.0), "t={t} order={order}: {a} vs {b}");
+                    assert!(
+                        (a - b).length() < 1e-9 * b.length().max(1.0),
+                        "t={t} order={order}: {a} vs {b}"
+                    );
                 }
             }
         }
@@ -439,7 +503,9 @@ mod tests {
         let p = vec![DVec4::W; 4];
         assert!(Nurbs::try_new(3, vec![0.0; 7], p.clone()).is_err());
         assert!(Nurbs::try_new(3, vec![0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0], p.clone()).is_ok());
-        assert!(Nurbs::try_new(3, vec![0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0, 1.0], p.clone()).is_err());
+        assert!(
+            Nurbs::try_new(3, vec![0.0, 0.0, 0.0, 0.5, 1.0, 1.0, 1.0, 1.0], p.clone()).is_err()
+        );
         let mut q = p.clone();
         q[2].w = -1.0;
         assert!(matches!(

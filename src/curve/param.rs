@@ -100,7 +100,7 @@ pub fn parameterize(
     let mut acc = 0.0;
     for (i, s) in spans.iter().enumerate() {
         acc += s;
-        if !(acc > t[i]) {
+        if acc <= t[i] || acc.is_nan() {
             // Only reachable through underflow of tiny chords relative to the running sum.
             let q = points[(i + 1) % n];
             return Err(CurveError::DuplicateNode {
@@ -174,7 +174,12 @@ mod tests {
         let c = parameterize(&p, Parameterization::ChordLength, false).unwrap();
         assert_eq!(c, vec![0.0, 5.0, 17.0, 18.0]);
         let s = parameterize(&p, Parameterization::Centripetal, false).unwrap();
-        let want = [0.0, 5f64.sqrt(), 5f64.sqrt() + 12f64.sqrt(), 5f64.sqrt() + 12f64.sqrt() + 1.0];
+        let want = [
+            0.0,
+            5f64.sqrt(),
+            5f64.sqrt() + 12f64.sqrt(),
+            5f64.sqrt() + 12f64.sqrt() + 1.0,
+        ];
         for (a, b) in s.iter().zip(want) {
             assert!((a - b).abs() < 1e-15, "centripetal {s:?} vs {want:?}");
         }
@@ -222,7 +227,11 @@ mod tests {
         ));
         assert!(matches!(
             parameterize(&q[..1], Parameterization::Uniform, false),
-            Err(CurveError::TooFewNodes { needed: 2, got: 1, .. })
+            Err(CurveError::TooFewNodes {
+                needed: 2,
+                got: 1,
+                ..
+            })
         ));
         let mut r = pts();
         r.push(r[0]);

@@ -7,7 +7,12 @@ use glam::{DVec3, DVec4};
 
 /// A vector space over f64 (what the spline solvers need).
 pub(crate) trait Lin:
-    Copy + Default + Add<Output = Self> + Sub<Output = Self> + Mul<f64, Output = Self> + Neg<Output = Self>
+    Copy
+    + Default
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<f64, Output = Self>
+    + Neg<Output = Self>
 {
 }
 
@@ -71,7 +76,13 @@ pub(crate) struct Pieces<V> {
 impl<V: Lin> Pieces<V> {
     /// Build from Hermite data: node values, outgoing tangent at the start of each span
     /// and incoming tangent at its end.
-    pub fn from_hermite(knots: Vec<f64>, values: &[V], out_tan: &[V], in_tan: &[V], periodic: bool) -> Self {
+    pub fn from_hermite(
+        knots: Vec<f64>,
+        values: &[V],
+        out_tan: &[V],
+        in_tan: &[V],
+        periodic: bool,
+    ) -> Self {
         let n = knots.len() - 1;
         let mut coef = Vec::with_capacity(n);
         for i in 0..n {
@@ -85,7 +96,11 @@ impl<V: Lin> Pieces<V> {
             let c3 = (m0 + m1 - d * 2.0) * (1.0 / (h * h));
             coef.push([p0, m0, c2, c3]);
         }
-        Pieces { knots, coef, periodic }
+        Pieces {
+            knots,
+            coef,
+            periodic,
+        }
     }
 
     pub fn domain(&self) -> (f64, f64) {
@@ -107,7 +122,11 @@ impl<V: Lin> Pieces<V> {
         let (a, b) = self.domain();
         let n = self.coef.len();
         let g = ((t - a) / (b - a) * n as f64).max(0.0);
-        let hint = if g.is_finite() { (g as usize).min(n - 1) } else { 0 };
+        let hint = if g.is_finite() {
+            (g as usize).min(n - 1)
+        } else {
+            0
+        };
         if n == 1 {
             return 0;
         }
@@ -154,7 +173,8 @@ impl<V: Lin> Pieces<V> {
             let t = self.wrap(t);
             // Fast path: same or next span.
             if !(i < n && self.knots[i] <= t && (t < self.knots[i + 1] || i == n - 1)) {
-                if i + 1 < n && self.knots[i + 1] <= t && (i + 1 == n - 1 || t < self.knots[i + 2]) {
+                if i + 1 < n && self.knots[i + 1] <= t && (i + 1 == n - 1 || t < self.knots[i + 2])
+                {
                     i += 1;
                 } else if n == 1 {
                     i = 0;

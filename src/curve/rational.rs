@@ -170,7 +170,8 @@ impl RationalBezier {
             }
             *lo = lo.min(elo);
             *hi = hi.max(ehi);
-            if depth >= 40 || ((elo - clo).max_element() <= tol && (chi - ehi).max_element() <= tol) {
+            if depth >= 40 || ((elo - clo).max_element() <= tol && (chi - ehi).max_element() <= tol)
+            {
                 *lo = lo.min(clo);
                 *hi = hi.max(chi);
                 return;
@@ -240,7 +241,9 @@ pub(crate) fn check_weight_function(w: &[f64], segment: usize) -> Result<(), Cur
     // All positive on [0,1]: min of w(t) >= min coefficient, max <= max coefficient.
     let (mn, mx) = w
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
     if mn <= 0.0 || mx / mn > MAX_WEIGHT_RATIO {
         // Locate the smallest value of w(t) on a fine grid to report it.
         let (t, weight) = (0..=1000)
@@ -285,7 +288,11 @@ mod tests {
     fn quarter_circle(r: f64) -> RationalBezier {
         let s = std::f64::consts::FRAC_1_SQRT_2;
         RationalBezier::new(
-            &[DVec3::new(r, 0.0, 0.0), DVec3::new(r, r, 0.0), DVec3::new(0.0, r, 0.0)],
+            &[
+                DVec3::new(r, 0.0, 0.0),
+                DVec3::new(r, r, 0.0),
+                DVec3::new(0.0, r, 0.0),
+            ],
             &[1.0, s, 1.0],
         )
         .unwrap()
@@ -307,7 +314,11 @@ mod tests {
             for k in 0..=50 {
                 let t = k as f64 / 50.0;
                 let p = c.eval(t);
-                assert!((p.length() - r).abs() < 1e-12 * r, "θ={theta} t={t} |p|={}", p.length());
+                assert!(
+                    (p.length() - r).abs() < 1e-12 * r,
+                    "θ={theta} t={t} |p|={}",
+                    p.length()
+                );
                 // Tangent is perpendicular to the radius; curvature is 1/r.
                 let d1 = c.derivative(t, 1);
                 let d2 = c.derivative(t, 2);
@@ -321,7 +332,12 @@ mod tests {
     #[test]
     fn rational_derivative_matches_finite_difference() {
         let c = RationalBezier::new(
-            &[DVec3::ZERO, DVec3::new(1.0, 2.0, 0.0), DVec3::new(3.0, 1.0, 1.0), DVec3::new(4.0, 0.0, 0.0)],
+            &[
+                DVec3::ZERO,
+                DVec3::new(1.0, 2.0, 0.0),
+                DVec3::new(3.0, 1.0, 1.0),
+                DVec3::new(4.0, 0.0, 0.0),
+            ],
             &[1.0, 3.0, 0.5, 2.0],
         )
         .unwrap();
@@ -329,9 +345,13 @@ mod tests {
         for k in 1..10 {
             let t = k as f64 / 10.0;
             for order in 1..=3 {
-                let fd = (c.derivative(t + h, order - 1) - c.derivative(t - h, order - 1)) / (2.0 * h);
+                let fd =
+                    (c.derivative(t + h, order - 1) - c.derivative(t - h, order - 1)) / (2.0 * h);
                 let an = c.derivative(t, order);
-                assert!((fd - an).length() < 1e-5 * an.length().max(1.0), "t={t} order={order}: {fd} vs {an}");
+                assert!(
+                    (fd - an).length() < 1e-5 * an.length().max(1.0),
+                    "t={t} order={order}: {fd} vs {an}"
+                );
             }
         }
     }
@@ -348,7 +368,10 @@ mod tests {
             assert!((e.eval(u) - c.eval(u)).length() < 1e-14);
         }
         let (lo, hi) = c.bbox(1e-9);
-        assert!((lo - DVec3::ZERO).length() < 1e-9 && (hi - DVec3::new(2.0, 2.0, 0.0)).length() < 1e-9, "{lo} {hi}");
+        assert!(
+            (lo - DVec3::ZERO).length() < 1e-9 && (hi - DVec3::new(2.0, 2.0, 0.0)).length() < 1e-9,
+            "{lo} {hi}"
+        );
     }
 
     #[test]
@@ -372,7 +395,11 @@ mod tests {
         ));
         // Homogeneous with a negative middle weight: w(t) = (1-t)² - 2·2t(1-t) + t², root near
         // t = 0.5 ± sqrt(3)/... ; it must be detected with w(t) ≈ 0 at the reported t.
-        let hom = vec![DVec4::new(0.0, 0.0, 0.0, 1.0), DVec4::new(-2.0, 0.0, 0.0, -2.0), DVec4::new(0.0, 1.0, 0.0, 1.0)];
+        let hom = vec![
+            DVec4::new(0.0, 0.0, 0.0, 1.0),
+            DVec4::new(-2.0, 0.0, 0.0, -2.0),
+            DVec4::new(0.0, 1.0, 0.0, 1.0),
+        ];
         match RationalBezier::from_homogeneous(hom) {
             Err(CurveError::DivergentWeights { t, weight, .. }) => {
                 let s = 1.0 - t;
@@ -382,7 +409,11 @@ mod tests {
             other => panic!("expected DivergentWeights, got {other:?}"),
         }
         // Negative middle weight but weight function positive: accepted.
-        let ok = vec![DVec4::new(0.0, 0.0, 0.0, 1.0), DVec4::new(-0.2, 0.0, 0.0, -0.2), DVec4::new(0.0, 1.0, 0.0, 1.0)];
+        let ok = vec![
+            DVec4::new(0.0, 0.0, 0.0, 1.0),
+            DVec4::new(-0.2, 0.0, 0.0, -0.2),
+            DVec4::new(0.0, 1.0, 0.0, 1.0),
+        ];
         assert!(RationalBezier::from_homogeneous(ok).is_ok());
     }
 }

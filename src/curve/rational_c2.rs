@@ -34,9 +34,18 @@ impl RationalC2Spline {
     /// As [`super::C2Spline::interpolate`], plus [`CurveError::LengthMismatch`] and
     /// [`CurveError::NonPositiveWeight`] for the weights and
     /// [`CurveError::DivergentWeights`].
-    pub fn interpolate(params: &[f64], points: &[DVec3], weights: &[f64], ends: EndCondition) -> Result<Self, CurveError> {
+    pub fn interpolate(
+        params: &[f64],
+        points: &[DVec3],
+        weights: &[f64],
+        ends: EndCondition,
+    ) -> Result<Self, CurveError> {
         if points.len() < 2 {
-            return Err(CurveError::TooFewNodes { kind: "rational C2 spline", needed: 2, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "rational C2 spline",
+                needed: 2,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
         check_params(params, points.len(), "parameters, one per node")?;
@@ -49,35 +58,79 @@ impl RationalC2Spline {
             End::Slope(v) => End::Slope((v * w).extend(0.0)),
         };
         let (s, e) = ends.ends();
-        let m = open_slopes(params, &h, conv(s, weights[0]), conv(e, weights[weights.len() - 1]), None);
-        Self::finish(Pieces::from_hermite(params.to_vec(), &h, &m, &m, false), points, weights, false)
+        let m = open_slopes(
+            params,
+            &h,
+            conv(s, weights[0]),
+            conv(e, weights[weights.len() - 1]),
+            None,
+        );
+        Self::finish(
+            Pieces::from_hermite(params.to_vec(), &h, &m, &m, false),
+            points,
+            weights,
+            false,
+        )
     }
 
     /// Interpolate a closed (periodic) curve; `params` has `points.len() + 1` values.
     ///
     /// # Errors
     /// As [`RationalC2Spline::interpolate`], with at least 3 nodes.
-    pub fn interpolate_closed(params: &[f64], points: &[DVec3], weights: &[f64]) -> Result<Self, CurveError> {
+    pub fn interpolate_closed(
+        params: &[f64],
+        points: &[DVec3],
+        weights: &[f64],
+    ) -> Result<Self, CurveError> {
         if points.len() < 3 {
-            return Err(CurveError::TooFewNodes { kind: "closed rational C2 spline", needed: 3, got: points.len() });
+            return Err(CurveError::TooFewNodes {
+                kind: "closed rational C2 spline",
+                needed: 3,
+                got: points.len(),
+            });
         }
         check_finite(points)?;
-        check_params(params, points.len() + 1, "parameters, one per node plus the closing one")?;
+        check_params(
+            params,
+            points.len() + 1,
+            "parameters, one per node plus the closing one",
+        )?;
         let h = homogeneous(points, weights)?;
         let m = periodic_slopes(params, &h, None);
-        Self::finish(Pieces::from_hermite(params.to_vec(), &h, &m, &m, true), points, weights, true)
+        Self::finish(
+            Pieces::from_hermite(params.to_vec(), &h, &m, &m, true),
+            points,
+            weights,
+            true,
+        )
     }
 
-    fn finish(hom: Pieces<DVec4>, points: &[DVec3], weights: &[f64], closed: bool) -> Result<Self, CurveError> {
+    fn finish(
+        hom: Pieces<DVec4>,
+        points: &[DVec3],
+        weights: &[f64],
+        closed: bool,
+    ) -> Result<Self, CurveError> {
         for i in 0..hom.coef.len() {
             let b = hom.bezier(i);
             let w: Vec<f64> = b.iter().map(|q| q.w).collect();
-            if let Err(CurveError::DivergentWeights { segment, t, weight }) = check_weight_function(&w, i) {
+            if let Err(CurveError::DivergentWeights { segment, t, weight }) =
+                check_weight_function(&w, i)
+            {
                 let (a, bb) = (hom.knots[i], hom.knots[i + 1]);
-                return Err(CurveError::DivergentWeights { segment, t: a + t * (bb - a), weight });
+                return Err(CurveError::DivergentWeights {
+                    segment,
+                    t: a + t * (bb - a),
+                    weight,
+                });
             }
         }
-        Ok(RationalC2Spline { hom, nodes: points.to_vec(), weights: weights.to_vec(), closed })
+        Ok(RationalC2Spline {
+            hom,
+            nodes: points.to_vec(),
+            weights: weights.to_vec(),
+            closed,
+        })
     }
 
     /// The point at `t`.
@@ -94,7 +147,11 @@ impl RationalC2Spline {
     }
     /// Evaluate at many parameters.
     pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
-        self.hom.eval_many(ts).into_iter().map(|h| h.truncate() / h.w).collect()
+        self.hom
+            .eval_many(ts)
+            .into_iter()
+            .map(|h| h.truncate() / h.w)
+            .collect()
     }
     /// The domain.
     pub fn domain(&self) -> (f64, f64) {
@@ -118,21 +175,31 @@ impl RationalC2Spline {
     }
     /// The exact NURBS: degree 3, simple interior knots, rational control points.
     pub fn to_nurbs(&self) -> Nurbs {
-        let bez: Vec<[DVec4; 4]> = (0..self.hom.coef.len()).map(|i| self.hom.bezier(i)).collect();
+        let bez: Vec<[DVec4; 4]> = (0..self.hom.coef.len())
+            .map(|i| self.hom.bezier(i))
+            .collect();
         cubic_c2_to_nurbs(&self.hom.knots, &bez)
     }
 }
 
 fn homogeneous(points: &[DVec3], weights: &[f64]) -> Result<Vec<DVec4>, CurveError> {
     if weights.len() != points.len() {
-        return Err(CurveError::LengthMismatch { what: "weights, one per node", expected: points.len(), got: weights.len() });
+        return Err(CurveError::LengthMismatch {
+            what: "weights, one per node",
+            expected: points.len(),
+            got: weights.len(),
+        });
     }
     for (index, &w) in weights.iter().enumerate() {
         if !(w > 0.0 && w.is_finite()) {
             return Err(CurveError::NonPositiveWeight { index, weight: w });
         }
     }
-    Ok(points.iter().zip(weights).map(|(p, &w)| (*p * w).extend(w)).collect())
+    Ok(points
+        .iter()
+        .zip(weights)
+        .map(|(p, &w)| (*p * w).extend(w))
+        .collect())
 }
 
 impl ParamCurve for RationalC2Spline {
@@ -152,7 +219,9 @@ impl ParamCurve for RationalC2Spline {
         self.closed
     }
     fn bezier_segments(&self) -> Vec<RationalBezier> {
-        (0..self.hom.coef.len()).map(|i| RationalBezier::from_homogeneous_unchecked(self.hom.bezier(i).to_vec())).collect()
+        (0..self.hom.coef.len())
+            .map(|i| RationalBezier::from_homogeneous_unchecked(self.hom.bezier(i).to_vec()))
+            .collect()
     }
     fn to_nurbs(&self) -> Nurbs {
         RationalC2Spline::to_nurbs(self)
@@ -187,7 +256,10 @@ mod tests {
             for order in 1..=2 {
                 let l = r.derivative(t[i] - 1e-9, order);
                 let rr = r.derivative(t[i], order);
-                assert!((l - rr).length() < 1e-5 * (1.0 + l.length()), "order {order} jump at {i}: {l} {rr}");
+                assert!(
+                    (l - rr).length() < 1e-5 * (1.0 + l.length()),
+                    "order {order} jump at {i}: {l} {rr}"
+                );
             }
         }
         let eq = RationalC2Spline::interpolate(&t, &p, &[2.5; 5], EndCondition::NotAKnot).unwrap();
@@ -195,7 +267,10 @@ mod tests {
         let nb = r.to_nurbs();
         for k in 0..=50 {
             let x = t[4] * k as f64 / 50.0;
-            assert!((eq.eval(x) - c2.eval(x)).length() < 1e-12, "equal weights at {x}");
+            assert!(
+                (eq.eval(x) - c2.eval(x)).length() < 1e-12,
+                "equal weights at {x}"
+            );
             assert!((nb.eval(x) - r.eval(x)).length() < 1e-12, "NURBS at {x}");
         }
         // Raising a node's weight pulls the adjacent spans towards their chords.
@@ -208,8 +283,19 @@ mod tests {
             (q - (a + (b - a) * u)).length()
         };
         let base = RationalC2Spline::interpolate(&t, &p, &[1.0; 5], EndCondition::Natural).unwrap();
-        let heavy = RationalC2Spline::interpolate(&t, &p, &[1.0, 6.0, 6.0, 1.0, 1.0], EndCondition::Natural).unwrap();
-        assert!(mid(&heavy) < mid(&base), "weights 6 at nodes 1,2: {} vs {}", mid(&heavy), mid(&base));
+        let heavy = RationalC2Spline::interpolate(
+            &t,
+            &p,
+            &[1.0, 6.0, 6.0, 1.0, 1.0],
+            EndCondition::Natural,
+        )
+        .unwrap();
+        assert!(
+            mid(&heavy) < mid(&base),
+            "weights 6 at nodes 1,2: {} vs {}",
+            mid(&heavy),
+            mid(&base)
+        );
     }
 
     #[test]
@@ -223,7 +309,12 @@ mod tests {
         assert!((r.eval(t[5]) - p[0]).length() < 1e-12);
         let to = parameterize(&p, Parameterization::ChordLength, false).unwrap();
         assert!(matches!(
-            RationalC2Spline::interpolate(&to, &p, &[1.0, 0.0, 1.0, 1.0, 1.0], EndCondition::Natural),
+            RationalC2Spline::interpolate(
+                &to,
+                &p,
+                &[1.0, 0.0, 1.0, 1.0, 1.0],
+                EndCondition::Natural
+            ),
             Err(CurveError::NonPositiveWeight { index: 1, .. })
         ));
         assert!(matches!(
@@ -231,10 +322,18 @@ mod tests {
             Err(CurveError::LengthMismatch { .. })
         ));
         // A tiny weight next to huge ones: the weight spline overshoots below zero.
-        let r = RationalC2Spline::interpolate(&to, &p, &[1.0, 1000.0, 1e-3, 1000.0, 1.0], EndCondition::Natural);
+        let r = RationalC2Spline::interpolate(
+            &to,
+            &p,
+            &[1.0, 1000.0, 1e-3, 1000.0, 1.0],
+            EndCondition::Natural,
+        );
         match r {
             Err(CurveError::DivergentWeights { t: tt, weight, .. }) => {
-                assert!(tt > to[0] && tt < to[4] && weight < 1e-3, "t={tt} w={weight}");
+                assert!(
+                    tt > to[0] && tt < to[4] && weight < 1e-3,
+                    "t={tt} w={weight}"
+                );
             }
             other => panic!("expected DivergentWeights, got {other:?}"),
         }

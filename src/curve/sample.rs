@@ -33,7 +33,11 @@ fn check_positive(option: &'static str, v: f64) -> Result<(), CurveError> {
     if v > 0.0 && v.is_finite() {
         Ok(())
     } else {
-        Err(CurveError::InvalidOption { option, value: v.to_string(), reason: "must be finite and > 0" })
+        Err(CurveError::InvalidOption {
+            option,
+            value: v.to_string(),
+            reason: "must be finite and > 0",
+        })
     }
 }
 
@@ -42,36 +46,69 @@ fn check_positive(option: &'static str, v: f64) -> Result<(), CurveError> {
 ///
 /// # Errors
 /// [`CurveError::InvalidOption`] when `count < 2`.
-pub fn sample_by_count<C: ParamCurve + ?Sized>(curve: &C, count: usize) -> Result<Vec<Sample>, CurveError> {
+pub fn sample_by_count<C: ParamCurve + ?Sized>(
+    curve: &C,
+    count: usize,
+) -> Result<Vec<Sample>, CurveError> {
     if count < 2 {
-        return Err(CurveError::InvalidOption { option: "sample count", value: count.to_string(), reason: "must be at least 2" });
+        return Err(CurveError::InvalidOption {
+            option: "sample count",
+            value: count.to_string(),
+            reason: "must be at least 2",
+        });
     }
     let (a, b) = curve.domain();
     Ok((0..count)
         .map(|k| {
-            let t = if k + 1 == count { b } else { a + (b - a) * k as f64 / (count - 1) as f64 };
-            Sample { t, point: curve.eval(t) }
+            let t = if k + 1 == count {
+                b
+            } else {
+                a + (b - a) * k as f64 / (count - 1) as f64
+            };
+            Sample {
+                t,
+                point: curve.eval(t),
+            }
         })
         .collect())
 }
 
 // 8-point Gauss–Legendre nodes and weights on [-1, 1].
-const GL_X: [f64; 4] = [0.183_434_642_495_649_8, 0.525_532_409_916_329, 0.796_666_477_413_626_7, 0.960_289_856_497_536_3];
-const GL_W: [f64; 4] = [0.362_683_783_378_362, 0.313_706_645_877_887_3, 0.222_381_034_453_374_5, 0.101_228_536_290_376_3];
+const GL_X: [f64; 4] = [
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_3,
+];
+const GL_W: [f64; 4] = [
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_3,
+];
 
 fn gl8<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64) -> f64 {
     let m = 0.5 * (a + b);
     let r = 0.5 * (b - a);
     let mut s = 0.0;
     for k in 0..4 {
-        s += GL_W[k] * (c.derivative(m - r * GL_X[k], 1).length() + c.derivative(m + r * GL_X[k], 1).length());
+        s += GL_W[k]
+            * (c.derivative(m - r * GL_X[k], 1).length()
+                + c.derivative(m + r * GL_X[k], 1).length());
     }
     s * r
 }
 
 /// Arc length on `[a, b]` within one span, adaptive: an interval is accepted when the
 /// 8-point rule on it and the sum over its halves agree to `tol`.
-fn adaptive<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, whole: f64, tol: f64, depth: u32) -> f64 {
+fn adaptive<C: ParamCurve + ?Sized>(
+    c: &C,
+    a: f64,
+    b: f64,
+    whole: f64,
+    tol: f64,
+    depth: u32,
+) -> f64 {
     let m = 0.5 * (a + b);
     let l = gl8(c, a, m);
     let r = gl8(c, m, b);
@@ -120,9 +157,17 @@ pub fn arc_length<C: ParamCurve + ?Sized>(curve: &C, accuracy: f64) -> Result<f6
 ///
 /// # Errors
 /// [`CurveError::InvalidOption`] when `count < 2` or `accuracy` is not finite and > 0.
-pub fn sample_by_arc_length<C: ParamCurve + ?Sized>(curve: &C, count: usize, accuracy: f64) -> Result<Vec<Sample>, CurveError> {
+pub fn sample_by_arc_length<C: ParamCurve + ?Sized>(
+    curve: &C,
+    count: usize,
+    accuracy: f64,
+) -> Result<Vec<Sample>, CurveError> {
     if count < 2 {
-        return Err(CurveError::InvalidOption { option: "sample count", value: count.to_string(), reason: "must be at least 2" });
+        return Err(CurveError::InvalidOption {
+            option: "sample count",
+            value: count.to_string(),
+            reason: "must be at least 2",
+        });
     }
     check_positive("arc-length accuracy", accuracy)?;
     let br = curve.breakpoints();
@@ -140,9 +185,18 @@ pub fn sample_by_arc_length<C: ParamCurve + ?Sized>(curve: &C, count: usize, acc
             while span + 2 < cum.len() && cum[span + 1] < target {
                 span += 1;
             }
-            invert(curve, br[span], br[span + 1], target - cum[span], accuracy * 0.25)
+            invert(
+                curve,
+                br[span],
+                br[span + 1],
+                target - cum[span],
+                accuracy * 0.25,
+            )
         };
-        out.push(Sample { t, point: curve.eval(t) });
+        out.push(Sample {
+            t,
+            point: curve.eval(t),
+        });
     }
     Ok(out)
 }
@@ -164,7 +218,11 @@ fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f6
             lo = t;
         }
         let speed = c.derivative(t, 1).length();
-        let mut next = if speed > 0.0 { t - f / speed } else { 0.5 * (lo + hi) };
+        let mut next = if speed > 0.0 {
+            t - f / speed
+        } else {
+            0.5 * (lo + hi)
+        };
         if !(next > lo && next < hi) {
             next = 0.5 * (lo + hi);
         }
@@ -183,18 +241,36 @@ fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f6
 ///
 /// # Errors
 /// [`CurveError::InvalidOption`] when `tolerance` is not finite and > 0.
-pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(curve: &C, tolerance: f64) -> Result<Vec<Sample>, CurveError> {
+pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(
+    curve: &C,
+    tolerance: f64,
+) -> Result<Vec<Sample>, CurveError> {
     check_positive("chordal tolerance", tolerance)?;
     fn dist_to_segment(p: DVec3, a: DVec3, b: DVec3) -> f64 {
         let ab = b - a;
         let l2 = ab.length_squared();
-        let u = if l2 > 0.0 { ((p - a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+        let u = if l2 > 0.0 {
+            ((p - a).dot(ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
         (p - (a + ab * u)).length()
     }
     #[allow(clippy::too_many_arguments)]
-    fn rec<C: ParamCurve + ?Sized>(c: &C, a: f64, pa: DVec3, b: f64, pb: DVec3, tol: f64, depth: u32, out: &mut Vec<Sample>) {
+    fn rec<C: ParamCurve + ?Sized>(
+        c: &C,
+        a: f64,
+        pa: DVec3,
+        b: f64,
+        pb: DVec3,
+        tol: f64,
+        depth: u32,
+        out: &mut Vec<Sample>,
+    ) {
         let needs = depth < 1 || {
-            [0.25, 0.5, 0.75].iter().any(|&f| dist_to_segment(c.eval(a + (b - a) * f), pa, pb) > tol)
+            [0.25, 0.5, 0.75]
+                .iter()
+                .any(|&f| dist_to_segment(c.eval(a + (b - a) * f), pa, pb) > tol)
         };
         if needs && depth < 50 {
             let m = 0.5 * (a + b);
@@ -206,7 +282,10 @@ pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(curve: &C, tolerance: f64) ->
         }
     }
     let br = curve.breakpoints();
-    let mut out = vec![Sample { t: br[0], point: curve.eval(br[0]) }];
+    let mut out = vec![Sample {
+        t: br[0],
+        point: curve.eval(br[0]),
+    }];
     for w in br.windows(2) {
         let pa = out[out.len() - 1].point;
         let pb = curve.eval(w[1]);
@@ -220,12 +299,20 @@ pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(curve: &C, tolerance: f64) ->
 /// domain ends as candidates too. `t` is found to about 1e-12 of the span length.
 pub fn nearest<C: ParamCurve + ?Sized>(curve: &C, p: DVec3) -> Nearest {
     let br = curve.breakpoints();
-    let mut best = Nearest { t: br[0], point: curve.eval(br[0]), distance: (curve.eval(br[0]) - p).length() };
+    let mut best = Nearest {
+        t: br[0],
+        point: curve.eval(br[0]),
+        distance: (curve.eval(br[0]) - p).length(),
+    };
     let consider = |t: f64, best: &mut Nearest| {
         let q = curve.eval(t);
         let d = (q - p).length();
         if d < best.distance {
-            *best = Nearest { t, point: q, distance: d };
+            *best = Nearest {
+                t,
+                point: q,
+                distance: d,
+            };
         }
     };
     let last = br[br.len() - 1];
@@ -233,14 +320,19 @@ pub fn nearest<C: ParamCurve + ?Sized>(curve: &C, p: DVec3) -> Nearest {
     const N: usize = 16;
     for w in br.windows(2) {
         let (a, b) = (w[0], w[1]);
-        let ds: Vec<f64> = (0..=N).map(|k| (curve.eval(a + (b - a) * k as f64 / N as f64) - p).length_squared()).collect();
+        let ds: Vec<f64> = (0..=N)
+            .map(|k| (curve.eval(a + (b - a) * k as f64 / N as f64) - p).length_squared())
+            .collect();
         for k in 0..=N {
             let is_min = (k == 0 || ds[k] <= ds[k - 1]) && (k == N || ds[k] <= ds[k + 1]);
             if !is_min {
                 continue;
             }
             let mut t = a + (b - a) * k as f64 / N as f64;
-            let (mut lo, mut hi) = (a + (b - a) * k.saturating_sub(1) as f64 / N as f64, a + (b - a) * (k + 1).min(N) as f64 / N as f64);
+            let (mut lo, mut hi) = (
+                a + (b - a) * k.saturating_sub(1) as f64 / N as f64,
+                a + (b - a) * (k + 1).min(N) as f64 / N as f64,
+            );
             for _ in 0..50 {
                 let q = curve.eval(t) - p;
                 let d1 = curve.derivative(t, 1);
@@ -252,7 +344,11 @@ pub fn nearest<C: ParamCurve + ?Sized>(curve: &C, p: DVec3) -> Nearest {
                 } else {
                     lo = lo.max(t);
                 }
-                let mut next = if fp > 0.0 { t - f / fp } else { 0.5 * (lo + hi) };
+                let mut next = if fp > 0.0 {
+                    t - f / fp
+                } else {
+                    0.5 * (lo + hi)
+                };
                 if !(next >= lo && next <= hi) {
                     next = 0.5 * (lo + hi);
                 }
@@ -275,7 +371,12 @@ mod tests {
 
     fn parabola() -> Bezier {
         // y = x² on x in [0, 1]: control points (0,0), (1/2, 0), (1, 1).
-        Bezier::new(vec![DVec3::ZERO, DVec3::new(0.5, 0.0, 0.0), DVec3::new(1.0, 1.0, 0.0)]).unwrap()
+        Bezier::new(vec![
+            DVec3::ZERO,
+            DVec3::new(0.5, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.0),
+        ])
+        .unwrap()
     }
 
     #[test]
@@ -284,7 +385,10 @@ mod tests {
         let want = 5f64.sqrt() / 2.0 + 2f64.asinh() / 4.0;
         for acc in [1e-3, 1e-6, 1e-9, 1e-12] {
             let got = arc_length(&parabola(), acc).unwrap();
-            assert!((got - want).abs() <= acc, "accuracy {acc:e}: got {got} want {want}");
+            assert!(
+                (got - want).abs() <= acc,
+                "accuracy {acc:e}: got {got} want {want}"
+            );
         }
         assert!(arc_length(&parabola(), 0.0).is_err());
     }
@@ -292,14 +396,24 @@ mod tests {
     #[test]
     fn arc_length_sampling_on_circle_is_equal_angle() {
         let s = std::f64::consts::FRAC_1_SQRT_2;
-        let c = RationalBezier::new(&[DVec3::X * 2.0, DVec3::new(2.0, 2.0, 0.0), DVec3::Y * 2.0], &[1.0, s, 1.0]).unwrap();
+        let c = RationalBezier::new(
+            &[DVec3::X * 2.0, DVec3::new(2.0, 2.0, 0.0), DVec3::Y * 2.0],
+            &[1.0, s, 1.0],
+        )
+        .unwrap();
         let len = arc_length(&c, 1e-12).unwrap();
-        assert!((len - std::f64::consts::PI).abs() < 1e-12, "quarter circle r=2: {len}");
+        assert!(
+            (len - std::f64::consts::PI).abs() < 1e-12,
+            "quarter circle r=2: {len}"
+        );
         let smp = sample_by_arc_length(&c, 9, 1e-10).unwrap();
         for (k, q) in smp.iter().enumerate() {
             let ang = q.point.y.atan2(q.point.x);
             let want = std::f64::consts::FRAC_PI_2 * k as f64 / 8.0;
-            assert!((ang - want).abs() * 2.0 < 1e-9, "sample {k}: angle {ang} want {want}");
+            assert!(
+                (ang - want).abs() * 2.0 < 1e-9,
+                "sample {k}: angle {ang} want {want}"
+            );
         }
     }
 
@@ -320,17 +434,38 @@ mod tests {
             }
             // Curvature of y=x² is at most 2: a chord of length L deviates ~ κL²/8, so
             // about 1/sqrt(4 tol) pieces are needed; check it is not wildly oversampled.
-            assert!(smp.len() as f64 <= 4.0 * (1.0 / (4.0 * tol)).sqrt() + 4.0, "tol {tol:e}: {} samples", smp.len());
+            assert!(
+                smp.len() as f64 <= 4.0 * (1.0 / (4.0 * tol)).sqrt() + 4.0,
+                "tol {tol:e}: {} samples",
+                smp.len()
+            );
         }
     }
 
     #[test]
     fn nearest_matches_dense_scan() {
-        let c = Bezier::new(vec![DVec3::ZERO, DVec3::new(1.0, 3.0, 0.0), DVec3::new(3.0, -2.0, 1.0), DVec3::new(4.0, 1.0, 0.0)]).unwrap();
-        for q in [DVec3::new(2.0, 0.0, 0.0), DVec3::new(-1.0, -1.0, 0.0), DVec3::new(5.0, 1.0, 2.0), DVec3::new(1.5, 1.0, 0.3)] {
+        let c = Bezier::new(vec![
+            DVec3::ZERO,
+            DVec3::new(1.0, 3.0, 0.0),
+            DVec3::new(3.0, -2.0, 1.0),
+            DVec3::new(4.0, 1.0, 0.0),
+        ])
+        .unwrap();
+        for q in [
+            DVec3::new(2.0, 0.0, 0.0),
+            DVec3::new(-1.0, -1.0, 0.0),
+            DVec3::new(5.0, 1.0, 2.0),
+            DVec3::new(1.5, 1.0, 0.3),
+        ] {
             let n = nearest(&c, q);
-            let scan = (0..=100_000).map(|k| (c.eval(k as f64 / 100_000.0) - q).length()).fold(f64::INFINITY, f64::min);
-            assert!(n.distance <= scan + 1e-12 && n.distance > scan - 1e-6, "{q}: {} vs scan {scan}", n.distance);
+            let scan = (0..=100_000)
+                .map(|k| (c.eval(k as f64 / 100_000.0) - q).length())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                n.distance <= scan + 1e-12 && n.distance > scan - 1e-6,
+                "{q}: {} vs scan {scan}",
+                n.distance
+            );
             assert!((n.point - c.eval(n.t)).length() < 1e-15);
         }
     }

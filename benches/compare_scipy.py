@@ -1,0 +1,65 @@
+#!/usr/bin/env python3
+"""Side-by-side timing: scipy.interpolate.CubicSpline vs georibbon's C2Spline.
+
+Same data (a 3D random walk at UTM-sized coordinates, written to a temporary file),
+same work: chord-length knots, not-a-knot ends, fit through N nodes, evaluate at M
+uniformly spaced parameters. Best of R runs each, SciPy pinned to one thread.
+
+    python3 benches/compare_scipy.py [N] [M] [R]     (defaults 100000 1000000 5)
+
+Needs numpy + scipy, and builds `examples/curve_bench_c2.rs` in release mode.
+"""
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+from scipy.interpolate import CubicSpline  # noqa: E402
+
+
+def main():
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
+    m = int(sys.argv[2]) if len(sys.argv) > 2 else 1_000_000
+    reps = int(sys.argv[3]) if len(sys.argv) > 3 else 5
+    rng = np.random.default_rng(7)
+    p = np.cumsum(rng.uniform(-1, 1, size=(n, 3)), axis=0) + np.array([500000.0, 6500000.0, 300.0])
+    best = [float("inf")] * 3
+    check = None
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        t = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+        cs = CubicSpline(t, p, bc_type="not-a-knot")
+        t1 = time.perf_counter()
+        ev = np.linspace(t[0], t[-1], m)
+        out = cs(ev)
+        t2 = time.perf_counter()
+        check = out[m // 3]
+        best = [min(best[0], t1 - t0), min(best[1], t2 - t1), min(best[2], t2 - t0)]
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    with tempfile.NamedTemporaryFile(suffix=".f64", delete=False) as f:
+        f.write(p.astype("<f8").tobytes())
+        path = f.name
+    try:
+        subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "curve_bench_c2"], cwd=root, check=True)
+        exe = os.path.join(root, "target", "release", "examples", "curve_bench_c2")
+        line = subprocess.run([exe, path, str(m), str(reps)], check=True, capture_output=True, text=True).stdout.split()
+    finally:
+        os.unlink(path)
+    g = [float(x) for x in line[1:4]]
+    gcheck = np.array([float(x) for x in line[4:7]])
+    print(f"N={n} nodes, M={m} evaluations, best of {reps}; scipy {scipy.__version__}, numpy {np.__version__}")
+    print(f"{'':12s} {'fit s':>10s} {'eval s':>10s} {'total s':>10s}")
+    print(f"{'scipy':12s} {best[0]:10.6f} {best[1]:10.6f} {best[2]:10.6f}")
+    print(f"{'georibbon':12s} {g[0]:10.6f} {g[1]:10.6f} {g[2]:10.6f}")
+    print(f"ratio scipy/georibbon: fit {best[0] / g[0]:.1f}x, eval {best[1] / g[1]:.1f}x, total {best[2] / g[2]:.1f}x")
+    print(f"same point at M/3: max |diff| = {np.abs(gcheck - check).max():.3e} m")
+
+
+if __name__ == "__main__":
+    main()
