@@ -100,7 +100,7 @@ pub fn parameterize(
     let mut acc = 0.0;
     for (i, s) in spans.iter().enumerate() {
         acc += s;
-        if !(acc > t[i]) {
+        if acc <= t[i] || acc.is_nan() {
             // Only reachable through underflow of tiny chords relative to the running sum.
             let q = points[(i + 1) % n];
             return Err(CurveError::DuplicateNode {
