@@ -1,0 +1,72 @@
+//! GOCAD ASCII write/read throughput on the W4 grid TSurf (the Python peers' workload:
+//! 1000 x ny cells, 2 triangles per cell, x = 500000 + 10 i, y = 6000000 + 10 j,
+//! z = -1000 + 50 sin(x/700) cos(y/900) + 0.001 (x - 500000)), shortest-round-trip
+//! floats. Sizes: a map sheet (1e4 triangles) and the peers' 1e6.
+//!
+//! `cargo bench --bench gocad_io` ; set `GOCAD_BENCH_DIR` (default /tmp) for the
+//! file-based cases.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use georibbon::gocad::{self, Object, ReadOptions, TSurf};
+use glam::DVec3;
+
+fn grid(t: usize) -> TSurf {
+    let nx = 1000usize;
+    let ny = (t / (2 * nx)).max(1);
+    let mut pts = Vec::with_capacity((nx + 1) * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let x = 500000.0 + 10.0 * i as f64;
+            let y = 6000000.0 + 10.0 * j as f64;
+            let z = -1000.0 + 50.0 * (x / 700.0).sin() * (y / 900.0).cos() + 0.001 * (x - 500000.0);
+            pts.push(DVec3::new(x, y, z));
+        }
+    }
+    let id = |i: usize, j: usize| j * (nx + 1) + i;
+    let mut tris = Vec::with_capacity(2 * nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i, j + 1), id(i + 1, j + 1));
+            tris.push([a, b, d]);
+            tris.push([a, d, c]);
+        }
+    }
+    TSurf::from_triangles("x", pts, tris)
+}
+
+fn bench(c: &mut Criterion) {
+    let dir = PathBuf::from(std::env::var("GOCAD_BENCH_DIR").unwrap_or_else(|_| "/tmp".into()));
+    let mut g = c.benchmark_group("gocad_tsurf");
+    g.sample_size(10);
+    for &t in &[10_000usize, 1_000_000] {
+        let objs = vec![Object::TSurf(grid(t))];
+        let mut bytes = Vec::new();
+        gocad::write(&mut bytes, &objs).unwrap();
+        g.throughput(Throughput::Bytes(bytes.len() as u64));
+        g.bench_with_input(BenchmarkId::new("write_mem", t), &objs, |b, o| {
+            let mut buf = Vec::with_capacity(bytes.len());
+            b.iter(|| {
+                buf.clear();
+                gocad::write(&mut buf, black_box(o)).unwrap();
+            })
+        });
+        let path = dir.join(format!("georibbon_bench_{t}.ts"));
+        g.bench_with_input(BenchmarkId::new("write_path", t), &objs, |b, o| {
+            b.iter(|| gocad::write_path(&path, black_box(o)).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("read_mem", t), &bytes, |b, s| {
+            b.iter(|| gocad::read(black_box(&s[..]), &ReadOptions::default()).unwrap())
+        });
+        g.bench_with_input(BenchmarkId::new("read_path", t), &path, |b, p| {
+            b.iter(|| gocad::read_path(black_box(p)).unwrap())
+        });
+        let _ = std::fs::remove_file(&path);
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

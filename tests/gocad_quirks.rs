@@ -1,0 +1,218 @@
+//! Each quirk real GOCAD files have, in a small file the test writes itself.
+
+use georibbon::gocad::{self, GocadError, Limits, Object, ReadOptions, ZPositive};
+use glam::DVec3;
+
+fn rd(s: &str) -> Result<gocad::ReadOutput, GocadError> {
+    gocad::read(s.as_bytes(), &ReadOptions::default())
+}
+
+fn tsurf(o: &Object) -> &gocad::TSurf {
+    match o {
+        Object::TSurf(t) => t,
+        other => panic!("expected a TSurf, got {}", other.kind()),
+    }
+}
+
+const TRI: &str = "GOCAD TSurf 1\nHEADER {\nname:tri\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nEND\n";
+
+/// Parse error expected: its line number and that the text names the offending line.
+fn expect_parse_error(src: &str, line: usize, text_part: &str) {
+    match rd(src) {
+        Err(GocadError::Parse { line: l, text, message, .. }) => {
+            assert_eq!(l, line, "wrong line for {message:?} / {text:?} in:\n{src}");
+            assert!(text.contains(text_part), "text {text:?} lacks {text_part:?} ({message})");
+        }
+        other => panic!("expected a parse error at line {line}, got {other:?} for:\n{src}"),
+    }
+}
+
+#[test]
+fn quirk_several_objects_and_comments_everywhere() {
+    let src = format!(
+        "# exported by hand\n\n{TRI}# between objects\nGOCAD VSet 1\nHEADER {{\nname:pts\n}}\n# inside\nVRTX 1 5 6 7\n   # indented comment\nVRTX 2 8 9 10\nEND\n"
+    );
+    let out = rd(&src).unwrap();
+    assert_eq!(out.objects.len(), 2);
+    assert_eq!(out.objects[0].name(), "tri");
+    assert_eq!(out.objects[1].name(), "pts");
+    assert_eq!(out.objects[1].points()[1], DVec3::new(8.0, 9.0, 10.0));
+}
+
+#[test]
+fn quirk_line_endings_crlf_mixed_cr_and_no_final_newline() {
+    let lf = rd(TRI).unwrap().objects;
+    let crlf = TRI.replace('\n', "\r\n");
+    let mixed: String = TRI
+        .split('\n')
+        .enumerate()
+        .map(|(i, l)| if i % 2 == 0 { format!("{l}\r\n") } else { format!("{l}\n") })
+        .collect();
+    let cr = TRI.replace('\n', "\r");
+    let no_final = TRI.trim_end().to_string();
+    for (what, s) in [("crlf", crlf), ("mixed", mixed), ("cr", cr), ("no final newline", no_final)] {
+        let o = rd(&s).unwrap_or_else(|e| panic!("{what}: {e}")).objects;
+        assert_eq!(o, lf, "{what}");
+    }
+    // Line numbers count CRLF as one line ending.
+    let bad = TRI.replace("TRGL 1 2 3", "TRGL 1 2 9").replace('\n', "\r\n");
+    expect_parse_error(&bad, 9, "TRGL 1 2 9");
+}
+
+#[test]
+fn quirk_type_word_case_spaces_tabs_right_aligned_ids_exponents() {
+    let src = "GOCAD tsurf 1\nHEADER {\nname:  spaced  \n}\nTFACE\nVRTX      1\t1.5E+03   -2.5e-1 \t 7\nVRTX    2 1e2 0 0\nVRTX   10 0 1 0\n  TRGL\t 1   2  10  \nEND\n";
+    let o = rd(src).unwrap().objects;
+    let t = tsurf(&o[0]);
+    assert_eq!(t.header.name, "spaced");
+    assert_eq!(t.points[0], DVec3::new(1500.0, -0.25, 7.0));
+    assert_eq!(t.points[1].x, 100.0);
+    assert_eq!(t.parts[0].triangles, vec![[0, 1, 2]]);
+    let pl = rd("GOCAD Pline 1\nHEADER {\nname:l\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nSEG 1 2\nEND\n").unwrap();
+    assert_eq!(pl.objects[0].kind(), "PLine");
+    assert_eq!(pl.objects[0].segment_count(), 1);
+}
+
+#[test]
+fn quirk_trailing_cnxyz_and_pvrtx_properties() {
+    let src = "GOCAD TSurf 1\nHEADER {\nname:p\n}\nPROPERTIES a \"b c\"\nESIZES 1 2\nNO_DATA_VALUES -99999 -1\nTFACE\nPVRTX 1 0 0 0 1 2 3 CNXYZ\nPVRTX 2 1 0 0 4 5 6 CNXYZ\nPVRTX 3 0 1 0 7 8 9\nTRGL 1 2 3\nEND\n";
+    let o = rd(src).unwrap().objects;
+    let t = tsurf(&o[0]);
+    assert_eq!(t.properties[0].values, vec![1.0, 4.0, 7.0]);
+    assert_eq!(t.properties[1].name, "b c");
+    assert_eq!(t.properties[1].values, vec![2.0, 3.0, 5.0, 6.0, 8.0, 9.0]);
+    assert_eq!(t.properties[1].no_data, Some(-1.0));
+}
+
+#[test]
+fn quirk_ids_from_zero_and_with_gaps() {
+    for ids in [[0u64, 1, 2], [1, 5, 1000], [7, 3, 123456789012]] {
+        let src = format!(
+            "GOCAD TSurf 1\nHEADER {{\nname:g\n}}\nTFACE\nVRTX {} 0 0 0\nVRTX {} 1 0 0\nVRTX {} 0 1 0\nTRGL {} {} {}\nEND\n",
+            ids[0], ids[1], ids[2], ids[2], ids[0], ids[1]
+        );
+        let o = rd(&src).unwrap_or_else(|e| panic!("ids {ids:?}: {e}")).objects;
+        assert_eq!(tsurf(&o[0]).parts[0].triangles, vec![[2, 0, 1]], "ids {ids:?}");
+    }
+}
+
+#[test]
+fn quirk_atoms_across_tface_parts() {
+    let src = "GOCAD TSurf 1\nHEADER {\nname:a\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nTFACE\nVRTX 4 1 1 0\nATOM 5 2\nPATOM 6 3\nTRGL 5 4 6\nEND\n";
+    let o = rd(src).unwrap().objects;
+    let t = tsurf(&o[0]);
+    assert_eq!(t.points.len(), 4, "atoms are aliases, not new points");
+    assert_eq!(t.parts.len(), 2);
+    assert_eq!(t.parts[1].vertices, 3..4);
+    assert_eq!(t.parts[1].triangles, vec![[1, 3, 2]]);
+    // Written back with ATOM lines and read again: same object.
+    let mut w = Vec::new();
+    gocad::write(&mut w, &o).unwrap();
+    let text = String::from_utf8(w.clone()).unwrap();
+    assert!(text.contains("ATOM 5 2\nATOM 6 3\n"), "{text}");
+    assert_eq!(gocad::read(&w[..], &ReadOptions::default()).unwrap().objects, o);
+    // In a PLine, SEG can use an atom too.
+    let pl = "GOCAD PLine 1\nHEADER {\nname:l\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nSEG 1 2\nILINE\nATOM 3 2\nVRTX 4 2 0 0\nSEG 3 4\nEND\n";
+    let o = rd(pl).unwrap().objects;
+    let Object::PLine(l) = &o[0] else { panic!() };
+    assert_eq!(l.parts[1].segments, vec![[1, 2]]);
+}
+
+#[test]
+fn quirk_zpositive_depth_converted_and_restored() {
+    let src = "GOCAD VSet 1\nHEADER {\nname:d\n}\nGOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME Default\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \"m\" \"m\" \"m\"\nZPOSITIVE Depth\nEND_ORIGINAL_COORDINATE_SYSTEM\nVRTX 1 1 2 1500.25\nEND\n";
+    let o = rd(src).unwrap().objects;
+    assert_eq!(o[0].crs().unwrap().zpositive, ZPositive::Depth);
+    assert_eq!(o[0].points()[0].z, -1500.25, "depth 1500.25 is elevation -1500.25");
+    let mut w = Vec::new();
+    gocad::write(&mut w, &o).unwrap();
+    let text = String::from_utf8(w).unwrap();
+    assert!(text.contains("ZPOSITIVE Depth\n"), "{text}");
+    assert!(text.contains("VRTX 1 1 2 1500.25\n"), "z restored to depth: {text}");
+}
+
+#[test]
+fn quirk_regions_and_unknown_keywords_warn_not_abort() {
+    let src = "GOCAD TSurf 1\nHEADER {\nname:r\n}\nSOME_NEW_KEYWORD 1 2 3\nVENDOR_BLOCK {\nx: 1\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nREGION\nSEG 1 2\nEND_REGION\nATOM_REGION_INDICATORS\n1 2 3\nEND_ATOM_REGION_INDICATORS\nFANCY_THING 3\nEND\n";
+    let out = rd(src).unwrap();
+    let t = tsurf(&out.objects[0]);
+    assert_eq!(t.parts[0].triangles.len(), 1);
+    // Header-area unknowns are kept verbatim (and written back) ...
+    assert_eq!(
+        t.meta.extra_lines,
+        vec!["SOME_NEW_KEYWORD 1 2 3", "VENDOR_BLOCK {", "x: 1", "}"]
+    );
+    // ... body-level ones skipped with a warning each.
+    let msgs: Vec<String> = out.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(out.warnings.len(), 3, "{msgs:?}");
+    assert!(msgs[0].starts_with("line 14:") && msgs[0].contains("REGION"), "{msgs:?}");
+    assert!(msgs[1].contains("ATOM_REGION_INDICATORS"), "{msgs:?}");
+    assert!(msgs[2].contains("FANCY_THING"), "{msgs:?}");
+    // An unsupported object type is skipped with a warning, the next one read.
+    let src2 = format!("GOCAD Voxet 1\nHEADER {{\nname:v\n}}\nAXIS_O 0 0 0\nEND\n{TRI}");
+    let out = rd(&src2).unwrap();
+    assert_eq!(out.objects.len(), 1);
+    assert!(out.warnings[0].message.contains("Voxet"));
+}
+
+#[test]
+fn error_trgl_unknown_id_names_line_and_text() {
+    expect_parse_error(&TRI.replace("TRGL 1 2 3", "TRGL 1 2 4"), 9, "TRGL 1 2 4");
+}
+
+#[test]
+fn error_vrtx_too_few_numbers() {
+    expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 2 1 0"), 7, "VRTX 2 1 0");
+    expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 2 1 x 0"), 7, "VRTX 2 1 x 0");
+}
+
+#[test]
+fn error_missing_end() {
+    let src = TRI.replace("END\n", "");
+    match rd(&src) {
+        Err(GocadError::Parse { message, line, .. }) => {
+            assert!(message.contains("missing END") && message.contains("line 1"), "{message}");
+            assert_eq!(line, 9, "EOF after the TRGL line 9");
+        }
+        other => panic!("{other:?}"),
+    }
+    // A next GOCAD line before END is an error at that line.
+    let two = format!("{}{TRI}", TRI.replace("END\n", ""));
+    expect_parse_error(&two, 9, "GOCAD TSurf 1");
+}
+
+#[test]
+fn error_property_count_mismatch() {
+    let base = "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a b\nESIZES 1 2\nPVRTX 1 0 0 0 1 2 3\nEND\n";
+    assert!(rd(base).is_ok());
+    expect_parse_error(&base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2"), 7, "PVRTX 1 0 0 0 1 2");
+    expect_parse_error(&base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2 3 4"), 7, "PVRTX");
+    expect_parse_error(&base.replace("ESIZES 1 2", "ESIZES 1"), 6, "ESIZES 1");
+}
+
+#[test]
+fn limits_max_vertices_and_line_length() {
+    let opts = ReadOptions::default().with_limits(Limits::default().with_max_vertices(2));
+    match gocad::read(TRI.as_bytes(), &opts) {
+        Err(GocadError::LimitExceeded { line, limit, .. }) => assert_eq!((line, limit), (8, 2), "the third VRTX is line 8"),
+        other => panic!("{other:?}"),
+    }
+    let long = TRI.replace("name:tri", &format!("name:{}", "x".repeat(5000)));
+    let opts = ReadOptions::default().with_limits(Limits::default().with_max_line_length(1000));
+    assert!(matches!(
+        gocad::read(long.as_bytes(), &opts),
+        Err(GocadError::LimitExceeded { line: 3, .. })
+    ));
+    assert!(rd(&long).is_ok(), "default limit accepts a 5 kB line");
+}
+
+#[test]
+fn read_path_errors_name_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("bad.ts");
+    std::fs::write(&p, TRI.replace("TRGL 1 2 3", "TRGL 1 2")).unwrap();
+    let e = gocad::read_path(&p).unwrap_err().to_string();
+    assert!(e.contains("bad.ts") && e.contains("line 9") && e.contains("TRGL 1 2"), "{e}");
+    let e = gocad::read_path(&dir.path().join("none.ts")).unwrap_err().to_string();
+    assert!(e.contains("none.ts"), "{e}");
+}
