@@ -178,7 +178,7 @@ fn error_missing_end() {
     }
     // A next GOCAD line before END is an error at that line.
     let two = format!("{}{TRI}", TRI.replace("END\n", ""));
-    expect_parse_error(&two, 9, "GOCAD TSurf 1");
+    expect_parse_error(&two, 10, "GOCAD TSurf 1");
 }
 
 #[test]
