@@ -26,7 +26,8 @@ pub use dem::{Dem, GeoTransform, SampleError};
 pub use drape::{drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, Spacing};
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{
-    read_stations_shp, read_traces, write_stations_shp, write_traces, Trace, TraceOptions,
+    read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
+    FieldSummary, ShapefileSummary, Trace, TraceOptions,
 };
 pub use station::{Station, StationOptions};
 pub use tie::{tie, Tie, TieOptions};

@@ -776,3 +776,108 @@ fn station_rows(stations: &[Station]) -> Result<Vec<Vec<(String, AttrValue)>>, G
         })
         .collect()
 }
+
+// ---------------------------------------------------------------- summary
+
+/// One DBF field of a Shapefile.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FieldSummary {
+    /// The field name.
+    pub name: String,
+    /// The dBase type, as its name (`Character`, `Numeric`, `Logical`, `Date`, ...).
+    pub kind: String,
+    /// The field width in bytes.
+    pub length: u8,
+}
+
+/// What a Shapefile holds, for `georibbon info`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapefileSummary {
+    /// The geometry type in the file header (`Polyline`, `PointZ`, ...).
+    pub shape_type: String,
+    /// The number of features (records).
+    pub features: usize,
+    /// The number of parts (rings for polygons; 1 per point).
+    pub parts: usize,
+    /// The number of vertices.
+    pub vertices: usize,
+    /// The header's bounding box `[xmin, ymin, xmax, ymax]`.
+    pub extent: [f64; 4],
+    /// The header's z range, for Z types.
+    pub z_range: Option<[f64; 2]>,
+    /// The DBF fields in file order.
+    pub fields: Vec<FieldSummary>,
+    /// The CRS from the `.prj`, if present.
+    pub crs: Option<super::crs::Crs>,
+}
+
+/// Summarise a Shapefile: type, counts, extent, fields and CRS (reads every shape).
+pub fn shapefile_summary(path: &Path) -> Result<ShapefileSummary, GisError> {
+    let mut f = open_shapefile(path)?;
+    let h = *f.shapes.header();
+    let fields = f
+        .dbf
+        .fields()
+        .iter()
+        .map(|fi| FieldSummary {
+            name: fi.name().to_string(),
+            kind: format!("{:?}", fi.field_type()),
+            length: fi.length(),
+        })
+        .collect();
+    let (mut parts, mut vertices, mut features) = (0usize, 0usize, 0usize);
+    for s in f.shapes.iter_shapes() {
+        let s = s.map_err(|source| GisError::Shapefile {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        features += 1;
+        let (p, v) = match &s {
+            Shape::NullShape => (0, 0),
+            Shape::Point(_) | Shape::PointM(_) | Shape::PointZ(_) => (1, 1),
+            Shape::Polyline(p) => (p.parts().len(), p.parts().iter().map(Vec::len).sum()),
+            Shape::PolylineM(p) => (p.parts().len(), p.parts().iter().map(Vec::len).sum()),
+            Shape::PolylineZ(p) => (p.parts().len(), p.parts().iter().map(Vec::len).sum()),
+            Shape::Polygon(p) => (
+                p.rings().len(),
+                p.rings().iter().map(|r| r.points().len()).sum(),
+            ),
+            Shape::PolygonM(p) => (
+                p.rings().len(),
+                p.rings().iter().map(|r| r.points().len()).sum(),
+            ),
+            Shape::PolygonZ(p) => (
+                p.rings().len(),
+                p.rings().iter().map(|r| r.points().len()).sum(),
+            ),
+            Shape::Multipoint(m) => (1, m.points().len()),
+            Shape::MultipointM(m) => (1, m.points().len()),
+            Shape::MultipointZ(m) => (1, m.points().len()),
+            Shape::Multipatch(m) => (
+                m.patches().len(),
+                m.patches().iter().map(|p| p.points().len()).sum(),
+            ),
+        };
+        parts += p;
+        vertices += v;
+    }
+    let st = h.shape_type;
+    let is_z = matches!(
+        st,
+        shapefile::ShapeType::PointZ
+            | shapefile::ShapeType::PolylineZ
+            | shapefile::ShapeType::PolygonZ
+            | shapefile::ShapeType::MultipointZ
+            | shapefile::ShapeType::Multipatch
+    );
+    Ok(ShapefileSummary {
+        shape_type: st.to_string(),
+        features,
+        parts,
+        vertices,
+        extent: [h.bbox.min.x, h.bbox.min.y, h.bbox.max.x, h.bbox.max.y],
+        z_range: is_z.then_some([h.bbox.min.z, h.bbox.max.z]),
+        fields,
+        crs: super::crs::Crs::beside(path)?,
+    })
+}
