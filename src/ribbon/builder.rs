@@ -266,7 +266,7 @@ mod tests {
                     down: 200.0,
                 })
                 .with_row_spacing(30.0);
-            let r = build_ribbon(&trace, &vec![oo; 6], &opts).unwrap();
+            let r = build_ribbon(&trace, &[oo; 6], &opts).unwrap();
             assert_eq!(r.offsets.first().copied(), Some(-40.0));
             assert_eq!(r.offsets.last().copied(), Some(200.0));
             for p in &r.points {
