@@ -10,6 +10,9 @@
 //! random generator (SplitMix64 + Box-Muller), so the point sets are statistically, not
 //! bitwise, the same.
 
+// criterion_group! generates an undocumented public function.
+#![allow(missing_docs)]
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use georibbon::gis::{drape, tie, Dem, DrapeOptions, GeoTransform, Spacing, TieOptions};
 use glam::DVec3;
@@ -40,11 +43,25 @@ fn make_dem(n: usize) -> Dem {
     for i in 0..n {
         for j in 0..n {
             let (x, y) = (j as f64 * DX, i as f64 * DX);
-            let z = 500.0 + 200.0 * (x / 3000.0).sin() * (y / 2000.0).cos() + 50.0 * (x / 300.0 + y / 500.0).sin() + r.normal();
+            let z = 500.0
+                + 200.0 * (x / 3000.0).sin() * (y / 2000.0).cos()
+                + 50.0 * (x / 300.0 + y / 500.0).sin()
+                + r.normal();
             data.push(f64::from(z as f32));
         }
     }
-    Dem::new(n, n, GeoTransform { x0: X0, y0: Y0, dx: DX, dy: -DX }, data).unwrap()
+    Dem::new(
+        n,
+        n,
+        GeoTransform {
+            x0: X0,
+            y0: Y0,
+            dx: DX,
+            dy: -DX,
+        },
+        data,
+    )
+    .unwrap()
 }
 
 fn fold(v: f64, lo: f64, hi: f64) -> f64 {
@@ -76,7 +93,11 @@ fn bench_drape(c: &mut Criterion) {
     for n in [100_000usize, 1_000_000] {
         let walk = make_walk(n, grid);
         g.bench_with_input(BenchmarkId::new("sample_bilinear", n), &walk, |b, w| {
-            b.iter(|| w.iter().map(|&(x, y)| dem.sample_bilinear(x, y).unwrap_or(0.0)).sum::<f64>())
+            b.iter(|| {
+                w.iter()
+                    .map(|&(x, y)| dem.sample_bilinear(x, y).unwrap_or(0.0))
+                    .sum::<f64>()
+            })
         });
         let line = geo::LineString::from(walk.clone());
         let opts = DrapeOptions::new().with_spacing(Spacing::None);
@@ -115,13 +136,23 @@ fn make_lines(k: usize, verts: usize) -> Vec<Vec<DVec3>> {
 fn bench_tie(c: &mut Criterion) {
     let lines = make_lines(1000, 1000);
     let mut r = Rng(20240604);
-    let pts: Vec<(f64, f64)> = (0..100_000).map(|_| (500000.0 + r.uniform() * 1e5, 6000000.0 + r.uniform() * 1e5)).collect();
+    let pts: Vec<(f64, f64)> = (0..100_000)
+        .map(|_| (500000.0 + r.uniform() * 1e5, 6000000.0 + r.uniform() * 1e5))
+        .collect();
     let opts = TieOptions::new(500.0);
-    let matched = tie(&lines, &pts, &opts).iter().filter(|t| t.is_some()).count();
-    eprintln!("W3: {matched} of {} stations tied (peer: 64,329 with its own generator)", pts.len());
+    let matched = tie(&lines, &pts, &opts)
+        .iter()
+        .filter(|t| t.is_some())
+        .count();
+    eprintln!(
+        "W3: {matched} of {} stations tied (peer: 64,329 with its own generator)",
+        pts.len()
+    );
     let mut g = c.benchmark_group("W3_tie");
     g.sample_size(10);
-    g.bench_function("rtree_segments/100000", |b| b.iter(|| tie(&lines, &pts, &opts).len()));
+    g.bench_function("rtree_segments/100000", |b| {
+        b.iter(|| tie(&lines, &pts, &opts).len())
+    });
     g.finish();
 }
 

@@ -158,7 +158,7 @@ pub enum GisError {
     #[error("{at}{}, field \"{field}\": value {value:?} {reason}", fmt_station(.station))]
     InvalidValue {
         /// The file and feature or line.
-        at: SourceRef,
+        at: Box<SourceRef>,
         /// The station or trace id, when known.
         station: Option<String>,
         /// The field.
@@ -166,7 +166,7 @@ pub enum GisError {
         /// The offending value as written in the file.
         value: String,
         /// Why it is rejected.
-        reason: String,
+        reason: &'static str,
     },
     /// The CSV file could not be parsed.
     #[error("{}:{} CSV error: {source}", fmt_path(.path), fmt_line(.line))]

@@ -161,11 +161,14 @@ pub(crate) fn open_shapefile(path: &Path) -> Result<OpenShapefile, GisError> {
     })
 }
 
+/// A DBF record in field order.
+pub(crate) type Record = Vec<(String, AttrValue)>;
+
 /// Every (shape, record) pair of an open Shapefile, records in field order.
 pub(crate) fn read_all(
     path: &Path,
     f: &mut OpenShapefile,
-) -> Result<Vec<(Shape, Vec<(String, AttrValue)>)>, GisError> {
+) -> Result<Vec<(Shape, Record)>, GisError> {
     let shapes: Vec<Shape> =
         f.shapes
             .iter_shapes()

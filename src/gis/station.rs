@@ -250,9 +250,8 @@ impl FieldMap {
         } else {
             (None, None)
         };
-        let z = if xy {
-            optional(path, names, &opts.z_field, StationOptions::Z_NAMES, "z")?
-        } else if opts.z_field.is_some() {
+        // CSV: z detected; Shapefile: only a named z field overrides PointZ geometry.
+        let z = if xy || opts.z_field.is_some() {
             optional(path, names, &opts.z_field, StationOptions::Z_NAMES, "z")?
         } else {
             None
@@ -277,18 +276,13 @@ pub(crate) struct RecordCtx<'a> {
 }
 
 impl RecordCtx<'_> {
-    pub(crate) fn invalid(
-        &self,
-        field: &str,
-        value: &AttrValue,
-        reason: impl Into<String>,
-    ) -> GisError {
+    pub(crate) fn invalid(&self, field: &str, value: &AttrValue, reason: &'static str) -> GisError {
         GisError::InvalidValue {
-            at: self.at.clone(),
+            at: Box::new(self.at.clone()),
             station: self.station.map(str::to_string),
             field: field.to_string(),
             value: value.to_string(),
-            reason: reason.into(),
+            reason,
         }
     }
 
@@ -475,7 +469,7 @@ mod tests {
             FieldMap::resolve(Path::new("t.csv"), &names, &StationOptions::new(), true).unwrap();
         assert_eq!(
             (m.id, m.x, m.y, m.dip, m.azimuth, m.overturned),
-            (Some(0), Some(1), Some(2), Some(3).unwrap(), 4, Some(5))
+            (Some(0), Some(1), Some(2), 3, 4, Some(5))
         );
         assert_eq!(m.azimuth_kind, AzimuthKind::DipDirection);
     }

@@ -27,7 +27,9 @@ pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
     let text = text.trim_start_matches('\u{feff}');
     let mut lines = text.lines().enumerate().peekable();
     let (mut ncols, mut nrows) = (None, None);
-    let (mut xll, mut yll): (Option<(f64, bool)>, Option<(f64, bool)>) = (None, None);
+    // (value, is_centre)
+    let mut xll: Option<(f64, bool)> = None;
+    let mut yll: Option<(f64, bool)> = None;
     let (mut cell, mut dx, mut dy, mut nodata) = (None, None, None, None);
     while let Some(&(i, line)) = lines.peek() {
         let ln = i as u64 + 1;

@@ -404,7 +404,7 @@ mod tests {
     #[test]
     fn dem_sample_bilinear_nodata_only_with_weight() {
         let mut d = plane_dem().with_nodata(Some(-9999.0));
-        d.data[1 * 7 + 2] = -9999.0; // row 1, col 2, centre (125, 192.5)
+        d.data[7 + 2] = -9999.0; // row 1, col 2, centre (125, 192.5)
         let e = d.sample_bilinear(124.0, 192.0).unwrap_err();
         assert_eq!(
             e,
