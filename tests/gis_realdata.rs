@@ -211,3 +211,60 @@ fn realdata_dem_round_trips_exactly() {
         );
     }
 }
+
+#[test]
+fn gemgis_traces_drape_on_their_dem_and_tie_stations() {
+    use georibbon::gis::{drape, tie, DrapeOptions, TieOptions};
+    let (Some(l), Some(r), Some(o)) = (
+        realdata("map/gemgis_example01_local/interfaces1_lines.shp"),
+        realdata("map/gemgis_example01_local/raster1.tif"),
+        realdata("map/gemgis_example01_local/orientations1.shp"),
+    ) else {
+        return;
+    };
+    let dem = Dem::read_path(&r).unwrap();
+    let traces = read_traces(&l, &TraceOptions::new()).unwrap();
+    let cell = dem.cell_size().0;
+    let mut draped = Vec::new();
+    for t in &traces {
+        let d = drape(&dem, &t.line, &DrapeOptions::new()).unwrap();
+        assert!(d.len() >= t.line.0.len());
+        for w in d.windows(2) {
+            assert!(
+                (w[1].truncate() - w[0].truncate()).length() <= cell * (1.0 + 1e-12),
+                "{} gap",
+                t.id
+            );
+        }
+        for p in &d {
+            assert_eq!(
+                Ok(p.z),
+                dem.sample_bilinear(p.x, p.y),
+                "trace {} at {p:?}",
+                t.id
+            );
+        }
+        draped.push(d);
+    }
+    let st = read_stations_shp(&o, &StationOptions::new()).unwrap();
+    let pts: Vec<(f64, f64)> = st.iter().map(|s| (s.x, s.y)).collect();
+    let ties = tie(&draped, &pts, &TieOptions::new(1e6));
+    assert!(
+        ties.iter().all(|t| t.is_some()),
+        "a huge buffer ties every station: {ties:?}"
+    );
+    for (s, t) in st.iter().zip(&ties) {
+        let t = t.unwrap();
+        let best = draped
+            .iter()
+            .flat_map(|l| l.iter())
+            .map(|p| (p.x - s.x).hypot(p.y - s.y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            t.offset <= best + 1e-9,
+            "station {} offset {} > nearest vertex {best}",
+            s.id,
+            t.offset
+        );
+    }
+}
