@@ -23,7 +23,9 @@ pub use attr::AttrValue;
 pub use crs::Crs;
 pub use csv::{read_stations_csv, write_stations_csv};
 pub use dem::{Dem, GeoTransform, SampleError};
-pub use drape::{drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, Spacing};
+pub use drape::{
+    drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,
+};
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
