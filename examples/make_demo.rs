@@ -37,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .with_crs_wkt(Some(PRJ.to_string()))
         .with_epsg(Some(32611));
     dem.write_asc(&out.join("dem.asc"))?;
-    dem.write_geotiff(&out.join("dem.tif"))?;
+    dem.write_geotiff_with(&out.join("dem.tif"), gis::dem::TiffSampleType::F32)?;
 
     let demo_traces = model.traces(&grid);
     let traces: Vec<Trace> = demo_traces

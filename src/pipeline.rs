@@ -19,7 +19,7 @@ use crate::gis::{
 };
 use crate::gocad::{self, CoordinateSystem, Object, PLine, TSurf, VSet};
 use crate::orient::{interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample};
-use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
+use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep};
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.
 #[derive(Debug, thiserror::Error)]
@@ -257,6 +257,22 @@ pub struct RibbonConfig {
     /// Spacing of rows across the ribbon in metres (default 50).
     #[serde(default = "default_row_spacing")]
     pub row_spacing: f64,
+    /// Direction of the rows: `dip` (down the dip vector, the default) or
+    /// `across-trace` (perpendicular to the trace).
+    #[serde(default)]
+    pub sweep: SweepConfig,
+}
+
+/// Sweep names in the pipeline file.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum SweepConfig {
+    /// Down the dip vector.
+    #[default]
+    Dip,
+    /// Perpendicular to the trace.
+    AcrossTrace,
 }
 
 fn default_row_spacing() -> f64 {
@@ -326,6 +342,7 @@ impl Config {
                 width,
                 up_width: 0.0,
                 row_spacing: default_row_spacing(),
+                sweep: SweepConfig::default(),
             },
             output: OutputConfig::default(),
         }
@@ -610,6 +627,10 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         _ => Extent::DownDip(cfg.ribbon.width),
     };
     let ropts = RibbonOptions::default()
+        .with_sweep(match cfg.ribbon.sweep {
+            SweepConfig::Dip => Sweep::DipVector,
+            SweepConfig::AcrossTrace => Sweep::AcrossTrace,
+        })
         .with_extent(extent)
         .with_row_spacing(cfg.ribbon.row_spacing);
     let mut ribbons = Vec::new();
@@ -649,6 +670,17 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
                 t.trace.id,
                 r.upward_columns.len(),
                 r.columns
+            ));
+        }
+        if !r.folded_triangles.is_empty() {
+            warnings.push(format!(
+                "ribbon of trace {:?}: {} of its {} triangles face away from the way-up side: \
+                 the ribbon folds where the trace turns back across the sweep or bends more \
+                 tightly than the ribbon is wide, or the stations' polarity disagrees (an \
+                 overturned station not marked as such?)",
+                t.trace.id,
+                r.folded_triangles.len(),
+                r.triangles.len()
             ));
         }
         ribbons.push((ti, r));

@@ -29,7 +29,10 @@ fn drape_writes_a_pline_with_one_line_per_trace() {
     let objs = gocad::read_path(&out).unwrap();
     assert_eq!(objs.len(), 1);
     assert_eq!(objs[0].part_count(), 3);
-    assert_eq!(objs[0].crs().map(|c| c.name.as_str()), Some("WGS_1984_UTM_Zone_11N"));
+    assert_eq!(
+        objs[0].crs().map(|c| c.name.as_str()),
+        Some("WGS_1984_UTM_Zone_11N")
+    );
     // --quiet prints nothing.
     let q = common::georibbon(&[
         "--quiet",
@@ -85,7 +88,9 @@ fn ribbon_command_matches_the_pipeline() {
         assert_eq!(g.triangle_count(), w.triangle_count());
     }
     let st = gocad::read_path(&vs).unwrap();
-    assert!(matches!(&st[0], Object::VSet(v) if v.properties.iter().any(|p| p.name == "dip_azimuth")));
+    assert!(
+        matches!(&st[0], Object::VSet(v) if v.properties.iter().any(|p| p.name == "dip_azimuth"))
+    );
 }
 
 #[test]
@@ -143,7 +148,10 @@ fn info_describes_demo_outputs_and_inputs() {
     let d = common::demo_dir();
     let g = common::root().join("testdata/golden/demo");
     let ts = ok(&["info", g.join("ribbons.ts").to_str().unwrap()]);
-    assert!(ts.contains("TSurf") && ts.contains("top_B.1_ribbon"), "{ts}");
+    assert!(
+        ts.contains("TSurf") && ts.contains("top_B.1_ribbon"),
+        "{ts}"
+    );
     let shp = ok(&["info", d.join("traces.shp").to_str().unwrap()]);
     assert!(shp.to_lowercase().contains("polyline"), "{shp}");
     let dem = ok(&["info", d.join("dem.tif").to_str().unwrap()]);

@@ -13,14 +13,25 @@ use georibbon::gis::{self, AttrValue, Trace};
 fn run_fails(dir: &Path, needles: &[&str]) -> String {
     let out = common::georibbon(&["run", dir.join("pipeline.toml").to_str().unwrap()]);
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(2), "exit status {:?}; stderr: {stderr}", out.status);
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "exit status {:?}; stderr: {stderr}",
+        out.status
+    );
     assert!(!stderr.contains("panicked"), "panic: {stderr}");
-    assert!(!stderr.contains("RUST_BACKTRACE"), "backtrace hint: {stderr}");
+    assert!(
+        !stderr.contains("RUST_BACKTRACE"),
+        "backtrace hint: {stderr}"
+    );
     for n in needles {
         assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
     }
     let written = common::files_in(&dir.join("out"));
-    assert!(written.is_empty(), "files written despite the error: {written:?}");
+    assert!(
+        written.is_empty(),
+        "files written despite the error: {written:?}"
+    );
     stderr
 }
 
@@ -67,7 +78,11 @@ fn unknown_pipeline_key_is_named() {
     let tmp = demo_copy();
     let p = tmp.path().join("pipeline.toml");
     let text = std::fs::read_to_string(&p).unwrap();
-    std::fs::write(&p, text.replace("row_spacing = 50.0", "row_spacing = 50.0\ncolour = \"red\"")).unwrap();
+    std::fs::write(
+        &p,
+        text.replace("row_spacing = 50.0", "row_spacing = 50.0\ncolour = \"red\""),
+    )
+    .unwrap();
     run_fails(tmp.path(), &["pipeline.toml", "colour"]);
 }
 
@@ -91,8 +106,14 @@ fn write_one_trace(dir: &Path, pts: Vec<(f64, f64)>) {
 fn trace_off_the_dem_is_named() {
     let tmp = demo_copy();
     // The DEM covers x 500000..506000, y 4100000..4105000; this trace runs off its east edge.
-    write_one_trace(tmp.path(), vec![(505_000.0, 4_102_000.0), (507_500.0, 4_102_100.0)]);
-    run_fails(tmp.path(), &["bad_trace", "traces.shp", "feature 0", "dem.tif"]);
+    write_one_trace(
+        tmp.path(),
+        vec![(505_000.0, 4_102_000.0), (507_500.0, 4_102_100.0)],
+    );
+    run_fails(
+        tmp.path(),
+        &["bad_trace", "traces.shp", "feature 0", "dem.tif"],
+    );
 }
 
 #[test]
@@ -108,7 +129,10 @@ fn empty_trace_is_named() {
         .build_with_file_dest(tmp.path().join("traces.dbf"))
         .unwrap();
     let mut rec = shapefile::dbase::Record::default();
-    rec.insert("name".into(), shapefile::dbase::FieldValue::Character(Some("empty_one".into())));
+    rec.insert(
+        "name".into(),
+        shapefile::dbase::FieldValue::Character(Some("empty_one".into())),
+    );
     drop(table.write_record(&rec));
     drop(table);
     let mut w = shapefile::ShapeWriter::from_path(&path).unwrap();
@@ -133,5 +157,9 @@ fn output_over_an_input_is_refused() {
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("also an input"), "{stderr}");
     let dem = gis::Dem::read_path(&tmp.path().join("dem.tif")).unwrap();
-    assert_eq!((dem.ncols, dem.nrows), (300, 250), "the input DEM was damaged");
+    assert_eq!(
+        (dem.ncols, dem.nrows),
+        (300, 250),
+        "the input DEM was damaged"
+    );
 }

@@ -9,7 +9,10 @@ use georibbon::gis::{shapefile_summary, Crs, Dem};
 fn crs_line(crs: Option<&Crs>, epsg: Option<u32>) -> String {
     match (crs, epsg) {
         (Some(c), _) => {
-            let c = Crs { epsg: c.epsg.or(epsg), ..c.clone() };
+            let c = Crs {
+                epsg: c.epsg.or(epsg),
+                ..c.clone()
+            };
             c.label()
         }
         (None, Some(e)) => format!("EPSG:{e}"),
@@ -20,13 +23,22 @@ fn crs_line(crs: Option<&Crs>, epsg: Option<u32>) -> String {
 /// Describe a Shapefile (`.shp`) or a DEM (`.asc`, `.tif`, `.tiff`): kind, counts,
 /// extent, CRS, and the DBF fields with their types or the DEM's grid and nodata.
 pub fn describe(path: &Path) -> anyhow::Result<String> {
-    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
     let mut s = String::new();
     match ext.as_str() {
         "shp" => {
-            let i = shapefile_summary(path).with_context(|| format!("reading {}", path.display()))?;
+            let i =
+                shapefile_summary(path).with_context(|| format!("reading {}", path.display()))?;
             let _ = writeln!(s, "{}: Shapefile, {}", path.display(), i.shape_type);
-            let _ = writeln!(s, "  features: {}  parts: {}  vertices: {}", i.features, i.parts, i.vertices);
+            let _ = writeln!(
+                s,
+                "  features: {}  parts: {}  vertices: {}",
+                i.features, i.parts, i.vertices
+            );
             let [x0, y0, x1, y1] = i.extent;
             let _ = writeln!(s, "  extent:   x {x0} .. {x1}, y {y0} .. {y1}");
             if let Some([z0, z1]) = i.z_range {
@@ -40,16 +52,29 @@ pub fn describe(path: &Path) -> anyhow::Result<String> {
         }
         "asc" | "tif" | "tiff" => {
             let d = Dem::read_path(path).with_context(|| format!("reading {}", path.display()))?;
-            let kind = if ext == "asc" { "ESRI ASCII grid" } else { "GeoTIFF" };
+            let kind = if ext == "asc" {
+                "ESRI ASCII grid"
+            } else {
+                "GeoTIFF"
+            };
             let _ = writeln!(s, "{}: DEM ({kind})", path.display());
             let _ = writeln!(s, "  size:      {} columns x {} rows", d.ncols, d.nrows);
             let (dx, dy) = d.cell_size();
             let _ = writeln!(s, "  cell size: {dx} x {dy}");
             let e = d.extent();
-            let _ = writeln!(s, "  extent:    x {} .. {}, y {} .. {}", e.xmin, e.xmax, e.ymin, e.ymax);
+            let _ = writeln!(
+                s,
+                "  extent:    x {} .. {}, y {} .. {}",
+                e.xmin, e.xmax, e.ymin, e.ymax
+            );
             match d.nodata {
                 Some(nd) => {
-                    let _ = writeln!(s, "  nodata:    {nd} ({} of {} cells)", d.nodata_count(), d.data.len());
+                    let _ = writeln!(
+                        s,
+                        "  nodata:    {nd} ({} of {} cells)",
+                        d.nodata_count(),
+                        d.data.len()
+                    );
                 }
                 None => {
                     let _ = writeln!(s, "  nodata:    none ({} NaN cells)", d.nodata_count());
@@ -81,26 +106,53 @@ mod tests {
     #[test]
     fn describe_dem_and_shapefile() {
         let dir = tempfile::tempdir().unwrap();
-        let t = georibbon::gis::GeoTransform { x0: 10.0, y0: 20.0, dx: 2.0, dy: -2.0 };
-        let d = Dem::new(2, 2, t, vec![1.0, -9999.0, 3.0, 4.0]).unwrap().with_nodata(Some(-9999.0)).with_epsg(Some(32611));
+        let t = georibbon::gis::GeoTransform {
+            x0: 10.0,
+            y0: 20.0,
+            dx: 2.0,
+            dy: -2.0,
+        };
+        let d = Dem::new(2, 2, t, vec![1.0, -9999.0, 3.0, 4.0])
+            .unwrap()
+            .with_nodata(Some(-9999.0))
+            .with_epsg(Some(32611));
         let p = dir.path().join("d.tif");
         d.write_geotiff(&p).unwrap();
         let out = describe(&p).unwrap();
-        for want in ["GeoTIFF", "2 columns x 2 rows", "cell size: 2 x 2", "x 10 .. 14, y 16 .. 20", "-9999 (1 of 4 cells)", "1 .. 4", "EPSG:32611"] {
+        for want in [
+            "GeoTIFF",
+            "2 columns x 2 rows",
+            "cell size: 2 x 2",
+            "x 10 .. 14, y 16 .. 20",
+            "-9999 (1 of 4 cells)",
+            "1 .. 4",
+            "EPSG:32611",
+        ] {
             assert!(out.contains(want), "missing {want:?} in\n{out}");
         }
         let tr = georibbon::gis::Trace {
             id: "a".into(),
             feature: 0,
             part: 0,
-            attrs: vec![("kind".into(), georibbon::gis::AttrValue::Text("fault".into()))],
+            attrs: vec![(
+                "kind".into(),
+                georibbon::gis::AttrValue::Text("fault".into()),
+            )],
             line: geo::LineString::from(vec![(0.0, 0.0), (3.0, 4.0), (5.0, 1.0)]),
             z: None,
         };
         let p = dir.path().join("t.shp");
         georibbon::gis::write_traces(&p, &[tr.clone(), tr], None).unwrap();
         let out = describe(&p).unwrap();
-        for want in ["Polyline", "features: 2  parts: 2  vertices: 6", "x 0 .. 5, y 0 .. 4", "none (no .prj)", "fields (2)", "kind", "Character"] {
+        for want in [
+            "Polyline",
+            "features: 2  parts: 2  vertices: 6",
+            "x 0 .. 5, y 0 .. 4",
+            "none (no .prj)",
+            "fields (2)",
+            "kind",
+            "Character",
+        ] {
             assert!(out.contains(want), "missing {want:?} in\n{out}");
         }
         assert!(describe(&dir.path().join("x.txt")).is_err());

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use georibbon::gis::TraceOptions;
 use georibbon::gocad::{self, Object, PLine};
-use georibbon::pipeline::{self, Config, KnotsConfig, Progress, Report};
+use georibbon::pipeline::{self, Config, KnotsConfig, Progress, Report, SweepConfig};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Arguments of `georibbon run`.
@@ -83,6 +83,9 @@ pub struct RibbonArgs {
     /// Knot sequence for interpolating orientations along a trace.
     #[arg(long, value_enum, default_value_t = Knots::ArcLength)]
     pub knots: Knots,
+    /// Direction of the ribbon rows within the local plane.
+    #[arg(long, value_enum, default_value_t = SweepArg::Dip)]
+    pub sweep: SweepArg,
     /// Output GOCAD TSurf of the ribbons (.ts).
     #[arg(short, long, value_name = "OUT.ts")]
     pub output: PathBuf,
@@ -101,6 +104,15 @@ pub enum Knots {
     ArcLength,
     /// Uniform knots, one per station.
     Uniform,
+}
+
+/// Ribbon sweep directions on the command line.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum SweepArg {
+    /// Down the dip vector.
+    Dip,
+    /// Perpendicular to the trace.
+    AcrossTrace,
 }
 
 /// Progress bars on stderr (hidden with --quiet or when stderr is not a terminal).
@@ -226,6 +238,10 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.stations.overturned_field = a.overturned_field.clone();
     cfg.stations.id_field = a.station_id_field.clone();
     cfg.traces.id_field = a.trace_id_field.clone();
+    cfg.ribbon.sweep = match a.sweep {
+        SweepArg::Dip => SweepConfig::Dip,
+        SweepArg::AcrossTrace => SweepConfig::AcrossTrace,
+    };
     cfg.orient.knots = match a.knots {
         Knots::ArcLength => KnotsConfig::ArcLength,
         Knots::Uniform => KnotsConfig::Uniform,

@@ -29,12 +29,32 @@ impl Default for Extent {
     }
 }
 
+/// The direction in which the rows of a ribbon leave the trace, within the local plane.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum Sweep {
+    /// Along the plane's dip vector, the line of steepest descent (the default). This is
+    /// what the station says about where the bed goes at depth. Rows of neighbouring
+    /// columns are parallel wherever the orientation is, so the small wiggles a map
+    /// trace has from topography never fold the ribbon; vertical planes extend straight
+    /// down.
+    #[default]
+    DipVector,
+    /// Perpendicular to the trace's tangent (projected into the plane), towards depth
+    /// on balance (see [`extension_directions`](super::extension_directions)). It gives
+    /// a strip of constant width even where the trace runs down the dip, but folds on
+    /// the inside of any bend tighter than the ribbon is wide.
+    AcrossTrace,
+}
+
 /// Options of [`build_ribbon`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub struct RibbonOptions {
     /// How far the ribbon reaches from the trace.
     pub extent: Extent,
+    /// Which direction the rows take.
+    pub sweep: Sweep,
     /// Spacing of the rows of vertices across the ribbon, metres (default 50 m). The
     /// outermost row is always at the full extent.
     pub row_spacing: f64,
@@ -44,6 +64,7 @@ impl Default for RibbonOptions {
     fn default() -> Self {
         Self {
             extent: Extent::default(),
+            sweep: Sweep::default(),
             row_spacing: 50.0,
         }
     }
@@ -53,6 +74,11 @@ impl RibbonOptions {
     /// Set the extent.
     pub fn with_extent(mut self, extent: Extent) -> Self {
         self.extent = extent;
+        self
+    }
+    /// Set the sweep direction.
+    pub fn with_sweep(mut self, sweep: Sweep) -> Self {
+        self.sweep = sweep;
         self
     }
     /// Set the row spacing in metres.
@@ -86,6 +112,11 @@ pub struct Ribbon {
     /// the orientations' polarity disagrees with the rest of the ribbon (an unmarked
     /// overturned station, say). Empty for consistent data.
     pub upward_columns: Vec<usize>,
+    /// Triangles (indices into `triangles`) that face away from the way-up side: where
+    /// the trace bends more tightly than the ribbon is wide, neighbouring rows cross on
+    /// the inside of the bend and the strip folds over itself. Empty when the trace's
+    /// radius of curvature exceeds the ribbon's extent everywhere.
+    pub folded_triangles: Vec<usize>,
 }
 
 impl Ribbon {
@@ -97,10 +128,12 @@ impl Ribbon {
 
 /// Build a ribbon from a 3D trace and one orientation per trace vertex.
 ///
-/// At each vertex the ribbon extends within the local plane, perpendicular to the trace
-/// (see [`extension_directions`](super::extension_directions) for how polarity is kept
-/// consistent), as straight rows of vertices at `row_spacing`; each quad between two
-/// columns and two rows is split into two triangles along the same diagonal.
+/// At each vertex the ribbon extends within the local plane — down its dip vector, or
+/// across the trace (see [`Sweep`]) — as a straight row of vertices at `row_spacing`;
+/// each quad between two columns and two rows is split into two triangles along the same
+/// diagonal. The triangles are wound once for the whole ribbon so that they face the
+/// way-up side on balance; any that still face away are listed in
+/// [`Ribbon::folded_triangles`].
 ///
 /// ```
 /// use georibbon::orient::Orientation;
@@ -194,7 +227,10 @@ pub fn build_ribbon(
     for k in 1..=nd {
         offsets.push(down * k as f64 / nd as f64);
     }
-    let directions = extension_directions(trace, orientations)?;
+    let directions = match opts.sweep {
+        Sweep::DipVector => orientations.iter().map(Orientation::dip_vector).collect(),
+        Sweep::AcrossTrace => extension_directions(trace, orientations)?,
+    };
     let rows = offsets.len();
     let columns = trace.len();
     let mut points = Vec::with_capacity(rows * columns);
@@ -224,6 +260,15 @@ pub fn build_ribbon(
             t.swap(1, 2);
         }
     }
+    let folded_triangles = tris
+        .iter()
+        .enumerate()
+        .filter(|(_, t)| {
+            let nrm = (points[t[1]] - points[t[0]]).cross(points[t[2]] - points[t[0]]);
+            nrm.dot(orientations[t[0] / rows].normal()) <= 0.0
+        })
+        .map(|(i, _)| i)
+        .collect();
     let up_limit = 10f64.to_radians().sin();
     let upward_columns = directions
         .iter()
@@ -240,6 +285,7 @@ pub fn build_ribbon(
         orientations: orientations.to_vec(),
         directions,
         upward_columns,
+        folded_triangles,
     })
 }
 
@@ -288,7 +334,34 @@ mod tests {
             let want = 800.0 - 200.0 * 35f64.to_radians().sin();
             assert!((deep.z - want).abs() < 1e-6, "z {} want {want}", deep.z);
             assert!(r.upward_columns.is_empty());
+            assert!(r.folded_triangles.is_empty());
         }
+    }
+
+    #[test]
+    fn ribbon_folding_on_a_tight_bend_is_reported() {
+        // A trace turning through the northern half of a circle of radius 50 m, on a
+        // plane dipping gently south (so the ribbon extends nearly horizontally, towards
+        // the circle's centre): 200 m of ribbon on the inside of a 50 m bend must cross
+        // itself.
+        let o = Orientation::from_dip_direction_deg(5.0, 180.0).unwrap();
+        let trace: Vec<DVec3> = (0..=10)
+            .map(|i| {
+                let a = std::f64::consts::PI * i as f64 / 10.0;
+                DVec3::new(50.0 * a.cos(), 50.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let opts = RibbonOptions::default().with_extent(Extent::DownDip(200.0));
+        let r = build_ribbon(&trace, &[o; 11], &opts.with_sweep(Sweep::AcrossTrace)).unwrap();
+        assert!(!r.folded_triangles.is_empty(), "no fold reported");
+        // Down the dip vector the rows are parallel: nothing folds.
+        let r = build_ribbon(&trace, &[o; 11], &opts).unwrap();
+        assert!(r.folded_triangles.is_empty());
+        let straight: Vec<DVec3> = (0..=10)
+            .map(|i| DVec3::new(10.0 * i as f64, 0.0, 0.0))
+            .collect();
+        let r = build_ribbon(&straight, &[o; 11], &RibbonOptions::default()).unwrap();
+        assert!(r.folded_triangles.is_empty());
     }
 
     #[test]
@@ -299,8 +372,14 @@ mod tests {
             .map(|i| DVec3::new(0.0, i as f64 * 10.0, 0.0))
             .collect();
         let seq = [o, o, o.reversed(), o, o];
-        let r = build_ribbon(&trace, &seq, &RibbonOptions::default()).unwrap();
+        let across = RibbonOptions::default().with_sweep(Sweep::AcrossTrace);
+        let r = build_ribbon(&trace, &seq, &across).unwrap();
         assert_eq!(r.upward_columns, vec![2]);
+        // Swept down the dip vector the ribbon still goes down, but the triangles next to
+        // the reversed column face away from its way-up.
+        let r = build_ribbon(&trace, &seq, &RibbonOptions::default()).unwrap();
+        assert!(r.upward_columns.is_empty());
+        assert!(!r.folded_triangles.is_empty());
     }
 
     #[test]

@@ -1,0 +1,112 @@
+//! Property tests for orientations and ribbons on random inputs.
+
+use georibbon::orient::{
+    interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample,
+};
+use georibbon::pipeline::arc_lengths;
+use georibbon::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
+use glam::DVec3;
+use proptest::prelude::*;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+
+    #[test]
+    fn orientation_round_trips(dip in 0.0f64..=89.9, dd in 0.0f64..360.0, ot in any::<bool>()) {
+        let o = Orientation::from_dip_direction_deg(dip, dd).unwrap().with_overturned(ot);
+        prop_assert!((o.normal().length() - 1.0).abs() < 1e-14);
+        prop_assert!((o.dip_deg() - dip).abs() < 1e-9, "dip {} vs {}", o.dip_deg(), dip);
+        if dip > 1e-6 {
+            let diff = ((o.dip_direction_deg() - dd + 540.0) % 360.0 - 180.0).abs();
+            prop_assert!(diff < 1e-8, "dd {} vs {}", o.dip_direction_deg(), dd);
+        }
+        prop_assert_eq!(o.is_overturned(), ot && dip < 90.0);
+        // Strike (right-hand rule) gives the same plane.
+        let s = Orientation::from_strike_dip_deg((dd + 270.0) % 360.0, dip).unwrap();
+        prop_assert!(s.angle_to_deg(&o) < 1e-9);
+        // The dip vector is in the plane, points down, and has the dip's plunge.
+        let d = o.dip_vector();
+        prop_assert!(d.dot(o.normal()).abs() < 1e-12);
+        prop_assert!((-d.z - dip.to_radians().sin()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn interpolation_is_unit_and_hits_the_stations(
+        raw in prop::collection::vec((0.0f64..80.0, 60.0f64..120.0), 1..8),
+        uniform in any::<bool>(),
+    ) {
+        let samples: Vec<OrientedSample> = raw.iter().enumerate().map(|(i, (dip, dd))| OrientedSample {
+            s: 37.0 * i as f64 + 5.0,
+            orientation: Orientation::from_dip_direction_deg(*dip, *dd).unwrap(),
+        }).collect();
+        let at: Vec<f64> = (0..100).map(|i| i as f64 * 3.3).collect();
+        let knots = if uniform { KnotSpacing::Uniform } else { KnotSpacing::ArcLength };
+        let got = interpolate_along(&at, &samples, &AlongOptions::default().with_knots(knots)).unwrap();
+        for o in &got {
+            prop_assert!((o.normal().length() - 1.0).abs() < 1e-12);
+        }
+        let at_s: Vec<f64> = samples.iter().map(|s| s.s).collect();
+        let hit = interpolate_along(&at_s, &samples, &AlongOptions::default().with_knots(knots)).unwrap();
+        for (h, s) in hit.iter().zip(&samples) {
+            prop_assert!((h.normal() - s.orientation.normal()).length() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn ribbon_is_planar_per_column_faces_way_up_and_never_flips(
+        // Bends of at most 0.1 rad per 20 m: a radius of curvature above 200 m, more than
+        // the ribbon's 120 m extent, so its rows cannot cross (see `folded_triangles`).
+        bends in prop::collection::vec(-0.1f64..0.1, 3..30),
+        dip0 in 5.0f64..85.0,
+        ddip in -30.0f64..30.0,
+        dd0 in 0.0f64..360.0,
+        ot in any::<bool>(),
+        across in any::<bool>(),
+    ) {
+        // A wiggly trace heading roughly along the strike of a plane that rotates along it.
+        let strike = (dd0 + 270.0).to_radians();
+        let mut heading = strike;
+        let mut p = DVec3::new(500_000.0, 4_100_000.0, 1000.0);
+        let mut trace = vec![p];
+        for b in &bends {
+            // Within 60 degrees of the strike: a trace that turns back on itself is
+            // swept over by its own dip vectors.
+            heading = (heading + b).clamp(strike - 1.05, strike + 1.05);
+            p += DVec3::new(heading.sin(), heading.cos(), 0.05 * b) * 20.0;
+            trace.push(p);
+        }
+        let n = trace.len();
+        let orients: Vec<Orientation> = (0..n).map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            Orientation::from_dip_direction_deg((dip0 + ddip * t).clamp(1.0, 89.0), dd0).unwrap().with_overturned(ot)
+        }).collect();
+        let r = build_ribbon(&trace, &orients, &RibbonOptions::default()
+            .with_extent(Extent::Both { up: 30.0, down: 120.0 })
+            .with_row_spacing(25.0)
+            .with_sweep(if across { Sweep::AcrossTrace } else { Sweep::DipVector })).unwrap();
+        prop_assert_eq!(r.points.len(), r.rows * r.columns);
+        prop_assert_eq!(r.triangles.len(), 2 * (r.rows - 1) * (r.columns - 1));
+        for c in 0..r.columns {
+            let o = r.orientations[c].normal();
+            for k in 0..r.rows {
+                let q = r.points[r.index(c, k)];
+                prop_assert!((q - trace[c]).dot(o).abs() < 1e-6, "column {c} row {k} off its plane");
+            }
+            prop_assert!(r.directions[c].z <= 1e-12, "column {c} extends upward: {:?}", r.directions[c]);
+            if c > 0 {
+                prop_assert!(r.directions[c].dot(r.directions[c - 1]) > 0.0, "flip at column {c}");
+            }
+        }
+        let s = arc_lengths(&trace);
+        prop_assert!(s.windows(2).all(|w| w[1] > w[0]));
+        let mut agree = 0;
+        for t in &r.triangles {
+            let [a, b, c] = t.map(|i| r.points[i]);
+            let nrm = (b - a).cross(c - a);
+            let col = t[0] / r.rows;
+            if nrm.dot(r.orientations[col].normal()) > 0.0 { agree += 1; }
+        }
+        prop_assert_eq!(agree, r.triangles.len(), "every triangle faces the way-up side");
+        prop_assert!(r.folded_triangles.is_empty());
+    }
+}
