@@ -58,6 +58,7 @@ def main():
     print(f"{'scipy':12s} {best[0]:10.6f} {best[1]:10.6f} {best[2]:10.6f}")
     print(f"{'georibbon':12s} {g[0]:10.6f} {g[1]:10.6f} {g[2]:10.6f}")
     print(f"ratio scipy/georibbon: fit {best[0] / g[0]:.1f}x, eval {best[1] / g[1]:.1f}x, total {best[2] / g[2]:.1f}x")
+    print(f"georibbon eval into a reused output buffer (no page faults for a fresh 24 MB array): {float(line[7]):.6f} s")
     print(f"same point at M/3: max |diff| = {np.abs(gcheck - check).max():.3e} m")
 
 

@@ -1,5 +1,6 @@
 //! Time a C2 spline fit through N 3D nodes plus evaluation at M sorted parameters,
-//! best of R runs, on one core; prints one line `georibbon fit_s eval_s total_s`.
+//! best of R runs, on one core; prints one line `georibbon fit_s eval_s total_s x y z eval_into_s` (the point at M/3, and
+//! the evaluation time into a reused output buffer).
 //! Used by `benches/compare_scipy.py` to compare with SciPy on the same data.
 //!
 //! `cargo run --release --example curve_bench_c2 -- NODES.f64 M [R]` where NODES.f64 is
@@ -29,6 +30,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let (mut best_fit, mut best_eval, mut best_total) =
         (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let mut check = DVec3::ZERO;
+    let mut best_into = f64::INFINITY;
+    let mut buf = Vec::new();
     for _ in 0..reps {
         let t0 = Instant::now();
         let t = parameterize(&pts, Parameterization::ChordLength, false)?;
@@ -41,12 +44,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let out = s.eval_many(&ts);
         let t2 = Instant::now();
         check = out[m / 3];
+        let t3 = Instant::now();
+        s.eval_many_into(&ts, &mut buf);
+        best_into = best_into.min(t3.elapsed().as_secs_f64());
+        assert_eq!(buf[m / 3], check);
         best_fit = best_fit.min((t1 - t0).as_secs_f64());
         best_eval = best_eval.min((t2 - t1).as_secs_f64());
         best_total = best_total.min((t2 - t0).as_secs_f64());
     }
     println!(
-        "georibbon {best_fit:.6} {best_eval:.6} {best_total:.6} {} {} {}",
+        "georibbon {best_fit:.6} {best_eval:.6} {best_total:.6} {} {} {} {best_into:.6}",
         check.x, check.y, check.z
     );
     Ok(())

@@ -110,6 +110,9 @@ fn bessel_end<V: Lin>(h: &[f64], d: &[V]) -> V {
 /// Node tangents of the open C2 (or, with `extra`, ν-) spline through `p` at knots `t`.
 /// `extra[i]` adds `extra[i] h_{i-1} h_i / 2` to the diagonal of interior row `i`
 /// (the ν-spline tension; zero gives the C2 spline).
+///
+/// The rows of the tridiagonal system are generated and eliminated in one forward sweep
+/// (Thomas), so only the modified super-diagonal and the solution are stored.
 pub(crate) fn open_slopes<V: Lin>(
     t: &[f64],
     p: &[V],
@@ -118,76 +121,95 @@ pub(crate) fn open_slopes<V: Lin>(
     extra: Option<&[f64]>,
 ) -> Vec<V> {
     let n = p.len() - 1; // spans
-    let h: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-    let d: Vec<V> = (0..n).map(|i| (p[i + 1] - p[i]) * (1.0 / h[i])).collect();
+    let h = |i: usize| t[i + 1] - t[i];
+    let d = |i: usize| (p[i + 1] - p[i]) * (1.0 / (t[i + 1] - t[i]));
     let (mut start, mut end) = (start, end);
     if n == 1 {
         if matches!(start, End::NotAKnot) {
-            start = End::Slope(d[0]);
+            start = End::Slope(d(0));
         }
         if matches!(end, End::NotAKnot) {
-            end = End::Slope(d[0]);
+            end = End::Slope(d(0));
         }
     }
+    let hs = |k: usize| -> Vec<f64> { (0..k).map(h).collect() };
     if n == 2 && matches!(start, End::NotAKnot) && matches!(end, End::NotAKnot) {
         // The parabola through three nodes (SciPy's special case).
-        let m1 = (d[0] * h[1] + d[1] * h[0]) * (1.0 / (h[0] + h[1]));
-        return vec![bessel_start(&h, &d), m1, bessel_end(&h, &d)];
+        let (hh, dd) = (hs(2), [d(0), d(1)]);
+        let m1 = (dd[0] * hh[1] + dd[1] * hh[0]) * (1.0 / (hh[0] + hh[1]));
+        return vec![bessel_start(&hh, &dd), m1, bessel_end(&hh, &dd)];
     }
     if matches!(start, End::Bessel) {
-        start = End::Slope(bessel_start(&h, &d));
+        let hh = [h(0), if n > 1 { h(1) } else { 0.0 }];
+        let dd = [d(0), if n > 1 { d(1) } else { d(0) }];
+        start = End::Slope(bessel_start(&hh[..n.min(2)], &dd[..n.min(2)]));
     }
     if matches!(end, End::Bessel) {
-        end = End::Slope(bessel_end(&h, &d));
+        let (hh, dd) = if n > 1 {
+            (vec![h(n - 2), h(n - 1)], vec![d(n - 2), d(n - 1)])
+        } else {
+            (vec![h(0)], vec![d(0)])
+        };
+        end = End::Slope(bessel_end(&hh, &dd));
     }
-    let mut a = vec![0.0; n + 1];
-    let mut b = vec![0.0; n + 1];
-    let mut c = vec![0.0; n + 1];
-    let mut r = vec![V::default(); n + 1];
-    for i in 1..n {
-        a[i] = h[i];
-        b[i] = 2.0 * (h[i - 1] + h[i]) + extra.map_or(0.0, |e| e[i] * h[i - 1] * h[i] * 0.5);
-        c[i] = h[i - 1];
-        r[i] = (d[i - 1] * h[i] + d[i] * h[i - 1]) * 3.0;
+    // Row i: a_i m_{i-1} + b_i m_i + c_i m_{i+1} = r_i.
+    let row = |i: usize| -> (f64, f64, f64, V) {
+        if i == 0 {
+            match start {
+                End::Slope(m) => (0.0, 1.0, 0.0, m),
+                End::Natural | End::Bessel => (0.0, 2.0, 1.0, d(0) * 3.0),
+                End::NotAKnot => {
+                    let (h0, h1) = (h(0), h(1));
+                    let s = h0 + h1;
+                    (
+                        0.0,
+                        h1,
+                        s,
+                        (d(0) * ((h0 + 2.0 * s) * h1) + d(1) * (h0 * h0)) * (1.0 / s),
+                    )
+                }
+            }
+        } else if i == n {
+            match end {
+                End::Slope(m) => (0.0, 1.0, 0.0, m),
+                End::Natural | End::Bessel => (1.0, 2.0, 0.0, d(n - 1) * 3.0),
+                End::NotAKnot => {
+                    let (ha, hb) = (h(n - 2), h(n - 1));
+                    let s = ha + hb;
+                    (
+                        s,
+                        ha,
+                        0.0,
+                        (d(n - 2) * (hb * hb) + d(n - 1) * ((2.0 * s + hb) * ha)) * (1.0 / s),
+                    )
+                }
+            }
+        } else {
+            let (hm, hp) = (h(i - 1), h(i));
+            let e = extra.map_or(0.0, |e| e[i] * hm * hp * 0.5);
+            (
+                hp,
+                2.0 * (hm + hp) + e,
+                hm,
+                (d(i - 1) * hp + d(i) * hm) * 3.0,
+            )
+        }
+    };
+    let mut cp = Vec::with_capacity(n + 1);
+    let mut r: Vec<V> = Vec::with_capacity(n + 1);
+    let (_, b0, c0, r0) = row(0);
+    cp.push(c0 / b0);
+    r.push(r0 * (1.0 / b0));
+    for i in 1..=n {
+        let (a, b, c, ri) = row(i);
+        let beta = b - a * cp[i - 1];
+        cp.push(c / beta);
+        r.push((ri - r[i - 1] * a) * (1.0 / beta));
     }
-    match start {
-        End::Slope(m) => {
-            b[0] = 1.0;
-            r[0] = m;
-        }
-        End::Natural | End::Bessel => {
-            b[0] = 2.0;
-            c[0] = 1.0;
-            r[0] = d[0] * 3.0;
-        }
-        End::NotAKnot => {
-            let s = h[0] + h[1];
-            b[0] = h[1];
-            c[0] = s;
-            r[0] = (d[0] * ((h[0] + 2.0 * s) * h[1]) + d[1] * (h[0] * h[0])) * (1.0 / s);
-        }
+    for i in (0..n).rev() {
+        let next = r[i + 1];
+        r[i] = r[i] - next * cp[i];
     }
-    match end {
-        End::Slope(m) => {
-            b[n] = 1.0;
-            a[n] = 0.0;
-            r[n] = m;
-        }
-        End::Natural | End::Bessel => {
-            a[n] = 1.0;
-            b[n] = 2.0;
-            r[n] = d[n - 1] * 3.0;
-        }
-        End::NotAKnot => {
-            let s = h[n - 2] + h[n - 1];
-            a[n] = s;
-            b[n] = h[n - 2];
-            r[n] = (d[n - 2] * (h[n - 1] * h[n - 1])
-                + d[n - 1] * ((2.0 * s + h[n - 1]) * h[n - 2]))
-                * (1.0 / s);
-        }
-    }
-    thomas(&a, &b, &c, &mut r);
     r
 }
 
@@ -243,7 +265,6 @@ pub(crate) fn periodic_slopes<V: Lin>(t: &[f64], p: &[V], extra: Option<&[f64]>)
 #[derive(Debug, Clone, PartialEq)]
 pub struct C2Spline {
     pub(crate) pieces: Pieces<DVec3>,
-    nodes: Vec<DVec3>,
     closed: bool,
 }
 
@@ -274,8 +295,7 @@ impl C2Spline {
         let (s, e) = ends.ends();
         let m = open_slopes(params, points, s, e, None);
         Ok(C2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, false),
-            nodes: points.to_vec(),
+            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, false),
             closed: false,
         })
     }
@@ -303,8 +323,7 @@ impl C2Spline {
         )?;
         let m = periodic_slopes(params, points, None);
         Ok(C2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, true),
-            nodes: points.to_vec(),
+            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, true),
             closed: true,
         })
     }
@@ -319,6 +338,12 @@ impl C2Spline {
     /// the spans), O(log n) otherwise.
     pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
         self.pieces.eval_many(ts)
+    }
+
+    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
+    /// the page faults of a fresh output buffer in repeated evaluations).
+    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
+        self.pieces.eval_many_into(ts, out)
     }
 
     /// The `order`-th derivative at `t` (zero for order > 3).
@@ -338,7 +363,12 @@ impl C2Spline {
 
     /// The interpolated nodes.
     pub fn nodes(&self) -> &[DVec3] {
-        &self.nodes
+        let v = &self.pieces.values;
+        if self.closed {
+            &v[..v.len() - 1]
+        } else {
+            v
+        }
     }
 
     /// Whether the spline is closed (periodic).
@@ -348,7 +378,7 @@ impl C2Spline {
 
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len())
+        (0..self.pieces.spans())
             .map(|i| self.pieces.bezier(i))
             .collect()
     }

@@ -76,7 +76,7 @@ impl G2Spline {
         let (s, e) = ends.ends();
         let m = open_slopes(params, points, s, e, Some(tensions));
         Ok(G2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, false),
+            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, false),
             nodes: points.to_vec(),
             tensions: tensions.to_vec(),
             closed: false,
@@ -108,7 +108,7 @@ impl G2Spline {
         check_tensions(points.len(), tensions)?;
         let m = periodic_slopes(params, points, Some(tensions));
         Ok(G2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points, &m, &m, true),
+            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, true),
             nodes: points.to_vec(),
             tensions: tensions.to_vec(),
             closed: true,
@@ -122,6 +122,12 @@ impl G2Spline {
     /// Evaluate at many parameters.
     pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
         self.pieces.eval_many(ts)
+    }
+
+    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
+    /// the page faults of a fresh output buffer in repeated evaluations).
+    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
+        self.pieces.eval_many_into(ts, out)
     }
     /// The `order`-th derivative (right-sided at a node).
     pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
@@ -149,7 +155,7 @@ impl G2Spline {
     }
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len())
+        (0..self.pieces.spans())
             .map(|i| self.pieces.bezier(i))
             .collect()
     }

@@ -272,7 +272,13 @@ impl C1Spline {
             out_tan.push(out_tan[0]);
         }
         Ok(C1Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points, &out_tan, &in_tan, closed),
+            pieces: Pieces::from_hermite(
+                params.to_vec(),
+                points.to_vec(),
+                out_tan.clone(),
+                Some(in_tan.clone()),
+                closed,
+            ),
             nodes: points.to_vec(),
             in_tan,
             out_tan,
@@ -287,6 +293,12 @@ impl C1Spline {
     /// Evaluate at many parameters (a cursor walks the spans).
     pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
         self.pieces.eval_many(ts)
+    }
+
+    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
+    /// the page faults of a fresh output buffer in repeated evaluations).
+    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
+        self.pieces.eval_many_into(ts, out)
     }
     /// The `order`-th derivative at `t` (right-sided at a node).
     pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
@@ -318,7 +330,7 @@ impl C1Spline {
     }
     /// The cubic Bézier control points of every span.
     pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.coef.len())
+        (0..self.pieces.spans())
             .map(|i| self.pieces.bezier(i))
             .collect()
     }

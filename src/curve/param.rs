@@ -51,10 +51,10 @@ pub fn parameterize(
     let m = if closed { n } else { n - 1 }; // number of chords
     let chord = |i: usize| (points[(i + 1) % n] - points[i]).length();
     let chords: Vec<f64> = (0..m).map(chord).collect();
-    let spans: Vec<f64> = match p {
-        Parameterization::Uniform => vec![1.0; m],
-        Parameterization::ChordLength => chords.clone(),
-        Parameterization::Centripetal => chords.iter().map(|d| d.sqrt()).collect(),
+    let foley: Vec<f64> = match p {
+        Parameterization::Uniform
+        | Parameterization::ChordLength
+        | Parameterization::Centripetal => Vec::new(),
         Parameterization::Foley => {
             // Turning angle at node i (deflection from straight on), capped at π/2.
             let theta = |i: usize| -> f64 {
@@ -98,8 +98,13 @@ pub fn parameterize(
     let mut t = Vec::with_capacity(m + 1);
     t.push(0.0);
     let mut acc = 0.0;
-    for (i, s) in spans.iter().enumerate() {
-        acc += s;
+    for i in 0..m {
+        acc += match p {
+            Parameterization::Uniform => 1.0,
+            Parameterization::ChordLength => chords[i],
+            Parameterization::Centripetal => chords[i].sqrt(),
+            Parameterization::Foley => foley[i],
+        };
         if acc <= t[i] || acc.is_nan() {
             // Only reachable through underflow of tiny chords relative to the running sum.
             let q = points[(i + 1) % n];

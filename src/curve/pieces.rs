@@ -62,45 +62,48 @@ pub(crate) fn locate(knots: &[f64], t: f64, hint: usize) -> usize {
     }
 }
 
-/// Piecewise cubic: on span `i`, with `s = t - knots[i]`,
-/// `p(t) = c[0] + c[1] s + c[2] s² + c[3] s³`.
+/// Piecewise cubic in Hermite form: node values and tangents at the knots; on span `i`
+/// the cubic with values `values[i]`, `values[i+1]`, outgoing tangent `out_tan[i]` and
+/// incoming tangent `in_tan[i+1]` (the same as `out_tan` unless given). Stored this way
+/// (rather than as power coefficients per span) to halve the memory traffic of big fits.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Pieces<V> {
     pub knots: Vec<f64>,
-    pub coef: Vec<[V; 4]>,
+    pub values: Vec<V>,
+    pub out_tan: Vec<V>,
+    pub in_tan: Option<Vec<V>>,
     /// Parameters outside the domain wrap around (closed curves); otherwise the end
     /// pieces extrapolate.
     pub periodic: bool,
 }
 
 impl<V: Lin> Pieces<V> {
-    /// Build from Hermite data: node values, outgoing tangent at the start of each span
-    /// and incoming tangent at its end.
+    /// Build from Hermite data, one value and tangent(s) per knot. For a periodic curve
+    /// `values` may omit the repeated first value at the end.
     pub fn from_hermite(
         knots: Vec<f64>,
-        values: &[V],
-        out_tan: &[V],
-        in_tan: &[V],
+        mut values: Vec<V>,
+        out_tan: Vec<V>,
+        in_tan: Option<Vec<V>>,
         periodic: bool,
     ) -> Self {
-        let n = knots.len() - 1;
-        let mut coef = Vec::with_capacity(n);
-        for i in 0..n {
-            let h = knots[i + 1] - knots[i];
-            let p0 = values[i];
-            let p1 = values[(i + 1) % values.len()];
-            let m0 = out_tan[i];
-            let m1 = in_tan[i + 1];
-            let d = (p1 - p0) * (1.0 / h);
-            let c2 = (d * 3.0 - m0 * 2.0 - m1) * (1.0 / h);
-            let c3 = (m0 + m1 - d * 2.0) * (1.0 / (h * h));
-            coef.push([p0, m0, c2, c3]);
+        if values.len() + 1 == knots.len() {
+            values.push(values[0]);
         }
+        debug_assert_eq!(values.len(), knots.len());
+        debug_assert_eq!(out_tan.len(), knots.len());
         Pieces {
             knots,
-            coef,
+            values,
+            out_tan,
+            in_tan,
             periodic,
         }
+    }
+
+    /// Number of spans.
+    pub fn spans(&self) -> usize {
+        self.knots.len() - 1
     }
 
     pub fn domain(&self) -> (f64, f64) {
@@ -120,35 +123,92 @@ impl<V: Lin> Pieces<V> {
     /// Uniform-position guess of the span, refined by exponential search.
     pub fn span(&self, t: f64) -> usize {
         let (a, b) = self.domain();
-        let n = self.coef.len();
+        let n = self.spans();
+        if n == 1 {
+            return 0;
+        }
         let g = ((t - a) / (b - a) * n as f64).max(0.0);
         let hint = if g.is_finite() {
             (g as usize).min(n - 1)
         } else {
             0
         };
-        if n == 1 {
-            return 0;
-        }
         locate(&self.knots, t, hint)
     }
 
     #[inline]
+    fn incoming(&self, i: usize) -> V {
+        match &self.in_tan {
+            Some(v) => v[i],
+            None => self.out_tan[i],
+        }
+    }
+
+    /// The cubic Bézier control points of span `i` (on its own [0, 1]).
+    #[inline]
+    pub fn bezier(&self, i: usize) -> [V; 4] {
+        let h = self.knots[i + 1] - self.knots[i];
+        let p0 = self.values[i];
+        let p1 = self.values[i + 1];
+        [
+            p0,
+            p0 + self.out_tan[i] * (h / 3.0),
+            p1 - self.incoming(i + 1) * (h / 3.0),
+            p1,
+        ]
+    }
+
+    /// Power-form coefficients of span `i` in `s = t - knots[i]`:
+    /// `p = c0 + s (c1 + s (c2 + s c3))`, computed from differences only (`d = (p1 -
+    /// p0)/h`), so large coordinate offsets (UTM) cost no precision. This is SciPy's
+    /// `PPoly` form.
+    #[inline]
+    pub fn power(&self, i: usize) -> [V; 4] {
+        let h = self.knots[i + 1] - self.knots[i];
+        let ih = 1.0 / h;
+        let p0 = self.values[i];
+        let d = (self.values[i + 1] - p0) * ih;
+        let m0 = self.out_tan[i];
+        let m1 = self.incoming(i + 1);
+        [
+            p0,
+            m0,
+            (d * 3.0 - m0 * 2.0 - m1) * ih,
+            (m0 + m1 - d * 2.0) * (ih * ih),
+        ]
+    }
+
+    /// Point on span `i` (Horner on [`Pieces::power`]).
+    #[inline]
     pub fn eval_in(&self, i: usize, t: f64) -> V {
+        let c = self.power(i);
         let s = t - self.knots[i];
-        let c = &self.coef[i];
         c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
     }
 
+    /// Derivative of order `order` on span `i`, from the Hermite form in differences.
     #[inline]
     pub fn deriv_in(&self, i: usize, t: f64, order: usize) -> V {
-        let s = t - self.knots[i];
-        let c = &self.coef[i];
+        if order == 0 {
+            return self.eval_in(i, t);
+        }
+        let k0 = self.knots[i];
+        let h = self.knots[i + 1] - k0;
+        let u = (t - k0) / h;
+        let dp = self.values[i + 1] - self.values[i];
+        let m0 = self.out_tan[i];
+        let m1 = self.incoming(i + 1);
         match order {
-            0 => c[0] + (c[1] + (c[2] + c[3] * s) * s) * s,
-            1 => c[1] + (c[2] * 2.0 + c[3] * (3.0 * s)) * s,
-            2 => c[2] * 2.0 + c[3] * (6.0 * s),
-            3 => c[3] * 6.0,
+            1 => {
+                dp * ((6.0 * u - 6.0 * u * u) / h)
+                    + m0 * (1.0 - 4.0 * u + 3.0 * u * u)
+                    + m1 * (3.0 * u * u - 2.0 * u)
+            }
+            2 => {
+                (dp * ((6.0 - 12.0 * u) / h) + m0 * (6.0 * u - 4.0) + m1 * (6.0 * u - 2.0))
+                    * (1.0 / h)
+            }
+            3 => (dp * (-12.0 / h) + (m0 + m1) * 6.0) * (1.0 / (h * h)),
             _ => V::default(),
         }
     }
@@ -166,40 +226,59 @@ impl<V: Lin> Pieces<V> {
     /// Evaluate many parameters, walking a cursor from one to the next: O(1) per value
     /// for sorted input, O(log n) for arbitrary order.
     pub fn eval_many(&self, ts: &[f64]) -> Vec<V> {
-        let mut out = Vec::with_capacity(ts.len());
-        let n = self.coef.len();
-        let mut i = 0usize;
-        for &t in ts {
-            let t = self.wrap(t);
-            // Fast path: same or next span.
-            if !(i < n && self.knots[i] <= t && (t < self.knots[i + 1] || i == n - 1)) {
-                if i + 1 < n && self.knots[i + 1] <= t && (i + 1 == n - 1 || t < self.knots[i + 2])
-                {
-                    i += 1;
-                } else if n == 1 {
-                    i = 0;
-                } else {
-                    i = locate(&self.knots, t, i);
-                }
-            }
-            out.push(self.eval_in(i, t));
-        }
+        let mut out = Vec::new();
+        self.eval_many_into(ts, &mut out);
         out
     }
 
-    /// The Bézier control points of span `i` (on its own [0, 1]).
-    pub fn bezier(&self, i: usize) -> [V; 4] {
-        let h = self.knots[i + 1] - self.knots[i];
-        let c = &self.coef[i];
-        let a1 = c[1] * h;
-        let a2 = c[2] * (h * h);
-        let a3 = c[3] * (h * h * h);
-        [
-            c[0],
-            c[0] + a1 * (1.0 / 3.0),
-            c[0] + a1 * (2.0 / 3.0) + a2 * (1.0 / 3.0),
-            c[0] + a1 + a2 + a3,
-        ]
+    /// As [`Pieces::eval_many`], into `out` (cleared first; its capacity is reused).
+    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<V>) {
+        out.clear();
+        out.reserve(ts.len());
+        let n = self.spans();
+        let k = &self.knots[..];
+        let mut i = 0usize;
+        let mut cursor = |t: f64| -> usize {
+            if !(k[i] <= t && (t < k[i + 1] || i + 1 == n)) {
+                // Step forward a few spans (sorted input), else search.
+                let mut j = i;
+                let mut steps = 0;
+                while j + 1 < n && k[j + 1] <= t && steps < 8 {
+                    j += 1;
+                    steps += 1;
+                }
+                i = if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
+                    j
+                } else if n == 1 {
+                    0
+                } else {
+                    locate(k, t, j)
+                };
+            }
+            i
+        };
+        if self.periodic || self.in_tan.is_some() {
+            out.extend(ts.iter().map(|&t| {
+                let t = self.wrap(t);
+                self.eval_in(cursor(t), t)
+            }));
+            return;
+        }
+        // Common case (open C2-type spline): sorted parameters visit each span many
+        // times, so its coefficients are computed once per span, not per value.
+        let mut ci = usize::MAX;
+        let mut k0 = 0.0;
+        let mut c = [V::default(); 4];
+        out.extend(ts.iter().map(|&t| {
+            let i = cursor(t);
+            if i != ci {
+                ci = i;
+                k0 = k[i];
+                c = self.power(i);
+            }
+            let s = t - k0;
+            c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+        }));
     }
 }
 
@@ -229,7 +308,7 @@ mod tests {
         let knots: Vec<f64> = (0..20).map(|i| (i as f64).sqrt() * 3.0).collect();
         let vals: Vec<f64> = knots.iter().map(|t| t.sin()).collect();
         let tans: Vec<f64> = knots.iter().map(|t| t.cos()).collect();
-        let p = Pieces::from_hermite(knots.clone(), &vals, &tans, &tans, false);
+        let p = Pieces::from_hermite(knots.clone(), vals, tans, None, false);
         let mut ts: Vec<f64> = (0..500).map(|k| -1.0 + k as f64 * 0.03).collect();
         let sorted = p.eval_many(&ts);
         ts.reverse();

@@ -66,7 +66,7 @@ impl RationalC2Spline {
             None,
         );
         Self::finish(
-            Pieces::from_hermite(params.to_vec(), &h, &m, &m, false),
+            Pieces::from_hermite(params.to_vec(), h, m, None, false),
             points,
             weights,
             false,
@@ -98,7 +98,7 @@ impl RationalC2Spline {
         let h = homogeneous(points, weights)?;
         let m = periodic_slopes(params, &h, None);
         Self::finish(
-            Pieces::from_hermite(params.to_vec(), &h, &m, &m, true),
+            Pieces::from_hermite(params.to_vec(), h, m, None, true),
             points,
             weights,
             true,
@@ -111,7 +111,7 @@ impl RationalC2Spline {
         weights: &[f64],
         closed: bool,
     ) -> Result<Self, CurveError> {
-        for i in 0..hom.coef.len() {
+        for i in 0..hom.spans() {
             let b = hom.bezier(i);
             let w: Vec<f64> = b.iter().map(|q| q.w).collect();
             if let Err(CurveError::DivergentWeights { segment, t, weight }) =
@@ -175,9 +175,7 @@ impl RationalC2Spline {
     }
     /// The exact NURBS: degree 3, simple interior knots, rational control points.
     pub fn to_nurbs(&self) -> Nurbs {
-        let bez: Vec<[DVec4; 4]> = (0..self.hom.coef.len())
-            .map(|i| self.hom.bezier(i))
-            .collect();
+        let bez: Vec<[DVec4; 4]> = (0..self.hom.spans()).map(|i| self.hom.bezier(i)).collect();
         cubic_c2_to_nurbs(&self.hom.knots, &bez)
     }
 }
@@ -219,7 +217,7 @@ impl ParamCurve for RationalC2Spline {
         self.closed
     }
     fn bezier_segments(&self) -> Vec<RationalBezier> {
-        (0..self.hom.coef.len())
+        (0..self.hom.spans())
             .map(|i| RationalBezier::from_homogeneous_unchecked(self.hom.bezier(i).to_vec()))
             .collect()
     }
