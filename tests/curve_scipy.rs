@@ -1,4 +1,5 @@
-//! Agreement with SciPy: chord-length knots, not-a-knot / natural / periodic C2 splines
+//! Agreement with SciPy: chord-length knots, not-a-knot / natural / clamped / periodic C2
+//! splines
 //! against `scipy.interpolate.CubicSpline` and `make_interp_spline`, from the committed
 //! numbers in `testdata/reference/scipy_c2_refs.json` (regenerate with
 //! `python3 testdata/reference/make_scipy_refs.py`).
@@ -91,6 +92,16 @@ fn c2_matches_scipy_cubicspline_and_make_interp_spline() {
                 }
                 "natural" => C2Spline::interpolate(&t_ref, &pts, EndCondition::Natural).unwrap(),
                 "periodic" => C2Spline::interpolate_closed(&t_ref, &pts).unwrap(),
+                "clamped" => {
+                    let st = vecs(&Value::Array(vec![entry["start_tangent"].clone()]))[0];
+                    let en = vecs(&Value::Array(vec![entry["end_tangent"].clone()]))[0];
+                    C2Spline::interpolate(
+                        &t_ref,
+                        &pts,
+                        EndCondition::Clamped { start: st, end: en },
+                    )
+                    .unwrap()
+                }
                 other => panic!("unknown bc {other}"),
             };
             let label = format!("{name}/{bc}");
@@ -138,6 +149,6 @@ fn c2_matches_scipy_cubicspline_and_make_interp_spline() {
             compared += 1;
         }
     }
-    assert!(compared >= 18, "only {compared} reference splines compared");
+    assert!(compared >= 26, "only {compared} reference splines compared");
     eprintln!("worst relative deviation from SciPy: {worst:e}");
 }

@@ -3,7 +3,8 @@
 
 Writes scipy_c2_refs.json next to this script. Each case is a 3D node set (fixed seeds),
 its chord-length knots t (t0 = 0, t_{i+1} - t_i = |P_{i+1} - P_i|), and, for each
-boundary condition, the values and first/second derivatives at a set of evaluation
+boundary condition (not-a-knot, natural, clamped with given end tangents; periodic
+for closed cases), the values and first/second derivatives at a set of evaluation
 parameters (inside the domain and slightly outside it, where CubicSpline extrapolates)
 from scipy.interpolate.CubicSpline, plus make_interp_spline values (same spline).
 
@@ -63,18 +64,24 @@ def main():
         a, b = t[0], t[-1]
         ev = np.concatenate([np.linspace(a, b, 37), t, [a - 0.05 * (b - a), b + 0.05 * (b - a)]])
         case = {"name": name, "closed": closed, "points": p.tolist(), "t": t.tolist(), "eval_t": ev.tolist(), "bc": {}}
-        bcs = ["periodic"] if closed else ["not-a-knot", "natural"]
+        bcs = ["periodic"] if closed else ["not-a-knot", "natural", "clamped"]
+        # Clamped end tangents (dP/dt): fixed, non-trivial vectors.
+        clamp = (np.array([0.6, -0.8, 0.1]), np.array([-0.3, 0.2, 0.9]))
         for bc in bcs:
-            cs = CubicSpline(t, pts, bc_type=bc)
+            if bc == "clamped":
+                cs = CubicSpline(t, pts, bc_type=((1, clamp[0]), (1, clamp[1])))
+            else:
+                cs = CubicSpline(t, pts, bc_type=bc)
             entry = {
                 "value": cs(ev).tolist(),
                 "d1": cs(ev, 1).tolist(),
                 "d2": cs(ev, 2).tolist(),
             }
-            if closed:
-                entry["eval_t_in_domain"] = ev[(ev >= a) & (ev <= b)].tolist()
+            if bc == "clamped":
+                entry["start_tangent"] = clamp[0].tolist()
+                entry["end_tangent"] = clamp[1].tolist()
             ins = ev[(ev >= a) & (ev <= b)]
-            if len(t) >= 4 or bc == "natural" or len(t) == 2:
+            if bc != "clamped" and (len(t) >= 4 or bc == "natural" or len(t) == 2):
                 try:
                     spl = make_interp_spline(t, pts, k=3, bc_type=None if bc == "not-a-knot" else bc)
                     entry["make_interp_spline_t"] = ins.tolist()
