@@ -19,9 +19,17 @@ const TRI: &str = "GOCAD TSurf 1\nHEADER {\nname:tri\n}\nTFACE\nVRTX 1 0 0 0\nVR
 /// Parse error expected: its line number and that the text names the offending line.
 fn expect_parse_error(src: &str, line: usize, text_part: &str) {
     match rd(src) {
-        Err(GocadError::Parse { line: l, text, message, .. }) => {
+        Err(GocadError::Parse {
+            line: l,
+            text,
+            message,
+            ..
+        }) => {
             assert_eq!(l, line, "wrong line for {message:?} / {text:?} in:\n{src}");
-            assert!(text.contains(text_part), "text {text:?} lacks {text_part:?} ({message})");
+            assert!(
+                text.contains(text_part),
+                "text {text:?} lacks {text_part:?} ({message})"
+            );
         }
         other => panic!("expected a parse error at line {line}, got {other:?} for:\n{src}"),
     }
@@ -46,16 +54,29 @@ fn quirk_line_endings_crlf_mixed_cr_and_no_final_newline() {
     let mixed: String = TRI
         .split('\n')
         .enumerate()
-        .map(|(i, l)| if i % 2 == 0 { format!("{l}\r\n") } else { format!("{l}\n") })
+        .map(|(i, l)| {
+            if i % 2 == 0 {
+                format!("{l}\r\n")
+            } else {
+                format!("{l}\n")
+            }
+        })
         .collect();
     let cr = TRI.replace('\n', "\r");
     let no_final = TRI.trim_end().to_string();
-    for (what, s) in [("crlf", crlf), ("mixed", mixed), ("cr", cr), ("no final newline", no_final)] {
+    for (what, s) in [
+        ("crlf", crlf),
+        ("mixed", mixed),
+        ("cr", cr),
+        ("no final newline", no_final),
+    ] {
         let o = rd(&s).unwrap_or_else(|e| panic!("{what}: {e}")).objects;
         assert_eq!(o, lf, "{what}");
     }
     // Line numbers count CRLF as one line ending.
-    let bad = TRI.replace("TRGL 1 2 3", "TRGL 1 2 9").replace('\n', "\r\n");
+    let bad = TRI
+        .replace("TRGL 1 2 3", "TRGL 1 2 9")
+        .replace('\n', "\r\n");
     expect_parse_error(&bad, 9, "TRGL 1 2 9");
 }
 
@@ -68,7 +89,9 @@ fn quirk_type_word_case_spaces_tabs_right_aligned_ids_exponents() {
     assert_eq!(t.points[0], DVec3::new(1500.0, -0.25, 7.0));
     assert_eq!(t.points[1].x, 100.0);
     assert_eq!(t.parts[0].triangles, vec![[0, 1, 2]]);
-    let pl = rd("GOCAD Pline 1\nHEADER {\nname:l\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nSEG 1 2\nEND\n").unwrap();
+    let pl =
+        rd("GOCAD Pline 1\nHEADER {\nname:l\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nSEG 1 2\nEND\n")
+            .unwrap();
     assert_eq!(pl.objects[0].kind(), "PLine");
     assert_eq!(pl.objects[0].segment_count(), 1);
 }
@@ -91,8 +114,14 @@ fn quirk_ids_from_zero_and_with_gaps() {
             "GOCAD TSurf 1\nHEADER {{\nname:g\n}}\nTFACE\nVRTX {} 0 0 0\nVRTX {} 1 0 0\nVRTX {} 0 1 0\nTRGL {} {} {}\nEND\n",
             ids[0], ids[1], ids[2], ids[2], ids[0], ids[1]
         );
-        let o = rd(&src).unwrap_or_else(|e| panic!("ids {ids:?}: {e}")).objects;
-        assert_eq!(tsurf(&o[0]).parts[0].triangles, vec![[2, 0, 1]], "ids {ids:?}");
+        let o = rd(&src)
+            .unwrap_or_else(|e| panic!("ids {ids:?}: {e}"))
+            .objects;
+        assert_eq!(
+            tsurf(&o[0]).parts[0].triangles,
+            vec![[2, 0, 1]],
+            "ids {ids:?}"
+        );
     }
 }
 
@@ -110,7 +139,12 @@ fn quirk_atoms_across_tface_parts() {
     gocad::write(&mut w, &o).unwrap();
     let text = String::from_utf8(w.clone()).unwrap();
     assert!(text.contains("ATOM 5 2\nATOM 6 3\n"), "{text}");
-    assert_eq!(gocad::read(&w[..], &ReadOptions::default()).unwrap().objects, o);
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        o
+    );
     // In a PLine, SEG can use an atom too.
     let pl = "GOCAD PLine 1\nHEADER {\nname:l\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nSEG 1 2\nILINE\nATOM 3 2\nVRTX 4 2 0 0\nSEG 3 4\nEND\n";
     let o = rd(pl).unwrap().objects;
@@ -123,12 +157,19 @@ fn quirk_zpositive_depth_converted_and_restored() {
     let src = "GOCAD VSet 1\nHEADER {\nname:d\n}\nGOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME Default\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT \"m\" \"m\" \"m\"\nZPOSITIVE Depth\nEND_ORIGINAL_COORDINATE_SYSTEM\nVRTX 1 1 2 1500.25\nEND\n";
     let o = rd(src).unwrap().objects;
     assert_eq!(o[0].crs().unwrap().zpositive, ZPositive::Depth);
-    assert_eq!(o[0].points()[0].z, -1500.25, "depth 1500.25 is elevation -1500.25");
+    assert_eq!(
+        o[0].points()[0].z,
+        -1500.25,
+        "depth 1500.25 is elevation -1500.25"
+    );
     let mut w = Vec::new();
     gocad::write(&mut w, &o).unwrap();
     let text = String::from_utf8(w).unwrap();
     assert!(text.contains("ZPOSITIVE Depth\n"), "{text}");
-    assert!(text.contains("VRTX 1 1 2 1500.25\n"), "z restored to depth: {text}");
+    assert!(
+        text.contains("VRTX 1 1 2 1500.25\n"),
+        "z restored to depth: {text}"
+    );
 }
 
 #[test]
@@ -145,7 +186,10 @@ fn quirk_regions_and_unknown_keywords_warn_not_abort() {
     // ... body-level ones skipped with a warning each.
     let msgs: Vec<String> = out.warnings.iter().map(|w| w.to_string()).collect();
     assert_eq!(out.warnings.len(), 3, "{msgs:?}");
-    assert!(msgs[0].starts_with("line 14:") && msgs[0].contains("REGION"), "{msgs:?}");
+    assert!(
+        msgs[0].starts_with("line 14:") && msgs[0].contains("REGION"),
+        "{msgs:?}"
+    );
     assert!(msgs[1].contains("ATOM_REGION_INDICATORS"), "{msgs:?}");
     assert!(msgs[2].contains("FANCY_THING"), "{msgs:?}");
     // An unsupported object type is skipped with a warning, the next one read.
@@ -163,7 +207,11 @@ fn error_trgl_unknown_id_names_line_and_text() {
 #[test]
 fn error_vrtx_too_few_numbers() {
     expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 2 1 0"), 7, "VRTX 2 1 0");
-    expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 2 1 x 0"), 7, "VRTX 2 1 x 0");
+    expect_parse_error(
+        &TRI.replace("VRTX 2 1 0 0", "VRTX 2 1 x 0"),
+        7,
+        "VRTX 2 1 x 0",
+    );
 }
 
 #[test]
@@ -171,7 +219,10 @@ fn error_missing_end() {
     let src = TRI.replace("END\n", "");
     match rd(&src) {
         Err(GocadError::Parse { message, line, .. }) => {
-            assert!(message.contains("missing END") && message.contains("line 1"), "{message}");
+            assert!(
+                message.contains("missing END") && message.contains("line 1"),
+                "{message}"
+            );
             assert_eq!(line, 9, "EOF after the TRGL line 9");
         }
         other => panic!("{other:?}"),
@@ -183,10 +234,19 @@ fn error_missing_end() {
 
 #[test]
 fn error_property_count_mismatch() {
-    let base = "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a b\nESIZES 1 2\nPVRTX 1 0 0 0 1 2 3\nEND\n";
+    let base =
+        "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a b\nESIZES 1 2\nPVRTX 1 0 0 0 1 2 3\nEND\n";
     assert!(rd(base).is_ok());
-    expect_parse_error(&base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2"), 7, "PVRTX 1 0 0 0 1 2");
-    expect_parse_error(&base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2 3 4"), 7, "PVRTX");
+    expect_parse_error(
+        &base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2"),
+        7,
+        "PVRTX 1 0 0 0 1 2",
+    );
+    expect_parse_error(
+        &base.replace("PVRTX 1 0 0 0 1 2 3", "PVRTX 1 0 0 0 1 2 3 4"),
+        7,
+        "PVRTX",
+    );
     expect_parse_error(&base.replace("ESIZES 1 2", "ESIZES 1"), 6, "ESIZES 1");
 }
 
@@ -194,7 +254,9 @@ fn error_property_count_mismatch() {
 fn limits_max_vertices_and_line_length() {
     let opts = ReadOptions::default().with_limits(Limits::default().with_max_vertices(2));
     match gocad::read(TRI.as_bytes(), &opts) {
-        Err(GocadError::LimitExceeded { line, limit, .. }) => assert_eq!((line, limit), (8, 2), "the third VRTX is line 8"),
+        Err(GocadError::LimitExceeded { line, limit, .. }) => {
+            assert_eq!((line, limit), (8, 2), "the third VRTX is line 8")
+        }
         other => panic!("{other:?}"),
     }
     let long = TRI.replace("name:tri", &format!("name:{}", "x".repeat(5000)));
@@ -212,7 +274,12 @@ fn read_path_errors_name_the_file() {
     let p = dir.path().join("bad.ts");
     std::fs::write(&p, TRI.replace("TRGL 1 2 3", "TRGL 1 2")).unwrap();
     let e = gocad::read_path(&p).unwrap_err().to_string();
-    assert!(e.contains("bad.ts") && e.contains("line 9") && e.contains("TRGL 1 2"), "{e}");
-    let e = gocad::read_path(&dir.path().join("none.ts")).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.ts") && e.contains("line 9") && e.contains("TRGL 1 2"),
+        "{e}"
+    );
+    let e = gocad::read_path(&dir.path().join("none.ts"))
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("none.ts"), "{e}");
 }

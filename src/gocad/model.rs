@@ -304,7 +304,9 @@ pub struct PLine {
     pub points: Vec<DVec3>,
     /// Vertex properties (`PVRTX`).
     pub properties: Vec<Property>,
-    /// `ILINE` parts; their vertex ranges tile `0..points.len()` in order.
+    /// `ILINE` parts; their vertex ranges tile `0..points.len()` in order, and the
+    /// segments of part `k` use only vertices of parts `0..=k` (GOCAD declares a vertex
+    /// before it is used; other parts' vertices are written as `ATOM`s).
     pub parts: Vec<ILine>,
     /// Geology keywords, property class headers, unmodelled lines.
     pub meta: Metadata,
@@ -322,7 +324,9 @@ pub struct TSurf {
     pub points: Vec<DVec3>,
     /// Vertex properties (`PVRTX`).
     pub properties: Vec<Property>,
-    /// `TFACE` parts; their vertex ranges tile `0..points.len()` in order.
+    /// `TFACE` parts; their vertex ranges tile `0..points.len()` in order, and the
+    /// triangles of part `k` use only vertices of parts `0..=k` (GOCAD declares a
+    /// vertex before it is used; other parts' vertices are written as `ATOM`s).
     pub parts: Vec<TFace>,
     /// `BSTONE` vertices (indices into `points`).
     pub bstones: Vec<usize>,

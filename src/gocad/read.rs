@@ -1022,7 +1022,11 @@ impl<R: BufRead> Reader<R> {
                 continue;
             }
             match kw {
-                b"END" => return Ok(b.finish()),
+                b"END" => {
+                    // Properties of an object without vertices still exist.
+                    b.start_body(&opts, &mut self.warnings)?;
+                    return Ok(b.finish());
+                }
                 b"ATOM" | b"PATOM" => {
                     b.start_body(&opts, &mut self.warnings)?;
                     b.atom(&self.line, self.lineno)?;

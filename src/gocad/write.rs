@@ -226,19 +226,35 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         }
     }
     let bad = |what: &str, i: usize| invalid(o, format!("{what} refers to vertex {i} of {n}"));
+    // GOCAD ids must be declared before use: a part's elements may use its own
+    // vertices and those of earlier parts (through ATOM lines), never later ones.
+    let forward = |what: &str, k: usize, end: usize, i: usize| {
+        if i >= n {
+            bad(what, i)
+        } else {
+            invalid(
+                o,
+                format!("{what} of part {k} refers to vertex {i}, declared only by a later part (part owns vertices below {end})"),
+            )
+        }
+    };
     match o {
         Object::VSet(_) => {}
         Object::PLine(l) => {
-            for s in l.parts.iter().flat_map(|p| &p.segments) {
-                if let Some(&i) = s.iter().find(|&&i| i >= n) {
-                    return Err(bad("a segment", i));
+            for (k, p) in l.parts.iter().enumerate() {
+                for s in &p.segments {
+                    if let Some(&i) = s.iter().find(|&&i| i >= p.vertices.end) {
+                        return Err(forward("a segment", k, p.vertices.end, i));
+                    }
                 }
             }
         }
         Object::TSurf(t) => {
-            for tr in t.parts.iter().flat_map(|p| &p.triangles) {
-                if let Some(&i) = tr.iter().find(|&&i| i >= n) {
-                    return Err(bad("a triangle", i));
+            for (k, p) in t.parts.iter().enumerate() {
+                for tr in &p.triangles {
+                    if let Some(&i) = tr.iter().find(|&&i| i >= p.vertices.end) {
+                        return Err(forward("a triangle", k, p.vertices.end, i));
+                    }
                 }
             }
             if let Some(&i) = t.bstones.iter().find(|&&i| i >= n) {

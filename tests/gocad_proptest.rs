@@ -1,0 +1,287 @@
+//! Property tests: random objects round-trip exactly through write + read; random
+//! corruption of a valid file gives an error or an object, never a panic.
+
+use georibbon::gocad::{
+    self, Border, CoordinateSystem, ILine, Object, PLine, Property, ReadOptions, TFace, TSurf,
+    VSet, ZPositive,
+};
+use glam::DVec3;
+use proptest::prelude::*;
+
+fn coord() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        -1e7..1e7f64,
+        any::<f64>().prop_filter("finite", |v| v.is_finite()),
+        Just(0.0),
+        Just(-0.0),
+        (-1000i64..1000).prop_map(|i| i as f64),
+    ]
+}
+
+fn point() -> impl Strategy<Value = DVec3> {
+    (coord(), coord(), coord()).prop_map(|(x, y, z)| DVec3::new(x, y, z))
+}
+
+fn word() -> impl Strategy<Value = String> {
+    "[A-Za-z0-9_*.+-]{1,10}"
+}
+
+fn spaced() -> impl Strategy<Value = String> {
+    // Text with inner (and, for quoted tokens, outer) spaces.
+    "[ A-Za-z0-9_]{0,10}"
+}
+
+fn value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        Just(String::new()),
+        "[A-Za-z0-9_]([A-Za-z0-9_ .]{0,8}[A-Za-z0-9_])?"
+    ]
+}
+
+fn crs() -> impl Strategy<Value = Option<CoordinateSystem>> {
+    prop::option::of((
+        spaced(),
+        prop::array::uniform3(word()),
+        prop::array::uniform3(word()),
+        any::<bool>(),
+        prop::option::of(spaced()),
+        prop::option::of(word()),
+    ))
+    .prop_map(|o| {
+        o.map(|(name, an, au, depth, proj, datum)| {
+            let mut c = CoordinateSystem::new(&name);
+            c.axis_name = an;
+            c.axis_unit = au;
+            c.zpositive = if depth {
+                ZPositive::Depth
+            } else {
+                ZPositive::Elevation
+            };
+            c.projection = proj;
+            c.datum = datum;
+            c
+        })
+    })
+}
+
+#[derive(Debug, Clone)]
+struct PropSpec {
+    name: String,
+    esize: usize,
+    no_data: Option<f64>,
+    unit: Option<String>,
+    class: Option<String>,
+    seed: Vec<f64>,
+}
+
+fn props() -> impl Strategy<Value = Vec<PropSpec>> {
+    prop::collection::vec(
+        (
+            spaced(),
+            1usize..4,
+            prop::option::of(coord()),
+            prop::option::of(word()),
+            prop::option::of(word()),
+            prop::collection::vec(coord(), 1..8),
+        )
+            .prop_map(|(name, esize, no_data, unit, class, seed)| PropSpec {
+                name,
+                esize,
+                no_data,
+                unit: unit.filter(|u| u != "**none**"),
+                class,
+                seed,
+            }),
+        0..3,
+    )
+}
+
+fn attach(n: usize, specs: &[PropSpec]) -> Vec<Property> {
+    let mut out: Vec<Property> = Vec::new();
+    for (k, s) in specs.iter().enumerate() {
+        let values = (0..n * s.esize).map(|i| s.seed[i % s.seed.len()]).collect();
+        // Names must be unique to be found by name; suffix the index.
+        let mut p = Property::new(&format!("{}{k}", s.name), s.esize, values);
+        p.no_data = s.no_data;
+        p.unit = s.unit.clone();
+        p.class = s.class.clone();
+        out.push(p);
+    }
+    out
+}
+
+fn header(o: &mut gocad::Header, name: String, entries: Vec<(String, String)>) {
+    o.name = name;
+    o.entries = entries;
+}
+
+fn header_parts() -> impl Strategy<Value = (String, Vec<(String, String)>)> {
+    (
+        value(),
+        prop::collection::vec(("[a-z*_]{1,8}", value()), 0..4),
+    )
+}
+
+/// Part sizes and element seeds.
+fn parts() -> impl Strategy<Value = Vec<(Vec<DVec3>, Vec<[u16; 3]>)>> {
+    prop::collection::vec(
+        (
+            prop::collection::vec(point(), 0..6),
+            prop::collection::vec(any::<[u16; 3]>(), 0..6),
+        ),
+        0..4,
+    )
+}
+
+fn object() -> impl Strategy<Value = Object> {
+    (
+        0u8..3,
+        header_parts(),
+        crs(),
+        props(),
+        parts(),
+        prop::collection::vec(any::<u16>(), 0..3),
+        prop::option::of(spaced()),
+    )
+        .prop_map(
+            |(kind, (name, entries), crs, specs, parts, extra, feature)| {
+                let mut points = Vec::new();
+                let mut ranges = Vec::new();
+                for (p, _) in &parts {
+                    let s = points.len();
+                    points.extend_from_slice(p);
+                    ranges.push(s..points.len());
+                }
+                let n = points.len();
+                let idx = |v: u16| v as usize % n.max(1);
+                // Elements of a part use vertices of that part and earlier ones.
+                let upto = |end: usize, v: u16| v as usize % end.max(1);
+                let mut o: Object = match kind {
+                    0 => VSet::new("", points).into(),
+                    1 => {
+                        let mut l = PLine::new("");
+                        l.points = points;
+                        for (r, (_, el)) in ranges.iter().zip(&parts) {
+                            let segs = if r.end == 0 {
+                                vec![]
+                            } else {
+                                el.iter()
+                                    .map(|e| [upto(r.end, e[0]), upto(r.end, e[1])])
+                                    .collect()
+                            };
+                            l.parts.push(ILine::new(r.clone(), segs));
+                        }
+                        l.into()
+                    }
+                    _ => {
+                        let mut t = TSurf::new("");
+                        t.points = points;
+                        for (r, (_, el)) in ranges.iter().zip(&parts) {
+                            let tris = if r.end == 0 {
+                                vec![]
+                            } else {
+                                el.iter().map(|e| e.map(|v| upto(r.end, v))).collect()
+                            };
+                            t.parts.push(TFace::new(r.clone(), tris));
+                        }
+                        if n > 0 {
+                            t.bstones = extra.iter().map(|&v| idx(v)).collect();
+                            t.borders = extra
+                                .iter()
+                                .map(|&v| Border {
+                                    from: idx(v),
+                                    to: idx(v / 2),
+                                })
+                                .collect();
+                        }
+                        t.into()
+                    }
+                };
+                let props = attach(n, &specs);
+                match &mut o {
+                    Object::VSet(v) => {
+                        header(&mut v.header, name, entries);
+                        v.crs = crs;
+                        v.properties = props;
+                        v.meta.geological_feature = feature;
+                    }
+                    Object::PLine(v) => {
+                        header(&mut v.header, name, entries);
+                        v.crs = crs;
+                        v.properties = props;
+                        v.meta.geological_feature = feature;
+                    }
+                    Object::TSurf(v) => {
+                        header(&mut v.header, name, entries);
+                        v.crs = crs;
+                        v.properties = props;
+                        v.meta.geological_feature = feature;
+                    }
+                }
+                o
+            },
+        )
+}
+
+fn roundtrip(objs: &[Object]) -> Vec<Object> {
+    let mut w = Vec::new();
+    gocad::write(&mut w, objs).unwrap();
+    gocad::read(&w[..], &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}\n{}", String::from_utf8_lossy(&w)))
+        .objects
+}
+
+/// `-0.0` and `0.0` compare equal, so compare bit patterns of every coordinate too.
+fn same_bits(a: &[Object], b: &[Object]) -> bool {
+    a.iter().zip(b).all(|(x, y)| {
+        x.points()
+            .iter()
+            .zip(y.points())
+            .all(|(p, q)| p.to_array().map(f64::to_bits) == q.to_array().map(f64::to_bits))
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn prop_random_objects_roundtrip_exactly(objs in prop::collection::vec(object(), 1..3)) {
+        let back = roundtrip(&objs);
+        prop_assert_eq!(&back, &objs);
+        prop_assert!(same_bits(&objs, &back));
+        prop_assert!(gocad::diff(&objs, &back, 0.0).is_empty());
+        // Writing is deterministic.
+        let (mut w1, mut w2) = (Vec::new(), Vec::new());
+        gocad::write(&mut w1, &objs).unwrap();
+        gocad::write(&mut w2, &back).unwrap();
+        prop_assert_eq!(w1, w2);
+    }
+
+    #[test]
+    fn prop_corruption_never_panics(obj in object(), cut in any::<prop::sample::Index>(),
+                                    tok in any::<prop::sample::Index>(), op in 0u8..4,
+                                    newv in any::<u32>()) {
+        let mut w = Vec::new();
+        gocad::write(&mut w, &[obj]).unwrap();
+        let corrupted: Vec<u8> = match op {
+            0 => w[..cut.index(w.len() + 1)].to_vec(),
+            _ => {
+                let text = String::from_utf8(w).unwrap();
+                let mut toks: Vec<&str> = text.split(' ').collect();
+                let i = tok.index(toks.len());
+                let replacement = newv.to_string();
+                match op {
+                    1 => { toks.remove(i); }
+                    2 => toks[i] = &replacement,
+                    _ => toks[i] = "\u{0}x\"{",
+                }
+                toks.join(" ").into_bytes()
+            }
+        };
+        // Any outcome but a panic is fine; a successful read must be writable again.
+        if let Ok(out) = gocad::read(&corrupted[..], &ReadOptions::default()) {
+            let mut again = Vec::new();
+            let _ = gocad::write(&mut again, &out.objects);
+        }
+    }
+}
