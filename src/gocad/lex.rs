@@ -154,9 +154,20 @@ pub(crate) fn quote_token(s: &str) -> String {
     }
 }
 
-/// Quote a whole-line value for writing when reading it back as a rest-of-line would
-/// not give it back (leading/trailing space, a leading quote, empty).
+/// Quote a whole-line value for writing: always when it contains whitespace (names
+/// like `"SKUA Local"`, as GOCAD itself writes them), and whenever reading it back as
+/// a rest-of-line would not give it back (empty, leading quote).
 pub(crate) fn quote_value(s: &str) -> String {
+    if s.is_empty() || s.bytes().any(is_ws) || s.starts_with('"') {
+        format!("\"{s}\"")
+    } else {
+        s.to_string()
+    }
+}
+
+/// A rest-of-line value with several words (`STRATIGRAPHIC_POSITION name age`):
+/// quoted only when reading it back would not give it back.
+pub(crate) fn quote_rest(s: &str) -> String {
     let trimmed = s.trim_matches(|c: char| c.is_ascii() && is_ws(c as u8));
     if s.is_empty() || trimmed.len() != s.len() || s.starts_with('"') {
         format!("\"{s}\"")

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::lex::{quote_token, quote_value};
+use super::lex::{quote_rest, quote_token, quote_value};
 use super::model::{CoordinateSystem, Metadata, Object, Property, ZPositive};
 use super::GocadError;
 
@@ -366,7 +366,7 @@ fn write_meta_head<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), G
         out.text(&format!("GEOLOGICAL_TYPE {}", quote_value(s)))?;
     }
     if let Some(s) = &m.stratigraphic_position {
-        out.text(&format!("STRATIGRAPHIC_POSITION {s}"))?;
+        out.text(&format!("STRATIGRAPHIC_POSITION {}", quote_rest(s)))?;
     }
     for l in &m.extra_lines {
         out.text(l)?;
