@@ -96,6 +96,9 @@ pub enum PipelineError {
         /// What went wrong.
         source: crate::ribbon::RibbonError,
     },
+    /// `[tie] station_field` / `trace_field` name a field a record lacks.
+    #[error("tying stations to traces: {0}")]
+    Tie(String),
     /// No station was within the buffer of any trace.
     #[error(
         "none of the {stations} stations lies within {buffer} m of a trace: no ribbon can be \
@@ -220,6 +223,83 @@ pub struct DrapeConfig {
 pub struct TieConfig {
     /// Buffer distance in metres: stations farther from every trace are not used.
     pub buffer: f64,
+    /// A station field naming the trace a station belongs to (a unit, a contact, a
+    /// fault name): when set, a station is tied only to traces whose `trace_field` (or,
+    /// without one, whose id) has the same value — so a bedding station beside a fault
+    /// is not tied to the fault.
+    pub station_field: Option<String>,
+    /// The trace field matched against `station_field` (default: the trace id).
+    pub trace_field: Option<String>,
+}
+
+fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> {
+    attrs
+        .iter()
+        .find(|(n, _)| n.eq_ignore_ascii_case(field))
+        .map(|(_, v)| v.to_string().trim().to_string())
+}
+
+/// Tie each station to the nearest trace within the buffer, restricted to the traces
+/// whose key matches the station's when `[tie] station_field` is set.
+fn tie_stations(
+    cfg: &Config,
+    traces: &[DrapedTrace],
+    stations: &[Station],
+) -> Result<Vec<Option<gis::Tie>>, PipelineError> {
+    let lines: Vec<Vec<DVec3>> = traces.iter().map(|t| t.points.clone()).collect();
+    let xy: Vec<(f64, f64)> = stations.iter().map(|s| (s.x, s.y)).collect();
+    let opts = TieOptions::new(cfg.tie.buffer);
+    let Some(sfield) = &cfg.tie.station_field else {
+        return Ok(gis::tie(&lines, &xy, &opts));
+    };
+    let bad = PipelineError::Tie;
+    let mut trace_keys = Vec::with_capacity(traces.len());
+    for t in traces {
+        let key = match &cfg.tie.trace_field {
+            None => t.trace.id.clone(),
+            Some(f) => attr_text(&t.trace.attrs, f).ok_or_else(|| {
+                bad(format!(
+                    "trace_field {f:?}: trace {:?} (feature {}) has no such field",
+                    t.trace.id, t.trace.feature
+                ))
+            })?,
+        };
+        trace_keys.push(key);
+    }
+    let mut station_keys = Vec::with_capacity(stations.len());
+    for st in stations {
+        let key = attr_text(&st.attrs, sfield).ok_or_else(|| {
+            bad(format!(
+                "station_field {sfield:?}: station {:?} ({}) has no such field",
+                st.id, st.source
+            ))
+        })?;
+        station_keys.push(key);
+    }
+    let mut out = vec![None; stations.len()];
+    let mut keys: Vec<&String> = station_keys.iter().collect();
+    keys.sort();
+    keys.dedup();
+    for key in keys {
+        let tsel: Vec<usize> = (0..traces.len())
+            .filter(|&i| &trace_keys[i] == key)
+            .collect();
+        if tsel.is_empty() {
+            continue;
+        }
+        let ssel: Vec<usize> = (0..stations.len())
+            .filter(|&i| &station_keys[i] == key)
+            .collect();
+        let sub_lines: Vec<Vec<DVec3>> = tsel.iter().map(|&i| lines[i].clone()).collect();
+        let sub_xy: Vec<(f64, f64)> = ssel.iter().map(|&i| xy[i]).collect();
+        for (k, tie) in gis::tie(&sub_lines, &sub_xy, &opts).into_iter().enumerate() {
+            out[ssel[k]] = tie.map(|mut t| {
+                t.trace = tsel[t.trace];
+                t
+            });
+        }
+    }
+    Ok(out)
 }
 
 /// `[orient]`.
@@ -336,7 +416,11 @@ impl Config {
             traces: TracesConfig::default(),
             stations: StationsConfig::default(),
             drape: DrapeConfig::default(),
-            tie: TieConfig { buffer },
+            tie: TieConfig {
+                buffer,
+                station_field: None,
+                trace_field: None,
+            },
             orient: OrientConfig::default(),
             ribbon: RibbonConfig {
                 width,
@@ -572,9 +656,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     let sopts = cfg.station_options();
     let stations = read_stations(&cfg.inputs.stations, &sopts)?;
     progress.stage("tying stations", stations.len() as u64);
-    let lines: Vec<Vec<DVec3>> = traces.iter().map(|t| t.points.clone()).collect();
-    let xy: Vec<(f64, f64)> = stations.iter().map(|s| (s.x, s.y)).collect();
-    let ties = gis::tie(&lines, &xy, &TieOptions::new(cfg.tie.buffer));
+    let ties = tie_stations(cfg, &traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
     for (st, tie) in stations.into_iter().zip(ties) {

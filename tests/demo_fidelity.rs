@@ -232,3 +232,56 @@ fn wrong_orientation_or_polarity_fails_the_fidelity_checks() {
         );
     }
 }
+
+#[test]
+fn tying_by_attribute_keeps_bedding_off_the_fault() {
+    // By distance alone, bedding stations near where the contacts cross the fault are
+    // tied to the fault and tilt its ribbon; matched on the stations' `near` field, the
+    // fault ribbon keeps the fault's own dip (75° ± noise).
+    let base = common::demo_dir();
+    let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).unwrap();
+    cfg.resolve_paths(&base);
+    let dip_range = |m: &Model| {
+        let (ti, r) = m
+            .ribbons
+            .iter()
+            .find(|(ti, _)| m.traces[*ti].trace.id.starts_with("fault"))
+            .unwrap();
+        let _ = ti;
+        r.orientations.iter().fold((f64::MAX, f64::MIN), |a, o| {
+            (a.0.min(o.dip_deg()), a.1.max(o.dip_deg()))
+        })
+    };
+    let plain = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    cfg.tie.station_field = Some("near".into());
+    cfg.tie.trace_field = Some("name".into());
+    let matched = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let (lo, hi) = dip_range(&matched);
+    assert!(
+        lo > 68.0 && hi < 82.0,
+        "matched fault ribbon dips {lo}..{hi}"
+    );
+    let (lo_plain, _) = dip_range(&plain);
+    assert!(
+        lo_plain < 60.0,
+        "expected bedding on the fault by distance alone, got min dip {lo_plain}"
+    );
+    for t in &matched.tied {
+        let near = t
+            .station
+            .attrs
+            .iter()
+            .find(|(n, _)| n == "near")
+            .map(|(_, v)| v.to_string());
+        assert_eq!(
+            near.as_deref(),
+            Some(matched.traces[t.trace].trace.id.as_str())
+        );
+    }
+    // A field no station has is an error that names it.
+    cfg.tie.station_field = Some("formation".into());
+    let e = pipeline::build(&cfg, &mut NoProgress)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("formation") && e.contains("S001"), "{e}");
+}
