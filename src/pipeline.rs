@@ -931,29 +931,50 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             surfs.into_iter().map(Object::TSurf).collect(),
         ));
     }
+    let outputs = write_outputs(planned, &inputs, progress)?;
+    Ok(Report::new(&model, outputs))
+}
+
+impl Report {
+    /// The report of a model whose outputs were written to `outputs`.
+    pub fn new(model: &Model, outputs: Vec<PathBuf>) -> Self {
+        Report {
+            traces: model.traces.len(),
+            tied: model.tied.len(),
+            untied: model.untied.len(),
+            ribbons: model.ribbons.len(),
+            triangles: model.ribbons.iter().map(|(_, r)| r.triangles.len()).sum(),
+            outputs,
+            warnings: model.warnings.clone(),
+        }
+    }
+}
+
+/// Write each planned GOCAD file (path, objects) after checking that none of them is one
+/// of the `inputs`, creating missing folders; each file is written atomically. Returns
+/// the paths written.
+pub fn write_outputs(
+    planned: Vec<(PathBuf, Vec<Object>)>,
+    inputs: &[&PathBuf],
+    progress: &mut dyn Progress,
+) -> Result<Vec<PathBuf>, PipelineError> {
     for (p, _) in &planned {
-        check_not_input(p, &inputs)?;
+        check_not_input(p, inputs)?;
     }
     progress.stage("writing GOCAD", planned.len() as u64);
-    std::fs::create_dir_all(&out.dir).map_err(|source| PipelineError::Io {
-        path: out.dir.clone(),
-        source,
-    })?;
-    let mut outputs = Vec::new();
+    let mut outputs = Vec::with_capacity(planned.len());
     for (p, objs) in planned {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
         gocad::write_path(&p, &objs)?;
         progress.advance(1);
         outputs.push(p);
     }
-    Ok(Report {
-        traces: model.traces.len(),
-        tied: model.tied.len(),
-        untied: model.untied.len(),
-        ribbons: model.ribbons.len(),
-        triangles: model.ribbons.iter().map(|(_, r)| r.triangles.len()).sum(),
-        outputs,
-        warnings: model.warnings,
-    })
+    Ok(outputs)
 }
 
 /// Refuse to write over an input file (same path after resolving links).

@@ -268,24 +268,9 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     if let Some(p) = &a.traces_out {
         planned.push((p.clone(), vec![Object::PLine(pl)]));
     }
-    for (p, _) in &planned {
-        pipeline::check_not_input(p, &inputs)?;
-    }
-    let mut outputs = Vec::new();
-    for (p, objs) in planned {
-        gocad::write_path(&p, &objs).with_context(|| format!("writing {}", p.display()))?;
-        outputs.push(p);
-    }
+    let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
     drop(bars);
-    let report = Report {
-        traces: model.traces.len(),
-        tied: model.tied.len(),
-        untied: model.untied.len(),
-        ribbons: model.ribbons.len(),
-        triangles: model.ribbons.iter().map(|(_, r)| r.triangles.len()).sum(),
-        outputs,
-        warnings: model.warnings,
-    };
+    let report = Report::new(&model, outputs);
     print_report(&report, quiet);
     Ok(())
 }
