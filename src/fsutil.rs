@@ -35,6 +35,56 @@ where
     Ok(())
 }
 
+/// Several outputs written as one: each is filled into a temporary file beside its
+/// destination, and only [`StagedFiles::commit`] renames them all into place, so a run
+/// that fails while writing its third file leaves neither a half-written file nor a mix
+/// of old and new outputs. Dropping without committing removes the temporary files.
+#[derive(Debug, Default)]
+pub struct StagedFiles {
+    staged: Vec<(std::path::PathBuf, tempfile::NamedTempFile)>,
+}
+
+impl StagedFiles {
+    /// Nothing staged yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Fill a temporary file for `path` (see [`write_atomic`] for `fill`).
+    pub fn stage<E, F>(&mut self, path: &Path, fill: F) -> Result<(), E>
+    where
+        E: From<io::Error>,
+        F: FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<(), E>,
+    {
+        let dir = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        let mut tmp = tempfile::Builder::new()
+            .prefix(".georibbon-")
+            .suffix(".tmp")
+            .tempfile_in(dir)?;
+        {
+            let mut w = BufWriter::with_capacity(1 << 20, &mut tmp);
+            fill(&mut w)?;
+            w.flush()?;
+        }
+        set_output_permissions(tmp.as_file(), path)?;
+        self.staged.push((path.to_path_buf(), tmp));
+        Ok(())
+    }
+
+    /// Rename every staged file into place, in the order staged.
+    pub fn commit(self) -> io::Result<Vec<std::path::PathBuf>> {
+        let mut done = Vec::with_capacity(self.staged.len());
+        for (path, tmp) in self.staged {
+            tmp.persist(&path).map_err(|e| e.error)?;
+            done.push(path);
+        }
+        Ok(done)
+    }
+}
+
 /// Temporary files are created private (0600); an output is an ordinary file: keep the
 /// permissions of the file it replaces, else make it readable by all (0644).
 fn set_output_permissions(file: &std::fs::File, dest: &Path) -> io::Result<()> {
@@ -71,6 +121,39 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "temporary file left behind: {names:?}");
+    }
+
+    #[test]
+    fn staged_files_appear_only_on_commit() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.txt"), dir.path().join("b.txt"));
+        std::fs::write(&a, b"old a").unwrap();
+        {
+            let mut st = StagedFiles::new();
+            st.stage::<io::Error, _>(&a, |w| w.write_all(b"new a"))
+                .unwrap();
+            let r = st.stage::<io::Error, _>(&b, |w| {
+                w.write_all(b"half")?;
+                Err(io::Error::other("disk full"))
+            });
+            assert!(r.is_err());
+            // Dropped without commit.
+        }
+        assert_eq!(std::fs::read(&a).unwrap(), b"old a");
+        assert!(!b.exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "temporary files left"
+        );
+        let mut st = StagedFiles::new();
+        st.stage::<io::Error, _>(&a, |w| w.write_all(b"new a"))
+            .unwrap();
+        st.stage::<io::Error, _>(&b, |w| w.write_all(b"new b"))
+            .unwrap();
+        assert!(!b.exists(), "visible before commit");
+        assert_eq!(st.commit().unwrap(), vec![a.clone(), b.clone()]);
+        assert_eq!(std::fs::read(&b).unwrap(), b"new b");
     }
 
     #[cfg(unix)]

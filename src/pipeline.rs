@@ -119,6 +119,14 @@ pub enum PipelineError {
     /// Writing GOCAD failed.
     #[error(transparent)]
     Gocad(#[from] gocad::GocadError),
+    /// Writing an output file failed.
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        /// The output file.
+        path: PathBuf,
+        /// What went wrong.
+        source: gocad::GocadError,
+    },
     /// An I/O error on a named file.
     #[error("{}: {source}", path.display())]
     Io {
@@ -950,9 +958,10 @@ impl Report {
     }
 }
 
-/// Write each planned GOCAD file (path, objects) after checking that none of them is one
-/// of the `inputs`, creating missing folders; each file is written atomically. Returns
-/// the paths written.
+/// Write the planned GOCAD files (path, objects) after checking that none of them is one
+/// of the `inputs`, creating missing folders. All of them are staged in temporary files
+/// first and renamed into place together, so a failure leaves no output changed.
+/// Returns the paths written.
 pub fn write_outputs(
     planned: Vec<(PathBuf, Vec<Object>)>,
     inputs: &[&PathBuf],
@@ -962,19 +971,26 @@ pub fn write_outputs(
         check_not_input(p, inputs)?;
     }
     progress.stage("writing GOCAD", planned.len() as u64);
-    let mut outputs = Vec::with_capacity(planned.len());
-    for (p, objs) in planned {
+    let mut staged = crate::fsutil::StagedFiles::new();
+    for (p, objs) in &planned {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
                 path: dir.to_path_buf(),
                 source,
             })?;
         }
-        gocad::write_path(&p, &objs)?;
+        staged
+            .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+            .map_err(|source| PipelineError::Write {
+                path: p.clone(),
+                source,
+            })?;
         progress.advance(1);
-        outputs.push(p);
     }
-    Ok(outputs)
+    staged.commit().map_err(|source| PipelineError::Io {
+        path: planned.first().map(|p| p.0.clone()).unwrap_or_default(),
+        source,
+    })
 }
 
 /// Refuse to write over an input file (same path after resolving links).
