@@ -969,6 +969,12 @@ pub fn write_outputs(
 ) -> Result<Vec<PathBuf>, PipelineError> {
     for (p, _) in &planned {
         check_not_input(p, inputs)?;
+        if p.is_dir() {
+            return Err(PipelineError::Io {
+                path: p.clone(),
+                source: std::io::Error::other("is a folder, not a file"),
+            });
+        }
     }
     progress.stage("writing GOCAD", planned.len() as u64);
     let mut staged = crate::fsutil::StagedFiles::new();

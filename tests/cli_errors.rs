@@ -163,3 +163,19 @@ fn output_over_an_input_is_refused() {
         "the input DEM was damaged"
     );
 }
+
+#[test]
+fn an_output_that_cannot_be_written_leaves_the_others_untouched() {
+    // ribbons.ts is a folder: the run fails before any output is renamed into place.
+    let tmp = demo_copy();
+    std::fs::create_dir_all(tmp.path().join("out/ribbons.ts")).unwrap();
+    let out = common::georibbon(&["run", tmp.path().join("pipeline.toml").to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("ribbons.ts") && stderr.contains("folder"),
+        "{stderr}"
+    );
+    let files = common::files_in(&tmp.path().join("out"));
+    assert!(files.is_empty(), "{files:?}");
+}
