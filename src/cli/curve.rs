@@ -357,19 +357,16 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
     let t = || parameterize(pts, param, a.closed);
     let closed = a.closed;
     Ok(match a.kind {
-        Kind::Bezier | Kind::RationalBezier => {
-            let mut p = pts.clone();
-            let mut w = weights.clone();
-            if closed {
-                p.push(p[0]);
-                w.push(w[0]);
-            }
-            if a.kind == Kind::Bezier {
-                Box::new(Bezier::new(p)?)
-            } else {
-                Box::new(RationalBezier::new(&p, &w)?)
-            }
-        }
+        Kind::Bezier => Box::new(if closed {
+            Bezier::new_closed(pts.clone())?
+        } else {
+            Bezier::new(pts.clone())?
+        }),
+        Kind::RationalBezier => Box::new(if closed {
+            RationalBezier::new_closed(pts, weights)?
+        } else {
+            RationalBezier::new(pts, weights)?
+        }),
         Kind::C2 => {
             let t = t()?;
             Box::new(if closed {

@@ -34,6 +34,18 @@ impl Bezier {
         })
     }
 
+    /// A closed Bézier curve: the first control point is appended at the end, so the
+    /// curve starts and ends at it.
+    ///
+    /// # Errors
+    /// As [`Bezier::new`].
+    pub fn new_closed(mut control_points: Vec<DVec3>) -> Result<Self, CurveError> {
+        if let Some(&first) = control_points.first() {
+            control_points.push(first);
+        }
+        Self::new(control_points)
+    }
+
     /// The degree (number of control points minus one).
     pub fn degree(&self) -> usize {
         self.ctrl.len() - 1
@@ -350,6 +362,15 @@ mod tests {
             (r[0] - 0.25).abs() < 1e-12 && (r[1] - 0.7).abs() < 1e-12,
             "{r:?}"
         );
+    }
+
+    #[test]
+    fn bezier_closed_starts_and_ends_at_first_point() {
+        let c = Bezier::new_closed(vec![DVec3::ZERO, DVec3::X, DVec3::Y]).unwrap();
+        assert_eq!(c.degree(), 3);
+        assert!(ParamCurve::is_closed(&c));
+        assert_eq!(c.eval(0.0), DVec3::ZERO);
+        assert!(c.eval(1.0).length() < 1e-15);
     }
 
     #[test]

@@ -360,7 +360,7 @@ impl Nurbs {
     }
 
     /// Check that the weight function stays positive and balanced on every span (always
-    /// true for positive weights within [`super::rational::MAX_WEIGHT_RATIO`]).
+    /// true for positive weights within [`super::MAX_WEIGHT_RATIO`]).
     ///
     /// # Errors
     /// [`CurveError::DivergentWeights`].

@@ -75,6 +75,27 @@ pub(crate) struct Pieces<V> {
     /// Parameters outside the domain wrap around (closed curves); otherwise the end
     /// pieces extrapolate.
     pub periodic: bool,
+    /// Bucket index for O(1) span lookup: the domain is cut into `index.len()` equal
+    /// buckets; `index[j]` is the span containing the start of bucket `j`.
+    index: Vec<u32>,
+}
+
+/// The span (`knots[i] <= x < knots[i+1]`) of the start of each of `spans` equal
+/// buckets of the domain.
+fn bucket_index(knots: &[f64]) -> Vec<u32> {
+    let n = knots.len() - 1;
+    let (a, b) = (knots[0], knots[n]);
+    let w = (b - a) / n as f64;
+    let mut i = 0usize;
+    (0..n)
+        .map(|j| {
+            let x = a + j as f64 * w;
+            while i + 1 < n && knots[i + 1] <= x {
+                i += 1;
+            }
+            i as u32
+        })
+        .collect()
 }
 
 impl<V: Lin> Pieces<V> {
@@ -92,12 +113,14 @@ impl<V: Lin> Pieces<V> {
         }
         debug_assert_eq!(values.len(), knots.len());
         debug_assert_eq!(out_tan.len(), knots.len());
+        let index = bucket_index(&knots);
         Pieces {
             knots,
             values,
             out_tan,
             in_tan,
             periodic,
+            index,
         }
     }
 
@@ -120,20 +143,33 @@ impl<V: Lin> Pieces<V> {
         t
     }
 
-    /// Uniform-position guess of the span, refined by exponential search.
+    /// The span of `t` (`knots[i] <= t < knots[i+1]`, the first/last span outside the
+    /// domain): O(1) on average through the bucket index, exponential search where a
+    /// bucket holds many knots.
     pub fn span(&self, t: f64) -> usize {
-        let (a, b) = self.domain();
+        let k = &self.knots[..];
         let n = self.spans();
-        if n == 1 {
+        if n == 1 || t < k[1] || t.is_nan() {
             return 0;
         }
-        let g = ((t - a) / (b - a) * n as f64).max(0.0);
-        let hint = if g.is_finite() {
-            (g as usize).min(n - 1)
-        } else {
-            0
-        };
-        locate(&self.knots, t, hint)
+        if t >= k[n - 1] {
+            return n - 1;
+        }
+        let (a, b) = (k[0], k[n]);
+        let j = (((t - a) / (b - a)) * n as f64) as usize;
+        let mut i = self.index[j.min(n - 1)] as usize;
+        while i > 0 && k[i] > t {
+            i -= 1;
+        }
+        let mut steps = 0;
+        while i + 1 < n && k[i + 1] <= t {
+            i += 1;
+            steps += 1;
+            if steps == 8 {
+                return locate(k, t, i);
+            }
+        }
+        i
     }
 
     #[inline]
@@ -249,10 +285,8 @@ impl<V: Lin> Pieces<V> {
                 }
                 i = if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
                     j
-                } else if n == 1 {
-                    0
                 } else {
-                    locate(k, t, j)
+                    self.span(t)
                 };
             }
             i
@@ -300,6 +334,22 @@ mod tests {
             for hint in [0, 1, 7, 25, 48, 100] {
                 assert_eq!(locate(&knots, t, hint), want, "t={t} hint={hint}");
             }
+        }
+    }
+
+    #[test]
+    fn span_matches_locate_for_clustered_knots() {
+        let mut knots: Vec<f64> = (0..30).map(|i| i as f64).collect();
+        knots.extend((0..40).map(|i| 30.0 + i as f64 * 1e-3));
+        knots.extend((1..10).map(|i| 31.0 + i as f64 * 10.0));
+        let n = knots.len();
+        let p = Pieces::from_hermite(knots.clone(), vec![0.0; n], vec![0.0; n], None, false);
+        for k in 0..20000 {
+            let t = -3.0 + k as f64 * 0.00731;
+            assert_eq!(p.span(t), locate(&knots, t, 0), "t={t}");
+        }
+        for &t in &knots {
+            assert_eq!(p.span(t), locate(&knots, t, 0), "knot t={t}");
         }
     }
 

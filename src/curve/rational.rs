@@ -58,6 +58,21 @@ impl RationalBezier {
         Self::from_homogeneous(hom)
     }
 
+    /// A closed rational Bézier curve: the first point and weight are appended at the
+    /// end.
+    ///
+    /// # Errors
+    /// As [`RationalBezier::new`].
+    pub fn new_closed(points: &[DVec3], weights: &[f64]) -> Result<Self, CurveError> {
+        let mut p = points.to_vec();
+        let mut w = weights.to_vec();
+        if let (Some(&a), Some(&b)) = (points.first(), weights.first()) {
+            p.push(a);
+            w.push(b);
+        }
+        Self::new(&p, &w)
+    }
+
     /// From homogeneous control points `(w x, w y, w z, w)`. Individual weights may be
     /// negative as long as the weight function stays positive on `[0, 1]`.
     ///

@@ -9,6 +9,9 @@ use super::{CurveError, ParamCurve};
 /// arc-length positions: 1e-9.
 pub const DEFAULT_ACCURACY: f64 = 1e-9;
 
+/// The deepest bisection [`sample_by_tolerance`] performs within one span.
+pub const MAX_TOLERANCE_DEPTH: u32 = 18;
+
 /// A point on a curve with its parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
@@ -239,6 +242,10 @@ fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f6
 /// piece; each span is split at least once so S-shaped spans are caught). The
 /// breakpoints (the nodes of interpolating splines) are always included.
 ///
+/// Each span is split at most [`MAX_TOLERANCE_DEPTH`] times in a row (at most 2^18
+/// pieces per span), so a tolerance below what that resolution reaches (e.g. below the
+/// rounding noise of the coordinates) is not met rather than looping for ever.
+///
 /// # Errors
 /// [`CurveError::InvalidOption`] when `tolerance` is not finite and > 0.
 pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(
@@ -272,7 +279,7 @@ pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(
                 .iter()
                 .any(|&f| dist_to_segment(c.eval(a + (b - a) * f), pa, pb) > tol)
         };
-        if needs && depth < 50 {
+        if needs && depth < MAX_TOLERANCE_DEPTH {
             let m = 0.5 * (a + b);
             let pm = c.eval(m);
             rec(c, a, pa, m, pm, tol, depth + 1, out);
