@@ -12,7 +12,17 @@
 //!   evaluates with de Boor's algorithm.
 //!
 //! The main operations are inherent methods too, so `spline.eval(t)` needs no trait
-//! import.
+//! import. Pictures of every kind with its nodes and intermediate nodes are in
+//! `docs/curves/` (regenerate with `cargo run --example curve_pictures`).
+//!
+//! | kind | type | passes through nodes | continuity |
+//! |---|---|---|---|
+//! | Bézier, any degree | [`Bezier`], [`RationalBezier`] | first and last | C∞ |
+//! | C1 cubic (Hermite) | [`C1Spline`] | all | C1 (C0 where continuity ≠ 0) |
+//! | C2 cubic | [`C2Spline`] | all | C2 |
+//! | rational C2 cubic | [`RationalC2Spline`] | all | C2 (homogeneous) |
+//! | G2 ν-spline | [`G2Spline`] | all | G2 (C2 when tensions are 0) |
+//! | NURBS | [`Nurbs`] | — | per knot multiplicity |
 //!
 //! ```
 //! use georibbon::curve::{parameterize, C2Spline, EndCondition, Parameterization};
@@ -183,6 +193,25 @@ pub trait ParamCurve {
     fn bezier_segments(&self) -> Vec<RationalBezier>;
     /// The exact NURBS form of the curve.
     fn to_nurbs(&self) -> Nurbs;
+    /// The unit tangent at `t` (zero where the curve has zero speed).
+    fn unit_tangent(&self, t: f64) -> DVec3 {
+        self.derivative(t, 1).normalize_or_zero()
+    }
+    /// The curvature vector at `t`: `C' × C'' × C' / |C'|⁴`, pointing to the centre of
+    /// the osculating circle, of length 1/radius (zero where the speed is zero).
+    fn curvature_vector(&self, t: f64) -> DVec3 {
+        let d1 = self.derivative(t, 1);
+        let d2 = self.derivative(t, 2);
+        let l2 = d1.length_squared();
+        if l2 == 0.0 {
+            return DVec3::ZERO;
+        }
+        (d2 - d1 * (d1.dot(d2) / l2)) / l2
+    }
+    /// The curvature (1 / radius of the osculating circle) at `t`.
+    fn curvature(&self, t: f64) -> f64 {
+        self.curvature_vector(t).length()
+    }
     /// The intermediate ("phantom") Bézier nodes: the inner control points of every
     /// Bézier piece, in order along the curve (the interpolated nodes are not included).
     fn intermediate_nodes(&self) -> Vec<DVec3> {

@@ -340,6 +340,12 @@ mod tests {
                 assert!(p.dot(d1).abs() < 1e-11 * r * d1.length(), "θ={theta} t={t}");
                 let kappa = d1.cross(d2).length() / d1.length().powi(3);
                 assert!((kappa - 1.0 / r).abs() < 1e-11, "θ={theta} t={t} κ={kappa}");
+                // The curvature vector points to the centre (the origin), length 1/r.
+                let kv = ParamCurve::curvature_vector(&c, t);
+                assert!(
+                    (kv + p / (r * r)).length() < 1e-11,
+                    "θ={theta} t={t} κ-vector {kv}"
+                );
             }
         }
     }
