@@ -2,8 +2,9 @@
 //! nearly-collinear ones.
 
 use georibbon::curve::{
-    parameterize, Bezier, C1Options, C1Spline, C2Spline, CurveError, EndCondition, G2Spline, Nurbs,
-    ParamCurve, Parameterization, RationalBezier, RationalC2Spline, Shape, TangentMethod,
+    arc_length, arc_length_between, nearest, parameterize, sample_by_arc_length,
+    sample_by_tolerance, Bezier, C1Options, C1Spline, C2Spline, CurveError, EndCondition, G2Spline,
+    Nurbs, ParamCurve, Parameterization, RationalBezier, RationalC2Spline, Shape, TangentMethod,
 };
 use glam::{DMat3, DVec3};
 use proptest::prelude::*;
@@ -256,5 +257,40 @@ proptest! {
             let (_, basis) = nb.basis_functions(t);
             prop_assert!((basis.iter().sum::<f64>() - 1.0).abs() < 1e-13);
         }
+    }
+
+    #[test]
+    fn prop_sampling_invariants(p in nodes(), q in v3()) {
+        let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
+        let s = C2Spline::interpolate(&t, &p, EndCondition::Natural).unwrap();
+        let len = arc_length(&s, 1e-9).unwrap();
+        // Chord length is a lower bound of arc length.
+        prop_assert!(len >= t[t.len() - 1] * (1.0 - 1e-12), "arc {} < chords {}", len, t[t.len() - 1]);
+        let n = 9;
+        let smp = sample_by_arc_length(&s, n, 1e-9).unwrap();
+        for w in smp.windows(2) {
+            prop_assert!(w[1].t > w[0].t);
+            let piece = arc_length_between(&s, w[0].t, w[1].t, 1e-10).unwrap();
+            prop_assert!((piece - len / (n - 1) as f64).abs() <= 1e-8 * len.max(1.0), "piece {} vs {}", piece, len / (n - 1) as f64);
+        }
+        let tol = 1e-3 * len;
+        let tsm = sample_by_tolerance(&s, tol).unwrap();
+        for w in tsm.windows(2) {
+            let (a, b) = (w[0].point, w[1].point);
+            for k in 1..32 {
+                let x = w[0].t + (w[1].t - w[0].t) * k as f64 / 32.0;
+                let c = s.eval(x);
+                let ab = b - a;
+                let u = if ab.length_squared() > 0.0 { ((c - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
+                let dev = (c - (a + ab * u)).length();
+                prop_assert!(dev <= 1.1 * tol, "deviation {} > tolerance {} at t={}", dev, tol, x);
+            }
+        }
+        // Nearest point: no sample of a dense scan is closer.
+        let qq = p[0] + q;
+        let near = nearest(&s, qq);
+        let (a, b) = s.domain();
+        let scan = (0..=4000).map(|k| (s.eval(a + (b - a) * k as f64 / 4000.0) - qq).length()).fold(f64::INFINITY, f64::min);
+        prop_assert!(near.distance <= scan * (1.0 + 1e-12) + 1e-9, "nearest {} > scan {}", near.distance, scan);
     }
 }

@@ -115,7 +115,10 @@ fn adaptive<C: ParamCurve + ?Sized>(
     let m = 0.5 * (a + b);
     let l = gl8(c, a, m);
     let r = gl8(c, m, b);
-    if (l + r - whole).abs() <= tol || depth >= 40 {
+    // Accept when the estimates agree, and also when they are not finite (NaN/inf
+    // speeds would otherwise subdivide to the depth limit everywhere).
+    let diff = (l + r - whole).abs();
+    if diff <= tol || !diff.is_finite() || depth >= 40 {
         return l + r;
     }
     adaptive(c, a, m, l, tol * 0.5, depth + 1) + adaptive(c, m, b, r, tol * 0.5, depth + 1)
@@ -153,6 +156,38 @@ pub fn arc_length<C: ParamCurve + ?Sized>(curve: &C, accuracy: f64) -> Result<f6
     check_positive("arc-length accuracy", accuracy)?;
     let br = curve.breakpoints();
     Ok(*cumulative(curve, &br, accuracy).last().unwrap_or(&0.0))
+}
+
+/// The arc length of the curve between parameters `t0 <= t1` (both clamped to the
+/// domain), with the accuracy of [`arc_length`].
+///
+/// # Errors
+/// [`CurveError::InvalidOption`] when `accuracy` is not finite and > 0 or `t0 > t1`.
+pub fn arc_length_between<C: ParamCurve + ?Sized>(
+    curve: &C,
+    t0: f64,
+    t1: f64,
+    accuracy: f64,
+) -> Result<f64, CurveError> {
+    check_positive("arc-length accuracy", accuracy)?;
+    if !(t0 <= t1) {
+        return Err(CurveError::InvalidOption {
+            option: "parameter interval",
+            value: format!("[{t0}, {t1}]"),
+            reason: "needs t0 <= t1",
+        });
+    }
+    let br = curve.breakpoints();
+    let (a, b) = (br[0], br[br.len() - 1]);
+    let (t0, t1) = (t0.clamp(a, b), t1.clamp(a, b));
+    let mut cuts: Vec<f64> = vec![t0];
+    cuts.extend(br.iter().copied().filter(|&x| x > t0 && x < t1));
+    cuts.push(t1);
+    let per = accuracy / (cuts.len() - 1) as f64;
+    Ok(cuts
+        .windows(2)
+        .map(|w| length_between(curve, w[0], w[1], per))
+        .sum())
 }
 
 /// `count` samples at equal arc-length steps from start to end (both included). Each
@@ -209,6 +244,9 @@ pub fn sample_by_arc_length<C: ParamCurve + ?Sized>(
 fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f64 {
     let (mut lo, mut hi) = (a, b);
     let total = length_between(c, a, b, tol);
+    if !(total > 0.0 && total.is_finite()) {
+        return a;
+    }
     let mut t = a + (b - a) * (s / total).clamp(0.0, 1.0);
     for _ in 0..100 {
         let f = length_between(c, a, t, tol) - s;
@@ -240,7 +278,8 @@ fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f6
 /// Adaptive samples such that the polyline through them deviates from the curve by at
 /// most about `tolerance` (chordal deviation, checked at 1/4, 1/2 and 3/4 of every
 /// piece; each span is split at least once so S-shaped spans are caught). The
-/// breakpoints (the nodes of interpolating splines) are always included.
+/// breakpoints (the nodes of interpolating splines) are always included. (The property
+/// tests check 31 points per piece on random splines: within 1.1 × `tolerance`.)
 ///
 /// Each span is split at most [`MAX_TOLERANCE_DEPTH`] times in a row (at most 2^18
 /// pieces per span), so a tolerance below what that resolution reaches (e.g. below the
@@ -475,6 +514,19 @@ mod tests {
             );
             assert!((n.point - c.eval(n.t)).length() < 1e-15);
         }
+    }
+
+    #[test]
+    fn degenerate_curve_samples_without_hanging() {
+        let c = Bezier::new(vec![DVec3::ONE; 4]).unwrap();
+        assert_eq!(arc_length(&c, 1e-9).unwrap(), 0.0);
+        let s = sample_by_arc_length(&c, 5, 1e-9).unwrap();
+        assert!(
+            s.iter().all(|q| q.point == DVec3::ONE && q.t.is_finite()),
+            "{s:?}"
+        );
+        assert_eq!(sample_by_tolerance(&c, 1e-3).unwrap().len(), 3);
+        assert_eq!(nearest(&c, DVec3::ZERO).distance, 3f64.sqrt());
     }
 
     #[test]
