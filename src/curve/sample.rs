@@ -170,7 +170,7 @@ pub fn arc_length_between<C: ParamCurve + ?Sized>(
     accuracy: f64,
 ) -> Result<f64, CurveError> {
     check_positive("arc-length accuracy", accuracy)?;
-    if !(t0 <= t1) {
+    if t0.is_nan() || t1.is_nan() || t0 > t1 {
         return Err(CurveError::InvalidOption {
             option: "parameter interval",
             value: format!("[{t0}, {t1}]"),
