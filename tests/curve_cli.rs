@@ -303,3 +303,65 @@ fn curve_cli_arc_length_sampling_is_equally_spaced() {
         assert!(((r[1] * r[1] + r[2] * r[2]).sqrt() - 2.0).abs() < 1e-12);
     }
 }
+
+#[test]
+fn curve_cli_clamped_ends_set_the_end_tangents() {
+    let d = tempfile::tempdir().unwrap();
+    let inp = write(d.path(), "n.csv", NODES);
+    let out = d.path().join("c.csv");
+    let (ok, err) = run(&[
+        "-q",
+        "curve",
+        "-i",
+        inp.to_str().unwrap(),
+        "--kind",
+        "c2",
+        "--ends",
+        "clamped",
+        "--start-tangent",
+        "-1,0,0",
+        "--end-tangent",
+        "0,0,1",
+        "--samples",
+        "100001",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let rows = read_csv(&out);
+    // One-sided difference quotients at both ends approximate the given tangents.
+    let fd = |a: &[f64; 4], b: &[f64; 4]| {
+        DVec3::new(b[1] - a[1], b[2] - a[2], b[3] - a[3]) / (b[0] - a[0])
+    };
+    let s = fd(&rows[0], &rows[1]);
+    let e = fd(&rows[rows.len() - 2], &rows[rows.len() - 1]);
+    assert!(
+        (s - DVec3::new(-1.0, 0.0, 0.0)).length() < 1e-3,
+        "start tangent {s}"
+    );
+    assert!(
+        (e - DVec3::new(0.0, 0.0, 1.0)).length() < 1e-3,
+        "end tangent {e}"
+    );
+    let (ok, err) = run(&[
+        "curve",
+        "-i",
+        inp.to_str().unwrap(),
+        "--kind",
+        "c2",
+        "--ends",
+        "clamped",
+        "--start-tangent",
+        "1,0",
+        "--end-tangent",
+        "0,0,1",
+        "--samples",
+        "3",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        !ok && err.contains("--start-tangent needs three comma-separated numbers"),
+        "{err}"
+    );
+}
