@@ -46,9 +46,8 @@ fn bench(c: &mut Criterion) {
         let t = parameterize(&pts, Parameterization::ChordLength, false).unwrap();
         let s = C2Spline::interpolate(&t, &pts, EndCondition::NotAKnot).unwrap();
         let (a, z) = s.domain();
-        let ts: Vec<f64> = (0..m)
-            .map(|k| a + (z - a) * k as f64 / (m - 1) as f64)
-            .collect();
+        let step = (z - a) / (m - 1) as f64;
+        let ts: Vec<f64> = (0..m).map(|k| a + step * k as f64).collect();
         g.bench_with_input(BenchmarkId::new("eval_many_sorted", m), &ts, |b, ts| {
             b.iter(|| black_box(s.eval_many(ts)))
         });
@@ -60,9 +59,8 @@ fn bench(c: &mut Criterion) {
                 let t = parameterize(pts, Parameterization::ChordLength, false).unwrap();
                 let s = C2Spline::interpolate(&t, pts, EndCondition::NotAKnot).unwrap();
                 let (a, z) = s.domain();
-                let ts: Vec<f64> = (0..m)
-                    .map(|k| a + (z - a) * k as f64 / (m - 1) as f64)
-                    .collect();
+                let step = (z - a) / (m - 1) as f64;
+                let ts: Vec<f64> = (0..m).map(|k| a + step * k as f64).collect();
                 black_box(s.eval_many(&ts))
             })
         });

@@ -38,9 +38,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let s = C2Spline::interpolate(&t, &pts, EndCondition::NotAKnot)?;
         let t1 = Instant::now();
         let (a, b) = s.domain();
-        let ts: Vec<f64> = (0..m)
-            .map(|k| a + (b - a) * k as f64 / (m - 1) as f64)
-            .collect();
+        let step = (b - a) / (m - 1) as f64;
+        let ts: Vec<f64> = (0..m).map(|k| a + step * k as f64).collect();
         let out = s.eval_many(&ts);
         let t2 = Instant::now();
         check = out[m / 3];
