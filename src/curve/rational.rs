@@ -58,6 +58,21 @@ impl RationalBezier {
         Self::from_homogeneous(hom)
     }
 
+    /// A closed rational Bézier curve: the first point and weight are appended at the
+    /// end.
+    ///
+    /// # Errors
+    /// As [`RationalBezier::new`].
+    pub fn new_closed(points: &[DVec3], weights: &[f64]) -> Result<Self, CurveError> {
+        let mut p = points.to_vec();
+        let mut w = weights.to_vec();
+        if let (Some(&a), Some(&b)) = (points.first(), weights.first()) {
+            p.push(a);
+            w.push(b);
+        }
+        Self::new(&p, &w)
+    }
+
     /// From homogeneous control points `(w x, w y, w z, w)`. Individual weights may be
     /// negative as long as the weight function stays positive on `[0, 1]`.
     ///
@@ -325,6 +340,12 @@ mod tests {
                 assert!(p.dot(d1).abs() < 1e-11 * r * d1.length(), "θ={theta} t={t}");
                 let kappa = d1.cross(d2).length() / d1.length().powi(3);
                 assert!((kappa - 1.0 / r).abs() < 1e-11, "θ={theta} t={t} κ={kappa}");
+                // The curvature vector points to the centre (the origin), length 1/r.
+                let kv = ParamCurve::curvature_vector(&c, t);
+                assert!(
+                    (kv + p / (r * r)).length() < 1e-11,
+                    "θ={theta} t={t} κ-vector {kv}"
+                );
             }
         }
     }
