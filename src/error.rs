@@ -32,5 +32,5 @@ pub enum Error {
     Export(#[from] crate::export::ExportError),
 }
 
-/// `Result` with the crate's [`Error`].
+/// `Result` with the crate's [`Error`](enum@Error).
 pub type Result<T, E = Error> = std::result::Result<T, E>;

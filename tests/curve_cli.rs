@@ -116,7 +116,14 @@ fn curve_cli_every_kind_writes_pline_and_vset() {
                 pl.starts_with("GOCAD PLine 1\n") && pl.ends_with("END\n"),
                 "{kind}"
             );
-            let nv = pl.lines().filter(|l| l.starts_with("VRTX")).count();
+            let nv = pl
+                .lines()
+                .filter(|l| l.starts_with("VRTX") || l.starts_with("PVRTX"))
+                .count();
+            // The project's reader agrees, and the samples carry their parameter t.
+            let objs = georibbon::gocad::read_path(&out).unwrap();
+            assert_eq!(objs[0].segment_count(), if closed { nv } else { nv - 1 });
+            assert!(objs[0].properties().iter().any(|p| p.name == "t"), "{kind}");
             let ns = pl.lines().filter(|l| l.starts_with("SEG")).count();
             assert_eq!(
                 ns,

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::ValueEnum;
+use georibbon::gocad;
 use glam::DVec3;
 
 use georibbon::curve::{
@@ -494,7 +495,7 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
         .to_string();
     match ext.as_deref() {
         Some("csv") => write_csv(out, &samples),
-        Some("pl") => write_gocad_pline_placeholder(out, &name, &samples, curve.is_closed()),
+        Some("pl") => write_gocad_pline(out, &name, &samples, curve.is_closed()),
         _ => bail!("output {} must end in .csv or .pl", out.display()),
     }
     .with_context(|| format!("writing {}", out.display()))?;
@@ -505,7 +506,7 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
             .and_then(|s| s.to_str())
             .unwrap_or("nodes")
             .to_string();
-        write_gocad_vset_placeholder(vs, &vname, &nodes.points, &inter)
+        write_gocad_vset(vs, &vname, &nodes.points, &inter)
             .with_context(|| format!("writing {}", vs.display()))?;
     }
     if !quiet {
@@ -531,9 +532,9 @@ fn write_csv(path: &Path, samples: &[Sample]) -> anyhow::Result<()> {
     })
 }
 
-/// Minimal GOCAD PLine writer (to be replaced by `crate::gocad`'s writer): one ILINE
-/// through the samples; a closed curve gets a closing SEG instead of a repeated vertex.
-fn write_gocad_pline_placeholder(
+/// The sampled curve as a GOCAD PLine: one ILINE, closed curves closed by a last SEG
+/// back to the first vertex.
+fn write_gocad_pline(
     path: &Path,
     name: &str,
     samples: &[Sample],
@@ -543,49 +544,37 @@ fn write_gocad_pline_placeholder(
     if closed && pts.len() > 2 && pts[0] == pts[pts.len() - 1] {
         pts.pop();
     }
-    georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
-        writeln!(w, "GOCAD PLine 1")?;
-        writeln!(w, "HEADER {{")?;
-        writeln!(w, "name:{name}")?;
-        writeln!(w, "}}")?;
-        writeln!(w, "ILINE")?;
-        for (i, p) in pts.iter().enumerate() {
-            writeln!(w, "VRTX {} {} {} {}", i + 1, p.x, p.y, p.z)?;
+    let mut pl = gocad::PLine::from_polylines(name, &[pts]);
+    if closed {
+        if let Some(part) = pl.parts.first_mut() {
+            let n = part.vertices.end;
+            if n - part.vertices.start > 2 {
+                part.segments.push([n - 1, part.vertices.start]);
+            }
         }
-        for i in 1..pts.len() {
-            writeln!(w, "SEG {} {}", i, i + 1)?;
-        }
-        if closed && pts.len() > 2 {
-            writeln!(w, "SEG {} 1", pts.len())?;
-        }
-        writeln!(w, "END")?;
-        Ok(())
-    })
+    }
+    let params: Vec<f64> = samples.iter().map(|s| s.t).take(pl.points.len()).collect();
+    pl.add_property("t", 1, params)?;
+    gocad::write_path(path, &[gocad::Object::PLine(pl)])?;
+    Ok(())
 }
 
-/// Minimal GOCAD VSet writer (to be replaced by `crate::gocad`'s writer): the nodes
-/// (property `kind` = 0) then the intermediate Bézier nodes (`kind` = 1).
-fn write_gocad_vset_placeholder(
+/// The nodes (property `kind` = 0) then the intermediate Bézier nodes (`kind` = 1) as a
+/// GOCAD VSet.
+fn write_gocad_vset(
     path: &Path,
     name: &str,
     nodes: &[DVec3],
     inter: &[DVec3],
 ) -> anyhow::Result<()> {
-    georibbon::fsutil::write_atomic::<anyhow::Error, _>(path, |w| {
-        writeln!(w, "GOCAD VSet 1")?;
-        writeln!(w, "HEADER {{")?;
-        writeln!(w, "name:{name}")?;
-        writeln!(w, "}}")?;
-        writeln!(w, "PROPERTIES kind")?;
-        for (i, (p, k)) in nodes
-            .iter()
-            .map(|p| (p, 0))
-            .chain(inter.iter().map(|p| (p, 1)))
-            .enumerate()
-        {
-            writeln!(w, "PVRTX {} {} {} {} {}", i + 1, p.x, p.y, p.z, k)?;
-        }
-        writeln!(w, "END")?;
-        Ok(())
-    })
+    let points: Vec<DVec3> = nodes.iter().chain(inter).copied().collect();
+    let kind: Vec<f64> = nodes
+        .iter()
+        .map(|_| 0.0)
+        .chain(inter.iter().map(|_| 1.0))
+        .collect();
+    let mut vs = gocad::VSet::new(name, points);
+    vs.add_property("kind", 1, kind)?;
+    gocad::write_path(path, &[gocad::Object::VSet(vs)])?;
+    Ok(())
 }
