@@ -299,20 +299,24 @@ impl<V: Lin> Pieces<V> {
             return;
         }
         // Common case (open C2-type spline): sorted parameters visit each span many
-        // times, so its coefficients are computed once per span, not per value.
+        // times, so its coefficients are computed once per span, not per value, and the
+        // span's end knot is kept in a register for the common "same span" test.
         let mut ci = usize::MAX;
-        let mut k0 = 0.0;
+        let (mut k0, mut k1) = (f64::INFINITY, f64::NEG_INFINITY);
         let mut c = [V::default(); 4];
-        out.extend(ts.iter().map(|&t| {
-            let i = cursor(t);
-            if i != ci {
-                ci = i;
-                k0 = k[i];
-                c = self.power(i);
+        for &t in ts {
+            if !(k0 <= t && (t < k1 || ci == n - 1)) {
+                let i = cursor(t);
+                if i != ci {
+                    ci = i;
+                    k0 = k[i];
+                    k1 = k[i + 1];
+                    c = self.power(i);
+                }
             }
             let s = t - k0;
-            c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
-        }));
+            out.push(c[0] + (c[1] + (c[2] + c[3] * s) * s) * s);
+        }
     }
 }
 
