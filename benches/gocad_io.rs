@@ -9,7 +9,7 @@
 use std::hint::black_box;
 use std::path::PathBuf;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use criterion::{criterion_group, BenchmarkId, Criterion, Throughput};
 use georibbon::gocad::{self, Object, ReadOptions, TSurf};
 use glam::DVec3;
 
@@ -68,5 +68,57 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// `GOCAD_IO_SIMPLE=1 cargo bench --bench gocad_io`: best-of-5 wall-clock timings on
+/// the 1e6-triangle grid, in the same MB/s (1e6 bytes) units as the Python peers'
+/// RESULTS.md, for a side-by-side run.
+fn simple() {
+    let dir = PathBuf::from(std::env::var("GOCAD_BENCH_DIR").unwrap_or_else(|_| "/tmp".into()));
+    let t: usize = std::env::var("GOCAD_IO_TRIANGLES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
+    let objs = vec![Object::TSurf(grid(t))];
+    let mut bytes = Vec::new();
+    gocad::write(&mut bytes, &objs).unwrap();
+    let size = bytes.len() as f64;
+    let path = dir.join(format!("georibbon_simple_{t}.ts"));
+    let best = |f: &mut dyn FnMut()| {
+        (0..5)
+            .map(|_| {
+                let t0 = std::time::Instant::now();
+                f();
+                t0.elapsed().as_secs_f64()
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut buf = Vec::with_capacity(bytes.len());
+    let w_mem = best(&mut || {
+        buf.clear();
+        gocad::write(&mut buf, &objs).unwrap();
+    });
+    let w_path = best(&mut || gocad::write_path(&path, &objs).unwrap());
+    let r_mem = best(&mut || {
+        black_box(gocad::read(&bytes[..], &ReadOptions::default()).unwrap());
+    });
+    let r_path = best(&mut || {
+        black_box(gocad::read_path(&path).unwrap());
+    });
+    let back = gocad::read_path(&path).unwrap();
+    assert_eq!(back, objs, "round trip");
+    println!("file {} bytes, {} vertices, {t} triangles, dir {}", bytes.len(), objs[0].vertex_count(), dir.display());
+    for (what, s) in [("write_mem", w_mem), ("write_path", w_path), ("read_mem", r_mem), ("read_path", r_path)] {
+        println!("{what:10} {:8.4} s {:8.1} MB/s", s, size / s / 1e6);
+    }
+    let _ = std::fs::remove_file(&path);
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if std::env::var_os("GOCAD_IO_SIMPLE").is_some() {
+        simple();
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -22,23 +22,46 @@ const NONE: &str = "**none**";
 /// finite (the writer checks before calling).
 #[inline]
 pub fn format_f64(v: f64, out: &mut Vec<u8>) {
+    // Integral values below 1e15 (grid coordinates, ids-like values): the digits
+    // alone, which is what ryu prints for them minus its ".0", only faster.
+    if v.fract() == 0.0 && v.abs() < 1e15 && (v != 0.0 || v.is_sign_positive()) {
+        if v < 0.0 {
+            out.push(b'-');
+        }
+        push_u64(v.abs() as u64, out);
+        return;
+    }
     let mut b = ryu::Buffer::new();
     let s = b.format_finite(v).as_bytes();
     let s = s.strip_suffix(b".0").unwrap_or(s);
     out.extend_from_slice(s);
 }
 
+const DIGITS2: &[u8; 200] = b"0001020304050607080910111213141516171819\
+2021222324252627282930313233343536373839\
+4041424344454647484950515253545556575859\
+6061626364656667686970717273747576777879\
+8081828384858687888990919293949596979899";
+
 #[inline]
 fn push_u64(mut v: u64, out: &mut Vec<u8>) {
     let mut tmp = [0u8; 20];
     let mut i = tmp.len();
-    loop {
+    while v >= 100 {
+        let d = (v % 100) as usize * 2;
+        v /= 100;
+        i -= 2;
+        tmp[i] = DIGITS2[d];
+        tmp[i + 1] = DIGITS2[d + 1];
+    }
+    if v >= 10 {
+        let d = v as usize * 2;
+        i -= 2;
+        tmp[i] = DIGITS2[d];
+        tmp[i + 1] = DIGITS2[d + 1];
+    } else {
         i -= 1;
-        tmp[i] = b'0' + (v % 10) as u8;
-        v /= 10;
-        if v == 0 {
-            break;
-        }
+        tmp[i] = b'0' + v as u8;
     }
     out.extend_from_slice(&tmp[i..]);
 }
@@ -577,6 +600,20 @@ mod tests {
             assert_eq!(back.to_bits(), v.to_bits(), "{v:e} -> {s}");
         }
         assert_eq!(fmt(314590.0), "314590");
+        assert_eq!(fmt(-0.0), "-0");
+        assert_eq!(fmt(1e16), "1e16");
+        // The integer fast path prints exactly what ryu prints, minus ".0".
+        let mut x: u64 = 1;
+        for k in 0..2000u64 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            let v = ((x >> 11) % 10u64.pow((k % 16) as u32)) as f64 * if k % 2 == 0 { 1.0 } else { -1.0 };
+            if v.abs() >= 1e15 {
+                continue;
+            }
+            let mut r = ryu::Buffer::new();
+            let want = r.format_finite(v).trim_end_matches(".0").to_string();
+            assert_eq!(fmt(v), want, "{v}");
+        }
         assert_eq!(fmt(0.1), "0.1");
         assert_eq!(fmt(6_074_550.224_121_094), "6074550.224121094");
     }
