@@ -6,6 +6,9 @@
 //! `cargo bench --bench gocad_io` ; set `GOCAD_BENCH_DIR` (default /tmp) for the
 //! file-based cases.
 
+// criterion_group! generates an undocumented function.
+#![allow(missing_docs)]
+
 use std::hint::black_box;
 use std::path::PathBuf;
 
@@ -105,8 +108,18 @@ fn simple() {
     });
     let back = gocad::read_path(&path).unwrap();
     assert_eq!(back, objs, "round trip");
-    println!("file {} bytes, {} vertices, {t} triangles, dir {}", bytes.len(), objs[0].vertex_count(), dir.display());
-    for (what, s) in [("write_mem", w_mem), ("write_path", w_path), ("read_mem", r_mem), ("read_path", r_path)] {
+    println!(
+        "file {} bytes, {} vertices, {t} triangles, dir {}",
+        bytes.len(),
+        objs[0].vertex_count(),
+        dir.display()
+    );
+    for (what, s) in [
+        ("write_mem", w_mem),
+        ("write_path", w_path),
+        ("read_mem", r_mem),
+        ("read_path", r_path),
+    ] {
         println!("{what:10} {:8.4} s {:8.1} MB/s", s, size / s / 1e6);
     }
     let _ = std::fs::remove_file(&path);

@@ -10,7 +10,9 @@ use georibbon::gocad::{
 use glam::DVec3;
 
 fn golden(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("testdata/gocad").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("testdata/gocad")
+        .join(name)
 }
 
 fn check(name: &str, objs: &[Object]) {
@@ -20,8 +22,12 @@ fn check(name: &str, objs: &[Object]) {
     if std::env::var_os("GEORIBBON_BLESS").is_some() {
         std::fs::write(&path, &bytes).unwrap();
     }
-    let want = std::fs::read(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (run with GEORIBBON_BLESS=1 to create)", path.display()));
+    let want = std::fs::read(&path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (run with GEORIBBON_BLESS=1 to create)",
+            path.display()
+        )
+    });
     assert!(
         bytes == want,
         "{name} differs from the golden file:\n--- got\n{}\n--- want\n{}",
@@ -43,7 +49,8 @@ fn golden_vset_stations_with_dip_properties() {
         ],
     );
     v.add_property("dip", 1, vec![30.5, 45.0]).unwrap();
-    v.add_property("dip_azimuth", 1, vec![180.0, 92.25]).unwrap();
+    v.add_property("dip_azimuth", 1, vec![180.0, 92.25])
+        .unwrap();
     v.properties[0].unit = Some("deg".into());
     v.properties[1].unit = Some("deg".into());
     v.properties[1].no_data = Some(-99999.0);
@@ -62,7 +69,11 @@ fn golden_pline_two_parts_depth() {
     let mut l = PLine::from_polylines(
         "traces",
         &[
-            vec![DVec3::new(0.0, 0.0, -100.0), DVec3::new(10.0, 0.0, -101.5), DVec3::new(20.0, 5.0, -102.0)],
+            vec![
+                DVec3::new(0.0, 0.0, -100.0),
+                DVec3::new(10.0, 0.0, -101.5),
+                DVec3::new(20.0, 5.0, -102.0),
+            ],
             vec![DVec3::new(0.0, 50.0, -90.0), DVec3::new(0.1, 60.0, -91.0)],
         ],
     );
@@ -90,18 +101,31 @@ fn golden_tsurf_parts_borders_vector_property_and_second_object() {
     ];
     t.bstones = vec![0];
     t.borders = vec![Border { from: 0, to: 1 }];
-    let mut n = Property::new("normal", 3, vec![0.0, 0.0, 1.0].repeat(5));
+    let mut n = Property::new("normal", 3, [0.0, 0.0, 1.0].repeat(5));
     n.class = Some("vector3d".into());
     n.kind = Some("Length".into());
-    n.subclass = Some(vec!["LINEARFUNCTION".into(), "Float".into(), "1".into(), "0".into()]);
+    n.subclass = Some(vec![
+        "LINEARFUNCTION".into(),
+        "Float".into(),
+        "1".into(),
+        "0".into(),
+    ]);
     n.legal_range = Some(["**none**".into(), "1".into()]);
     t.properties.push(n);
-    t.properties.push(Property::new(" spaced name", 1, vec![1.0, 2.0, 3.0, 4.0, 5.0]));
+    t.properties.push(Property::new(
+        " spaced name",
+        1,
+        vec![1.0, 2.0, 3.0, 4.0, 5.0],
+    ));
     let mut ch = PropertyClassHeader::new("vector3d");
     ch.entries.push(("kind".into(), "Length".into()));
     t.meta.class_headers.push(ch);
     t.meta.stratigraphic_position = Some("Jurassic 180".into());
-    let tiny = TSurf::from_triangles("tiny", vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]);
+    let tiny = TSurf::from_triangles(
+        "tiny",
+        vec![DVec3::ZERO, DVec3::X, DVec3::Y],
+        vec![[0, 1, 2]],
+    );
     check("golden_tsurf.ts", &[t.into(), tiny.into()]);
 }
 

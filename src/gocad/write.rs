@@ -605,8 +605,11 @@ mod tests {
         // The integer fast path prints exactly what ryu prints, minus ".0".
         let mut x: u64 = 1;
         for k in 0..2000u64 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            let v = ((x >> 11) % 10u64.pow((k % 16) as u32)) as f64 * if k % 2 == 0 { 1.0 } else { -1.0 };
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let v = ((x >> 11) % 10u64.pow((k % 16) as u32)) as f64
+                * if k % 2 == 0 { 1.0 } else { -1.0 };
             if v.abs() >= 1e15 {
                 continue;
             }
