@@ -283,3 +283,35 @@ fn read_path_errors_name_the_file() {
         .to_string();
     assert!(e.contains("none.ts"), "{e}");
 }
+
+#[test]
+fn reader_streams_objects_one_by_one() {
+    let src = format!("{TRI}{TRI}{TRI}");
+    let mut r = gocad::Reader::new(src.as_bytes(), ReadOptions::default());
+    let first = r.next().unwrap().unwrap();
+    assert_eq!(first.name(), "tri");
+    assert_eq!(r.line_number(), 10, "only the first object was read");
+    assert_eq!(r.count(), 2);
+    // After an error the iterator ends.
+    let bad = format!("{}{TRI}", TRI.replace("TRGL 1 2 3", "TRGL 1 2 7"));
+    let mut r = gocad::Reader::new(bad.as_bytes(), ReadOptions::default());
+    assert!(r.next().unwrap().is_err());
+    assert!(r.next().is_none());
+}
+
+#[test]
+fn limits_max_elements() {
+    let opts = ReadOptions::default().with_limits(Limits::default().with_max_elements(0));
+    assert!(matches!(
+        gocad::read(TRI.as_bytes(), &opts),
+        Err(GocadError::LimitExceeded { line: 9, .. })
+    ));
+}
+
+#[test]
+fn error_duplicate_id_and_element_of_other_kind() {
+    expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 1 1 0 0"), 7, "VRTX 1 1 0 0");
+    expect_parse_error(&TRI.replace("TRGL 1 2 3", "SEG 1 2"), 9, "SEG 1 2");
+    expect_parse_error("VRTX 1 0 0 0\n", 1, "VRTX 1 0 0 0");
+    assert!(rd("").is_err(), "an empty input has no object");
+}
