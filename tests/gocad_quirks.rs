@@ -310,7 +310,11 @@ fn limits_max_elements() {
 
 #[test]
 fn error_duplicate_id_and_element_of_other_kind() {
-    expect_parse_error(&TRI.replace("VRTX 2 1 0 0", "VRTX 1 1 0 0"), 7, "VRTX 1 1 0 0");
+    expect_parse_error(
+        &TRI.replace("VRTX 2 1 0 0", "VRTX 1 1 0 0"),
+        7,
+        "VRTX 1 1 0 0",
+    );
     expect_parse_error(&TRI.replace("TRGL 1 2 3", "SEG 1 2"), 9, "SEG 1 2");
     expect_parse_error("VRTX 1 0 0 0\n", 1, "VRTX 1 0 0 0");
     assert!(rd("").is_err(), "an empty input has no object");

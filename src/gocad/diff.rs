@@ -72,7 +72,12 @@ impl Out {
 ///
 /// An empty result means the files agree.
 pub fn diff(a: &[Object], b: &[Object], tol: f64) -> Vec<Difference> {
-    let tol = if tol.is_finite() { tol.max(0.0) } else { 0.0 };
+    // A tolerance beyond any coordinate range would overflow tol²; cap it.
+    let tol = if tol.is_finite() {
+        tol.clamp(0.0, 1e150)
+    } else {
+        0.0
+    };
     let mut out = Out {
         object: String::new(),
         list: Vec::new(),
@@ -347,8 +352,9 @@ struct Matching {
     map: Vec<Option<usize>>,
 }
 
+/// Euclidean distance within `tol` (false for non-finite points).
 fn within(p: DVec3, q: DVec3, tol: f64) -> bool {
-    (p - q).abs().max_element() <= tol || p.distance(q) <= tol
+    p.distance(q) <= tol
 }
 
 fn match_vertices(pa: &[DVec3], pb: &[DVec3], tol: f64, out: &mut Out) -> Matching {
@@ -359,17 +365,16 @@ fn match_vertices(pa: &[DVec3], pb: &[DVec3], tol: f64, out: &mut Out) -> Matchi
         };
     }
     // By position: each a vertex takes the nearest unused b vertex within tol.
-    let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
-        pb.iter()
-            .enumerate()
-            .map(|(j, p)| GeomWithData::new(p.to_array(), j))
-            .collect(),
-    );
+    let tree = finite_tree(pb);
     let mut used = vec![false; pb.len()];
     let mut map = vec![None; pa.len()];
     let mut unmatched = Vec::new();
     for (i, p) in pa.iter().enumerate() {
         let mut best: Option<(f64, usize)> = None;
+        if !p.is_finite() {
+            unmatched.push(i);
+            continue;
+        }
         for c in tree.locate_within_distance(p.to_array(), tol * tol) {
             let j = c.data;
             if used[j] {
@@ -434,18 +439,27 @@ fn match_vertices(pa: &[DVec3], pb: &[DVec3], tol: f64, out: &mut Out) -> Matchi
     Matching { map }
 }
 
+/// An R-tree of the finite points of `p` (non-finite ones never match anything).
+fn finite_tree(p: &[DVec3]) -> RTree<GeomWithData<[f64; 3], usize>> {
+    RTree::bulk_load(
+        p.iter()
+            .enumerate()
+            .filter(|(_, q)| q.is_finite())
+            .map(|(j, q)| GeomWithData::new(q.to_array(), j))
+            .collect(),
+    )
+}
+
 /// For each vertex of `p`, the smallest index of a vertex at the same position
 /// (within `tol`).
 fn coincident_classes(p: &[DVec3], tol: f64) -> Vec<usize> {
-    let tree: RTree<GeomWithData<[f64; 3], usize>> = RTree::bulk_load(
-        p.iter()
-            .enumerate()
-            .map(|(j, q)| GeomWithData::new(q.to_array(), j))
-            .collect(),
-    );
+    let tree = finite_tree(p);
     p.iter()
         .enumerate()
         .map(|(i, q)| {
+            if !q.is_finite() {
+                return i;
+            }
             tree.locate_within_distance(q.to_array(), tol * tol)
                 .map(|c| c.data)
                 .min()
@@ -554,5 +568,14 @@ mod tests {
             d.iter().any(|x| x.message.contains("vertex 2 moved")),
             "{d:?}"
         );
+    }
+
+    #[test]
+    fn diff_non_finite_points_do_not_panic() {
+        let a = square();
+        let mut b = a.clone();
+        b.points[1].x = f64::NAN;
+        let d = diff(&[a.into()], &[b.into()], 0.0);
+        assert!(!d.is_empty());
     }
 }
