@@ -317,5 +317,19 @@ fn error_duplicate_id_and_element_of_other_kind() {
     );
     expect_parse_error(&TRI.replace("TRGL 1 2 3", "SEG 1 2"), 9, "SEG 1 2");
     expect_parse_error("VRTX 1 0 0 0\n", 1, "VRTX 1 0 0 0");
-    assert!(rd("").is_err(), "an empty input has no object");
+    // An empty input (what writing no objects gives) reads as no objects, with a warning.
+    let out = rd("# nothing\n").unwrap();
+    assert!(out.objects.is_empty());
+    assert_eq!(out.warnings[0].message, "no GOCAD object found");
+}
+
+#[test]
+fn fuzz_regression_only_unsupported_objects_roundtrip() {
+    // Found by cargo fuzz: a file whose only object has an unknown type read as no
+    // objects, whose (empty) rewrite then failed to read.
+    let out = rd("GOCAD TSur*solf 1\r\nHEADER {\r\nname: x\r\n}\r\nEND\r\n").unwrap();
+    assert!(out.objects.is_empty());
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    assert!(rd(std::str::from_utf8(&w).unwrap()).unwrap().objects.is_empty());
 }

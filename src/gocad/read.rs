@@ -38,11 +38,12 @@ pub fn read<R: BufRead>(r: R, opts: &ReadOptions) -> Result<ReadOutput, GocadErr
         objects.push(o);
     }
     if objects.is_empty() && reader.saw_unknown_object == 0 {
-        return Err(GocadError::Parse {
-            path: None,
-            line: reader.lineno,
+        // Empty input (or only comments): no objects, which is what writing an empty
+        // list gives; say so.
+        let line = reader.lineno;
+        reader.warnings.push(Warning {
+            line,
             message: "no GOCAD object found".into(),
-            text: String::new(),
         });
     }
     Ok(ReadOutput {
