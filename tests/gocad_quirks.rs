@@ -333,3 +333,12 @@ fn fuzz_regression_only_unsupported_objects_roundtrip() {
     gocad::write(&mut w, &out.objects).unwrap();
     assert!(rd(std::str::from_utf8(&w).unwrap()).unwrap().objects.is_empty());
 }
+
+#[test]
+fn fuzz_regression_empty_property_subclasses() {
+    // Found by cargo fuzz: `PROPERTY_SUBCLASSES` without tokens panicked.
+    let src = "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a\nPROPERTY_SUBCLASSES\nPVRTX 1 0 0 0 5\nEND\n";
+    let out = rd(src).unwrap();
+    assert_eq!(out.objects[0].properties()[0].values, vec![5.0]);
+    assert!(out.warnings.iter().any(|w| w.message.contains("PROPERTY_SUBCLASSES")), "{:?}", out.warnings);
+}

@@ -643,7 +643,7 @@ fn split_subclasses(toks: &[String], n: usize) -> Option<Vec<Option<Vec<String>>
     if known && out.len() == n && i == toks.len() {
         return Some(out);
     }
-    if n > 0 && toks.len() % n == 0 {
+    if n > 0 && !toks.is_empty() && toks.len() % n == 0 {
         let k = toks.len() / n;
         return Some(
             toks.chunks(k)
@@ -1255,5 +1255,7 @@ mod tests {
         let g = split_subclasses(&t("FOO a FOO b"), 2).unwrap();
         assert_eq!(g[1].as_deref(), Some(&t("FOO b")[..]));
         assert!(split_subclasses(&t("A B C"), 2).is_none());
+        // Found by cargo fuzz: an empty PROPERTY_SUBCLASSES line divided by zero.
+        assert!(split_subclasses(&[], 1).is_none());
     }
 }
