@@ -342,3 +342,14 @@ fn fuzz_regression_empty_property_subclasses() {
     assert_eq!(out.objects[0].properties()[0].values, vec![5.0]);
     assert!(out.warnings.iter().any(|w| w.message.contains("PROPERTY_SUBCLASSES")), "{:?}", out.warnings);
 }
+
+#[test]
+fn header_values_keep_braces_and_colons() {
+    let src = "GOCAD VSet 1\nHEADER {\nname:v\n*a*b:{1 2}\nurl:http://x\n}\nVRTX 1 0 0 0\nEND\n";
+    let o = rd(src).unwrap().objects;
+    assert_eq!(o[0].header().get("*a*b"), Some("{1 2}"));
+    assert_eq!(o[0].header().get("url"), Some("http://x"));
+    let mut w = Vec::new();
+    gocad::write(&mut w, &o).unwrap();
+    assert_eq!(gocad::read(&w[..], &ReadOptions::default()).unwrap().objects, o);
+}

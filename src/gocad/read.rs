@@ -855,20 +855,10 @@ impl<R: BufRead> Reader<R> {
             if s.is_empty() || s.starts_with('#') {
                 continue;
             }
-            let (body, closes) = match s.strip_suffix('}') {
-                Some(b) if !b.contains('{') => (b.trim_end().to_string(), true),
-                _ => (s, false),
-            };
-            match key_value(&body) {
+            // Only a line `}` closes the block: values may end with a brace.
+            match key_value(&s) {
                 Some(kv) => out.push(kv),
-                None => {
-                    if !body.is_empty() {
-                        self.warn(format!("{what} line without `key:value` skipped: {body:?}"))
-                    }
-                }
-            }
-            if closes {
-                return Ok(out);
+                None => self.warn(format!("{what} line without `key:value` skipped: {s:?}")),
             }
         }
     }
