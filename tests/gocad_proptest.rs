@@ -285,3 +285,116 @@ proptest! {
         }
     }
 }
+
+/// Deterministic xorshift, so the long corruption loop is reproducible by seed.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+fn corrupt(src: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut v = src.to_vec();
+    for _ in 0..1 + rng.below(4) {
+        let len = v.len();
+        match rng.below(7) {
+            0 => v.truncate(rng.below(len + 1)),
+            1 if len > 0 => {
+                let i = rng.below(len);
+                v[i] = rng.next() as u8;
+            }
+            2 => {
+                // Delete one whitespace-separated token.
+                let s = String::from_utf8_lossy(&v).into_owned();
+                let mut t: Vec<&str> = s.split(' ').collect();
+                let i = rng.below(t.len());
+                t.remove(i.min(t.len().saturating_sub(1)));
+                v = t.join(" ").into_bytes();
+            }
+            3 => {
+                // Change a number to another (often an id to an unknown one).
+                let s = String::from_utf8_lossy(&v).into_owned();
+                let mut t: Vec<String> = s.split(' ').map(String::from).collect();
+                let i = rng.below(t.len());
+                if let Some(x) = t.get_mut(i) {
+                    *x = (rng.next() % 20).to_string();
+                }
+                v = t.join(" ").into_bytes();
+            }
+            4 => {
+                // Delete or duplicate a line.
+                let s = String::from_utf8_lossy(&v).into_owned();
+                let mut l: Vec<&str> = s.split('\n').collect();
+                let i = rng.below(l.len());
+                if rng.below(2) == 0 {
+                    l.remove(i.min(l.len().saturating_sub(1)));
+                } else if let Some(&x) = l.get(i) {
+                    l.insert(i, x);
+                }
+                v = l.join("\n").into_bytes();
+            }
+            5 if len > 0 => {
+                let i = rng.below(len);
+                v.insert(i, b"\r\n\"{}#:"[rng.below(7)]);
+            }
+            _ => {}
+        }
+    }
+    v
+}
+
+/// The long corruption loop (run with `cargo test --release --test gocad_proptest --
+/// --ignored`): 200,000 corruptions of the writer's output and of the real files.
+#[test]
+#[ignore]
+fn corruption_long_loop_never_panics() {
+    let mut sources: Vec<Vec<u8>> = Vec::new();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    for d in [
+        root.join("testdata/gocad"),
+        root.join("../shared/realdata/gocad/opengeode_geosciencesio"),
+        root.join("../shared/realdata/gocad/ga_earthsci"),
+        root.join("../../shared/realdata/gocad/opengeode_geosciencesio"),
+        root.join("../../shared/realdata/gocad/ga_earthsci"),
+    ] {
+        if let Ok(rd) = std::fs::read_dir(&d) {
+            for e in rd.flatten() {
+                sources.push(std::fs::read(e.path()).unwrap());
+            }
+        }
+    }
+    assert!(!sources.is_empty());
+    let n: usize = std::env::var("GOCAD_CORRUPTIONS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(200_000);
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let (mut ok, mut err) = (0usize, 0usize);
+    for k in 0..n {
+        let src = &sources[k % sources.len()];
+        let bad = corrupt(src, &mut rng);
+        match gocad::read(&bad[..], &ReadOptions::default()) {
+            Ok(out) => {
+                ok += 1;
+                let mut w = Vec::new();
+                if gocad::write(&mut w, &out.objects).is_ok() {
+                    let back = gocad::read(&w[..], &ReadOptions::default())
+                        .unwrap_or_else(|e| panic!("case {k}: rewrite unreadable: {e}"));
+                    assert_eq!(
+                        back.objects, out.objects,
+                        "case {k}: rewrite changed the objects"
+                    );
+                }
+            }
+            Err(_) => err += 1,
+        }
+    }
+    eprintln!("{n} corruptions: {ok} read, {err} errors, no panic");
+}

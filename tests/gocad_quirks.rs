@@ -331,7 +331,10 @@ fn fuzz_regression_only_unsupported_objects_roundtrip() {
     assert!(out.objects.is_empty());
     let mut w = Vec::new();
     gocad::write(&mut w, &out.objects).unwrap();
-    assert!(rd(std::str::from_utf8(&w).unwrap()).unwrap().objects.is_empty());
+    assert!(rd(std::str::from_utf8(&w).unwrap())
+        .unwrap()
+        .objects
+        .is_empty());
 }
 
 #[test]
@@ -340,7 +343,13 @@ fn fuzz_regression_empty_property_subclasses() {
     let src = "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a\nPROPERTY_SUBCLASSES\nPVRTX 1 0 0 0 5\nEND\n";
     let out = rd(src).unwrap();
     assert_eq!(out.objects[0].properties()[0].values, vec![5.0]);
-    assert!(out.warnings.iter().any(|w| w.message.contains("PROPERTY_SUBCLASSES")), "{:?}", out.warnings);
+    assert!(
+        out.warnings
+            .iter()
+            .any(|w| w.message.contains("PROPERTY_SUBCLASSES")),
+        "{:?}",
+        out.warnings
+    );
 }
 
 #[test]
@@ -351,5 +360,10 @@ fn header_values_keep_braces_and_colons() {
     assert_eq!(o[0].header().get("url"), Some("http://x"));
     let mut w = Vec::new();
     gocad::write(&mut w, &o).unwrap();
-    assert_eq!(gocad::read(&w[..], &ReadOptions::default()).unwrap().objects, o);
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        o
+    );
 }
