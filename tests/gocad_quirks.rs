@@ -367,3 +367,13 @@ fn header_values_keep_braces_and_colons() {
         o
     );
 }
+
+#[test]
+fn fuzz_regression_inline_header_comment() {
+    // Found by cargo fuzz: `HEADER {#name:x` made a key "#name" that was written as a
+    // comment line and lost.
+    let src = "GOCAD VSet 1\nHEADER {#name:x\nname:v\n}\nVRTX 1 0 0 0\nEND\n";
+    let o = rd(src).unwrap().objects;
+    assert_eq!(o[0].name(), "v");
+    assert!(o[0].header().entries.is_empty(), "{:?}", o[0].header());
+}

@@ -19,8 +19,9 @@ fuzz_target!(|data: &[u8]| {
                 .expect("what the writer wrote must read back");
             assert!(
                 gocad::diff(&out.objects, &back.objects, 0.0).is_empty(),
-                "write+read changed the objects"
+                "write+read changed the objects (diff)"
             );
+            assert!(back.objects == out.objects, "write+read changed the objects");
         }
     }
 });

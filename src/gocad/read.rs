@@ -1091,8 +1091,10 @@ impl<R: BufRead> Reader<R> {
                 one.split(';').filter_map(key_value).collect()
             } else {
                 let mut e: Vec<(String, String)> = Vec::new();
-                if let Some(kv) = key_value(inline) {
-                    e.push(kv);
+                if !inline.starts_with('#') {
+                    if let Some(kv) = key_value(inline) {
+                        e.push(kv);
+                    }
                 }
                 e.extend(self.read_block("HEADER")?);
                 e

@@ -140,7 +140,7 @@ fn validate(o: &Object) -> Result<(), GocadError> {
     for (k, v) in &h.entries {
         check_text(o, "header key", k, false)?;
         check_text(o, "header value", v, false)?;
-        if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" {
+        if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" || k.starts_with('#') {
             return Err(invalid(o, format!("header key {k:?} cannot be written")));
         }
     }
@@ -168,11 +168,18 @@ fn validate(o: &Object) -> Result<(), GocadError> {
     }
     for s in &m.extra_lines {
         check_text(o, "extra line", s, false)?;
+        if s.trim().is_empty() || s.trim_start().starts_with('#') || s.trim() != s {
+            // It would read back as a blank or comment line, or trimmed.
+            return Err(invalid(o, format!("extra line {s:?} cannot be written")));
+        }
     }
     for c in &m.class_headers {
         check_text(o, "property class header", &c.name, false)?;
         for (k, v) in &c.entries {
             check_text(o, "property class key", k, false)?;
+            if k.contains(':') || k.trim() != k || k.is_empty() || k.starts_with('#') || k == "}" {
+                return Err(invalid(o, format!("property class key {k:?} cannot be written")));
+            }
             check_text(o, "property class value", v, false)?;
         }
     }
