@@ -377,3 +377,31 @@ fn fuzz_regression_inline_header_comment() {
     assert_eq!(o[0].name(), "v");
     assert!(o[0].header().entries.is_empty(), "{:?}", o[0].header());
 }
+
+#[test]
+fn reader_tiny_buffers_agree_with_whole_input() {
+    // Lines split across buffer refills take the copying path, whole ones the in-place
+    // path: both must give the same objects, with LF and CRLF endings.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("testdata/gocad");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let lf = std::fs::read(&p).unwrap();
+        let crlf = String::from_utf8(lf.clone())
+            .unwrap()
+            .replace('\n', "\r\n")
+            .into_bytes();
+        for bytes in [lf, crlf] {
+            let whole = gocad::read(&bytes[..], &ReadOptions::default()).unwrap();
+            for cap in [1usize, 2, 7, 64] {
+                let r = std::io::BufReader::with_capacity(cap, &bytes[..]);
+                let part = gocad::read(r, &ReadOptions::default()).unwrap();
+                assert_eq!(
+                    part.objects,
+                    whole.objects,
+                    "{} with buffer {cap}",
+                    p.display()
+                );
+            }
+        }
+    }
+}

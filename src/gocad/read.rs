@@ -949,6 +949,9 @@ impl<R: BufRead> Reader<R> {
         let mut b = Builder::new(kind, self.lineno);
         let opts = self.opts.clone();
         loop {
+            if self.fast_line(&mut b, &opts)? {
+                continue;
+            }
             if !self.next_line()? {
                 return Err(GocadError::Parse {
                     path: None,
@@ -1074,6 +1077,64 @@ impl<R: BufRead> Reader<R> {
                 _ => self.object_keyword(&mut b)?,
             }
         }
+    }
+
+    /// The hot path: a `VRTX`/`PVRTX`/`TRGL`/`SEG` line that lies whole in the input
+    /// buffer is parsed in place, without copying it. `false` when the next line is
+    /// anything else (or not whole in the buffer); nothing is consumed then.
+    #[inline]
+    fn fast_line(&mut self, b: &mut Builder, opts: &ReadOptions) -> Result<bool, GocadError> {
+        if !b.body {
+            return Ok(false);
+        }
+        if self.skip_lf {
+            // The LF of a CRLF pair.
+            match self.r.fill_buf() {
+                Ok(buf) if buf.first() == Some(&b'\n') => {
+                    self.r.consume(1);
+                    self.skip_lf = false;
+                }
+                _ => return Ok(false),
+            }
+        }
+        let buf = match self.r.fill_buf() {
+            Ok(buf) => buf,
+            Err(_) => return Ok(false), // the slow path reports it
+        };
+        let Some(i) = memchr::memchr2(b'\n', b'\r', buf) else {
+            return Ok(false);
+        };
+        if i > opts.limits.max_line_length {
+            return Ok(false);
+        }
+        let line = &buf[..i];
+        let lineno = self.lineno + 1;
+        let kw = keyword(line);
+        match (kw, b.kind) {
+            (b"VRTX" | b"PVRTX", _) => {
+                b.vertex(line, lineno, kw == b"PVRTX", opts, &mut self.warnings)?;
+            }
+            (b"TRGL", Kind::TSurf) if !b.tfaces.is_empty() => {
+                let tr = b.ids_n::<3>(line, lineno, "TRGL")?;
+                b.element_limit(lineno, opts)?;
+                if let Some(p) = b.tfaces.last_mut() {
+                    p.triangles.push(tr);
+                }
+            }
+            (b"SEG", Kind::PLine) if !b.ilines.is_empty() => {
+                let sg = b.ids_n::<2>(line, lineno, "SEG")?;
+                b.element_limit(lineno, opts)?;
+                if let Some(p) = b.ilines.last_mut() {
+                    p.segments.push(sg);
+                }
+            }
+            _ => return Ok(false),
+        }
+        let cr = buf[i] == b'\r';
+        self.r.consume(i + 1);
+        self.lineno = lineno;
+        self.skip_lf = cr;
+        Ok(true)
     }
 
     /// Keywords other than the geometry ones.

@@ -140,7 +140,8 @@ fn validate(o: &Object) -> Result<(), GocadError> {
     for (k, v) in &h.entries {
         check_text(o, "header key", k, false)?;
         check_text(o, "header value", v, false)?;
-        if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" || k.starts_with('#') {
+        if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" || k.starts_with('#')
+        {
             return Err(invalid(o, format!("header key {k:?} cannot be written")));
         }
     }
@@ -178,7 +179,10 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         for (k, v) in &c.entries {
             check_text(o, "property class key", k, false)?;
             if k.contains(':') || k.trim() != k || k.is_empty() || k.starts_with('#') || k == "}" {
-                return Err(invalid(o, format!("property class key {k:?} cannot be written")));
+                return Err(invalid(
+                    o,
+                    format!("property class key {k:?} cannot be written"),
+                ));
             }
             check_text(o, "property class value", v, false)?;
         }
