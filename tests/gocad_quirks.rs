@@ -405,3 +405,23 @@ fn reader_tiny_buffers_agree_with_whole_input() {
         }
     }
 }
+
+#[test]
+fn fuzz_regression_property_lines_without_properties_kept() {
+    // Found by cargo fuzz: property keywords without PROPERTIES were dropped on the
+    // second read, so write + read changed the object.
+    let src = "GOCAD VSet 1\nHEADER {\nname:v\n}\nPROPERTIES\nPROPERTY_CLASSES c\nUNITS m\nVRTX 1 0 0 0\nEND\n";
+    let out = rd(src).unwrap();
+    assert_eq!(
+        out.objects[0].meta().extra_lines,
+        vec!["PROPERTY_CLASSES c", "UNITS m"]
+    );
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        out.objects
+    );
+}

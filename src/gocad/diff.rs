@@ -193,6 +193,13 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
     if ma.class_headers != mb.class_headers {
         out.push("PROPERTY_CLASS_HEADER blocks differ".into());
     }
+    if ma.extra_lines != mb.extra_lines {
+        out.push(format!(
+            "unmodelled lines differ ({} vs {})",
+            ma.extra_lines.len(),
+            mb.extra_lines.len()
+        ));
+    }
 
     // Vertices.
     let (pa, pb) = (a.points(), b.points());

@@ -257,12 +257,20 @@ impl Builder {
         self.body = true;
         let decl = std::mem::take(&mut self.decl);
         let find = |k: &str| decl.lines.iter().find(|(key, _, _)| key == k);
+        let verbatim = |k: &str, text: &str| {
+            if text.is_empty() {
+                k.to_string()
+            } else {
+                format!("{k} {text}")
+            }
+        };
         let Some((_, pline, ptext)) = find("PROPERTIES") else {
-            for (k, l, _) in &decl.lines {
+            for (k, l, text) in &decl.lines {
                 warnings.push(Warning {
                     line: *l,
-                    message: format!("{k} without PROPERTIES ignored"),
+                    message: format!("{k} without PROPERTIES; kept verbatim"),
                 });
+                self.meta.extra_lines.push(verbatim(k, text));
             }
             return Ok(());
         };
@@ -289,7 +297,7 @@ impl Builder {
                         toks.len()
                     ),
                 });
-                meta.extra_lines.push(format!("{key} {text}"));
+                meta.extra_lines.push(verbatim(key, text));
             };
             let opt = |s: &str| (s != "**none**").then(|| s.to_string());
             match key.as_str() {
