@@ -101,7 +101,7 @@ fn golden_tsurf_parts_borders_vector_property_and_second_object() {
     ];
     t.bstones = vec![0];
     t.borders = vec![Border { from: 0, to: 1 }];
-    let mut n = Property::new("normal", 3, vec![0.0, 0.0, 1.0].repeat(5));
+    let mut n = Property::new("normal", 3, [0.0, 0.0, 1.0].repeat(5));
     n.class = Some("vector3d".into());
     n.kind = Some("Length".into());
     n.subclass = Some(vec![

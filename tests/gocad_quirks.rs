@@ -283,3 +283,145 @@ fn read_path_errors_name_the_file() {
         .to_string();
     assert!(e.contains("none.ts"), "{e}");
 }
+
+#[test]
+fn reader_streams_objects_one_by_one() {
+    let src = format!("{TRI}{TRI}{TRI}");
+    let mut r = gocad::Reader::new(src.as_bytes(), ReadOptions::default());
+    let first = r.next().unwrap().unwrap();
+    assert_eq!(first.name(), "tri");
+    assert_eq!(r.line_number(), 10, "only the first object was read");
+    assert_eq!(r.count(), 2);
+    // After an error the iterator ends.
+    let bad = format!("{}{TRI}", TRI.replace("TRGL 1 2 3", "TRGL 1 2 7"));
+    let mut r = gocad::Reader::new(bad.as_bytes(), ReadOptions::default());
+    assert!(r.next().unwrap().is_err());
+    assert!(r.next().is_none());
+}
+
+#[test]
+fn limits_max_elements() {
+    let opts = ReadOptions::default().with_limits(Limits::default().with_max_elements(0));
+    assert!(matches!(
+        gocad::read(TRI.as_bytes(), &opts),
+        Err(GocadError::LimitExceeded { line: 9, .. })
+    ));
+}
+
+#[test]
+fn error_duplicate_id_and_element_of_other_kind() {
+    expect_parse_error(
+        &TRI.replace("VRTX 2 1 0 0", "VRTX 1 1 0 0"),
+        7,
+        "VRTX 1 1 0 0",
+    );
+    expect_parse_error(&TRI.replace("TRGL 1 2 3", "SEG 1 2"), 9, "SEG 1 2");
+    expect_parse_error("VRTX 1 0 0 0\n", 1, "VRTX 1 0 0 0");
+    // An empty input (what writing no objects gives) reads as no objects, with a warning.
+    let out = rd("# nothing\n").unwrap();
+    assert!(out.objects.is_empty());
+    assert_eq!(out.warnings[0].message, "no GOCAD object found");
+}
+
+#[test]
+fn fuzz_regression_only_unsupported_objects_roundtrip() {
+    // Found by cargo fuzz: a file whose only object has an unknown type read as no
+    // objects, whose (empty) rewrite then failed to read.
+    let out = rd("GOCAD TSur*solf 1\r\nHEADER {\r\nname: x\r\n}\r\nEND\r\n").unwrap();
+    assert!(out.objects.is_empty());
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    assert!(rd(std::str::from_utf8(&w).unwrap())
+        .unwrap()
+        .objects
+        .is_empty());
+}
+
+#[test]
+fn fuzz_regression_empty_property_subclasses() {
+    // Found by cargo fuzz: `PROPERTY_SUBCLASSES` without tokens panicked.
+    let src = "GOCAD VSet 1\nHEADER {\nname:p\n}\nPROPERTIES a\nPROPERTY_SUBCLASSES\nPVRTX 1 0 0 0 5\nEND\n";
+    let out = rd(src).unwrap();
+    assert_eq!(out.objects[0].properties()[0].values, vec![5.0]);
+    assert!(
+        out.warnings
+            .iter()
+            .any(|w| w.message.contains("PROPERTY_SUBCLASSES")),
+        "{:?}",
+        out.warnings
+    );
+}
+
+#[test]
+fn header_values_keep_braces_and_colons() {
+    let src = "GOCAD VSet 1\nHEADER {\nname:v\n*a*b:{1 2}\nurl:http://x\n}\nVRTX 1 0 0 0\nEND\n";
+    let o = rd(src).unwrap().objects;
+    assert_eq!(o[0].header().get("*a*b"), Some("{1 2}"));
+    assert_eq!(o[0].header().get("url"), Some("http://x"));
+    let mut w = Vec::new();
+    gocad::write(&mut w, &o).unwrap();
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        o
+    );
+}
+
+#[test]
+fn fuzz_regression_inline_header_comment() {
+    // Found by cargo fuzz: `HEADER {#name:x` made a key "#name" that was written as a
+    // comment line and lost.
+    let src = "GOCAD VSet 1\nHEADER {#name:x\nname:v\n}\nVRTX 1 0 0 0\nEND\n";
+    let o = rd(src).unwrap().objects;
+    assert_eq!(o[0].name(), "v");
+    assert!(o[0].header().entries.is_empty(), "{:?}", o[0].header());
+}
+
+#[test]
+fn reader_tiny_buffers_agree_with_whole_input() {
+    // Lines split across buffer refills take the copying path, whole ones the in-place
+    // path: both must give the same objects, with LF and CRLF endings.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("testdata/gocad");
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let p = e.unwrap().path();
+        let lf = std::fs::read(&p).unwrap();
+        let crlf = String::from_utf8(lf.clone())
+            .unwrap()
+            .replace('\n', "\r\n")
+            .into_bytes();
+        for bytes in [lf, crlf] {
+            let whole = gocad::read(&bytes[..], &ReadOptions::default()).unwrap();
+            for cap in [1usize, 2, 7, 64] {
+                let r = std::io::BufReader::with_capacity(cap, &bytes[..]);
+                let part = gocad::read(r, &ReadOptions::default()).unwrap();
+                assert_eq!(
+                    part.objects,
+                    whole.objects,
+                    "{} with buffer {cap}",
+                    p.display()
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn fuzz_regression_property_lines_without_properties_kept() {
+    // Found by cargo fuzz: property keywords without PROPERTIES were dropped on the
+    // second read, so write + read changed the object.
+    let src = "GOCAD VSet 1\nHEADER {\nname:v\n}\nPROPERTIES\nPROPERTY_CLASSES c\nUNITS m\nVRTX 1 0 0 0\nEND\n";
+    let out = rd(src).unwrap();
+    assert_eq!(
+        out.objects[0].meta().extra_lines,
+        vec!["PROPERTY_CLASSES c", "UNITS m"]
+    );
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        out.objects
+    );
+}

@@ -38,11 +38,12 @@ pub fn read<R: BufRead>(r: R, opts: &ReadOptions) -> Result<ReadOutput, GocadErr
         objects.push(o);
     }
     if objects.is_empty() && reader.saw_unknown_object == 0 {
-        return Err(GocadError::Parse {
-            path: None,
-            line: reader.lineno,
+        // Empty input (or only comments): no objects, which is what writing an empty
+        // list gives; say so.
+        let line = reader.lineno;
+        reader.warnings.push(Warning {
+            line,
             message: "no GOCAD object found".into(),
-            text: String::new(),
         });
     }
     Ok(ReadOutput {
@@ -256,12 +257,20 @@ impl Builder {
         self.body = true;
         let decl = std::mem::take(&mut self.decl);
         let find = |k: &str| decl.lines.iter().find(|(key, _, _)| key == k);
+        let verbatim = |k: &str, text: &str| {
+            if text.is_empty() {
+                k.to_string()
+            } else {
+                format!("{k} {text}")
+            }
+        };
         let Some((_, pline, ptext)) = find("PROPERTIES") else {
-            for (k, l, _) in &decl.lines {
+            for (k, l, text) in &decl.lines {
                 warnings.push(Warning {
                     line: *l,
-                    message: format!("{k} without PROPERTIES ignored"),
+                    message: format!("{k} without PROPERTIES; kept verbatim"),
                 });
+                self.meta.extra_lines.push(verbatim(k, text));
             }
             return Ok(());
         };
@@ -288,7 +297,7 @@ impl Builder {
                         toks.len()
                     ),
                 });
-                meta.extra_lines.push(format!("{key} {text}"));
+                meta.extra_lines.push(verbatim(key, text));
             };
             let opt = |s: &str| (s != "**none**").then(|| s.to_string());
             match key.as_str() {
@@ -642,7 +651,7 @@ fn split_subclasses(toks: &[String], n: usize) -> Option<Vec<Option<Vec<String>>
     if known && out.len() == n && i == toks.len() {
         return Some(out);
     }
-    if n > 0 && toks.len() % n == 0 {
+    if n > 0 && !toks.is_empty() && toks.len() % n == 0 {
         let k = toks.len() / n;
         return Some(
             toks.chunks(k)
@@ -854,20 +863,10 @@ impl<R: BufRead> Reader<R> {
             if s.is_empty() || s.starts_with('#') {
                 continue;
             }
-            let (body, closes) = match s.strip_suffix('}') {
-                Some(b) if !b.contains('{') => (b.trim_end().to_string(), true),
-                _ => (s, false),
-            };
-            match key_value(&body) {
+            // Only a line `}` closes the block: values may end with a brace.
+            match key_value(&s) {
                 Some(kv) => out.push(kv),
-                None => {
-                    if !body.is_empty() {
-                        self.warn(format!("{what} line without `key:value` skipped: {body:?}"))
-                    }
-                }
-            }
-            if closes {
-                return Ok(out);
+                None => self.warn(format!("{what} line without `key:value` skipped: {s:?}")),
             }
         }
     }
@@ -958,6 +957,9 @@ impl<R: BufRead> Reader<R> {
         let mut b = Builder::new(kind, self.lineno);
         let opts = self.opts.clone();
         loop {
+            if self.fast_line(&mut b, &opts)? {
+                continue;
+            }
             if !self.next_line()? {
                 return Err(GocadError::Parse {
                     path: None,
@@ -1085,6 +1087,64 @@ impl<R: BufRead> Reader<R> {
         }
     }
 
+    /// The hot path: a `VRTX`/`PVRTX`/`TRGL`/`SEG` line that lies whole in the input
+    /// buffer is parsed in place, without copying it. `false` when the next line is
+    /// anything else (or not whole in the buffer); nothing is consumed then.
+    #[inline]
+    fn fast_line(&mut self, b: &mut Builder, opts: &ReadOptions) -> Result<bool, GocadError> {
+        if !b.body {
+            return Ok(false);
+        }
+        if self.skip_lf {
+            // The LF of a CRLF pair.
+            match self.r.fill_buf() {
+                Ok(buf) if buf.first() == Some(&b'\n') => {
+                    self.r.consume(1);
+                    self.skip_lf = false;
+                }
+                _ => return Ok(false),
+            }
+        }
+        let buf = match self.r.fill_buf() {
+            Ok(buf) => buf,
+            Err(_) => return Ok(false), // the slow path reports it
+        };
+        let Some(i) = memchr::memchr2(b'\n', b'\r', buf) else {
+            return Ok(false);
+        };
+        if i > opts.limits.max_line_length {
+            return Ok(false);
+        }
+        let line = &buf[..i];
+        let lineno = self.lineno + 1;
+        let kw = keyword(line);
+        match (kw, b.kind) {
+            (b"VRTX" | b"PVRTX", _) => {
+                b.vertex(line, lineno, kw == b"PVRTX", opts, &mut self.warnings)?;
+            }
+            (b"TRGL", Kind::TSurf) if !b.tfaces.is_empty() => {
+                let tr = b.ids_n::<3>(line, lineno, "TRGL")?;
+                b.element_limit(lineno, opts)?;
+                if let Some(p) = b.tfaces.last_mut() {
+                    p.triangles.push(tr);
+                }
+            }
+            (b"SEG", Kind::PLine) if !b.ilines.is_empty() => {
+                let sg = b.ids_n::<2>(line, lineno, "SEG")?;
+                b.element_limit(lineno, opts)?;
+                if let Some(p) = b.ilines.last_mut() {
+                    p.segments.push(sg);
+                }
+            }
+            _ => return Ok(false),
+        }
+        let cr = buf[i] == b'\r';
+        self.r.consume(i + 1);
+        self.lineno = lineno;
+        self.skip_lf = cr;
+        Ok(true)
+    }
+
     /// Keywords other than the geometry ones.
     fn object_keyword(&mut self, b: &mut Builder) -> Result<(), GocadError> {
         let s = self.text();
@@ -1100,8 +1160,10 @@ impl<R: BufRead> Reader<R> {
                 one.split(';').filter_map(key_value).collect()
             } else {
                 let mut e: Vec<(String, String)> = Vec::new();
-                if let Some(kv) = key_value(inline) {
-                    e.push(kv);
+                if !inline.starts_with('#') {
+                    if let Some(kv) = key_value(inline) {
+                        e.push(kv);
+                    }
                 }
                 e.extend(self.read_block("HEADER")?);
                 e
@@ -1254,5 +1316,7 @@ mod tests {
         let g = split_subclasses(&t("FOO a FOO b"), 2).unwrap();
         assert_eq!(g[1].as_deref(), Some(&t("FOO b")[..]));
         assert!(split_subclasses(&t("A B C"), 2).is_none());
+        // Found by cargo fuzz: an empty PROPERTY_SUBCLASSES line divided by zero.
+        assert!(split_subclasses(&[], 1).is_none());
     }
 }
