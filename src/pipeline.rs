@@ -99,6 +99,23 @@ pub enum PipelineError {
     /// `[tie] station_field` / `trace_field` name a field a record lacks.
     #[error("tying stations to traces: {0}")]
     Tie(String),
+    /// Two inputs declare different CRSs.
+    #[error(
+        "{} is in {other} but the DEM {} is in {dem_crs}: georibbon does not reproject yet; \
+         reproject the data, or set inputs.crs_check = false if a .prj is wrong",
+        path.display(),
+        dem.display()
+    )]
+    CrsMismatch {
+        /// The input whose CRS differs.
+        path: PathBuf,
+        /// Its CRS.
+        other: String,
+        /// The DEM.
+        dem: PathBuf,
+        /// The DEM's CRS.
+        dem_crs: String,
+    },
     /// No station was within the buffer of any trace.
     #[error(
         "none of the {stations} stations lies within {buffer} m of a trace: no ribbon can be \
@@ -183,6 +200,15 @@ pub struct Inputs {
     pub stations: PathBuf,
     /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`).
     pub dem: PathBuf,
+    /// Check that the traces' and stations' `.prj` name the DEM's CRS (default true).
+    /// georibbon does not reproject yet: data in different CRSs would be combined as if
+    /// they were the same. Set to false when the `.prj` files are known to be wrong.
+    #[serde(default = "default_true")]
+    pub crs_check: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// `[traces]`.
@@ -420,6 +446,7 @@ impl Config {
                 traces,
                 stations,
                 dem,
+                crs_check: true,
             },
             traces: TracesConfig::default(),
             stations: StationsConfig::default(),
@@ -660,6 +687,13 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         &trace_opts,
         cfg.drape.spacing,
     )?;
+    if cfg.inputs.crs_check {
+        check_crs(
+            &dem,
+            &cfg.inputs.dem,
+            &[&cfg.inputs.traces, &cfg.inputs.stations],
+        )?;
+    }
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let stations = read_stations(&cfg.inputs.stations, &sopts)?;
@@ -805,6 +839,50 @@ pub fn gocad_crs(dem: &Dem) -> Option<CoordinateSystem> {
         (None, None) => return None,
     };
     Some(CoordinateSystem::new(&name))
+}
+
+/// Two CRSs are taken as the same when both carry the same EPSG code, or else the same
+/// name (ignoring case, spaces and underscores); a file without a `.prj` is not checked.
+fn same_crs(a: &gis::Crs, b: &gis::Crs) -> bool {
+    if let (Some(x), Some(y)) = (a.epsg, b.epsg) {
+        return x == y;
+    }
+    let norm = |n: &Option<String>| {
+        n.as_ref().map(|s| {
+            s.chars()
+                .filter(|c| c.is_alphanumeric())
+                .collect::<String>()
+                .to_ascii_lowercase()
+        })
+    };
+    match (norm(&a.name), norm(&b.name)) {
+        (Some(x), Some(y)) => x == y,
+        _ => a.wkt.trim() == b.wkt.trim(),
+    }
+}
+
+fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), PipelineError> {
+    let mut dem_crs = match dem.crs_wkt.as_deref() {
+        Some(wkt) => gis::Crs::from_wkt(wkt),
+        None if dem.epsg.is_some() => gis::Crs::from_wkt(""),
+        None => return Ok(()),
+    };
+    if dem_crs.epsg.is_none() {
+        dem_crs.epsg = dem.epsg;
+    }
+    for p in others {
+        if let Some(c) = gis::Crs::beside(p)? {
+            if !same_crs(&c, &dem_crs) {
+                return Err(PipelineError::CrsMismatch {
+                    path: (*p).clone(),
+                    other: c.label(),
+                    dem: dem_path.to_path_buf(),
+                    dem_crs: dem_crs.label(),
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Read stations from a `.shp` (Point) or `.csv` file, by extension.

@@ -179,3 +179,37 @@ fn an_output_that_cannot_be_written_leaves_the_others_untouched() {
     let files = common::files_in(&tmp.path().join("out"));
     assert!(files.is_empty(), "{files:?}");
 }
+
+#[test]
+fn traces_in_another_crs_are_refused() {
+    let tmp = demo_copy();
+    // WGS 84 geographic, where the DEM is UTM zone 11N.
+    std::fs::write(
+        tmp.path().join("traces.prj"),
+        "GEOGCS[\"GCS_WGS_1984\",DATUM[\"D_WGS_1984\",SPHEROID[\"WGS_1984\",6378137.0,298.257223563]],PRIMEM[\"Greenwich\",0.0],UNIT[\"Degree\",0.0174532925199433]]",
+    )
+    .unwrap();
+    run_fails(
+        tmp.path(),
+        &[
+            "traces.shp",
+            "GCS_WGS_1984",
+            "WGS_1984_UTM_Zone_11N",
+            "crs_check",
+        ],
+    );
+    // The override runs it.
+    let p = tmp.path().join("pipeline.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(
+        &p,
+        text.replace("dem = \"dem.tif\"", "dem = \"dem.tif\"\ncrs_check = false"),
+    )
+    .unwrap();
+    let out = common::georibbon(&["-q", "run", p.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
