@@ -63,7 +63,11 @@ fn push_u64(mut v: u64, out: &mut Vec<u8>) {
         i -= 1;
         tmp[i] = b'0' + v as u8;
     }
-    out.extend_from_slice(&tmp[i..]);
+    // Byte pushes: a few digits, where a memcpy call would cost more than the copy.
+    out.reserve(20);
+    for &c in &tmp[i..] {
+        out.push(c);
+    }
 }
 
 struct Out<'w, W: Write> {
