@@ -3,7 +3,7 @@
 //!
 //! The reader ([`read`], [`read_path`], [`Reader`]) streams its input line by line and
 //! accepts what real exports contain (see `formats/gocad.md` for the grammar and every
-//! quirk); the writer ([`write`], [`write_path`]) is deterministic, writes 1-based ids
+//! quirk); the writer ([`write()`], [`write_path`]) is deterministic, writes 1-based ids
 //! and shortest-round-trip full-precision floats, so `read(write(x)) == x`.
 //!
 //! ```
