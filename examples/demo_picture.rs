@@ -16,6 +16,9 @@ use std::path::Path;
 use georibbon::pipeline::{self, NoProgress};
 use glam::DVec3;
 
+/// A quad to draw: depth towards the viewer, its corners on screen, its SVG fill.
+type Quad = (f64, [(f64, f64); 4], String);
+
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let base = root.join("testdata/demo");
@@ -40,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
 
     // Quads to draw: (depth, points, fill).
-    let mut quads: Vec<(f64, [(f64, f64); 4], String)> = Vec::new();
+    let mut quads: Vec<Quad> = Vec::new();
     let step = 8;
     let light = DVec3::new(-0.4, 0.3, 0.85).normalize();
     for r in (0..dem.nrows - step).step_by(step) {
@@ -49,7 +52,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let (x, y) = dem.transform.cell_centre(rr, cc);
                 DVec3::new(x, y, dem.get(rr, cc).unwrap_or(centre.z))
             };
-            let p = [corner(r, c), corner(r, c + step), corner(r + step, c + step), corner(r + step, c)];
+            let p = [
+                corner(r, c),
+                corner(r, c + step),
+                corner(r + step, c + step),
+                corner(r + step, c),
+            ];
             let n = (exaggerate(p[1]) - exaggerate(p[0]))
                 .cross(exaggerate(p[3]) - exaggerate(p[0]))
                 .normalize();
@@ -60,7 +68,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 (x, y)
             });
             let depth = p.iter().map(|q| project(*q).2).sum::<f64>() / 4.0;
-            quads.push((depth, pts, format!("rgb({g},{g},{})' fill-opacity='0.45", g.saturating_sub(12))));
+            quads.push((
+                depth,
+                pts,
+                format!("rgb({g},{g},{})' fill-opacity='0.45", g.saturating_sub(12)),
+            ));
         }
     }
     for (_, rb) in &model.ribbons {
@@ -85,7 +97,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     (x, y)
                 });
                 let depth = p.iter().map(|q| project(*q).2).sum::<f64>() / 4.0;
-                quads.push((depth, pts, format!("rgb({},{},{})", (r0 * f) as u8, (g0 * f) as u8, (b0 * f) as u8)));
+                quads.push((
+                    depth,
+                    pts,
+                    format!(
+                        "rgb({},{},{})",
+                        (r0 * f) as u8,
+                        (g0 * f) as u8,
+                        (b0 * f) as u8
+                    ),
+                ));
             }
         }
     }
@@ -114,11 +135,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         w,
         h
     )?;
-    writeln!(s, "<rect x='{:.0}' y='{:.0}' width='{w:.0}' height='{h:.0}' fill='white'/>", xmin - pad, ymin - pad)?;
+    writeln!(
+        s,
+        "<rect x='{:.0}' y='{:.0}' width='{w:.0}' height='{h:.0}' fill='white'/>",
+        xmin - pad,
+        ymin - pad
+    )?;
     for (_, pts, fill) in &quads {
         let p: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.0},{y:.0}")).collect();
         let stroke = fill.split('\'').next().unwrap_or(fill);
-        writeln!(s, "<polygon points='{}' fill='{fill}' stroke='{stroke}' stroke-width='2'/>", p.join(" "))?;
+        writeln!(
+            s,
+            "<polygon points='{}' fill='{fill}' stroke='{stroke}' stroke-width='2'/>",
+            p.join(" ")
+        )?;
     }
     for t in &model.traces {
         let p: Vec<String> = t
@@ -130,8 +160,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 format!("{x:.0},{y:.0}")
             })
             .collect();
-        let colour = if t.trace.id.starts_with("fault") { "#d62728" } else { "#111111" };
-        writeln!(s, "<polyline points='{}' fill='none' stroke='{colour}' stroke-width='14'/>", p.join(" "))?;
+        let colour = if t.trace.id.starts_with("fault") {
+            "#d62728"
+        } else {
+            "#111111"
+        };
+        writeln!(
+            s,
+            "<polyline points='{}' fill='none' stroke='{colour}' stroke-width='14'/>",
+            p.join(" ")
+        )?;
     }
     s.push_str("</svg>\n");
     let out = root.join("docs/demo_ribbons.svg");
