@@ -69,6 +69,10 @@ pub mod gocad;
 pub mod orient;
 pub mod pipeline;
 pub mod ribbon;
-pub mod surface;
 
 pub use crate::error::{Error, Result};
+
+/// The README's code blocks, compiled and run as doctests so the README stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
