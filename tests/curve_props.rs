@@ -283,7 +283,7 @@ proptest! {
                 let ab = b - a;
                 let u = if ab.length_squared() > 0.0 { ((c - a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0) } else { 0.0 };
                 let dev = (c - (a + ab * u)).length();
-                prop_assert!(dev <= 1.1 * tol, "deviation {} > tolerance {} at t={}", dev, tol, x);
+                prop_assert!(dev <= tol * (1.0 + 1e-9), "deviation {} > tolerance {} at t={}", dev, tol, x);
             }
         }
         // Nearest point: no sample of a dense scan is closer.

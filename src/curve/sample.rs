@@ -3,6 +3,8 @@
 
 use glam::DVec3;
 
+use super::RationalBezier;
+
 use super::{CurveError, ParamCurve};
 
 /// Default absolute accuracy (in coordinate units, e.g. metres) of arc lengths and
@@ -276,10 +278,15 @@ fn invert<C: ParamCurve + ?Sized>(c: &C, a: f64, b: f64, s: f64, tol: f64) -> f6
 }
 
 /// Adaptive samples such that the polyline through them deviates from the curve by at
-/// most about `tolerance` (chordal deviation, checked at 1/4, 1/2 and 3/4 of every
-/// piece; each span is split at least once so S-shaped spans are caught). The
-/// breakpoints (the nodes of interpolating splines) are always included. (The property
-/// tests check 31 points per piece on random splines: within 1.1 × `tolerance`.)
+/// most `tolerance` (chordal deviation). The breakpoints (the nodes of interpolating
+/// splines) are always included.
+///
+/// The bound is guaranteed, not estimated: each piece is a (rational) Bézier curve with
+/// positive weights, so it lies in the convex hull of its control points, and its
+/// distance to the chord — a convex function — is at most the largest distance of a
+/// control point to the chord. A piece is halved (de Casteljau) until that bound is
+/// within `tolerance`. The bound is conservative where the control polygon is far from
+/// the curve, so there may be a few more samples than strictly needed.
 ///
 /// Each span is split at most [`MAX_TOLERANCE_DEPTH`] times in a row (at most 2^18
 /// pieces per span), so a tolerance below what that resolution reaches (e.g. below the
@@ -305,37 +312,46 @@ pub fn sample_by_tolerance<C: ParamCurve + ?Sized>(
     #[allow(clippy::too_many_arguments)]
     fn rec<C: ParamCurve + ?Sized>(
         c: &C,
+        piece: &RationalBezier,
         a: f64,
-        pa: DVec3,
         b: f64,
-        pb: DVec3,
         tol: f64,
         depth: u32,
         out: &mut Vec<Sample>,
     ) {
-        let needs = depth < 1 || {
-            [0.25, 0.5, 0.75]
-                .iter()
-                .any(|&f| dist_to_segment(c.eval(a + (b - a) * f), pa, pb) > tol)
-        };
-        if needs && depth < MAX_TOLERANCE_DEPTH {
+        let cp = piece.control_points();
+        let (pa, pb) = (cp[0], cp[cp.len() - 1]);
+        let bound = cp[1..cp.len() - 1]
+            .iter()
+            .map(|&p| dist_to_segment(p, pa, pb))
+            .fold(0.0, f64::max);
+        if bound > tol && depth < MAX_TOLERANCE_DEPTH {
             let m = 0.5 * (a + b);
-            let pm = c.eval(m);
-            rec(c, a, pa, m, pm, tol, depth + 1, out);
-            rec(c, m, pm, b, pb, tol, depth + 1, out);
+            let (left, right) = piece.split(0.5);
+            rec(c, &left, a, m, tol, depth + 1, out);
+            rec(c, &right, m, b, tol, depth + 1, out);
         } else {
-            out.push(Sample { t: b, point: pb });
+            out.push(Sample {
+                t: b,
+                point: c.eval(b),
+            });
         }
     }
     let br = curve.breakpoints();
+    let pieces = curve.bezier_segments();
+    if pieces.len() + 1 != br.len() {
+        return Err(CurveError::InvalidOption {
+            option: "tolerance",
+            value: format!("{tolerance}"),
+            reason: "the curve's Bézier pieces do not match its breakpoints",
+        });
+    }
     let mut out = vec![Sample {
         t: br[0],
         point: curve.eval(br[0]),
     }];
-    for w in br.windows(2) {
-        let pa = out[out.len() - 1].point;
-        let pb = curve.eval(w[1]);
-        rec(curve, w[0], pa, w[1], pb, tolerance, 0, &mut out);
+    for (w, piece) in br.windows(2).zip(&pieces) {
+        rec(curve, piece, w[0], w[1], tolerance, 0, &mut out);
     }
     Ok(out)
 }
@@ -525,7 +541,8 @@ mod tests {
             s.iter().all(|q| q.point == DVec3::ONE && q.t.is_finite()),
             "{s:?}"
         );
-        assert_eq!(sample_by_tolerance(&c, 1e-3).unwrap().len(), 3);
+        // A point-curve is within any tolerance of its one chord: the two ends suffice.
+        assert_eq!(sample_by_tolerance(&c, 1e-3).unwrap().len(), 2);
         assert_eq!(nearest(&c, DVec3::ZERO).distance, 3f64.sqrt());
     }
 
