@@ -1,0 +1,412 @@
+//! The pipeline file's keys (`formats/pipeline.md`).
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use super::PipelineError;
+use crate::gis::StationOptions;
+
+/// A pipeline file (`formats/pipeline.md`). Unknown keys are errors.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct Config {
+    /// A name used in the GOCAD object names (default `georibbon`).
+    #[serde(default = "default_name")]
+    pub name: String,
+    /// Input files.
+    pub inputs: Inputs,
+    /// How traces are read.
+    #[serde(default)]
+    pub traces: TracesConfig,
+    /// How stations are read.
+    #[serde(default)]
+    pub stations: StationsConfig,
+    /// Draping options.
+    #[serde(default)]
+    pub drape: DrapeConfig,
+    /// Tying options.
+    pub tie: TieConfig,
+    /// Orientation interpolation options.
+    #[serde(default)]
+    pub orient: OrientConfig,
+    /// Ribbon options.
+    pub ribbon: RibbonConfig,
+    /// Outputs.
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+fn default_name() -> String {
+    "georibbon".into()
+}
+
+/// `[inputs]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct Inputs {
+    /// Polyline Shapefile of map traces.
+    pub traces: PathBuf,
+    /// Stations: a Point Shapefile (`.shp`) or a CSV file (`.csv`).
+    pub stations: PathBuf,
+    /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`).
+    pub dem: PathBuf,
+    /// Check that the traces' and stations' `.prj` name the DEM's CRS (default true).
+    /// georibbon does not reproject yet: data in different CRSs would be combined as if
+    /// they were the same. Set to false when the `.prj` files are known to be wrong.
+    #[serde(default = "default_true")]
+    pub crs_check: bool,
+}
+
+fn default_true() -> bool {
+    true
+}
+
+/// `[traces]`.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct TracesConfig {
+    /// The id field (detected when absent).
+    pub id_field: Option<String>,
+}
+
+/// `[stations]`: field names (each detected when absent).
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct StationsConfig {
+    /// Id field.
+    pub id_field: Option<String>,
+    /// Dip field.
+    pub dip_field: Option<String>,
+    /// Dip direction field.
+    pub dip_direction_field: Option<String>,
+    /// Strike field (right-hand rule), instead of a dip direction.
+    pub strike_field: Option<String>,
+    /// Overturned flag field.
+    pub overturned_field: Option<String>,
+    /// CSV x column.
+    pub x_field: Option<String>,
+    /// CSV y column.
+    pub y_field: Option<String>,
+}
+
+/// `[drape]`.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct DrapeConfig {
+    /// Densification spacing in metres (default: the DEM cell size).
+    pub spacing: Option<f64>,
+}
+
+/// `[tie]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct TieConfig {
+    /// Buffer distance in metres: stations farther from every trace are not used.
+    pub buffer: f64,
+    /// A station field naming the trace a station belongs to (a unit, a contact, a
+    /// fault name): when set, a station is tied only to traces whose `trace_field` (or,
+    /// without one, whose id) has the same value — so a bedding station beside a fault
+    /// is not tied to the fault.
+    pub station_field: Option<String>,
+    /// The trace field matched against `station_field` (default: the trace id).
+    pub trace_field: Option<String>,
+}
+
+/// `[orient]`.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct OrientConfig {
+    /// Knot sequence: `arc-length` (default) or `uniform`.
+    #[serde(default)]
+    pub knots: KnotsConfig,
+}
+
+/// Knot sequence names in the pipeline file.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum KnotsConfig {
+    /// Arc-length knots.
+    #[default]
+    ArcLength,
+    /// Uniform knots.
+    Uniform,
+}
+
+/// `[ribbon]`.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct RibbonConfig {
+    /// Down-dip width in metres.
+    pub width: f64,
+    /// Up-dip width in metres (default 0).
+    #[serde(default)]
+    pub up_width: f64,
+    /// Spacing of rows across the ribbon in metres (default 50).
+    #[serde(default = "default_row_spacing")]
+    pub row_spacing: f64,
+    /// Direction of the rows: `dip` (down the dip vector, the default) or
+    /// `across-trace` (perpendicular to the trace).
+    #[serde(default)]
+    pub sweep: SweepConfig,
+}
+
+/// Sweep names in the pipeline file.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+#[non_exhaustive]
+pub enum SweepConfig {
+    /// Down the dip vector.
+    #[default]
+    Dip,
+    /// Perpendicular to the trace.
+    AcrossTrace,
+}
+
+fn default_row_spacing() -> f64 {
+    50.0
+}
+
+/// `[output]`: file names inside `dir`; an empty name skips that output.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct OutputConfig {
+    /// Output folder (relative to the pipeline file), created if missing.
+    #[serde(default = "default_out_dir")]
+    pub dir: PathBuf,
+    /// VSet of the tied stations.
+    #[serde(default = "default_vs")]
+    pub stations: String,
+    /// PLine of the draped traces.
+    #[serde(default = "default_pl")]
+    pub traces: String,
+    /// TSurf of the ribbons (one object per ribbon).
+    #[serde(default = "default_ts")]
+    pub ribbons: String,
+}
+
+fn default_out_dir() -> PathBuf {
+    PathBuf::from("out")
+}
+fn default_vs() -> String {
+    "stations.vs".into()
+}
+fn default_pl() -> String {
+    "traces.pl".into()
+}
+fn default_ts() -> String {
+    "ribbons.ts".into()
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            dir: default_out_dir(),
+            stations: default_vs(),
+            traces: default_pl(),
+            ribbons: default_ts(),
+        }
+    }
+}
+
+impl Config {
+    /// A configuration with the given inputs, buffer and down-dip width, and defaults for
+    /// everything else (for callers that build it in code, like the CLI's `ribbon`).
+    pub fn new(traces: PathBuf, stations: PathBuf, dem: PathBuf, buffer: f64, width: f64) -> Self {
+        Self {
+            name: default_name(),
+            inputs: Inputs {
+                traces,
+                stations,
+                dem,
+                crs_check: true,
+            },
+            traces: TracesConfig::default(),
+            stations: StationsConfig::default(),
+            drape: DrapeConfig::default(),
+            tie: TieConfig {
+                buffer,
+                station_field: None,
+                trace_field: None,
+            },
+            orient: OrientConfig::default(),
+            ribbon: RibbonConfig {
+                width,
+                up_width: 0.0,
+                row_spacing: default_row_spacing(),
+                sweep: SweepConfig::default(),
+            },
+            output: OutputConfig::default(),
+        }
+    }
+
+    /// Check the values (distances positive and finite); `path` names the source.
+    pub fn check(&self, path: &Path) -> Result<(), PipelineError> {
+        self.validate(path)
+    }
+
+    /// Parse a pipeline file's text; `path` is used in messages.
+    pub fn from_toml(text: &str, path: &Path) -> Result<Self, PipelineError> {
+        let cfg: Config = toml::from_str(text).map_err(|e| PipelineError::Config {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        cfg.validate(path)?;
+        Ok(cfg)
+    }
+
+    /// Read and parse a pipeline file.
+    pub fn from_path(path: &Path) -> Result<Self, PipelineError> {
+        let text = std::fs::read_to_string(path).map_err(|source| PipelineError::ReadConfig {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml(&text, path)
+    }
+
+    fn validate(&self, path: &Path) -> Result<(), PipelineError> {
+        let bad = |key: &str, v: f64, why: &str| PipelineError::Config {
+            path: path.to_path_buf(),
+            message: format!("{key} = {v}: {why}"),
+        };
+        if !(self.tie.buffer.is_finite() && self.tie.buffer > 0.0) {
+            return Err(bad(
+                "tie.buffer",
+                self.tie.buffer,
+                "must be a distance > 0 metres",
+            ));
+        }
+        if !(self.ribbon.width.is_finite() && self.ribbon.width >= 0.0) {
+            return Err(bad(
+                "ribbon.width",
+                self.ribbon.width,
+                "must be a distance >= 0 metres",
+            ));
+        }
+        if !(self.ribbon.up_width.is_finite() && self.ribbon.up_width >= 0.0) {
+            return Err(bad(
+                "ribbon.up_width",
+                self.ribbon.up_width,
+                "must be a distance >= 0 metres",
+            ));
+        }
+        if self.ribbon.width + self.ribbon.up_width <= 0.0 {
+            return Err(bad(
+                "ribbon.width",
+                self.ribbon.width,
+                "the ribbon must have a width",
+            ));
+        }
+        if !(self.ribbon.row_spacing.is_finite() && self.ribbon.row_spacing > 0.0) {
+            return Err(bad(
+                "ribbon.row_spacing",
+                self.ribbon.row_spacing,
+                "must be a distance > 0 metres",
+            ));
+        }
+        if let Some(s) = self.drape.spacing {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(bad("drape.spacing", s, "must be a distance > 0 metres"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Make every relative path absolute against `base` (the pipeline file's folder).
+    pub fn resolve_paths(&mut self, base: &Path) {
+        let abs = |p: &mut PathBuf| {
+            if p.is_relative() {
+                *p = base.join(&*p);
+            }
+        };
+        abs(&mut self.inputs.traces);
+        abs(&mut self.inputs.stations);
+        abs(&mut self.inputs.dem);
+        abs(&mut self.output.dir);
+    }
+
+    pub(crate) fn station_options(&self) -> StationOptions {
+        let s = &self.stations;
+        let mut o = StationOptions::new();
+        let set = |o: StationOptions,
+                   f: &Option<String>,
+                   w: fn(StationOptions, String) -> StationOptions| match f {
+            Some(v) => w(o, v.clone()),
+            None => o,
+        };
+        o = set(o, &s.id_field, |o, v| o.with_id_field(v));
+        o = set(o, &s.dip_field, |o, v| o.with_dip_field(v));
+        o = set(o, &s.dip_direction_field, |o, v| {
+            o.with_dip_direction_field(v)
+        });
+        o = set(o, &s.strike_field, |o, v| o.with_strike_field(v));
+        o = set(o, &s.overturned_field, |o, v| o.with_overturned_field(v));
+        o = set(o, &s.x_field, |o, v| o.with_x_field(v));
+        o = set(o, &s.y_field, |o, v| o.with_y_field(v));
+        o
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const MINIMAL: &str = r#"
+[inputs]
+traces = "t.shp"
+stations = "s.csv"
+dem = "d.tif"
+[tie]
+buffer = 100.0
+[ribbon]
+width = 300.0
+"#;
+
+    #[test]
+    fn config_minimal_gets_defaults() {
+        let c = Config::from_toml(MINIMAL, Path::new("p.toml")).unwrap();
+        assert_eq!(c.ribbon.row_spacing, 50.0);
+        assert_eq!(c.output.ribbons, "ribbons.ts");
+        assert_eq!(c.orient.knots, KnotsConfig::ArcLength);
+    }
+
+    #[test]
+    fn config_unknown_key_is_named() {
+        let text = MINIMAL.replace("width = 300.0", "width = 300.0\nwidht = 3");
+        let e = Config::from_toml(&text, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("widht") && e.contains("p.toml"), "{e}");
+    }
+
+    #[test]
+    fn config_bad_values_are_named() {
+        for (from, to, key) in [
+            ("buffer = 100.0", "buffer = -1.0", "tie.buffer"),
+            ("width = 300.0", "width = nan", "ribbon.width"),
+            ("width = 300.0", "width = 0.0", "ribbon.width"),
+        ] {
+            let e = Config::from_toml(&MINIMAL.replace(from, to), Path::new("p.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key), "{to}: {e}");
+        }
+        let e = Config::from_toml(
+            &MINIMAL.replace("[tie]\nbuffer = 100.0\n", ""),
+            Path::new("p.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("tie"), "{e}");
+    }
+}

@@ -1,0 +1,166 @@
+//! The whole flow from one TOML file: read traces, stations and a DEM; drape; tie;
+//! orient; build ribbons; write GOCAD ASCII. The CLI's `run`, `drape` and `ribbon`
+//! subcommands are thin layers over this module.
+//!
+//! The keys of the pipeline file are specified in `formats/pipeline.md`. Paths in the
+//! file are relative to the file's own folder.
+//!
+//! Everything is computed in memory first; only when every stage has succeeded are the
+//! outputs written, each to a temporary file renamed into place, so a failed run leaves
+//! no output at all.
+//!
+//! The module is split by concern: `config` (the file's keys), `stages` (reading,
+//! draping, tying, orienting, building ribbons in memory) and `output` (GOCAD objects,
+//! writing, the report).
+
+use std::path::PathBuf;
+
+use crate::gis;
+use crate::gocad;
+
+mod config;
+mod output;
+mod stages;
+
+pub use config::{
+    Config, DrapeConfig, Inputs, KnotsConfig, OrientConfig, OutputConfig, RibbonConfig,
+    StationsConfig, SweepConfig, TieConfig, TracesConfig,
+};
+pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, Report};
+pub use stages::{
+    arc_lengths, build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, NoProgress,
+    Progress, TiedStation,
+};
+
+/// Errors of the pipeline, each naming the file and the feature, station or key.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PipelineError {
+    /// The pipeline file could not be read.
+    #[error("cannot read pipeline file {}: {source}", path.display())]
+    ReadConfig {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The pipeline file is not valid (unknown key, wrong type, missing key, bad value).
+    #[error("pipeline file {}: {message}", path.display())]
+    Config {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line and key.
+        message: String,
+    },
+    /// Reading an input failed.
+    #[error(transparent)]
+    Gis(#[from] gis::GisError),
+    /// A trace could not be draped on the DEM.
+    #[error("draping trace {trace:?} ({source_ref}) on the DEM {}: {source}", dem.display())]
+    Drape {
+        /// The trace id.
+        trace: String,
+        /// Where it was read from.
+        source_ref: String,
+        /// The DEM file.
+        dem: PathBuf,
+        /// What went wrong.
+        source: gis::DrapeError,
+    },
+    /// A station could not be draped.
+    #[error("station {station:?} ({source_ref}) at ({x}, {y}): {source}")]
+    StationDrape {
+        /// The station id.
+        station: String,
+        /// Where it was read from.
+        source_ref: String,
+        /// Easting.
+        x: f64,
+        /// Northing.
+        y: f64,
+        /// What went wrong.
+        source: gis::SampleError,
+    },
+    /// A station's orientation is invalid.
+    #[error("station {station:?} ({source_ref}): {source}")]
+    Station {
+        /// The station id.
+        station: String,
+        /// Where it was read from.
+        source_ref: String,
+        /// What went wrong.
+        source: crate::orient::OrientError,
+    },
+    /// Orientations could not be interpolated along a trace.
+    #[error("orienting trace {trace:?}: {source}")]
+    Orient {
+        /// The trace id.
+        trace: String,
+        /// What went wrong.
+        source: crate::orient::OrientError,
+    },
+    /// A ribbon could not be built.
+    #[error("ribbon of trace {trace:?}: {source}")]
+    Ribbon {
+        /// The trace id.
+        trace: String,
+        /// What went wrong.
+        source: crate::ribbon::RibbonError,
+    },
+    /// `[tie] station_field` / `trace_field` name a field a record lacks.
+    #[error("tying stations to traces: {0}")]
+    Tie(String),
+    /// Two inputs declare different CRSs.
+    #[error(
+        "{} is in {other} but the DEM {} is in {dem_crs}: georibbon does not reproject yet; \
+         reproject the data, or set inputs.crs_check = false if a .prj is wrong",
+        path.display(),
+        dem.display()
+    )]
+    CrsMismatch {
+        /// The input whose CRS differs.
+        path: PathBuf,
+        /// Its CRS.
+        other: String,
+        /// The DEM.
+        dem: PathBuf,
+        /// The DEM's CRS.
+        dem_crs: String,
+    },
+    /// No station was within the buffer of any trace.
+    #[error(
+        "none of the {stations} stations lies within {buffer} m of a trace: no ribbon can be \
+         built (raise tie.buffer, or check that traces and stations share a CRS)"
+    )]
+    NothingTied {
+        /// Stations read.
+        stations: usize,
+        /// The buffer.
+        buffer: f64,
+    },
+    /// An output path is one of the inputs.
+    #[error("output {} is also an input: refusing to overwrite it", path.display())]
+    OutputIsInput {
+        /// The path.
+        path: PathBuf,
+    },
+    /// Writing GOCAD failed.
+    #[error(transparent)]
+    Gocad(#[from] gocad::GocadError),
+    /// Writing an output file failed.
+    #[error("writing {}: {source}", path.display())]
+    Write {
+        /// The output file.
+        path: PathBuf,
+        /// What went wrong.
+        source: gocad::GocadError,
+    },
+    /// An I/O error on a named file.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+}

@@ -1,0 +1,201 @@
+//! From the model to GOCAD files, and the report of a run.
+
+use std::path::{Path, PathBuf};
+
+use glam::DVec3;
+
+use super::{build, Config, Model, PipelineError, Progress};
+use crate::gocad::{self, Object, PLine, TSurf, VSet};
+
+/// The GOCAD objects of a model: (stations VSet, traces PLine, ribbon TSurfs).
+pub fn to_gocad(model: &Model, name: &str) -> Result<(VSet, PLine, Vec<TSurf>), PipelineError> {
+    let mut vs = VSet::new(
+        &format!("{name}_stations"),
+        model.tied.iter().map(|t| t.position).collect(),
+    );
+    let dips = model.tied.iter().map(|t| t.orientation.dip_deg()).collect();
+    let azis = model
+        .tied
+        .iter()
+        .map(|t| t.orientation.dip_direction_deg())
+        .collect();
+    let pol = model
+        .tied
+        .iter()
+        .map(|t| {
+            if t.orientation.is_overturned() {
+                -1.0
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let offs = model.tied.iter().map(|t| t.offset).collect();
+    vs.add_property("dip", 1, dips)?;
+    vs.add_property("dip_azimuth", 1, azis)?;
+    vs.add_property("polarity", 1, pol)?;
+    vs.add_property("offset", 1, offs)?;
+    vs.crs = model.crs.clone();
+    let lines: Vec<Vec<DVec3>> = model.traces.iter().map(|t| t.points.clone()).collect();
+    let mut pl = PLine::from_polylines(&format!("{name}_traces"), &lines);
+    pl.crs = model.crs.clone();
+    let mut surfs = Vec::new();
+    for (ti, r) in &model.ribbons {
+        let mut ts = TSurf::from_triangles(
+            &format!("{}_ribbon", model.traces[*ti].trace.id),
+            r.points.clone(),
+            r.triangles.clone(),
+        );
+        let mut dip = Vec::with_capacity(r.points.len());
+        let mut azi = Vec::with_capacity(r.points.len());
+        let mut pol = Vec::with_capacity(r.points.len());
+        let mut off = Vec::with_capacity(r.points.len());
+        for o in &r.orientations {
+            for k in 0..r.rows {
+                dip.push(o.dip_deg());
+                azi.push(o.dip_direction_deg());
+                pol.push(if o.is_overturned() { -1.0 } else { 1.0 });
+                off.push(r.offsets[k]);
+            }
+        }
+        ts.add_property("dip", 1, dip)?;
+        ts.add_property("dip_azimuth", 1, azi)?;
+        ts.add_property("polarity", 1, pol)?;
+        ts.add_property("down_dip", 1, off)?;
+        ts.crs = model.crs.clone();
+        surfs.push(ts);
+    }
+    Ok((vs, pl, surfs))
+}
+
+/// What [`run`] wrote.
+#[derive(Debug, Clone)]
+pub struct Report {
+    /// Traces read and draped.
+    pub traces: usize,
+    /// Stations tied.
+    pub tied: usize,
+    /// Stations not tied.
+    pub untied: usize,
+    /// Ribbons built.
+    pub ribbons: usize,
+    /// Triangles in all ribbons.
+    pub triangles: usize,
+    /// Files written.
+    pub outputs: Vec<PathBuf>,
+    /// Notes for the user.
+    pub warnings: Vec<String>,
+}
+
+/// Run a pipeline file. `out_dir` overrides `output.dir`.
+pub fn run(
+    path: &Path,
+    out_dir: Option<&Path>,
+    progress: &mut dyn Progress,
+) -> Result<Report, PipelineError> {
+    let mut cfg = Config::from_path(path)?;
+    let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+    cfg.resolve_paths(if base.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        &base
+    });
+    if let Some(d) = out_dir {
+        cfg.output.dir = d.to_path_buf();
+    }
+    run_config(&cfg, progress)
+}
+
+/// Run a configuration whose paths are resolved, and write its outputs.
+pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, PipelineError> {
+    let model = build(cfg, progress)?;
+    let (vs, pl, surfs) = to_gocad(&model, &cfg.name)?;
+    let out = &cfg.output;
+    let inputs = [&cfg.inputs.traces, &cfg.inputs.stations, &cfg.inputs.dem];
+    let mut planned: Vec<(PathBuf, Vec<Object>)> = Vec::new();
+    if !out.stations.is_empty() {
+        planned.push((out.dir.join(&out.stations), vec![Object::VSet(vs)]));
+    }
+    if !out.traces.is_empty() {
+        planned.push((out.dir.join(&out.traces), vec![Object::PLine(pl)]));
+    }
+    if !out.ribbons.is_empty() {
+        planned.push((
+            out.dir.join(&out.ribbons),
+            surfs.into_iter().map(Object::TSurf).collect(),
+        ));
+    }
+    let outputs = write_outputs(planned, &inputs, progress)?;
+    Ok(Report::new(&model, outputs))
+}
+
+impl Report {
+    /// The report of a model whose outputs were written to `outputs`.
+    pub fn new(model: &Model, outputs: Vec<PathBuf>) -> Self {
+        Report {
+            traces: model.traces.len(),
+            tied: model.tied.len(),
+            untied: model.untied.len(),
+            ribbons: model.ribbons.len(),
+            triangles: model.ribbons.iter().map(|(_, r)| r.triangles.len()).sum(),
+            outputs,
+            warnings: model.warnings.clone(),
+        }
+    }
+}
+
+/// Write the planned GOCAD files (path, objects) after checking that none of them is one
+/// of the `inputs`, creating missing folders. All of them are staged in temporary files
+/// first and renamed into place together, so a failure leaves no output changed.
+/// Returns the paths written.
+pub fn write_outputs(
+    planned: Vec<(PathBuf, Vec<Object>)>,
+    inputs: &[&PathBuf],
+    progress: &mut dyn Progress,
+) -> Result<Vec<PathBuf>, PipelineError> {
+    for (p, _) in &planned {
+        check_not_input(p, inputs)?;
+        if p.is_dir() {
+            return Err(PipelineError::Io {
+                path: p.clone(),
+                source: std::io::Error::other("is a folder, not a file"),
+            });
+        }
+    }
+    progress.stage("writing GOCAD", planned.len() as u64);
+    let mut staged = crate::fsutil::StagedFiles::new();
+    for (p, objs) in &planned {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        staged
+            .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+            .map_err(|source| PipelineError::Write {
+                path: p.clone(),
+                source,
+            })?;
+        progress.advance(1);
+    }
+    staged.commit().map_err(|source| PipelineError::Io {
+        path: planned.first().map(|p| p.0.clone()).unwrap_or_default(),
+        source,
+    })
+}
+
+/// Refuse to write over an input file (same path after resolving links).
+pub fn check_not_input(out: &Path, inputs: &[&PathBuf]) -> Result<(), PipelineError> {
+    let canon = |p: &Path| std::fs::canonicalize(p).ok();
+    if let Some(o) = canon(out) {
+        for i in inputs {
+            if canon(i).as_deref() == Some(o.as_path()) {
+                return Err(PipelineError::OutputIsInput {
+                    path: out.to_path_buf(),
+                });
+            }
+        }
+    }
+    Ok(())
+}
