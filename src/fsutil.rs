@@ -35,6 +35,121 @@ where
     Ok(())
 }
 
+/// Size of the chunks a [`ChunkWriter`] hands to its writing thread.
+const CHUNK: usize = 1 << 20;
+
+/// The writer [`write_atomic_streamed`] gives its `fill` closure: bytes are gathered in
+/// 1 MiB chunks, and each full chunk is handed to a second thread that writes it to the
+/// file, so formatting and the kernel's copying overlap. Chunk buffers are recycled.
+#[derive(Debug)]
+pub struct ChunkWriter {
+    buf: Vec<u8>,
+    tx: Option<std::sync::mpsc::SyncSender<Vec<u8>>>,
+    spare: std::sync::mpsc::Receiver<Vec<u8>>,
+}
+
+impl ChunkWriter {
+    fn send(&mut self) -> io::Result<()> {
+        if self.buf.is_empty() {
+            return Ok(());
+        }
+        let next = self
+            .spare
+            .try_recv()
+            .map(|mut v| {
+                v.clear();
+                v
+            })
+            .unwrap_or_else(|_| Vec::with_capacity(CHUNK));
+        let full = std::mem::replace(&mut self.buf, next);
+        match &self.tx {
+            Some(tx) => tx
+                .send(full)
+                .map_err(|_| io::Error::other("the file-writing thread stopped")),
+            None => Err(io::Error::other("writer already finished")),
+        }
+    }
+
+    fn finish(&mut self) -> io::Result<()> {
+        let r = self.send();
+        self.tx = None;
+        r
+    }
+}
+
+impl Write for ChunkWriter {
+    fn write(&mut self, data: &[u8]) -> io::Result<usize> {
+        self.buf.extend_from_slice(data);
+        if self.buf.len() >= CHUNK {
+            self.send()?;
+        }
+        Ok(data.len())
+    }
+    fn write_all(&mut self, data: &[u8]) -> io::Result<()> {
+        self.write(data).map(|_| ())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Fill `file` through a [`ChunkWriter`] whose chunks a scoped thread writes.
+fn fill_streamed<E, F>(file: &mut std::fs::File, fill: F) -> Result<(), E>
+where
+    E: From<io::Error>,
+    F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
+{
+    std::thread::scope(|scope| {
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(4);
+        let (ret_tx, ret_rx) = std::sync::mpsc::channel::<Vec<u8>>();
+        let worker = scope.spawn(move || -> io::Result<()> {
+            for chunk in rx {
+                file.write_all(&chunk)?;
+                let _ = ret_tx.send(chunk);
+            }
+            file.flush()
+        });
+        let mut w = ChunkWriter {
+            buf: Vec::with_capacity(CHUNK),
+            tx: Some(tx),
+            spare: ret_rx,
+        };
+        let filled = fill(&mut w);
+        let sent = w.finish();
+        drop(w);
+        let written = worker
+            .join()
+            .unwrap_or_else(|_| Err(io::Error::other("the file-writing thread panicked")));
+        // The file's own error explains a failed send best; then the filler's.
+        written?;
+        filled?;
+        sent?;
+        Ok(())
+    })
+}
+
+/// Like [`write_atomic`], for writers that only need [`Write`] (not `Seek`) and produce
+/// much text: formatting runs on this thread while a second thread writes full 1 MiB
+/// chunks to the temporary file.
+pub fn write_atomic_streamed<E, F>(path: &Path, fill: F) -> Result<(), E>
+where
+    E: From<io::Error>,
+    F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
+{
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let mut tmp = tempfile::Builder::new()
+        .prefix(".georibbon-")
+        .suffix(".tmp")
+        .tempfile_in(dir)?;
+    fill_streamed(tmp.as_file_mut(), fill)?;
+    set_output_permissions(tmp.as_file(), path)?;
+    tmp.persist(path).map_err(|e| E::from(e.error))?;
+    Ok(())
+}
+
 /// Several outputs written as one: each is filled into a temporary file beside its
 /// destination, and only [`StagedFiles::commit`] renames them all into place, so a run
 /// that fails while writing its third file leaves neither a half-written file nor a mix
@@ -50,11 +165,11 @@ impl StagedFiles {
         Self::default()
     }
 
-    /// Fill a temporary file for `path` (see [`write_atomic`] for `fill`).
+    /// Fill a temporary file for `path` (see [`write_atomic_streamed`] for `fill`).
     pub fn stage<E, F>(&mut self, path: &Path, fill: F) -> Result<(), E>
     where
         E: From<io::Error>,
-        F: FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<(), E>,
+        F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
     {
         let dir = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
@@ -64,11 +179,7 @@ impl StagedFiles {
             .prefix(".georibbon-")
             .suffix(".tmp")
             .tempfile_in(dir)?;
-        {
-            let mut w = BufWriter::with_capacity(1 << 20, &mut tmp);
-            fill(&mut w)?;
-            w.flush()?;
-        }
+        fill_streamed(tmp.as_file_mut(), fill)?;
         set_output_permissions(tmp.as_file(), path)?;
         self.staged.push((path.to_path_buf(), tmp));
         Ok(())
@@ -121,6 +232,34 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"old");
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(names.len(), 1, "temporary file left behind: {names:?}");
+    }
+
+    #[test]
+    fn write_atomic_streamed_writes_everything_in_order() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("big.txt");
+        // Several chunks and a ragged end, written in odd-sized pieces.
+        let want: Vec<u8> = (0..(3 * CHUNK + 12_345)).map(|i| (i % 251) as u8).collect();
+        write_atomic_streamed::<io::Error, _>(&p, |w| {
+            for piece in want.chunks(7_777) {
+                w.write_all(piece)?;
+            }
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(std::fs::read(&p).unwrap(), want);
+        // A failing filler leaves nothing.
+        let q = dir.path().join("failed.txt");
+        let r = write_atomic_streamed::<io::Error, _>(&q, |w| {
+            w.write_all(&want)?;
+            Err(io::Error::other("boom"))
+        });
+        assert!(r.is_err() && !q.exists());
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            1,
+            "temporary file left"
+        );
     }
 
     #[test]

@@ -90,7 +90,7 @@ pub fn write_path(path: &Path, objects: &[Object]) -> Result<(), ExportError> {
     let format = Format::from_path(path).ok_or_else(|| ExportError::UnknownFormat {
         path: path.display().to_string(),
     })?;
-    crate::fsutil::write_atomic(path, |w| write(w, objects, format))
+    crate::fsutil::write_atomic_streamed(path, |w| write(w, objects, format))
 }
 
 fn num(v: f64, out: &mut Vec<u8>) {

@@ -117,7 +117,7 @@ pub fn write<W: Write>(w: &mut W, objects: &[Object]) -> Result<(), GocadError> 
 
 /// Write `objects` to `path` atomically (temporary file + rename).
 pub fn write_path(path: &Path, objects: &[Object]) -> Result<(), GocadError> {
-    crate::fsutil::write_atomic(path, |w| write(w, objects))
+    crate::fsutil::write_atomic_streamed(path, |w| write(w, objects))
 }
 
 fn invalid(o: &Object, message: String) -> GocadError {
