@@ -4,8 +4,8 @@
 
 use glam::DVec3;
 
-use super::pieces::{Lin, Pieces};
-use super::{check_finite, check_params, CurveError, Nurbs, ParamCurve, RationalBezier};
+use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Lin, Pieces};
+use super::{check_finite, check_params, CurveError, Nurbs};
 
 /// End conditions of an open C2 spline (both ends use the same kind).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -328,38 +328,7 @@ impl C2Spline {
         })
     }
 
-    /// The point at `t` (extrapolating beyond an open curve's ends, wrapping a closed
-    /// one).
-    pub fn eval(&self, t: f64) -> DVec3 {
-        self.pieces.eval(t)
-    }
-
-    /// Evaluate at many parameters; O(1) per value when `ts` is sorted (a cursor walks
-    /// the spans), O(log n) otherwise.
-    pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
-        self.pieces.eval_many(ts)
-    }
-
-    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
-    /// the page faults of a fresh output buffer in repeated evaluations).
-    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
-        self.pieces.eval_many_into(ts, out)
-    }
-
-    /// The `order`-th derivative at `t` (zero for order > 3).
-    pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        self.pieces.derivative(t, order)
-    }
-
-    /// The domain `(first knot, last knot)`.
-    pub fn domain(&self) -> (f64, f64) {
-        self.pieces.domain()
-    }
-
-    /// The knots (one per node, plus the closing one for a closed curve).
-    pub fn knots(&self) -> &[f64] {
-        &self.pieces.knots
-    }
+    pieces_curve_methods!(pieces);
 
     /// The interpolated nodes.
     pub fn nodes(&self) -> &[DVec3] {
@@ -371,30 +340,11 @@ impl C2Spline {
         }
     }
 
-    /// Whether the spline is closed (periodic).
-    pub fn is_closed(&self) -> bool {
-        self.closed
-    }
-
-    /// The cubic Bézier control points of every span.
-    pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.spans())
-            .map(|i| self.pieces.bezier(i))
-            .collect()
-    }
-
     /// The exact NURBS: degree 3, knots `t_0^4, t_1, ..., t_{n-1}, t_n^4` (simple
     /// interior knots: the representation itself is C2), `n + 3` control points, unit
     /// weights.
     pub fn to_nurbs(&self) -> Nurbs {
-        cubic_c2_to_nurbs(
-            &self.pieces.knots,
-            &self
-                .bezier_points()
-                .iter()
-                .map(|b| b.map(|p| p.extend(1.0)))
-                .collect::<Vec<_>>(),
-        )
+        cubic_c2_to_nurbs(&self.pieces.knots, &self.pieces.bezier_hom())
     }
 }
 
@@ -420,36 +370,7 @@ pub(crate) fn cubic_c2_to_nurbs(knots: &[f64], bez: &[[glam::DVec4; 4]]) -> Nurb
     Nurbs::from_parts_unchecked(3, k, ctrl)
 }
 
-impl ParamCurve for C2Spline {
-    fn domain(&self) -> (f64, f64) {
-        C2Spline::domain(self)
-    }
-    fn eval(&self, t: f64) -> DVec3 {
-        C2Spline::eval(self, t)
-    }
-    fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        C2Spline::derivative(self, t, order)
-    }
-    fn breakpoints(&self) -> Vec<f64> {
-        self.pieces.knots.clone()
-    }
-    fn is_closed(&self) -> bool {
-        self.closed
-    }
-    fn bezier_segments(&self) -> Vec<RationalBezier> {
-        self.bezier_points()
-            .iter()
-            .map(|b| {
-                RationalBezier::from_homogeneous_unchecked(
-                    b.iter().map(|p| p.extend(1.0)).collect(),
-                )
-            })
-            .collect()
-    }
-    fn to_nurbs(&self) -> Nurbs {
-        C2Spline::to_nurbs(self)
-    }
-}
+impl_param_curve_for_pieces!(C2Spline, pieces);
 
 #[cfg(test)]
 mod tests {

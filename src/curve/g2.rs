@@ -3,8 +3,9 @@
 use glam::DVec3;
 
 use super::c2::{cubic_c2_to_nurbs, open_slopes, periodic_slopes, EndCondition};
-use super::pieces::Pieces;
-use super::{check_finite, check_params, CurveError, Nurbs, ParamCurve, RationalBezier};
+use super::hermite::cubic_c1_to_nurbs;
+use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Pieces};
+use super::{check_finite, check_params, CurveError, Nurbs};
 
 /// A ν-spline (Nielson 1974): piecewise cubic through the nodes, C1, with the second
 /// derivative allowed to jump along the tangent, `P''(t_i+) - P''(t_i-) = ν_i P'(t_i)`.
@@ -115,32 +116,8 @@ impl G2Spline {
         })
     }
 
-    /// The point at `t`.
-    pub fn eval(&self, t: f64) -> DVec3 {
-        self.pieces.eval(t)
-    }
-    /// Evaluate at many parameters.
-    pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
-        self.pieces.eval_many(ts)
-    }
+    pieces_curve_methods!(pieces);
 
-    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
-    /// the page faults of a fresh output buffer in repeated evaluations).
-    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
-        self.pieces.eval_many_into(ts, out)
-    }
-    /// The `order`-th derivative (right-sided at a node).
-    pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        self.pieces.derivative(t, order)
-    }
-    /// The domain.
-    pub fn domain(&self) -> (f64, f64) {
-        self.pieces.domain()
-    }
-    /// The knots.
-    pub fn knots(&self) -> &[f64] {
-        &self.pieces.knots
-    }
     /// The nodes.
     pub fn nodes(&self) -> &[DVec3] {
         &self.nodes
@@ -149,76 +126,17 @@ impl G2Spline {
     pub fn tensions(&self) -> &[f64] {
         &self.tensions
     }
-    /// Whether the curve is closed.
-    pub fn is_closed(&self) -> bool {
-        self.closed
-    }
-    /// The cubic Bézier control points of every span.
-    pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.spans())
-            .map(|i| self.pieces.bezier(i))
-            .collect()
-    }
     /// The exact NURBS: degree 3 with double interior knots (the curve is C1 in its
     /// parameter, G2 geometrically; simple knots where the tension is 0 would also do).
     pub fn to_nurbs(&self) -> Nurbs {
-        let bez = self.bezier_points();
         if self.tensions.iter().all(|&v| v == 0.0) {
-            return cubic_c2_to_nurbs(
-                &self.pieces.knots,
-                &bez.iter()
-                    .map(|b| b.map(|p| p.extend(1.0)))
-                    .collect::<Vec<_>>(),
-            );
+            return cubic_c2_to_nurbs(&self.pieces.knots, &self.pieces.bezier_hom());
         }
-        let k = &self.pieces.knots;
-        let mut knots = vec![k[0]; 4];
-        let mut ctrl = vec![
-            bez[0][0].extend(1.0),
-            bez[0][1].extend(1.0),
-            bez[0][2].extend(1.0),
-        ];
-        for i in 1..bez.len() {
-            knots.extend([k[i], k[i]]);
-            ctrl.push(bez[i][1].extend(1.0));
-            ctrl.push(bez[i][2].extend(1.0));
-        }
-        ctrl.push(bez[bez.len() - 1][3].extend(1.0));
-        knots.extend([k[k.len() - 1]; 4]);
-        Nurbs::from_parts_unchecked(3, knots, ctrl)
+        cubic_c1_to_nurbs(&self.pieces.knots, &self.bezier_points(), |_| false)
     }
 }
 
-impl ParamCurve for G2Spline {
-    fn domain(&self) -> (f64, f64) {
-        G2Spline::domain(self)
-    }
-    fn eval(&self, t: f64) -> DVec3 {
-        G2Spline::eval(self, t)
-    }
-    fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        G2Spline::derivative(self, t, order)
-    }
-    fn breakpoints(&self) -> Vec<f64> {
-        self.pieces.knots.clone()
-    }
-    fn is_closed(&self) -> bool {
-        self.closed
-    }
-    fn bezier_segments(&self) -> Vec<RationalBezier> {
-        self.bezier_points()
-            .iter()
-            .map(|b| {
-                RationalBezier::from_homogeneous_unchecked(
-                    b.iter().map(|p| p.extend(1.0)).collect(),
-                )
-            })
-            .collect()
-    }
-    fn to_nurbs(&self) -> Nurbs {
-        G2Spline::to_nurbs(self)
-    }
-}
+impl_param_curve_for_pieces!(G2Spline, pieces);
 
 #[cfg(test)]
 mod tests {

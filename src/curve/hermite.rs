@@ -3,8 +3,8 @@
 
 use glam::DVec3;
 
-use super::pieces::Pieces;
-use super::{check_finite, check_params, CurveError, Nurbs, ParamCurve, RationalBezier};
+use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Pieces};
+use super::{check_finite, check_params, CurveError, Nurbs};
 
 /// How the tangent at each node is estimated from its neighbours. With uniform knots
 /// Bessel, Catmull–Rom and FMILL coincide; with chord-based knots they differ.
@@ -286,32 +286,8 @@ impl C1Spline {
         })
     }
 
-    /// The point at `t`.
-    pub fn eval(&self, t: f64) -> DVec3 {
-        self.pieces.eval(t)
-    }
-    /// Evaluate at many parameters (a cursor walks the spans).
-    pub fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
-        self.pieces.eval_many(ts)
-    }
+    pieces_curve_methods!(pieces);
 
-    /// As `eval_many`, into `out` (cleared first; its capacity is reused, which saves
-    /// the page faults of a fresh output buffer in repeated evaluations).
-    pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<DVec3>) {
-        self.pieces.eval_many_into(ts, out)
-    }
-    /// The `order`-th derivative at `t` (right-sided at a node).
-    pub fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        self.pieces.derivative(t, order)
-    }
-    /// The domain.
-    pub fn domain(&self) -> (f64, f64) {
-        self.pieces.domain()
-    }
-    /// The knots.
-    pub fn knots(&self) -> &[f64] {
-        &self.pieces.knots
-    }
     /// The nodes.
     pub fn nodes(&self) -> &[DVec3] {
         &self.nodes
@@ -324,40 +300,41 @@ impl C1Spline {
     pub fn out_tangents(&self) -> &[DVec3] {
         &self.out_tan
     }
-    /// Whether the curve is closed.
-    pub fn is_closed(&self) -> bool {
-        self.closed
-    }
-    /// The cubic Bézier control points of every span.
-    pub fn bezier_points(&self) -> Vec<[DVec3; 4]> {
-        (0..self.pieces.spans())
-            .map(|i| self.pieces.bezier(i))
-            .collect()
-    }
     /// The exact NURBS: degree 3, double interior knots where the curve is C1, triple
     /// ones at corners (continuity != 0).
     pub fn to_nurbs(&self) -> Nurbs {
-        let bez = self.bezier_points();
-        let k = &self.pieces.knots;
-        let mut knots = vec![k[0]; 4];
-        let mut ctrl = vec![
-            bez[0][0].extend(1.0),
-            bez[0][1].extend(1.0),
-            bez[0][2].extend(1.0),
-        ];
-        for i in 1..bez.len() {
-            let smooth = self.in_tan[i] == self.out_tan[i];
-            knots.extend(std::iter::repeat_n(k[i], if smooth { 2 } else { 3 }));
-            if !smooth {
-                ctrl.push(bez[i][0].extend(1.0));
-            }
-            ctrl.push(bez[i][1].extend(1.0));
-            ctrl.push(bez[i][2].extend(1.0));
-        }
-        ctrl.push(bez[bez.len() - 1][3].extend(1.0));
-        knots.extend(std::iter::repeat_n(k[k.len() - 1], 4));
-        Nurbs::from_parts_unchecked(3, knots, ctrl)
+        cubic_c1_to_nurbs(&self.pieces.knots, &self.bezier_points(), |i| {
+            self.in_tan[i] != self.out_tan[i]
+        })
     }
+}
+
+/// The exact NURBS of a C1 piecewise cubic from its Bézier points: degree 3, double
+/// interior knots, triple ones (the junction point becomes a control point too) at the
+/// nodes `i` where `corner(i)` says the tangent jumps.
+pub(crate) fn cubic_c1_to_nurbs(
+    k: &[f64],
+    bez: &[[DVec3; 4]],
+    corner: impl Fn(usize) -> bool,
+) -> Nurbs {
+    let mut knots = vec![k[0]; 4];
+    let mut ctrl = vec![
+        bez[0][0].extend(1.0),
+        bez[0][1].extend(1.0),
+        bez[0][2].extend(1.0),
+    ];
+    for i in 1..bez.len() {
+        let smooth = !corner(i);
+        knots.extend(std::iter::repeat_n(k[i], if smooth { 2 } else { 3 }));
+        if !smooth {
+            ctrl.push(bez[i][0].extend(1.0));
+        }
+        ctrl.push(bez[i][1].extend(1.0));
+        ctrl.push(bez[i][2].extend(1.0));
+    }
+    ctrl.push(bez[bez.len() - 1][3].extend(1.0));
+    knots.extend(std::iter::repeat_n(k[k.len() - 1], 4));
+    Nurbs::from_parts_unchecked(3, knots, ctrl)
 }
 
 /// Base tangent estimates at every node (n values).
@@ -454,36 +431,7 @@ fn tangents(
     out
 }
 
-impl ParamCurve for C1Spline {
-    fn domain(&self) -> (f64, f64) {
-        C1Spline::domain(self)
-    }
-    fn eval(&self, t: f64) -> DVec3 {
-        C1Spline::eval(self, t)
-    }
-    fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        C1Spline::derivative(self, t, order)
-    }
-    fn breakpoints(&self) -> Vec<f64> {
-        self.pieces.knots.clone()
-    }
-    fn is_closed(&self) -> bool {
-        self.closed
-    }
-    fn bezier_segments(&self) -> Vec<RationalBezier> {
-        self.bezier_points()
-            .iter()
-            .map(|b| {
-                RationalBezier::from_homogeneous_unchecked(
-                    b.iter().map(|p| p.extend(1.0)).collect(),
-                )
-            })
-            .collect()
-    }
-    fn to_nurbs(&self) -> Nurbs {
-        C1Spline::to_nurbs(self)
-    }
-}
+impl_param_curve_for_pieces!(C1Spline, pieces);
 
 #[cfg(test)]
 mod tests {

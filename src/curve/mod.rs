@@ -241,6 +241,32 @@ pub(crate) fn check_finite(points: &[DVec3]) -> Result<(), CurveError> {
     Ok(())
 }
 
+/// The homogeneous points `(w P, w)` of `points` with `weights` (one per point, each
+/// finite and > 0). `what` names the weights in a length-mismatch error.
+pub(crate) fn homogenize(
+    points: &[DVec3],
+    weights: &[f64],
+    what: &'static str,
+) -> Result<Vec<glam::DVec4>, CurveError> {
+    if weights.len() != points.len() {
+        return Err(CurveError::LengthMismatch {
+            what,
+            expected: points.len(),
+            got: weights.len(),
+        });
+    }
+    for (index, &w) in weights.iter().enumerate() {
+        if !(w > 0.0 && w.is_finite()) {
+            return Err(CurveError::NonPositiveWeight { index, weight: w });
+        }
+    }
+    Ok(points
+        .iter()
+        .zip(weights)
+        .map(|(p, &w)| (*p * w).extend(w))
+        .collect())
+}
+
 /// Check nodes are finite, at least `needed`, and no two consecutive ones coincide.
 pub(crate) fn check_nodes(
     points: &[DVec3],

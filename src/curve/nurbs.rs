@@ -107,23 +107,7 @@ impl Nurbs {
         points: &[DVec3],
         weights: &[f64],
     ) -> Result<Self, CurveError> {
-        if points.len() != weights.len() {
-            return Err(CurveError::LengthMismatch {
-                what: "weights, one per control point",
-                expected: points.len(),
-                got: weights.len(),
-            });
-        }
-        for (index, &w) in weights.iter().enumerate() {
-            if !(w > 0.0 && w.is_finite()) {
-                return Err(CurveError::NonPositiveWeight { index, weight: w });
-            }
-        }
-        let hom = points
-            .iter()
-            .zip(weights)
-            .map(|(p, &w)| (*p * w).extend(w))
-            .collect();
+        let hom = super::homogenize(points, weights, "weights, one per control point")?;
         Self::try_new(degree, knots, hom)
     }
 

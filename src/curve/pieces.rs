@@ -5,6 +5,8 @@ use std::ops::{Add, Mul, Neg, Sub};
 
 use glam::{DVec3, DVec4};
 
+use super::RationalBezier;
+
 /// A vector space over f64 (what the spline solvers need).
 pub(crate) trait Lin:
     Copy
@@ -19,6 +21,26 @@ pub(crate) trait Lin:
 impl Lin for f64 {}
 impl Lin for DVec3 {}
 impl Lin for DVec4 {}
+
+/// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
+/// homogeneous ones are already there.
+pub(crate) trait Homogeneous: Lin {
+    fn hom(self) -> DVec4;
+}
+
+impl Homogeneous for DVec3 {
+    #[inline]
+    fn hom(self) -> DVec4 {
+        self.extend(1.0)
+    }
+}
+
+impl Homogeneous for DVec4 {
+    #[inline]
+    fn hom(self) -> DVec4 {
+        self
+    }
+}
 
 /// Index `i` with `knots[i] <= t < knots[i+1]`, clamped to `0..=knots.len()-2`, found by
 /// exponential search from `hint` (O(log distance)).
@@ -194,6 +216,11 @@ impl<V: Lin> Pieces<V> {
         ]
     }
 
+    /// The cubic Bézier control points of every span.
+    pub fn bezier_all(&self) -> Vec<[V; 4]> {
+        (0..self.spans()).map(|i| self.bezier(i)).collect()
+    }
+
     /// Power-form coefficients of span `i` in `s = t - knots[i]`:
     /// `p = c0 + s (c1 + s (c2 + s c3))`, computed from differences only (`d = (p1 -
     /// p0)/h`), so large coordinate offsets (UTM) cost no precision. This is SciPy's
@@ -319,6 +346,105 @@ impl<V: Lin> Pieces<V> {
         }
     }
 }
+
+impl<V: Homogeneous> Pieces<V> {
+    /// The homogeneous cubic Bézier control points of every span.
+    pub fn bezier_hom(&self) -> Vec<[DVec4; 4]> {
+        (0..self.spans())
+            .map(|i| self.bezier(i).map(V::hom))
+            .collect()
+    }
+
+    /// Every span as a rational Bézier piece on its own [0, 1].
+    pub fn rational_segments(&self) -> Vec<RationalBezier> {
+        (0..self.spans())
+            .map(|i| {
+                RationalBezier::from_homogeneous_unchecked(self.bezier(i).map(V::hom).to_vec())
+            })
+            .collect()
+    }
+}
+
+/// The inherent evaluation methods of a spline of 3D points stored as `Pieces<DVec3>` in
+/// field `$pieces` with a `closed` flag (C1, C2 and G2 splines).
+macro_rules! pieces_curve_methods {
+    ($pieces:ident) => {
+        /// The point at `t` (extrapolating beyond an open curve's ends, wrapping a
+        /// closed one).
+        pub fn eval(&self, t: f64) -> ::glam::DVec3 {
+            self.$pieces.eval(t)
+        }
+
+        /// Evaluate at many parameters; O(1) per value when `ts` is sorted (a cursor
+        /// walks the spans), O(log n) otherwise.
+        pub fn eval_many(&self, ts: &[f64]) -> Vec<::glam::DVec3> {
+            self.$pieces.eval_many(ts)
+        }
+
+        /// As `eval_many`, into `out` (cleared first; its capacity is reused, which
+        /// saves the page faults of a fresh output buffer in repeated evaluations).
+        pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<::glam::DVec3>) {
+            self.$pieces.eval_many_into(ts, out)
+        }
+
+        /// The `order`-th derivative at `t` (right-sided at a node; zero for order > 3).
+        pub fn derivative(&self, t: f64, order: usize) -> ::glam::DVec3 {
+            self.$pieces.derivative(t, order)
+        }
+
+        /// The domain `(first knot, last knot)`.
+        pub fn domain(&self) -> (f64, f64) {
+            self.$pieces.domain()
+        }
+
+        /// The knots (one per node, plus the closing one for a closed curve).
+        pub fn knots(&self) -> &[f64] {
+            &self.$pieces.knots
+        }
+
+        /// Whether the curve is closed (periodic).
+        pub fn is_closed(&self) -> bool {
+            self.closed
+        }
+
+        /// The cubic Bézier control points of every span.
+        pub fn bezier_points(&self) -> Vec<[::glam::DVec3; 4]> {
+            self.$pieces.bezier_all()
+        }
+    };
+}
+pub(crate) use pieces_curve_methods;
+
+/// `ParamCurve` for a spline type with inherent `domain`, `eval`, `derivative` and
+/// `to_nurbs`, a `Pieces` field `$pieces` and a `closed` flag.
+macro_rules! impl_param_curve_for_pieces {
+    ($ty:ty, $pieces:ident) => {
+        impl $crate::curve::ParamCurve for $ty {
+            fn domain(&self) -> (f64, f64) {
+                <$ty>::domain(self)
+            }
+            fn eval(&self, t: f64) -> ::glam::DVec3 {
+                <$ty>::eval(self, t)
+            }
+            fn derivative(&self, t: f64, order: usize) -> ::glam::DVec3 {
+                <$ty>::derivative(self, t, order)
+            }
+            fn breakpoints(&self) -> Vec<f64> {
+                self.$pieces.knots.clone()
+            }
+            fn is_closed(&self) -> bool {
+                self.closed
+            }
+            fn bezier_segments(&self) -> Vec<$crate::curve::RationalBezier> {
+                self.$pieces.rational_segments()
+            }
+            fn to_nurbs(&self) -> $crate::curve::Nurbs {
+                <$ty>::to_nurbs(self)
+            }
+        }
+    };
+}
+pub(crate) use impl_param_curve_for_pieces;
 
 #[cfg(test)]
 mod tests {

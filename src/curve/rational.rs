@@ -38,23 +38,7 @@ impl RationalBezier {
             });
         }
         super::check_finite(points)?;
-        if weights.len() != points.len() {
-            return Err(CurveError::LengthMismatch {
-                what: "weights, one per control point",
-                expected: points.len(),
-                got: weights.len(),
-            });
-        }
-        for (index, &w) in weights.iter().enumerate() {
-            if !(w > 0.0 && w.is_finite()) {
-                return Err(CurveError::NonPositiveWeight { index, weight: w });
-            }
-        }
-        let hom = points
-            .iter()
-            .zip(weights)
-            .map(|(p, &w)| (*p * w).extend(w))
-            .collect();
+        let hom = super::homogenize(points, weights, "weights, one per control point")?;
         Self::from_homogeneous(hom)
     }
 

@@ -3,9 +3,9 @@
 use glam::{DVec3, DVec4};
 
 use super::c2::{cubic_c2_to_nurbs, open_slopes, periodic_slopes, End, EndCondition};
-use super::pieces::Pieces;
+use super::pieces::{impl_param_curve_for_pieces, Pieces};
 use super::rational::{check_weight_function, project_derivs};
-use super::{check_finite, check_params, CurveError, Nurbs, ParamCurve, RationalBezier};
+use super::{check_finite, check_params, CurveError, Nurbs};
 
 /// A rational C2 cubic interpolating spline: the homogeneous nodes `(w_i P_i, w_i)` run
 /// through the C2 routine (same knots, same end conditions) and the result is projected
@@ -175,56 +175,15 @@ impl RationalC2Spline {
     }
     /// The exact NURBS: degree 3, simple interior knots, rational control points.
     pub fn to_nurbs(&self) -> Nurbs {
-        let bez: Vec<[DVec4; 4]> = (0..self.hom.spans()).map(|i| self.hom.bezier(i)).collect();
-        cubic_c2_to_nurbs(&self.hom.knots, &bez)
+        cubic_c2_to_nurbs(&self.hom.knots, &self.hom.bezier_hom())
     }
 }
 
 fn homogeneous(points: &[DVec3], weights: &[f64]) -> Result<Vec<DVec4>, CurveError> {
-    if weights.len() != points.len() {
-        return Err(CurveError::LengthMismatch {
-            what: "weights, one per node",
-            expected: points.len(),
-            got: weights.len(),
-        });
-    }
-    for (index, &w) in weights.iter().enumerate() {
-        if !(w > 0.0 && w.is_finite()) {
-            return Err(CurveError::NonPositiveWeight { index, weight: w });
-        }
-    }
-    Ok(points
-        .iter()
-        .zip(weights)
-        .map(|(p, &w)| (*p * w).extend(w))
-        .collect())
+    super::homogenize(points, weights, "weights, one per node")
 }
 
-impl ParamCurve for RationalC2Spline {
-    fn domain(&self) -> (f64, f64) {
-        RationalC2Spline::domain(self)
-    }
-    fn eval(&self, t: f64) -> DVec3 {
-        RationalC2Spline::eval(self, t)
-    }
-    fn derivative(&self, t: f64, order: usize) -> DVec3 {
-        RationalC2Spline::derivative(self, t, order)
-    }
-    fn breakpoints(&self) -> Vec<f64> {
-        self.hom.knots.clone()
-    }
-    fn is_closed(&self) -> bool {
-        self.closed
-    }
-    fn bezier_segments(&self) -> Vec<RationalBezier> {
-        (0..self.hom.spans())
-            .map(|i| RationalBezier::from_homogeneous_unchecked(self.hom.bezier(i).to_vec()))
-            .collect()
-    }
-    fn to_nurbs(&self) -> Nurbs {
-        RationalC2Spline::to_nurbs(self)
-    }
-}
+impl_param_curve_for_pieces!(RationalC2Spline, hom);
 
 #[cfg(test)]
 mod tests {

@@ -32,6 +32,17 @@ pub struct Nearest {
     pub distance: f64,
 }
 
+fn check_count(count: usize) -> Result<(), CurveError> {
+    if count < 2 {
+        return Err(CurveError::InvalidOption {
+            option: "sample count",
+            value: count.to_string(),
+            reason: "must be at least 2",
+        });
+    }
+    Ok(())
+}
+
 fn check_positive(option: &'static str, v: f64) -> Result<(), CurveError> {
     if v > 0.0 && v.is_finite() {
         Ok(())
@@ -53,13 +64,7 @@ pub fn sample_by_count<C: ParamCurve + ?Sized>(
     curve: &C,
     count: usize,
 ) -> Result<Vec<Sample>, CurveError> {
-    if count < 2 {
-        return Err(CurveError::InvalidOption {
-            option: "sample count",
-            value: count.to_string(),
-            reason: "must be at least 2",
-        });
-    }
+    check_count(count)?;
     let (a, b) = curve.domain();
     Ok((0..count)
         .map(|k| {
@@ -200,13 +205,7 @@ pub fn sample_by_arc_length<C: ParamCurve + ?Sized>(
     count: usize,
     accuracy: f64,
 ) -> Result<Vec<Sample>, CurveError> {
-    if count < 2 {
-        return Err(CurveError::InvalidOption {
-            option: "sample count",
-            value: count.to_string(),
-            reason: "must be at least 2",
-        });
-    }
+    check_count(count)?;
     check_positive("arc-length accuracy", accuracy)?;
     let br = curve.breakpoints();
     let cum = cumulative(curve, &br, accuracy * 0.25);
