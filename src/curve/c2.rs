@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Lin, Pieces};
-use super::{check_finite, check_params, CurveError, Nurbs};
+use super::{check_spline_input, CurveError, Nurbs};
 
 /// End conditions of an open C2 spline (both ends use the same kind).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -282,15 +282,7 @@ impl C2Spline {
         points: &[DVec3],
         ends: EndCondition,
     ) -> Result<C2Spline, CurveError> {
-        if points.len() < 2 {
-            return Err(CurveError::TooFewNodes {
-                kind: "C2 spline",
-                needed: 2,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(params, points.len(), "parameters, one per node")?;
+        check_spline_input("C2 spline", params, points, false)?;
         ends.check()?;
         let (s, e) = ends.ends();
         let m = open_slopes(params, points, s, e, None);
@@ -308,19 +300,7 @@ impl C2Spline {
     /// # Errors
     /// [`CurveError::TooFewNodes`] (< 3), [`CurveError::NonFiniteNode`], bad `params`.
     pub fn interpolate_closed(params: &[f64], points: &[DVec3]) -> Result<C2Spline, CurveError> {
-        if points.len() < 3 {
-            return Err(CurveError::TooFewNodes {
-                kind: "closed C2 spline",
-                needed: 3,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(
-            params,
-            points.len() + 1,
-            "parameters, one per node plus the closing one",
-        )?;
+        check_spline_input("closed C2 spline", params, points, true)?;
         let m = periodic_slopes(params, points, None);
         Ok(C2Spline {
             pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, true),

@@ -5,7 +5,7 @@ use glam::DVec3;
 use super::c2::{cubic_c2_to_nurbs, open_slopes, periodic_slopes, EndCondition};
 use super::hermite::cubic_c1_to_nurbs;
 use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Pieces};
-use super::{check_finite, check_params, CurveError, Nurbs};
+use super::{check_spline_input, CurveError, Nurbs};
 
 /// A ν-spline (Nielson 1974): piecewise cubic through the nodes, C1, with the second
 /// derivative allowed to jump along the tangent, `P''(t_i+) - P''(t_i-) = ν_i P'(t_i)`.
@@ -63,15 +63,7 @@ impl G2Spline {
         tensions: &[f64],
         ends: EndCondition,
     ) -> Result<Self, CurveError> {
-        if points.len() < 2 {
-            return Err(CurveError::TooFewNodes {
-                kind: "G2 spline",
-                needed: 2,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(params, points.len(), "parameters, one per node")?;
+        check_spline_input("G2 spline", params, points, false)?;
         check_tensions(points.len(), tensions)?;
         ends.check()?;
         let (s, e) = ends.ends();
@@ -93,19 +85,7 @@ impl G2Spline {
         points: &[DVec3],
         tensions: &[f64],
     ) -> Result<Self, CurveError> {
-        if points.len() < 3 {
-            return Err(CurveError::TooFewNodes {
-                kind: "closed G2 spline",
-                needed: 3,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(
-            params,
-            points.len() + 1,
-            "parameters, one per node plus the closing one",
-        )?;
+        check_spline_input("closed G2 spline", params, points, true)?;
         check_tensions(points.len(), tensions)?;
         let m = periodic_slopes(params, points, Some(tensions));
         Ok(G2Spline {

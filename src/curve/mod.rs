@@ -241,6 +241,35 @@ pub(crate) fn check_finite(points: &[DVec3]) -> Result<(), CurveError> {
     Ok(())
 }
 
+/// The first checks of an interpolating spline through `points` at `params`: at least 2
+/// nodes (3 when `closed`), all finite, and strictly increasing parameters, one per node
+/// plus (when `closed`) the closing one. `kind` names the spline in the error.
+pub(crate) fn check_spline_input(
+    kind: &'static str,
+    params: &[f64],
+    points: &[DVec3],
+    closed: bool,
+) -> Result<(), CurveError> {
+    let needed = if closed { 3 } else { 2 };
+    if points.len() < needed {
+        return Err(CurveError::TooFewNodes {
+            kind,
+            needed,
+            got: points.len(),
+        });
+    }
+    check_finite(points)?;
+    if closed {
+        check_params(
+            params,
+            points.len() + 1,
+            "parameters, one per node plus the closing one",
+        )
+    } else {
+        check_params(params, points.len(), "parameters, one per node")
+    }
+}
+
 /// The homogeneous points `(w P, w)` of `points` with `weights` (one per point, each
 /// finite and > 0). `what` names the weights in a length-mismatch error.
 pub(crate) fn homogenize(

@@ -5,7 +5,7 @@ use glam::{DVec3, DVec4};
 use super::c2::{cubic_c2_to_nurbs, open_slopes, periodic_slopes, End, EndCondition};
 use super::pieces::{impl_param_curve_for_pieces, Pieces};
 use super::rational::{check_weight_function, project_derivs};
-use super::{check_finite, check_params, CurveError, Nurbs};
+use super::{check_spline_input, CurveError, Nurbs};
 
 /// A rational C2 cubic interpolating spline: the homogeneous nodes `(w_i P_i, w_i)` run
 /// through the C2 routine (same knots, same end conditions) and the result is projected
@@ -40,15 +40,7 @@ impl RationalC2Spline {
         weights: &[f64],
         ends: EndCondition,
     ) -> Result<Self, CurveError> {
-        if points.len() < 2 {
-            return Err(CurveError::TooFewNodes {
-                kind: "rational C2 spline",
-                needed: 2,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(params, points.len(), "parameters, one per node")?;
+        check_spline_input("rational C2 spline", params, points, false)?;
         ends.check()?;
         let h = homogeneous(points, weights)?;
         let conv = |e: End<DVec3>, w: f64| match e {
@@ -82,19 +74,7 @@ impl RationalC2Spline {
         points: &[DVec3],
         weights: &[f64],
     ) -> Result<Self, CurveError> {
-        if points.len() < 3 {
-            return Err(CurveError::TooFewNodes {
-                kind: "closed rational C2 spline",
-                needed: 3,
-                got: points.len(),
-            });
-        }
-        check_finite(points)?;
-        check_params(
-            params,
-            points.len() + 1,
-            "parameters, one per node plus the closing one",
-        )?;
+        check_spline_input("closed rational C2 spline", params, points, true)?;
         let h = homogeneous(points, weights)?;
         let m = periodic_slopes(params, &h, None);
         Self::finish(
