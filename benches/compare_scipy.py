@@ -5,7 +5,13 @@ Same data (a 3D random walk at UTM-sized coordinates, written to a temporary fil
 same work: chord-length knots, not-a-knot ends, fit through N nodes, evaluate at M
 uniformly spaced parameters. Best of R runs each, SciPy pinned to one thread.
 
-    python3 benches/compare_scipy.py [N] [M] [R]     (defaults 100000 1000000 5)
+    python3 benches/compare_scipy.py [N] [M] [R] [--baseline EXE]
+                                                     (defaults 100000 1000000 5)
+
+Both sides time the same steps: "fit" is the chord-length knots plus the spline fit,
+"eval" creates the M parameters and evaluates into a fresh output array.
+`--baseline EXE` also runs another build of `curve_bench_c2` (e.g. one saved from an
+earlier commit) on the same data right after, for before/after ratios in one run.
 
 Needs numpy + scipy, and builds `examples/curve_bench_c2.rs` in release mode.
 """
@@ -24,9 +30,15 @@ from scipy.interpolate import CubicSpline  # noqa: E402
 
 
 def main():
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 100_000
-    m = int(sys.argv[2]) if len(sys.argv) > 2 else 1_000_000
-    reps = int(sys.argv[3]) if len(sys.argv) > 3 else 5
+    argv = sys.argv[1:]
+    baseline = None
+    if "--baseline" in argv:
+        k = argv.index("--baseline")
+        baseline = argv[k + 1]
+        del argv[k : k + 2]
+    n = int(argv[0]) if len(argv) > 0 else 100_000
+    m = int(argv[1]) if len(argv) > 1 else 1_000_000
+    reps = int(argv[2]) if len(argv) > 2 else 5
     rng = np.random.default_rng(7)
     p = np.cumsum(rng.uniform(-1, 1, size=(n, 3)), axis=0) + np.array([500000.0, 6500000.0, 300.0])
     best = [float("inf")] * 3
@@ -49,6 +61,8 @@ def main():
         subprocess.run(["cargo", "build", "--release", "--quiet", "--example", "curve_bench_c2"], cwd=root, check=True)
         exe = os.path.join(root, "target", "release", "examples", "curve_bench_c2")
         line = subprocess.run([exe, path, str(m), str(reps)], check=True, capture_output=True, text=True).stdout.split()
+        if baseline:
+            bline = subprocess.run([baseline, path, str(m), str(reps)], check=True, capture_output=True, text=True).stdout.split()
     finally:
         os.unlink(path)
     g = [float(x) for x in line[1:4]]
@@ -57,6 +71,10 @@ def main():
     print(f"{'':12s} {'fit s':>10s} {'eval s':>10s} {'total s':>10s}")
     print(f"{'scipy':12s} {best[0]:10.6f} {best[1]:10.6f} {best[2]:10.6f}")
     print(f"{'georibbon':12s} {g[0]:10.6f} {g[1]:10.6f} {g[2]:10.6f}")
+    if baseline:
+        b = [float(x) for x in bline[1:4]]
+        print(f"{'baseline':12s} {b[0]:10.6f} {b[1]:10.6f} {b[2]:10.6f}   ({baseline})")
+        print(f"ratio scipy/baseline:  fit {best[0] / b[0]:.1f}x, eval {best[1] / b[1]:.1f}x, total {best[2] / b[2]:.1f}x")
     print(f"ratio scipy/georibbon: fit {best[0] / g[0]:.1f}x, eval {best[1] / g[1]:.1f}x, total {best[2] / g[2]:.1f}x")
     print(f"georibbon eval into a reused output buffer (no page faults for a fresh 24 MB array): {float(line[7]):.6f} s")
     print(f"same point at M/3: max |diff| = {np.abs(gcheck - check).max():.3e} m")

@@ -16,11 +16,33 @@ pub(crate) trait Lin:
     + Mul<f64, Output = Self>
     + Neg<Output = Self>
 {
+    /// The cubic `c0 + s (c1 + s (c2 + s c3))` (Horner), component by component: the one
+    /// formula behind both [`Pieces::eval_in`] and [`Pieces::eval_many_into`], so the two
+    /// agree bit for bit.
+    #[inline(always)]
+    fn horner(c: &[Self; 4], s: f64) -> Self {
+        c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+    }
 }
 
 impl Lin for f64 {}
-impl Lin for DVec3 {}
 impl Lin for DVec4 {}
+
+impl Lin for DVec3 {
+    /// The same operations per component as the default, written over a padded lane
+    /// array so that the compiler evaluates x, y (and z with a dummy lane) two at a time
+    /// in SIMD registers: identical IEEE results, a third fewer instructions.
+    #[inline(always)]
+    fn horner(c: &[Self; 4], s: f64) -> Self {
+        let l = |v: DVec3| [v.x, v.y, v.z, 0.0];
+        let (c0, c1, c2, c3) = (l(c[0]), l(c[1]), l(c[2]), l(c[3]));
+        let mut r = [0.0; 4];
+        for j in 0..4 {
+            r[j] = c0[j] + (c1[j] + (c2[j] + c3[j] * s) * s) * s;
+        }
+        DVec3::new(r[0], r[1], r[2])
+    }
+}
 
 /// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
 /// homogeneous ones are already there.
@@ -225,7 +247,7 @@ impl<V: Lin> Pieces<V> {
     /// `p = c0 + s (c1 + s (c2 + s c3))`, computed from differences only (`d = (p1 -
     /// p0)/h`), so large coordinate offsets (UTM) cost no precision. This is SciPy's
     /// `PPoly` form.
-    #[inline]
+    #[inline(always)]
     pub fn power(&self, i: usize) -> [V; 4] {
         let h = self.knots[i + 1] - self.knots[i];
         let ih = 1.0 / h;
@@ -245,8 +267,7 @@ impl<V: Lin> Pieces<V> {
     #[inline]
     pub fn eval_in(&self, i: usize, t: f64) -> V {
         let c = self.power(i);
-        let s = t - self.knots[i];
-        c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+        V::horner(&c, t - self.knots[i])
     }
 
     /// Derivative of order `order` on span `i`, from the Hermite form in differences.
@@ -298,51 +319,67 @@ impl<V: Lin> Pieces<V> {
     pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<V>) {
         out.clear();
         out.reserve(ts.len());
-        let n = self.spans();
-        let k = &self.knots[..];
-        let mut i = 0usize;
-        let mut cursor = |t: f64| -> usize {
-            if !(k[i] <= t && (t < k[i + 1] || i + 1 == n)) {
-                // Step forward a few spans (sorted input), else search.
-                let mut j = i;
-                let mut steps = 0;
-                while j + 1 < n && k[j + 1] <= t && steps < 8 {
-                    j += 1;
-                    steps += 1;
-                }
-                i = if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
-                    j
-                } else {
-                    self.span(t)
-                };
-            }
-            i
-        };
-        if self.periodic || self.in_tan.is_some() {
-            out.extend(ts.iter().map(|&t| {
-                let t = self.wrap(t);
-                self.eval_in(cursor(t), t)
-            }));
-            return;
+        if self.periodic {
+            self.eval_runs(ts, out, |t| self.wrap(t));
+        } else {
+            self.eval_runs(ts, out, |t| t);
         }
-        // Common case (open C2-type spline): sorted parameters visit each span many
-        // times, so its coefficients are computed once per span, not per value, and the
-        // span's end knot is kept in a register for the common "same span" test.
-        let mut ci = usize::MAX;
-        let (mut k0, mut k1) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut c = [V::default(); 4];
-        for &t in ts {
-            if !(k0 <= t && (t < k1 || ci == n - 1)) {
-                let i = cursor(t);
-                if i != ci {
-                    ci = i;
-                    k0 = k[i];
-                    k1 = k[i + 1];
-                    c = self.power(i);
-                }
-            }
-            let s = t - k0;
-            out.push(c[0] + (c[1] + (c[2] + c[3] * s) * s) * s);
+    }
+
+    /// Evaluate `ts` run by run: a run is a maximal stretch of consecutive parameters
+    /// (after `wrap`) in one span, whose power coefficients are computed once and kept
+    /// in registers for a tight loop over the run. Sorted parameters make long runs; any
+    /// order is correct. The values are the same expression as in [`Pieces::eval_in`],
+    /// bit for bit.
+    #[inline(always)]
+    fn eval_runs(&self, mut ts: &[f64], out: &mut Vec<V>, wrap: impl Fn(f64) -> f64) {
+        let k = &self.knots[..];
+        let last = self.spans() - 1;
+        let mut i = 0usize;
+        while let Some((&first, more)) = ts.split_first() {
+            let t = wrap(first);
+            i = self.next_span(i, t);
+            let k0 = k[i];
+            // The end spans extrapolate, so their runs are open towards -inf / +inf.
+            let lo = if i == 0 { f64::NEG_INFINITY } else { k0 };
+            let hi = if i == last { f64::INFINITY } else { k[i + 1] };
+            let run = 1 + more
+                .iter()
+                .position(|&t| {
+                    let t = wrap(t);
+                    !(lo <= t && t < hi)
+                })
+                .unwrap_or(more.len());
+            let c = self.power(i);
+            let (now, rest) = ts.split_at(run);
+            out.extend(now.iter().map(|&t| V::horner(&c, wrap(t) - k0)));
+            ts = rest;
+        }
+    }
+
+    /// The span of `t`, starting from span `i` (the previous one): `i` itself or a few
+    /// spans forward (sorted input) in O(1), else [`Pieces::span`].
+    #[inline(always)]
+    fn next_span(&self, i: usize, t: f64) -> usize {
+        let k = &self.knots[..];
+        let n = self.spans();
+        if k[i] <= t && (t < k[i + 1] || i + 1 == n) {
+            return i;
+        }
+        // Sorted input: most often the next span.
+        if i + 2 < n && k[i + 1] <= t && t < k[i + 2] {
+            return i + 1;
+        }
+        let mut j = i;
+        let mut steps = 0;
+        while j + 1 < n && k[j + 1] <= t && steps < 8 {
+            j += 1;
+            steps += 1;
+        }
+        if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
+            j
+        } else {
+            self.span(t)
         }
     }
 }
@@ -497,6 +534,53 @@ mod tests {
         for (k, &t) in ts.iter().enumerate() {
             assert_eq!(sorted[k], p.eval(t), "t={t}");
             assert_eq!(rev[ts.len() - 1 - k], p.eval(t), "t={t}");
+        }
+    }
+
+    #[test]
+    fn pieces_eval_many_matches_eval_periodic_corners_any_order() {
+        let knots: Vec<f64> = (0..12).map(|i| i as f64 * 1.5 + (i as f64).sin()).collect();
+        let n = knots.len();
+        let vals: Vec<DVec3> = knots
+            .iter()
+            .map(|&t| DVec3::new(t.cos(), t.sin(), 0.1 * t))
+            .collect();
+        let out: Vec<DVec3> = knots
+            .iter()
+            .map(|&t| DVec3::new(-t.sin(), t.cos(), 0.1))
+            .collect();
+        let inn: Vec<DVec3> = out.iter().map(|m| *m * 0.7).collect();
+        let (a, b) = (knots[0], knots[n - 1]);
+        // Sorted, reversed and scrambled parameters, beyond both ends, knots, NaN.
+        let mut ts: Vec<f64> = (0..400)
+            .map(|k| a - 7.0 + k as f64 * (b - a + 14.0) / 399.0)
+            .collect();
+        ts.extend(knots.iter().copied());
+        ts.extend((0..200).map(|k| a + ((k * 37) % 200) as f64 * (b - a) / 199.0));
+        ts.extend((0..50).rev().map(|k| a + k as f64 * 0.31));
+        ts.push(f64::NAN);
+        for periodic in [false, true] {
+            for in_tan in [None, Some(inn.clone())] {
+                let p = Pieces::from_hermite(
+                    knots.clone(),
+                    vals.clone(),
+                    out.clone(),
+                    in_tan.clone(),
+                    periodic,
+                );
+                let many = p.eval_many(&ts);
+                for (k, &t) in ts.iter().enumerate() {
+                    let want = p.eval(t);
+                    let same =
+                        many[k].to_array().map(f64::to_bits) == want.to_array().map(f64::to_bits);
+                    assert!(
+                        same,
+                        "periodic={periodic} in_tan={} t={t}: {} vs {want}",
+                        in_tan.is_some(),
+                        many[k]
+                    );
+                }
+            }
         }
     }
 }
