@@ -28,21 +28,7 @@ pub(crate) trait Lin:
 impl Lin for f64 {}
 impl Lin for DVec4 {}
 
-impl Lin for DVec3 {
-    /// The same operations per component as the default, written over a padded lane
-    /// array so that the compiler evaluates x, y (and z with a dummy lane) two at a time
-    /// in SIMD registers: identical IEEE results, a third fewer instructions.
-    #[inline(always)]
-    fn horner(c: &[Self; 4], s: f64) -> Self {
-        let l = |v: DVec3| [v.x, v.y, v.z, 0.0];
-        let (c0, c1, c2, c3) = (l(c[0]), l(c[1]), l(c[2]), l(c[3]));
-        let mut r = [0.0; 4];
-        for j in 0..4 {
-            r[j] = c0[j] + (c1[j] + (c2[j] + c3[j] * s) * s) * s;
-        }
-        DVec3::new(r[0], r[1], r[2])
-    }
-}
+impl Lin for DVec3 {}
 
 /// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
 /// homogeneous ones are already there.
