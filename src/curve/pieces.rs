@@ -5,6 +5,8 @@ use std::ops::{Add, Mul, Neg, Sub};
 
 use glam::{DVec3, DVec4};
 
+use super::RationalBezier;
+
 /// A vector space over f64 (what the spline solvers need).
 pub(crate) trait Lin:
     Copy
@@ -14,11 +16,39 @@ pub(crate) trait Lin:
     + Mul<f64, Output = Self>
     + Neg<Output = Self>
 {
+    /// The cubic `c0 + s (c1 + s (c2 + s c3))` (Horner), component by component: the one
+    /// formula behind both [`Pieces::eval_in`] and [`Pieces::eval_many_into`], so the two
+    /// agree bit for bit.
+    #[inline(always)]
+    fn horner(c: &[Self; 4], s: f64) -> Self {
+        c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+    }
 }
 
 impl Lin for f64 {}
-impl Lin for DVec3 {}
 impl Lin for DVec4 {}
+
+impl Lin for DVec3 {}
+
+/// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
+/// homogeneous ones are already there.
+pub(crate) trait Homogeneous: Lin {
+    fn hom(self) -> DVec4;
+}
+
+impl Homogeneous for DVec3 {
+    #[inline]
+    fn hom(self) -> DVec4 {
+        self.extend(1.0)
+    }
+}
+
+impl Homogeneous for DVec4 {
+    #[inline]
+    fn hom(self) -> DVec4 {
+        self
+    }
+}
 
 /// Index `i` with `knots[i] <= t < knots[i+1]`, clamped to `0..=knots.len()-2`, found by
 /// exponential search from `hint` (O(log distance)).
@@ -194,11 +224,16 @@ impl<V: Lin> Pieces<V> {
         ]
     }
 
+    /// The cubic Bézier control points of every span.
+    pub fn bezier_all(&self) -> Vec<[V; 4]> {
+        (0..self.spans()).map(|i| self.bezier(i)).collect()
+    }
+
     /// Power-form coefficients of span `i` in `s = t - knots[i]`:
     /// `p = c0 + s (c1 + s (c2 + s c3))`, computed from differences only (`d = (p1 -
     /// p0)/h`), so large coordinate offsets (UTM) cost no precision. This is SciPy's
     /// `PPoly` form.
-    #[inline]
+    #[inline(always)]
     pub fn power(&self, i: usize) -> [V; 4] {
         let h = self.knots[i + 1] - self.knots[i];
         let ih = 1.0 / h;
@@ -218,8 +253,7 @@ impl<V: Lin> Pieces<V> {
     #[inline]
     pub fn eval_in(&self, i: usize, t: f64) -> V {
         let c = self.power(i);
-        let s = t - self.knots[i];
-        c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+        V::horner(&c, t - self.knots[i])
     }
 
     /// Derivative of order `order` on span `i`, from the Hermite form in differences.
@@ -271,54 +305,169 @@ impl<V: Lin> Pieces<V> {
     pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<V>) {
         out.clear();
         out.reserve(ts.len());
-        let n = self.spans();
-        let k = &self.knots[..];
-        let mut i = 0usize;
-        let mut cursor = |t: f64| -> usize {
-            if !(k[i] <= t && (t < k[i + 1] || i + 1 == n)) {
-                // Step forward a few spans (sorted input), else search.
-                let mut j = i;
-                let mut steps = 0;
-                while j + 1 < n && k[j + 1] <= t && steps < 8 {
-                    j += 1;
-                    steps += 1;
-                }
-                i = if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
-                    j
-                } else {
-                    self.span(t)
-                };
-            }
-            i
-        };
-        if self.periodic || self.in_tan.is_some() {
-            out.extend(ts.iter().map(|&t| {
-                let t = self.wrap(t);
-                self.eval_in(cursor(t), t)
-            }));
-            return;
+        if self.periodic {
+            self.eval_runs(ts, out, |t| self.wrap(t));
+        } else {
+            self.eval_runs(ts, out, |t| t);
         }
-        // Common case (open C2-type spline): sorted parameters visit each span many
-        // times, so its coefficients are computed once per span, not per value, and the
-        // span's end knot is kept in a register for the common "same span" test.
-        let mut ci = usize::MAX;
-        let (mut k0, mut k1) = (f64::INFINITY, f64::NEG_INFINITY);
-        let mut c = [V::default(); 4];
-        for &t in ts {
-            if !(k0 <= t && (t < k1 || ci == n - 1)) {
-                let i = cursor(t);
-                if i != ci {
-                    ci = i;
-                    k0 = k[i];
-                    k1 = k[i + 1];
-                    c = self.power(i);
-                }
-            }
-            let s = t - k0;
-            out.push(c[0] + (c[1] + (c[2] + c[3] * s) * s) * s);
+    }
+
+    /// Evaluate `ts` run by run: a run is a maximal stretch of consecutive parameters
+    /// (after `wrap`) in one span, whose power coefficients are computed once and kept
+    /// in registers for a tight loop over the run. Sorted parameters make long runs; any
+    /// order is correct. The values are the same expression as in [`Pieces::eval_in`],
+    /// bit for bit.
+    #[inline(always)]
+    fn eval_runs(&self, mut ts: &[f64], out: &mut Vec<V>, wrap: impl Fn(f64) -> f64) {
+        let k = &self.knots[..];
+        let last = self.spans() - 1;
+        let mut i = 0usize;
+        while let Some((&first, more)) = ts.split_first() {
+            let t = wrap(first);
+            i = self.next_span(i, t);
+            let k0 = k[i];
+            // The end spans extrapolate, so their runs are open towards -inf / +inf.
+            let lo = if i == 0 { f64::NEG_INFINITY } else { k0 };
+            let hi = if i == last { f64::INFINITY } else { k[i + 1] };
+            let run = 1 + more
+                .iter()
+                .position(|&t| {
+                    let t = wrap(t);
+                    !(lo <= t && t < hi)
+                })
+                .unwrap_or(more.len());
+            let c = self.power(i);
+            let (now, rest) = ts.split_at(run);
+            out.extend(now.iter().map(|&t| V::horner(&c, wrap(t) - k0)));
+            ts = rest;
+        }
+    }
+
+    /// The span of `t`, starting from span `i` (the previous one): `i` itself or a few
+    /// spans forward (sorted input) in O(1), else [`Pieces::span`].
+    #[inline(always)]
+    fn next_span(&self, i: usize, t: f64) -> usize {
+        let k = &self.knots[..];
+        let n = self.spans();
+        if k[i] <= t && (t < k[i + 1] || i + 1 == n) {
+            return i;
+        }
+        // Sorted input: most often the next span.
+        if i + 2 < n && k[i + 1] <= t && t < k[i + 2] {
+            return i + 1;
+        }
+        let mut j = i;
+        let mut steps = 0;
+        while j + 1 < n && k[j + 1] <= t && steps < 8 {
+            j += 1;
+            steps += 1;
+        }
+        if k[j] <= t && (j + 1 == n || t < k[j + 1]) {
+            j
+        } else {
+            self.span(t)
         }
     }
 }
+
+impl<V: Homogeneous> Pieces<V> {
+    /// The homogeneous cubic Bézier control points of every span.
+    pub fn bezier_hom(&self) -> Vec<[DVec4; 4]> {
+        (0..self.spans())
+            .map(|i| self.bezier(i).map(V::hom))
+            .collect()
+    }
+
+    /// Every span as a rational Bézier piece on its own [0, 1].
+    pub fn rational_segments(&self) -> Vec<RationalBezier> {
+        (0..self.spans())
+            .map(|i| {
+                RationalBezier::from_homogeneous_unchecked(self.bezier(i).map(V::hom).to_vec())
+            })
+            .collect()
+    }
+}
+
+/// The inherent evaluation methods of a spline of 3D points stored as `Pieces<DVec3>` in
+/// field `$pieces` with a `closed` flag (C1, C2 and G2 splines).
+macro_rules! pieces_curve_methods {
+    ($pieces:ident) => {
+        /// The point at `t` (extrapolating beyond an open curve's ends, wrapping a
+        /// closed one).
+        pub fn eval(&self, t: f64) -> ::glam::DVec3 {
+            self.$pieces.eval(t)
+        }
+
+        /// Evaluate at many parameters; O(1) per value when `ts` is sorted (a cursor
+        /// walks the spans), O(log n) otherwise.
+        pub fn eval_many(&self, ts: &[f64]) -> Vec<::glam::DVec3> {
+            self.$pieces.eval_many(ts)
+        }
+
+        /// As `eval_many`, into `out` (cleared first; its capacity is reused, which
+        /// saves the page faults of a fresh output buffer in repeated evaluations).
+        pub fn eval_many_into(&self, ts: &[f64], out: &mut Vec<::glam::DVec3>) {
+            self.$pieces.eval_many_into(ts, out)
+        }
+
+        /// The `order`-th derivative at `t` (right-sided at a node; zero for order > 3).
+        pub fn derivative(&self, t: f64, order: usize) -> ::glam::DVec3 {
+            self.$pieces.derivative(t, order)
+        }
+
+        /// The domain `(first knot, last knot)`.
+        pub fn domain(&self) -> (f64, f64) {
+            self.$pieces.domain()
+        }
+
+        /// The knots (one per node, plus the closing one for a closed curve).
+        pub fn knots(&self) -> &[f64] {
+            &self.$pieces.knots
+        }
+
+        /// Whether the curve is closed (periodic).
+        pub fn is_closed(&self) -> bool {
+            self.closed
+        }
+
+        /// The cubic Bézier control points of every span.
+        pub fn bezier_points(&self) -> Vec<[::glam::DVec3; 4]> {
+            self.$pieces.bezier_all()
+        }
+    };
+}
+pub(crate) use pieces_curve_methods;
+
+/// `ParamCurve` for a spline type with inherent `domain`, `eval`, `derivative` and
+/// `to_nurbs`, a `Pieces` field `$pieces` and a `closed` flag.
+macro_rules! impl_param_curve_for_pieces {
+    ($ty:ty, $pieces:ident) => {
+        impl $crate::curve::ParamCurve for $ty {
+            fn domain(&self) -> (f64, f64) {
+                <$ty>::domain(self)
+            }
+            fn eval(&self, t: f64) -> ::glam::DVec3 {
+                <$ty>::eval(self, t)
+            }
+            fn derivative(&self, t: f64, order: usize) -> ::glam::DVec3 {
+                <$ty>::derivative(self, t, order)
+            }
+            fn breakpoints(&self) -> Vec<f64> {
+                self.$pieces.knots.clone()
+            }
+            fn is_closed(&self) -> bool {
+                self.closed
+            }
+            fn bezier_segments(&self) -> Vec<$crate::curve::RationalBezier> {
+                self.$pieces.rational_segments()
+            }
+            fn to_nurbs(&self) -> $crate::curve::Nurbs {
+                <$ty>::to_nurbs(self)
+            }
+        }
+    };
+}
+pub(crate) use impl_param_curve_for_pieces;
 
 #[cfg(test)]
 mod tests {
@@ -371,6 +520,53 @@ mod tests {
         for (k, &t) in ts.iter().enumerate() {
             assert_eq!(sorted[k], p.eval(t), "t={t}");
             assert_eq!(rev[ts.len() - 1 - k], p.eval(t), "t={t}");
+        }
+    }
+
+    #[test]
+    fn pieces_eval_many_matches_eval_periodic_corners_any_order() {
+        let knots: Vec<f64> = (0..12).map(|i| i as f64 * 1.5 + (i as f64).sin()).collect();
+        let n = knots.len();
+        let vals: Vec<DVec3> = knots
+            .iter()
+            .map(|&t| DVec3::new(t.cos(), t.sin(), 0.1 * t))
+            .collect();
+        let out: Vec<DVec3> = knots
+            .iter()
+            .map(|&t| DVec3::new(-t.sin(), t.cos(), 0.1))
+            .collect();
+        let inn: Vec<DVec3> = out.iter().map(|m| *m * 0.7).collect();
+        let (a, b) = (knots[0], knots[n - 1]);
+        // Sorted, reversed and scrambled parameters, beyond both ends, knots, NaN.
+        let mut ts: Vec<f64> = (0..400)
+            .map(|k| a - 7.0 + k as f64 * (b - a + 14.0) / 399.0)
+            .collect();
+        ts.extend(knots.iter().copied());
+        ts.extend((0..200).map(|k| a + ((k * 37) % 200) as f64 * (b - a) / 199.0));
+        ts.extend((0..50).rev().map(|k| a + k as f64 * 0.31));
+        ts.push(f64::NAN);
+        for periodic in [false, true] {
+            for in_tan in [None, Some(inn.clone())] {
+                let p = Pieces::from_hermite(
+                    knots.clone(),
+                    vals.clone(),
+                    out.clone(),
+                    in_tan.clone(),
+                    periodic,
+                );
+                let many = p.eval_many(&ts);
+                for (k, &t) in ts.iter().enumerate() {
+                    let want = p.eval(t);
+                    let same =
+                        many[k].to_array().map(f64::to_bits) == want.to_array().map(f64::to_bits);
+                    assert!(
+                        same,
+                        "periodic={periodic} in_tan={} t={t}: {} vs {want}",
+                        in_tan.is_some(),
+                        many[k]
+                    );
+                }
+            }
         }
     }
 }
