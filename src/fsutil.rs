@@ -5,6 +5,19 @@
 use std::io::{self, BufWriter, Write};
 use std::path::Path;
 
+/// A temporary file in the folder of `path` (so the final rename stays on one file
+/// system), named `.georibbon-*.tmp`; removed when dropped unless persisted.
+fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    tempfile::Builder::new()
+        .prefix(".georibbon-")
+        .suffix(".tmp")
+        .tempfile_in(dir)
+}
+
 /// Write `path` atomically: `fill` writes the whole content into a buffered writer on a
 /// temporary file next to `path`; only when `fill` succeeds and the data is flushed is
 /// the temporary file renamed to `path`. On any error the temporary file is removed and
@@ -17,14 +30,7 @@ where
     E: From<io::Error>,
     F: FnOnce(&mut BufWriter<&mut tempfile::NamedTempFile>) -> Result<(), E>,
 {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".georibbon-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
+    let mut tmp = temp_beside(path)?;
     {
         let mut w = BufWriter::with_capacity(1 << 20, &mut tmp);
         fill(&mut w)?;
@@ -136,14 +142,7 @@ where
     E: From<io::Error>,
     F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
 {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".georibbon-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
+    let mut tmp = temp_beside(path)?;
     fill_streamed(tmp.as_file_mut(), fill)?;
     set_output_permissions(tmp.as_file(), path)?;
     tmp.persist(path).map_err(|e| E::from(e.error))?;
@@ -171,14 +170,7 @@ impl StagedFiles {
         E: From<io::Error>,
         F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
     {
-        let dir = match path.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
-        };
-        let mut tmp = tempfile::Builder::new()
-            .prefix(".georibbon-")
-            .suffix(".tmp")
-            .tempfile_in(dir)?;
+        let mut tmp = temp_beside(path)?;
         fill_streamed(tmp.as_file_mut(), fill)?;
         set_output_permissions(tmp.as_file(), path)?;
         self.staged.push((path.to_path_buf(), tmp));
