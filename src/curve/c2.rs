@@ -152,8 +152,9 @@ pub(crate) fn open_slopes<V: Lin>(
         };
         end = End::Slope(bessel_end(&hh, &dd));
     }
-    // Row i: a_i m_{i-1} + b_i m_i + c_i m_{i+1} = r_i.
-    let row = |i: usize| -> (f64, f64, f64, V) {
+    // Row i: a_i m_{i-1} + b_i m_i + c_i m_{i+1} = r_i. The end rows (i = 0, n) come
+    // from the end conditions; the interior rows are built inline in the sweep below.
+    let end_row = |i: usize| -> (f64, f64, f64, V) {
         if i == 0 {
             match start {
                 End::Slope(m) => (0.0, 1.0, 0.0, m),
@@ -169,7 +170,7 @@ pub(crate) fn open_slopes<V: Lin>(
                     )
                 }
             }
-        } else if i == n {
+        } else {
             match end {
                 End::Slope(m) => (0.0, 1.0, 0.0, m),
                 End::Natural | End::Bessel => (1.0, 2.0, 0.0, d(n - 1) * 3.0),
@@ -184,24 +185,32 @@ pub(crate) fn open_slopes<V: Lin>(
                     )
                 }
             }
-        } else {
-            let (hm, hp) = (h(i - 1), h(i));
-            let e = extra.map_or(0.0, |e| e[i] * hm * hp * 0.5);
-            (
-                hp,
-                2.0 * (hm + hp) + e,
-                hm,
-                (d(i - 1) * hp + d(i) * hm) * 3.0,
-            )
         }
     };
     let mut cp = Vec::with_capacity(n + 1);
     let mut r: Vec<V> = Vec::with_capacity(n + 1);
-    let (_, b0, c0, r0) = row(0);
+    let (_, b0, c0, r0) = end_row(0);
     cp.push(c0 / b0);
     r.push(r0 * (1.0 / b0));
+    // Interior rows inline, each node's chord slope computed once (the row closure
+    // would compute every slope twice); the same expressions, so the same bits.
+    let mut d_prev = d(0);
     for i in 1..=n {
-        let (a, b, c, ri) = row(i);
+        let (a, b, c, ri) = if i < n {
+            let (hm, hp) = (h(i - 1), h(i));
+            let d_next = d(i);
+            let e = extra.map_or(0.0, |e| e[i] * hm * hp * 0.5);
+            let interior = (
+                hp,
+                2.0 * (hm + hp) + e,
+                hm,
+                (d_prev * hp + d_next * hm) * 3.0,
+            );
+            d_prev = d_next;
+            interior
+        } else {
+            end_row(i)
+        };
         let beta = b - a * cp[i - 1];
         cp.push(c / beta);
         r.push((ri - r[i - 1] * a) * (1.0 / beta));

@@ -49,8 +49,13 @@ pub fn parameterize(
     check_nodes(points, "parameterized node sequence", needed, closed)?;
     let n = points.len();
     let m = if closed { n } else { n - 1 }; // number of chords
-    let chord = |i: usize| (points[(i + 1) % n] - points[i]).length();
-    let chords: Vec<f64> = (0..m).map(chord).collect();
+                                            // Consecutive chords, then the closing one: no `% n` in the loop (an integer
+                                            // division per node would cost more than the square root).
+    let mut chords: Vec<f64> = points.windows(2).map(|w| (w[1] - w[0]).length()).collect();
+    if closed {
+        chords.push((points[0] - points[n - 1]).length());
+    }
+    debug_assert_eq!(chords.len(), m);
     let foley: Vec<f64> = match p {
         Parameterization::Uniform
         | Parameterization::ChordLength
