@@ -23,12 +23,41 @@ pub(crate) trait Lin:
     fn horner(c: &[Self; 4], s: f64) -> Self {
         c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
     }
+
+    /// [`Lin::horner`] at `t - k0` for every `t` of `ts`, appended to `out`.
+    #[inline(always)]
+    fn horner_run(c: &[Self; 4], k0: f64, ts: &[f64], out: &mut Vec<Self>) {
+        out.extend(ts.iter().map(|&t| Self::horner(c, t - k0)));
+    }
 }
 
 impl Lin for f64 {}
 impl Lin for DVec4 {}
 
-impl Lin for DVec3 {}
+impl Lin for DVec3 {
+    /// The same Horner expression per component, evaluated four points at a time with
+    /// each component in its own array, so the arithmetic vectorises across points
+    /// (the AoS form vectorises poorly); bit-identical to [`Lin::horner`].
+    #[inline(always)]
+    fn horner_run(c: &[Self; 4], k0: f64, ts: &[f64], out: &mut Vec<Self>) {
+        let cx = [c[0].x, c[1].x, c[2].x, c[3].x];
+        let cy = [c[0].y, c[1].y, c[2].y, c[3].y];
+        let cz = [c[0].z, c[1].z, c[2].z, c[3].z];
+        #[inline(always)]
+        fn h(c: &[f64; 4], s: f64) -> f64 {
+            c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
+        }
+        let mut chunks = ts.chunks_exact(4);
+        for q in &mut chunks {
+            let s: [f64; 4] = std::array::from_fn(|k| q[k] - k0);
+            let x = s.map(|s| h(&cx, s));
+            let y = s.map(|s| h(&cy, s));
+            let z = s.map(|s| h(&cz, s));
+            out.extend((0..4).map(|k| DVec3::new(x[k], y[k], z[k])));
+        }
+        out.extend(chunks.remainder().iter().map(|&t| Self::horner(c, t - k0)));
+    }
+}
 
 /// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
 /// homogeneous ones are already there.
@@ -338,7 +367,11 @@ impl<V: Lin> Pieces<V> {
                 .unwrap_or(more.len());
             let c = self.power(i);
             let (now, rest) = ts.split_at(run);
-            out.extend(now.iter().map(|&t| V::horner(&c, wrap(t) - k0)));
+            if self.periodic {
+                out.extend(now.iter().map(|&t| V::horner(&c, wrap(t) - k0)));
+            } else {
+                V::horner_run(&c, k0, now, out);
+            }
             ts = rest;
         }
     }
