@@ -236,10 +236,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         }
         if !r.folded_triangles.is_empty() {
             warnings.push(format!(
-                "ribbon of trace {:?}: {} of its {} triangles face away from the way-up side: \
-                 the ribbon folds where the trace turns back across the sweep or bends more \
-                 tightly than the ribbon is wide, or the stations' polarity disagrees (an \
-                 overturned station not marked as such?)",
+                "ribbon of trace {:?}: {} of its {} triangles fold over (face away from the \
+                 way-up side), where the trace doubles back across the dip, as it does in \
+                 valleys, or where stations' polarity disagrees; see formats/pipeline.md",
                 t.trace.id,
                 r.folded_triangles.len(),
                 r.triangles.len()
