@@ -363,3 +363,16 @@ pub(crate) fn check_params(
     }
     Ok(())
 }
+
+/// The six nodes (a 3D zigzag) the unit tests of the spline files share.
+#[cfg(test)]
+pub(crate) fn test_nodes() -> Vec<DVec3> {
+    vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(1.0, 2.0, 0.5),
+        DVec3::new(3.0, 2.5, 1.0),
+        DVec3::new(4.0, 0.0, 0.0),
+        DVec3::new(6.0, -1.0, 2.0),
+        DVec3::new(7.5, 1.0, 1.0),
+    ]
+}

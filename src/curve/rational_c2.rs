@@ -171,13 +171,7 @@ mod tests {
     use crate::curve::{parameterize, C2Spline, Parameterization};
 
     fn nodes() -> Vec<DVec3> {
-        vec![
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(1.0, 2.0, 0.5),
-            DVec3::new(3.0, 2.5, 1.0),
-            DVec3::new(4.0, 0.0, 0.0),
-            DVec3::new(6.0, -1.0, 2.0),
-        ]
+        crate::curve::test_nodes()[..5].to_vec()
     }
 
     #[test]
