@@ -37,10 +37,18 @@ fn bench(c: &mut Criterion) {
         let pts = walk(n);
         let m = 10 * n;
         g.throughput(Throughput::Elements(n as u64));
-        g.bench_with_input(BenchmarkId::new("fit", n), &pts, |b, pts| {
+        g.bench_with_input(BenchmarkId::new("fit_two_step", n), &pts, |b, pts| {
             b.iter(|| {
                 let t = parameterize(pts, Parameterization::ChordLength, false).unwrap();
                 black_box(C2Spline::interpolate(&t, pts, EndCondition::NotAKnot).unwrap())
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("fit", n), &pts, |b, pts| {
+            b.iter(|| {
+                black_box(
+                    C2Spline::through(pts, Parameterization::ChordLength, EndCondition::NotAKnot)
+                        .unwrap(),
+                )
             })
         });
         let t = parameterize(&pts, Parameterization::ChordLength, false).unwrap();
@@ -56,8 +64,9 @@ fn bench(c: &mut Criterion) {
         });
         g.bench_with_input(BenchmarkId::new("fit_plus_eval", n), &pts, |b, pts| {
             b.iter(|| {
-                let t = parameterize(pts, Parameterization::ChordLength, false).unwrap();
-                let s = C2Spline::interpolate(&t, pts, EndCondition::NotAKnot).unwrap();
+                let s =
+                    C2Spline::through(pts, Parameterization::ChordLength, EndCondition::NotAKnot)
+                        .unwrap();
                 let (a, z) = s.domain();
                 let step = (z - a) / (m - 1) as f64;
                 let ts: Vec<f64> = (0..m).map(|k| a + step * k as f64).collect();

@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use georibbon::curve::{parameterize, C2Spline, EndCondition, Parameterization};
+use georibbon::curve::{C2Spline, EndCondition, Parameterization};
 use glam::DVec3;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -34,8 +34,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut buf = Vec::new();
     for _ in 0..reps {
         let t0 = Instant::now();
-        let t = parameterize(&pts, Parameterization::ChordLength, false)?;
-        let s = C2Spline::interpolate(&t, &pts, EndCondition::NotAKnot)?;
+        let s = C2Spline::through(&pts, Parameterization::ChordLength, EndCondition::NotAKnot)?;
         let t1 = Instant::now();
         let (a, b) = s.domain();
         let step = (b - a) / (m - 1) as f64;

@@ -5,7 +5,7 @@
 use glam::DVec3;
 
 use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Lin, Pieces};
-use super::{check_spline_input, CurveError, Nurbs};
+use super::{check_spline_input, parameterize, CurveError, Nurbs, Parameterization};
 
 /// End conditions of an open C2 spline (both ends use the same kind).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -301,6 +301,57 @@ impl C2Spline {
         })
     }
 
+    /// The spline through `points` at the knots of `param` in one call: the same curve as
+    /// [`parameterize`](super::parameterize) followed by [`C2Spline::interpolate`], bit
+    /// for bit, without checking the nodes twice or copying the knots.
+    ///
+    /// ```
+    /// use georibbon::curve::{C2Spline, EndCondition, Parameterization};
+    /// use glam::DVec3;
+    /// let nodes = [DVec3::ZERO, DVec3::new(3.0, 4.0, 0.0), DVec3::new(3.0, 4.0, 12.0)];
+    /// let s = C2Spline::through(&nodes, Parameterization::ChordLength, EndCondition::Natural)?;
+    /// assert_eq!(s.knots(), &[0.0, 5.0, 17.0]);
+    /// assert!((s.eval(5.0) - nodes[1]).length() < 1e-12);
+    /// # Ok::<(), georibbon::curve::CurveError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`parameterize`](super::parameterize) (too few, non-finite or repeated
+    /// nodes) and [`C2Spline::interpolate`].
+    pub fn through(
+        points: &[DVec3],
+        param: Parameterization,
+        ends: EndCondition,
+    ) -> Result<C2Spline, CurveError> {
+        ends.check()?;
+        let params = parameterize(points, param, false)?;
+        let (s, e) = ends.ends();
+        let m = open_slopes(&params, points, s, e, None);
+        Ok(C2Spline {
+            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, false),
+            closed: false,
+        })
+    }
+
+    /// The closed (periodic) spline through `points` at the knots of `param`, as
+    /// [`C2Spline::through`] is the open one: the same curve as
+    /// [`parameterize`](super::parameterize) (closed) and
+    /// [`C2Spline::interpolate_closed`], bit for bit.
+    ///
+    /// # Errors
+    /// As [`parameterize`](super::parameterize) and [`C2Spline::interpolate_closed`].
+    pub fn through_closed(
+        points: &[DVec3],
+        param: Parameterization,
+    ) -> Result<C2Spline, CurveError> {
+        let params = parameterize(points, param, true)?;
+        let m = periodic_slopes(&params, points, None);
+        Ok(C2Spline {
+            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, true),
+            closed: true,
+        })
+    }
+
     /// Interpolate a closed curve: `points` are the distinct nodes (do not repeat the
     /// first), `params` has `points.len() + 1` strictly increasing values, the last for
     /// the closing span (as [`super::parameterize`] returns with `closed = true`).
@@ -364,10 +415,65 @@ impl_param_curve_for_pieces!(C2Spline, pieces);
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::curve::{parameterize, Parameterization};
 
     fn nodes() -> Vec<DVec3> {
         crate::curve::test_nodes()
+    }
+
+    #[test]
+    fn through_is_parameterize_then_interpolate_bit_for_bit() {
+        let p = nodes();
+        for param in [
+            Parameterization::Uniform,
+            Parameterization::ChordLength,
+            Parameterization::Centripetal,
+            Parameterization::Foley,
+        ] {
+            for ends in [
+                EndCondition::Natural,
+                EndCondition::NotAKnot,
+                EndCondition::Bessel,
+                EndCondition::Clamped {
+                    start: DVec3::X,
+                    end: DVec3::Y,
+                },
+            ] {
+                let t = parameterize(&p, param, false).unwrap();
+                let a = C2Spline::interpolate(&t, &p, ends).unwrap();
+                let b = C2Spline::through(&p, param, ends).unwrap();
+                assert_eq!(a, b, "{param:?} {ends:?}");
+            }
+            let t = parameterize(&p, param, true).unwrap();
+            let a = C2Spline::interpolate_closed(&t, &p).unwrap();
+            assert_eq!(
+                a,
+                C2Spline::through_closed(&p, param).unwrap(),
+                "{param:?} closed"
+            );
+        }
+        // The same errors as the two-step path.
+        let mut q = p.clone();
+        q[3] = q[2];
+        let two_step = parameterize(&q, Parameterization::ChordLength, false).unwrap_err();
+        let one = C2Spline::through(&q, Parameterization::ChordLength, EndCondition::Natural);
+        assert_eq!(one.unwrap_err(), two_step);
+        // Chords that overflow f64: an error naming the knot, on both paths.
+        let huge = [DVec3::ZERO, DVec3::splat(1e308), DVec3::splat(-1e308)];
+        let two_step = parameterize(&huge, Parameterization::ChordLength, false).unwrap_err();
+        assert!(
+            matches!(two_step, CurveError::NonFiniteValue { index: 1, .. }),
+            "{two_step:?}"
+        );
+        let one = C2Spline::through(&huge, Parameterization::ChordLength, EndCondition::Natural);
+        assert_eq!(one.unwrap_err(), two_step);
+        let bad_end = EndCondition::Clamped {
+            start: DVec3::new(f64::NAN, 0.0, 0.0),
+            end: DVec3::X,
+        };
+        assert!(matches!(
+            C2Spline::through(&p, Parameterization::ChordLength, bad_end),
+            Err(CurveError::NonFiniteValue { .. })
+        ));
     }
 
     fn check_c2(s: &C2Spline, what: &str) {

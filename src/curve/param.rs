@@ -39,8 +39,64 @@ pub enum Parameterization {
 /// [`CurveError::TooFewNodes`] for fewer than 2 nodes (3 when closed),
 /// [`CurveError::NonFiniteNode`] for NaN/infinite coordinates, and
 /// [`CurveError::DuplicateNode`] when two consecutive nodes coincide (a zero chord is
-/// never divided by; merge such nodes explicitly with [`merge_duplicate_nodes`]).
+/// never divided by; merge such nodes explicitly with [`merge_duplicate_nodes`]);
+/// [`CurveError::NonFiniteValue`] when the chords overflow f64 (coordinates near
+/// 1e308).
 pub fn parameterize(
+    points: &[DVec3],
+    p: Parameterization,
+    closed: bool,
+) -> Result<Vec<f64>, CurveError> {
+    let needed = if closed { 3 } else { 2 };
+    if points.len() >= needed {
+        let fast = match p {
+            Parameterization::Uniform => knots_in_one_pass(points, closed, |_| 1.0),
+            Parameterization::ChordLength => knots_in_one_pass(points, closed, |c| c),
+            Parameterization::Centripetal => knots_in_one_pass(points, closed, f64::sqrt),
+            Parameterization::Foley => None,
+        };
+        if let Some(t) = fast {
+            return Ok(t);
+        }
+    }
+    parameterize_checked(points, p, closed)
+}
+
+/// The knots of a knot spacing `step(chord)` in one pass over the nodes, or `None` when
+/// anything would need a closer look (a non-finite or zero chord, a knot that does not
+/// increase or is not finite): then [`parameterize_checked`] finds the exact error, or
+/// the same knots, as the checks are only a conservative filter. The knots are the
+/// same sums in the same order, so the same bits.
+#[inline(always)]
+fn knots_in_one_pass(
+    points: &[DVec3],
+    closed: bool,
+    step: impl Fn(f64) -> f64,
+) -> Option<Vec<f64>> {
+    let n = points.len();
+    let mut t = Vec::with_capacity(n + 1);
+    t.push(0.0);
+    let mut acc = 0.0f64;
+    let mut good = true;
+    let mut add = |c: f64, t: &mut Vec<f64>| {
+        let next = acc + step(c);
+        // Non-short-circuit `&`: no branch per node.
+        good &= (c > 0.0) & (c < f64::INFINITY) & (next > acc) & (next < f64::INFINITY);
+        acc = next;
+        t.push(next);
+    };
+    for w in points.windows(2) {
+        add((w[1] - w[0]).length(), &mut t);
+    }
+    if closed {
+        add((points[0] - points[n - 1]).length(), &mut t);
+    }
+    good.then_some(t)
+}
+
+/// [`parameterize`] with every check made node by node (the path for Foley knots and
+/// for the inputs the one-pass filter did not pass).
+fn parameterize_checked(
     points: &[DVec3],
     p: Parameterization,
     closed: bool,
@@ -110,6 +166,13 @@ pub fn parameterize(
             Parameterization::Centripetal => chords[i].sqrt(),
             Parameterization::Foley => foley[i],
         };
+        if acc.is_infinite() {
+            return Err(CurveError::NonFiniteValue {
+                what: "knot (the chords between the nodes overflow f64)",
+                index: i + 1,
+                value: acc,
+            });
+        }
         if acc <= t[i] || acc.is_nan() {
             // Only reachable through underflow of tiny chords relative to the running sum.
             let q = points[(i + 1) % n];
@@ -218,6 +281,37 @@ mod tests {
         let b = parameterize(&line, Parameterization::ChordLength, false).unwrap();
         for (x, y) in a.iter().zip(&b) {
             assert!((x - y).abs() < 1e-9 * y.max(1.0), "{a:?} vs {b:?}");
+        }
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(400))]
+        /// The one-pass knots are a filter in front of the node-by-node checks: on any
+        /// input, including repeated nodes, NaN, infinities, overflowing and underflowing
+        /// chords, the answer (knots or error) is the checked path's, bit for bit.
+        #[test]
+        fn one_pass_knots_equal_checked_knots(
+            raw in proptest::collection::vec((0u8..12, -3.0f64..3.0, -3.0f64..3.0, -3.0f64..3.0), 1..12),
+            closed in proptest::bool::ANY,
+            kind in 0usize..3,
+        ) {
+            let mut pts: Vec<DVec3> = Vec::new();
+            for &(special, x, y, z) in &raw {
+                let q = match special {
+                    0 if !pts.is_empty() => pts[pts.len() - 1],
+                    1 => DVec3::new(f64::NAN, y, z),
+                    2 => DVec3::new(x, f64::INFINITY, z),
+                    3 => DVec3::new(x, y, 1e300 * z),
+                    4 if !pts.is_empty() => pts[pts.len() - 1] + DVec3::splat(1e-200),
+                    5 => DVec3::new(1e6 + x, y, z),
+                    _ => DVec3::new(x, y, z),
+                };
+                pts.push(q);
+            }
+            let p = [Parameterization::Uniform, Parameterization::ChordLength, Parameterization::Centripetal][kind];
+            let fast = parameterize(&pts, p, closed);
+            let checked = parameterize_checked(&pts, p, closed);
+            proptest::prop_assert_eq!(format!("{fast:?}"), format!("{checked:?}"), "{:?} {:?} closed {}", pts, p, closed);
         }
     }
 

@@ -3,6 +3,8 @@
 
 use std::ops::{Add, Mul, Neg, Sub};
 
+use std::sync::OnceLock;
+
 use glam::{DVec3, DVec4};
 
 use super::RationalBezier;
@@ -55,7 +57,10 @@ impl Lin for DVec3 {
             let z = s.map(|s| h(&cz, s));
             out.extend((0..4).map(|k| DVec3::new(x[k], y[k], z[k])));
         }
-        out.extend(chunks.remainder().iter().map(|&t| Self::horner(c, t - k0)));
+        // A plain loop: `extend` here compiled to an out-of-line call per run.
+        for &t in chunks.remainder() {
+            out.push(Self::horner(c, t - k0));
+        }
     }
 }
 
@@ -125,7 +130,7 @@ pub(crate) fn locate(knots: &[f64], t: f64, hint: usize) -> usize {
 /// the cubic with values `values[i]`, `values[i+1]`, outgoing tangent `out_tan[i]` and
 /// incoming tangent `in_tan[i+1]` (the same as `out_tan` unless given). Stored this way
 /// (rather than as power coefficients per span) to halve the memory traffic of big fits.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub(crate) struct Pieces<V> {
     pub knots: Vec<f64>,
     pub values: Vec<V>,
@@ -135,8 +140,21 @@ pub(crate) struct Pieces<V> {
     /// pieces extrapolate.
     pub periodic: bool,
     /// Bucket index for O(1) span lookup: the domain is cut into `index.len()` equal
-    /// buckets; `index[j]` is the span containing the start of bucket `j`.
-    index: Vec<u32>,
+    /// buckets; `index[j]` is the span containing the start of bucket `j`. Built on the
+    /// first lookup that needs it (sorted evaluation walks from span to span and never
+    /// does), so a fit does not pay for it.
+    index: OnceLock<Vec<u32>>,
+}
+
+/// The curve, not how it is looked up: the lazily built span index is left out.
+impl<V: PartialEq> PartialEq for Pieces<V> {
+    fn eq(&self, other: &Self) -> bool {
+        self.knots == other.knots
+            && self.values == other.values
+            && self.out_tan == other.out_tan
+            && self.in_tan == other.in_tan
+            && self.periodic == other.periodic
+    }
 }
 
 /// The span (`knots[i] <= x < knots[i+1]`) of the start of each of `spans` equal
@@ -172,14 +190,13 @@ impl<V: Lin> Pieces<V> {
         }
         debug_assert_eq!(values.len(), knots.len());
         debug_assert_eq!(out_tan.len(), knots.len());
-        let index = bucket_index(&knots);
         Pieces {
             knots,
             values,
             out_tan,
             in_tan,
             periodic,
-            index,
+            index: OnceLock::new(),
         }
     }
 
@@ -216,7 +233,8 @@ impl<V: Lin> Pieces<V> {
         }
         let (a, b) = (k[0], k[n]);
         let j = (((t - a) / (b - a)) * n as f64) as usize;
-        let mut i = self.index[j.min(n - 1)] as usize;
+        let index = self.index.get_or_init(|| bucket_index(k));
+        let mut i = index[j.min(n - 1)] as usize;
         while i > 0 && k[i] > t {
             i -= 1;
         }
