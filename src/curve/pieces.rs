@@ -20,49 +20,16 @@ pub(crate) trait Lin:
 {
     /// The cubic `c0 + s (c1 + s (c2 + s c3))` (Horner), component by component: the one
     /// formula behind both [`Pieces::eval_in`] and [`Pieces::eval_many_into`], so the two
-    /// agree bit for bit.
+    /// agree bit for bit (Rust never fuses a multiply and an add on its own).
     #[inline(always)]
     fn horner(c: &[Self; 4], s: f64) -> Self {
         c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
     }
-
-    /// [`Lin::horner`] at `t - k0` for every `t` of `ts`, appended to `out`.
-    #[inline(always)]
-    fn horner_run(c: &[Self; 4], k0: f64, ts: &[f64], out: &mut Vec<Self>) {
-        out.extend(ts.iter().map(|&t| Self::horner(c, t - k0)));
-    }
 }
 
 impl Lin for f64 {}
+impl Lin for DVec3 {}
 impl Lin for DVec4 {}
-
-impl Lin for DVec3 {
-    /// The same Horner expression per component, evaluated four points at a time with
-    /// each component in its own array, so the arithmetic vectorises across points
-    /// (the AoS form vectorises poorly); bit-identical to [`Lin::horner`].
-    #[inline(always)]
-    fn horner_run(c: &[Self; 4], k0: f64, ts: &[f64], out: &mut Vec<Self>) {
-        let cx = [c[0].x, c[1].x, c[2].x, c[3].x];
-        let cy = [c[0].y, c[1].y, c[2].y, c[3].y];
-        let cz = [c[0].z, c[1].z, c[2].z, c[3].z];
-        #[inline(always)]
-        fn h(c: &[f64; 4], s: f64) -> f64 {
-            c[0] + (c[1] + (c[2] + c[3] * s) * s) * s
-        }
-        let mut chunks = ts.chunks_exact(4);
-        for q in &mut chunks {
-            let s: [f64; 4] = std::array::from_fn(|k| q[k] - k0);
-            let x = s.map(|s| h(&cx, s));
-            let y = s.map(|s| h(&cy, s));
-            let z = s.map(|s| h(&cz, s));
-            out.extend((0..4).map(|k| DVec3::new(x[k], y[k], z[k])));
-        }
-        // A plain loop: `extend` here compiled to an out-of-line call per run.
-        for &t in chunks.remainder() {
-            out.push(Self::horner(c, t - k0));
-        }
-    }
-}
 
 /// Values that lift to homogeneous coordinates: Cartesian points get `w = 1`,
 /// homogeneous ones are already there.
@@ -359,38 +326,37 @@ impl<V: Lin> Pieces<V> {
         }
     }
 
-    /// Evaluate `ts` run by run: a run is a maximal stretch of consecutive parameters
-    /// (after `wrap`) in one span, whose power coefficients are computed once and kept
-    /// in registers for a tight loop over the run. Sorted parameters make long runs; any
-    /// order is correct. The values are the same expression as in [`Pieces::eval_in`],
-    /// bit for bit.
+    /// Evaluate `ts` in order, keeping the current span's power coefficients and bounds
+    /// in registers: a parameter inside the span costs two compares and the Horner
+    /// cubic; one outside moves the cursor ([`Pieces::next_span`]: O(1) for sorted
+    /// input) and recomputes them. The values are the same expression as in
+    /// [`Pieces::eval_in`], bit for bit.
+    ///
+    /// A plain loop over the points measured faster than evaluating runs four points at
+    /// a time: the run-length scan and the partly filled groups at each end of a run
+    /// cost more than the vectorised arithmetic saved (at 10 points per span, the SciPy
+    /// comparison's density, and at 1000).
     #[inline(always)]
-    fn eval_runs(&self, mut ts: &[f64], out: &mut Vec<V>, wrap: impl Fn(f64) -> f64) {
+    fn eval_runs(&self, ts: &[f64], out: &mut Vec<V>, wrap: impl Fn(f64) -> f64) {
         let k = &self.knots[..];
         let last = self.spans() - 1;
         let mut i = 0usize;
-        while let Some((&first, more)) = ts.split_first() {
-            let t = wrap(first);
-            i = self.next_span(i, t);
-            let k0 = k[i];
-            // The end spans extrapolate, so their runs are open towards -inf / +inf.
-            let lo = if i == 0 { f64::NEG_INFINITY } else { k0 };
-            let hi = if i == last { f64::INFINITY } else { k[i + 1] };
-            let run = 1 + more
-                .iter()
-                .position(|&t| {
-                    let t = wrap(t);
-                    !(lo <= t && t < hi)
-                })
-                .unwrap_or(more.len());
-            let c = self.power(i);
-            let (now, rest) = ts.split_at(run);
-            if self.periodic {
-                out.extend(now.iter().map(|&t| V::horner(&c, wrap(t) - k0)));
-            } else {
-                V::horner_run(&c, k0, now, out);
+        // An empty interval, so that the first parameter sets up the cursor.
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut k0 = 0.0;
+        let mut c = [V::default(); 4];
+        for &t in ts {
+            let t = wrap(t);
+            // Negated, so that a NaN also takes this branch (and goes to span 0).
+            if !(lo <= t && t < hi) {
+                i = self.next_span(i, t);
+                k0 = k[i];
+                // The end spans extrapolate, so they are open towards -inf / +inf.
+                lo = if i == 0 { f64::NEG_INFINITY } else { k0 };
+                hi = if i == last { f64::INFINITY } else { k[i + 1] };
+                c = self.power(i);
             }
-            ts = rest;
+            out.push(V::horner(&c, t - k0));
         }
     }
 
