@@ -3,10 +3,12 @@
 
 Same data (a 3D random walk at UTM-sized coordinates, written to a temporary file),
 same work: chord-length knots, not-a-knot ends, fit through N nodes, evaluate at M
-uniformly spaced parameters. Best of R runs each, SciPy pinned to one thread.
+uniformly spaced parameters. Best of R runs each, SciPy pinned to one thread. The
+minimum over many runs is what filters out a shared machine's noise (the memory-bound
+Rust side varies most), so R defaults to 30 for both.
 
     python3 benches/compare_scipy.py [N] [M] [R] [--baseline EXE]
-                                                     (defaults 100000 1000000 5)
+                                                     (defaults 100000 1000000 30)
 
 Both sides time the same steps: "fit" is the chord-length knots plus the spline fit,
 "eval" creates the M parameters and evaluates into a fresh output array.
@@ -38,7 +40,7 @@ def main():
         del argv[k : k + 2]
     n = int(argv[0]) if len(argv) > 0 else 100_000
     m = int(argv[1]) if len(argv) > 1 else 1_000_000
-    reps = int(argv[2]) if len(argv) > 2 else 5
+    reps = int(argv[2]) if len(argv) > 2 else 30
     rng = np.random.default_rng(7)
     p = np.cumsum(rng.uniform(-1, 1, size=(n, 3)), axis=0) + np.array([500000.0, 6500000.0, 300.0])
     best = [float("inf")] * 3
@@ -76,7 +78,9 @@ def main():
         print(f"{'baseline':12s} {b[0]:10.6f} {b[1]:10.6f} {b[2]:10.6f}   ({baseline})")
         print(f"ratio scipy/baseline:  fit {best[0] / b[0]:.1f}x, eval {best[1] / b[1]:.1f}x, total {best[2] / b[2]:.1f}x")
     print(f"ratio scipy/georibbon: fit {best[0] / g[0]:.1f}x, eval {best[1] / g[1]:.1f}x, total {best[2] / g[2]:.1f}x")
-    print(f"georibbon eval into a reused output buffer (no page faults for a fresh 24 MB array): {float(line[7]):.6f} s")
+    print(f"georibbon eval alone (parameters given, output buffer reused): {float(line[7]):.6f} s")
+    print(f"georibbon fit in two calls (parameterize + C2Spline::interpolate, same curve): {float(line[8]):.6f} s"
+          f" = {best[0] / float(line[8]):.1f}x scipy")
     print(f"same point at M/3: max |diff| = {np.abs(gcheck - check).max():.3e} m")
 
 

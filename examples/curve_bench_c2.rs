@@ -1,6 +1,8 @@
 //! Time a C2 spline fit through N 3D nodes plus evaluation at M sorted parameters,
-//! best of R runs, on one core; prints one line `georibbon fit_s eval_s total_s x y z eval_into_s` (the point at M/3, and
-//! the evaluation time into a reused output buffer).
+//! best of R runs, on one core; prints one line
+//! `georibbon fit_s eval_s total_s x y z eval_into_s fit_two_step_s`: the point at M/3,
+//! the evaluation alone (parameters built, output buffer reused), and the fit as `parameterize` then
+//! `C2Spline::interpolate` (the same curve in two calls) instead of `C2Spline::through`.
 //! Used by `benches/compare_scipy.py` to compare with SciPy on the same data.
 //!
 //! `cargo run --release --example curve_bench_c2 -- NODES.f64 M [R]` where NODES.f64 is
@@ -8,7 +10,7 @@
 
 use std::time::Instant;
 
-use georibbon::curve::{C2Spline, EndCondition, Parameterization};
+use georibbon::curve::{parameterize, C2Spline, EndCondition, Parameterization};
 use glam::DVec3;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -31,7 +33,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         (f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let mut check = DVec3::ZERO;
     let mut best_into = f64::INFINITY;
+    let mut best_two_step = f64::INFINITY;
     let mut buf = Vec::new();
+    let check_fit = C2Spline::through(&pts, Parameterization::ChordLength, EndCondition::NotAKnot)?;
     for _ in 0..reps {
         let t0 = Instant::now();
         let s = C2Spline::through(&pts, Parameterization::ChordLength, EndCondition::NotAKnot)?;
@@ -50,8 +54,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         best_eval = best_eval.min((t2 - t1).as_secs_f64());
         best_total = best_total.min((t2 - t0).as_secs_f64());
     }
+    // The two-call fit in a loop of its own, so that its allocations do not change
+    // what the main loop's evaluation finds in the allocator.
+    for _ in 0..reps {
+        let t4 = Instant::now();
+        let t = parameterize(&pts, Parameterization::ChordLength, false)?;
+        let two = C2Spline::interpolate(&t, &pts, EndCondition::NotAKnot)?;
+        best_two_step = best_two_step.min(t4.elapsed().as_secs_f64());
+        assert_eq!(two.eval(1.0), check_fit.eval(1.0));
+    }
     println!(
-        "georibbon {best_fit:.6} {best_eval:.6} {best_total:.6} {} {} {} {best_into:.6}",
+        "georibbon {best_fit:.6} {best_eval:.6} {best_total:.6} {} {} {} {best_into:.6} {best_two_step:.6}",
         check.x, check.y, check.z
     );
     Ok(())
