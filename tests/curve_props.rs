@@ -161,6 +161,46 @@ proptest! {
         }
     }
 
+    /// The one-call fit is the two-call fit, and evaluating many parameters at once is
+    /// evaluating each, bit for bit: in order, shuffled, outside the domain and NaN.
+    #[test]
+    fn prop_through_and_eval_many_are_bit_identical(p in nodes(), closed in any::<bool>(), par in 0usize..4, raw in prop::collection::vec(-0.2..1.2f64, 0..60), seed in any::<u64>()) {
+        let param = [Parameterization::Uniform, Parameterization::ChordLength, Parameterization::Centripetal, Parameterization::Foley][par];
+        let closed = closed && p.len() >= 3;
+        let t = parameterize(&p, param, closed).unwrap();
+        let (s, one) = if closed {
+            (C2Spline::interpolate_closed(&t, &p).unwrap(), C2Spline::through_closed(&p, param).unwrap())
+        } else {
+            (C2Spline::interpolate(&t, &p, EndCondition::NotAKnot).unwrap(), C2Spline::through(&p, param, EndCondition::NotAKnot).unwrap())
+        };
+        prop_assert_eq!(&s, &one, "{:?} closed={}", param, closed);
+        let (a, b) = s.domain();
+        // The given parameters (scaled onto the domain, a little beyond both ends), the
+        // knots themselves, then all of them sorted, then shuffled, with a NaN inside.
+        let mut ts: Vec<f64> = raw.iter().map(|u| a + (b - a) * u).collect();
+        ts.extend_from_slice(s.knots());
+        let mut sorted = ts.clone();
+        sorted.sort_by(f64::total_cmp);
+        let mut shuffled = ts.clone();
+        let mut x = seed | 1;
+        for i in (1..shuffled.len()).rev() {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            shuffled.swap(i, (x % (i as u64 + 1)) as usize);
+        }
+        shuffled.insert(shuffled.len() / 2, f64::NAN);
+        for (label, ts) in [("given", &ts), ("sorted", &sorted), ("shuffled", &shuffled)] {
+            let many = s.eval_many(ts);
+            prop_assert_eq!(many.len(), ts.len());
+            for (k, (&tk, m)) in ts.iter().zip(&many).enumerate() {
+                let e = s.eval(tk);
+                let same = m.to_array().iter().zip(e.to_array()).all(|(u, v)| u.to_bits() == v.to_bits());
+                prop_assert!(same, "{} #{} t = {}: eval_many {:?} vs eval {:?} ({:?} closed={})", label, k, tk, m, e, param, closed);
+            }
+        }
+    }
+
     #[test]
     fn prop_c2_affine_invariant(p in nodes(), m in prop::array::uniform9(-2.0..2.0f64), off in v3()) {
         let a = DMat3::from_cols_array(&m);
