@@ -31,6 +31,11 @@
 //! let t = parameterize(&nodes, Parameterization::ChordLength, false)?;
 //! let s = C2Spline::interpolate(&t, &nodes, EndCondition::Natural)?;
 //! assert!((s.eval(t[1]) - nodes[1]).length() < 1e-12);
+//! // The same curve in one call, and many points at once (O(1) each when sorted).
+//! let same = C2Spline::through(&nodes, Parameterization::ChordLength, EndCondition::Natural)?;
+//! assert_eq!(same, s);
+//! let pts = s.eval_many(&[0.0, 0.5, 1.0, 2.0]);
+//! assert_eq!(pts[0], nodes[0]);
 //! # Ok::<_, georibbon::Error>(())
 //! ```
 
