@@ -420,6 +420,19 @@ mod tests {
         crate::curve::test_nodes()
     }
 
+    /// Every end condition (clamped with two fixed tangents).
+    fn all_ends() -> [EndCondition; 4] {
+        [
+            EndCondition::Natural,
+            EndCondition::NotAKnot,
+            EndCondition::Bessel,
+            EndCondition::Clamped {
+                start: DVec3::X,
+                end: DVec3::Y,
+            },
+        ]
+    }
+
     #[test]
     fn through_is_parameterize_then_interpolate_bit_for_bit() {
         let p = nodes();
@@ -429,15 +442,7 @@ mod tests {
             Parameterization::Centripetal,
             Parameterization::Foley,
         ] {
-            for ends in [
-                EndCondition::Natural,
-                EndCondition::NotAKnot,
-                EndCondition::Bessel,
-                EndCondition::Clamped {
-                    start: DVec3::X,
-                    end: DVec3::Y,
-                },
-            ] {
+            for ends in all_ends() {
                 let t = parameterize(&p, param, false).unwrap();
                 let a = C2Spline::interpolate(&t, &p, ends).unwrap();
                 let b = C2Spline::through(&p, param, ends).unwrap();
@@ -506,15 +511,7 @@ mod tests {
     fn c2_interpolates_and_is_c2_for_all_ends() {
         let p = nodes();
         let t = parameterize(&p, Parameterization::ChordLength, false).unwrap();
-        for ends in [
-            EndCondition::Natural,
-            EndCondition::NotAKnot,
-            EndCondition::Bessel,
-            EndCondition::Clamped {
-                start: DVec3::X,
-                end: DVec3::Y,
-            },
-        ] {
+        for ends in all_ends() {
             let s = C2Spline::interpolate(&t, &p, ends).unwrap();
             check_c2(&s, &format!("{ends:?}"));
             let (a, b) = s.domain();
