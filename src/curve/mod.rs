@@ -198,6 +198,11 @@ pub trait ParamCurve {
     fn bezier_segments(&self) -> Vec<RationalBezier>;
     /// The exact NURBS form of the curve.
     fn to_nurbs(&self) -> Nurbs;
+    /// The points at many parameters, each exactly [`ParamCurve::eval`]'s. The splines
+    /// override it with a cursor that walks the spans (O(1) per sorted parameter).
+    fn eval_many(&self, ts: &[f64]) -> Vec<DVec3> {
+        ts.iter().map(|&t| self.eval(t)).collect()
+    }
     /// The unit tangent at `t` (zero where the curve has zero speed).
     fn unit_tangent(&self, t: f64) -> DVec3 {
         self.derivative(t, 1).normalize_or_zero()

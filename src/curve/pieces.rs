@@ -455,8 +455,8 @@ macro_rules! pieces_curve_methods {
 }
 pub(crate) use pieces_curve_methods;
 
-/// `ParamCurve` for a spline type with inherent `domain`, `eval`, `derivative` and
-/// `to_nurbs`, a `Pieces` field `$pieces` and a `closed` flag.
+/// `ParamCurve` for a spline type with inherent `domain`, `eval`, `eval_many`,
+/// `derivative` and `to_nurbs`, a `Pieces` field `$pieces` and a `closed` flag.
 macro_rules! impl_param_curve_for_pieces {
     ($ty:ty, $pieces:ident) => {
         impl $crate::curve::ParamCurve for $ty {
@@ -480,6 +480,9 @@ macro_rules! impl_param_curve_for_pieces {
             }
             fn to_nurbs(&self) -> $crate::curve::Nurbs {
                 <$ty>::to_nurbs(self)
+            }
+            fn eval_many(&self, ts: &[f64]) -> Vec<::glam::DVec3> {
+                <$ty>::eval_many(self, ts)
             }
         }
     };

@@ -68,18 +68,20 @@ pub fn sample_by_count<C: ParamCurve + ?Sized>(
 ) -> Result<Vec<Sample>, CurveError> {
     check_count(count)?;
     let (a, b) = curve.domain();
-    Ok((0..count)
+    let ts: Vec<f64> = (0..count)
         .map(|k| {
-            let t = if k + 1 == count {
+            if k + 1 == count {
                 b
             } else {
                 a + (b - a) * k as f64 / (count - 1) as f64
-            };
-            Sample {
-                t,
-                point: curve.eval(t),
             }
         })
+        .collect();
+    let points = curve.eval_many(&ts);
+    Ok(ts
+        .into_iter()
+        .zip(points)
+        .map(|(t, point)| Sample { t, point })
         .collect())
 }
 
@@ -543,6 +545,56 @@ mod tests {
         // A point-curve is within any tolerance of its one chord: the two ends suffice.
         assert_eq!(sample_by_tolerance(&c, 1e-3).unwrap().len(), 2);
         assert_eq!(nearest(&c, DVec3::ZERO).distance, 3f64.sqrt());
+    }
+
+    #[test]
+    fn sample_by_count_is_eval_at_each_parameter_for_every_spline() {
+        use crate::curve::{
+            parameterize, test_nodes, C1Options, C1Spline, C2Spline, EndCondition, G2Spline,
+            Parameterization, RationalC2Spline,
+        };
+        let p = test_nodes();
+        let w = [1.0, 1.5, 0.8, 1.0, 1.2, 1.0];
+        let nu = [0.0, 5.0, 0.0, 20.0, 1.0, 0.0];
+        let ends = EndCondition::NotAKnot;
+        let o = parameterize(&p, Parameterization::ChordLength, false).unwrap();
+        let c = parameterize(&p, Parameterization::ChordLength, true).unwrap();
+        let curves: Vec<(&str, Box<dyn ParamCurve>)> = vec![
+            ("c2", Box::new(C2Spline::interpolate(&o, &p, ends).unwrap())),
+            (
+                "c2 closed",
+                Box::new(C2Spline::interpolate_closed(&c, &p).unwrap()),
+            ),
+            (
+                "c1",
+                Box::new(C1Spline::interpolate(&o, &p, &C1Options::default()).unwrap()),
+            ),
+            (
+                "c1 closed",
+                Box::new(C1Spline::interpolate_closed(&c, &p, &C1Options::default()).unwrap()),
+            ),
+            (
+                "g2",
+                Box::new(G2Spline::interpolate(&o, &p, &nu, ends).unwrap()),
+            ),
+            (
+                "rational c2",
+                Box::new(RationalC2Spline::interpolate(&o, &p, &w, ends).unwrap()),
+            ),
+            (
+                "rational c2 closed",
+                Box::new(RationalC2Spline::interpolate_closed(&c, &p, &w).unwrap()),
+            ),
+        ];
+        for (what, curve) in &curves {
+            let s = sample_by_count(curve.as_ref(), 157).unwrap();
+            assert_eq!(s.len(), 157, "{what}");
+            for q in &s {
+                let e = curve.eval(q.t);
+                let same = (q.point - e).to_array().iter().all(|d| *d == 0.0);
+                assert!(same, "{what} at t = {}: {:?} vs eval {e:?}", q.t, q.point);
+            }
+        }
     }
 
     #[test]
