@@ -142,10 +142,9 @@ where
     E: From<io::Error>,
     F: FnOnce(&mut ChunkWriter) -> Result<(), E>,
 {
-    let mut tmp = temp_beside(path)?;
-    fill_streamed(tmp.as_file_mut(), fill)?;
-    set_output_permissions(tmp.as_file(), path)?;
-    tmp.persist(path).map_err(|e| E::from(e.error))?;
+    let mut one = StagedFiles::new();
+    one.stage(path, fill)?;
+    one.commit()?;
     Ok(())
 }
 

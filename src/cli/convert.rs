@@ -7,13 +7,12 @@
 //! (normalised: 1-based ids, full precision), `.obj`, `.vtk` (legacy PolyData), `.csv`.
 
 use std::collections::HashMap;
-use std::io::BufReader;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use georibbon::export;
-use georibbon::gocad::{self, CoordinateSystem, Object, PLine, Property, ReadOptions, VSet};
+use georibbon::gocad::{self, CoordinateSystem, Object, PLine, Property, VSet};
 use glam::DVec3;
 
 /// What CSV or Shapefile input becomes.
@@ -92,13 +91,7 @@ fn is_gocad_ext(e: &str) -> bool {
 
 /// Read a GOCAD file with its warnings.
 pub(crate) fn read_gocad(path: &Path, quiet: bool) -> anyhow::Result<Vec<Object>> {
-    let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let out = gocad::read(
-        BufReader::with_capacity(1 << 18, f),
-        &ReadOptions::default(),
-    )
-    .map_err(|e| e.with_path(path))
-    .with_context(|| format!("reading {}", path.display()))?;
+    let out = super::gocad_info::read_file(path)?;
     if !quiet {
         for w in &out.warnings {
             eprintln!("warning: {}: {w}", path.display());

@@ -5,18 +5,23 @@ use std::io::BufReader;
 use std::path::Path;
 
 use anyhow::Context;
-use georibbon::gocad::{self, Object, ReadOptions};
+use georibbon::gocad::{self, Object, ReadOptions, ReadOutput};
 
-/// Describe every object of the GOCAD file at `path`: kind, name, parts, counts,
-/// extent, CRS, properties, geology keywords, and the reader's warnings.
-pub fn describe(path: &Path) -> anyhow::Result<String> {
+/// Read the GOCAD file at `path` (objects and warnings), errors naming the file.
+pub(crate) fn read_file(path: &Path) -> anyhow::Result<ReadOutput> {
     let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    let out = gocad::read(
+    gocad::read(
         BufReader::with_capacity(1 << 18, f),
         &ReadOptions::default(),
     )
     .map_err(|e| e.with_path(path))
-    .with_context(|| format!("reading {}", path.display()))?;
+    .with_context(|| format!("reading {}", path.display()))
+}
+
+/// Describe every object of the GOCAD file at `path`: kind, name, parts, counts,
+/// extent, CRS, properties, geology keywords, and the reader's warnings.
+pub fn describe(path: &Path) -> anyhow::Result<String> {
+    let out = read_file(path)?;
     let mut s = String::new();
     let _ = writeln!(
         s,

@@ -293,12 +293,26 @@ impl C2Spline {
     ) -> Result<C2Spline, CurveError> {
         check_spline_input("C2 spline", params, points, false)?;
         ends.check()?;
+        Ok(Self::open_checked(params.to_vec(), points, ends))
+    }
+
+    /// The open spline from checked knots, nodes and ends.
+    fn open_checked(params: Vec<f64>, points: &[DVec3], ends: EndCondition) -> C2Spline {
         let (s, e) = ends.ends();
-        let m = open_slopes(params, points, s, e, None);
-        Ok(C2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, false),
+        let m = open_slopes(&params, points, s, e, None);
+        C2Spline {
+            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, false),
             closed: false,
-        })
+        }
+    }
+
+    /// The closed spline from checked knots and nodes.
+    fn closed_checked(params: Vec<f64>, points: &[DVec3]) -> C2Spline {
+        let m = periodic_slopes(&params, points, None);
+        C2Spline {
+            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, true),
+            closed: true,
+        }
     }
 
     /// The spline through `points` at the knots of `param` in one call: the same curve as
@@ -325,12 +339,7 @@ impl C2Spline {
     ) -> Result<C2Spline, CurveError> {
         ends.check()?;
         let params = parameterize(points, param, false)?;
-        let (s, e) = ends.ends();
-        let m = open_slopes(&params, points, s, e, None);
-        Ok(C2Spline {
-            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, false),
-            closed: false,
-        })
+        Ok(Self::open_checked(params, points, ends))
     }
 
     /// The closed (periodic) spline through `points` at the knots of `param`, as
@@ -345,11 +354,7 @@ impl C2Spline {
         param: Parameterization,
     ) -> Result<C2Spline, CurveError> {
         let params = parameterize(points, param, true)?;
-        let m = periodic_slopes(&params, points, None);
-        Ok(C2Spline {
-            pieces: Pieces::from_hermite(params, points.to_vec(), m, None, true),
-            closed: true,
-        })
+        Ok(Self::closed_checked(params, points))
     }
 
     /// Interpolate a closed curve: `points` are the distinct nodes (do not repeat the
@@ -361,11 +366,7 @@ impl C2Spline {
     /// [`CurveError::TooFewNodes`] (< 3), [`CurveError::NonFiniteNode`], bad `params`.
     pub fn interpolate_closed(params: &[f64], points: &[DVec3]) -> Result<C2Spline, CurveError> {
         check_spline_input("closed C2 spline", params, points, true)?;
-        let m = periodic_slopes(params, points, None);
-        Ok(C2Spline {
-            pieces: Pieces::from_hermite(params.to_vec(), points.to_vec(), m, None, true),
-            closed: true,
-        })
+        Ok(Self::closed_checked(params.to_vec(), points))
     }
 
     pieces_curve_methods!(pieces);

@@ -236,6 +236,22 @@ pub trait ParamCurve {
     }
 }
 
+/// At least `needed` nodes for a `kind`, all finite.
+fn check_count_and_finite(
+    points: &[DVec3],
+    kind: &'static str,
+    needed: usize,
+) -> Result<(), CurveError> {
+    if points.len() < needed {
+        return Err(CurveError::TooFewNodes {
+            kind,
+            needed,
+            got: points.len(),
+        });
+    }
+    check_finite(points)
+}
+
 /// Check that every node is finite.
 pub(crate) fn check_finite(points: &[DVec3]) -> Result<(), CurveError> {
     for (index, p) in points.iter().enumerate() {
@@ -260,15 +276,7 @@ pub(crate) fn check_spline_input(
     points: &[DVec3],
     closed: bool,
 ) -> Result<(), CurveError> {
-    let needed = if closed { 3 } else { 2 };
-    if points.len() < needed {
-        return Err(CurveError::TooFewNodes {
-            kind,
-            needed,
-            got: points.len(),
-        });
-    }
-    check_finite(points)?;
+    check_count_and_finite(points, kind, if closed { 3 } else { 2 })?;
     if closed {
         check_params(
             params,
@@ -313,14 +321,7 @@ pub(crate) fn check_nodes(
     needed: usize,
     closed: bool,
 ) -> Result<(), CurveError> {
-    if points.len() < needed {
-        return Err(CurveError::TooFewNodes {
-            kind,
-            needed,
-            got: points.len(),
-        });
-    }
-    check_finite(points)?;
+    check_count_and_finite(points, kind, needed)?;
     for i in 1..points.len() {
         if points[i] == points[i - 1] {
             let p = points[i];
