@@ -29,7 +29,7 @@
 //! ```
 //! use georibbon::gocad::{self, Object, TSurf};
 //! use georibbon::orient::{interpolate_along, AlongOptions, Orientation, OrientedSample};
-//! use georibbon::pipeline::arc_lengths;
+//! use georibbon::curve::polyline_arc_lengths;
 //! use georibbon::ribbon::{build_ribbon, Extent, RibbonOptions};
 //! use glam::DVec3;
 //!
@@ -39,7 +39,7 @@
 //!     .map(|i| DVec3::new(500_000.0 + 10.0 * i as f64, 4_100_000.0 + 10.0 * i as f64, 900.0))
 //!     .collect();
 //! let station = OrientedSample { s: 50.0, orientation: Orientation::from_strike_dip_deg(45.0, 30.0)? };
-//! let orientations = interpolate_along(&arc_lengths(&trace), &[station], &AlongOptions::default())?;
+//! let orientations = interpolate_along(&polyline_arc_lengths(&trace), &[station], &AlongOptions::default())?;
 //! let opts = RibbonOptions::default().with_extent(Extent::DownDip(200.0)).with_row_spacing(50.0);
 //! let ribbon = build_ribbon(&trace, &orientations, &opts)?;
 //! // 200 m down a 30-degree dip is 100 m deeper.

@@ -1,9 +1,9 @@
 //! Property tests for orientations and ribbons on random inputs.
 
+use georibbon::curve::polyline_arc_lengths;
 use georibbon::orient::{
     interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample,
 };
-use georibbon::pipeline::arc_lengths;
 use georibbon::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
 use glam::DVec3;
 use proptest::prelude::*;
@@ -97,7 +97,7 @@ proptest! {
                 prop_assert!(r.directions[c].dot(r.directions[c - 1]) > 0.0, "flip at column {c}");
             }
         }
-        let s = arc_lengths(&trace);
+        let s = polyline_arc_lengths(&trace);
         prop_assert!(s.windows(2).all(|w| w[1] > w[0]));
         let mut agree = 0;
         for t in &r.triangles {

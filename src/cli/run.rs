@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use georibbon::gis::TraceOptions;
 use georibbon::gocad::{self, Object, PLine};
-use georibbon::pipeline::{self, Config, KnotsConfig, Progress, Report, SweepConfig};
+use georibbon::orient::KnotSpacing;
+use georibbon::pipeline::{self, Config, Progress, Report};
+use georibbon::ribbon::Sweep;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Arguments of `georibbon run`.
@@ -60,7 +62,7 @@ pub struct RibbonArgs {
     #[arg(long, value_name = "METRES", default_value_t = 0.0)]
     pub up_width: f64,
     /// Spacing of the rows across a ribbon, metres.
-    #[arg(long, value_name = "METRES", default_value_t = 50.0)]
+    #[arg(long, value_name = "METRES", default_value_t = georibbon::ribbon::DEFAULT_ROW_SPACING)]
     pub row_spacing: f64,
     /// Dip field of the stations (detected when absent).
     #[arg(long, value_name = "NAME")]
@@ -81,11 +83,11 @@ pub struct RibbonArgs {
     #[arg(long, value_name = "NAME")]
     pub trace_id_field: Option<String>,
     /// Knot sequence for interpolating orientations along a trace.
-    #[arg(long, value_enum, default_value_t = Knots::ArcLength)]
-    pub knots: Knots,
+    #[arg(long, value_enum, default_value_t = KnotSpacing::ArcLength)]
+    pub knots: KnotSpacing,
     /// Direction of the ribbon rows within the local plane.
-    #[arg(long, value_enum, default_value_t = SweepArg::Dip)]
-    pub sweep: SweepArg,
+    #[arg(long, value_enum, default_value_t = Sweep::DipVector)]
+    pub sweep: Sweep,
     /// Output GOCAD TSurf of the ribbons (.ts).
     #[arg(short, long, value_name = "OUT.ts")]
     pub output: PathBuf,
@@ -95,24 +97,6 @@ pub struct RibbonArgs {
     /// Also write the draped traces as a GOCAD PLine.
     #[arg(long, value_name = "OUT.pl")]
     pub traces_out: Option<PathBuf>,
-}
-
-/// Knot sequences on the command line.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum Knots {
-    /// Knots at the stations' arc-length positions.
-    ArcLength,
-    /// Uniform knots, one per station.
-    Uniform,
-}
-
-/// Ribbon sweep directions on the command line.
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
-pub enum SweepArg {
-    /// Down the dip vector.
-    Dip,
-    /// Perpendicular to the trace.
-    AcrossTrace,
 }
 
 /// Progress bars on stderr (hidden with --quiet or when stderr is not a terminal).
@@ -238,14 +222,8 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.stations.overturned_field = a.overturned_field.clone();
     cfg.stations.id_field = a.station_id_field.clone();
     cfg.traces.id_field = a.trace_id_field.clone();
-    cfg.ribbon.sweep = match a.sweep {
-        SweepArg::Dip => SweepConfig::Dip,
-        SweepArg::AcrossTrace => SweepConfig::AcrossTrace,
-    };
-    cfg.orient.knots = match a.knots {
-        Knots::ArcLength => KnotsConfig::ArcLength,
-        Knots::Uniform => KnotsConfig::Uniform,
-    };
+    cfg.ribbon.sweep = a.sweep;
+    cfg.orient.knots = a.knots;
     cfg.check(Path::new("the command line"))?;
     let (dir, ts) = file_name(&a.output)?;
     cfg.output.dir = dir.clone();

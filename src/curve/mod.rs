@@ -61,8 +61,8 @@ pub use param::{merge_duplicate_nodes, parameterize, Parameterization};
 pub use rational::{RationalBezier, MAX_WEIGHT_RATIO};
 pub use rational_c2::RationalC2Spline;
 pub use sample::{
-    arc_length, arc_length_between, nearest, sample_by_arc_length, sample_by_count,
-    sample_by_tolerance, Nearest, Sample, DEFAULT_ACCURACY, MAX_TOLERANCE_DEPTH,
+    arc_length, arc_length_between, nearest, polyline_arc_lengths, sample_by_arc_length,
+    sample_by_count, sample_by_tolerance, Nearest, Sample, DEFAULT_ACCURACY, MAX_TOLERANCE_DEPTH,
 };
 
 /// Errors of curve construction and evaluation, sorted by who is at fault: the input

@@ -14,6 +14,20 @@ pub const DEFAULT_ACCURACY: f64 = 1e-9;
 /// The deepest bisection [`sample_by_tolerance`] performs within one span.
 pub const MAX_TOLERANCE_DEPTH: u32 = 18;
 
+/// Arc length from the first vertex at every vertex of a 3D polyline, in its units
+/// (`[0, 5, 17]` for the vertices `(0,0,0)`, `(3,4,0)`, `(3,4,12)`).
+pub fn polyline_arc_lengths(points: &[DVec3]) -> Vec<f64> {
+    let mut s = Vec::with_capacity(points.len());
+    let mut acc = 0.0;
+    for (i, p) in points.iter().enumerate() {
+        if i > 0 {
+            acc += (*p - points[i - 1]).length();
+        }
+        s.push(acc);
+    }
+    s
+}
+
 /// A point on a curve with its parameter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {
@@ -431,6 +445,17 @@ pub fn nearest<C: ParamCurve + ?Sized>(curve: &C, p: DVec3) -> Nearest {
 mod tests {
     use super::*;
     use crate::curve::{Bezier, RationalBezier};
+
+    #[test]
+    fn polyline_arc_lengths_closed_form() {
+        let p = [
+            DVec3::ZERO,
+            DVec3::new(3.0, 4.0, 0.0),
+            DVec3::new(3.0, 4.0, 12.0),
+        ];
+        assert_eq!(polyline_arc_lengths(&p), vec![0.0, 5.0, 17.0]);
+        assert!(polyline_arc_lengths(&[]).is_empty());
+    }
 
     fn parabola() -> Bezier {
         // y = x² on x in [0, 1]: control points (0,0), (1/2, 0), (1, 1).

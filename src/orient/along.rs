@@ -17,8 +17,11 @@ use glam::DVec3;
 use super::{OrientError, Orientation};
 use crate::curve::{C2Spline, EndCondition};
 
-/// The knot sequence the interpolation runs over.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The knot sequence the interpolation runs over (`arc-length` or `uniform` in the
+/// pipeline file and on the command line).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum KnotSpacing {
     /// Knots at the stations' arc-length positions (the default): the spline's

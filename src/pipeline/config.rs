@@ -6,6 +6,8 @@ use serde::Deserialize;
 
 use super::PipelineError;
 use crate::gis::StationOptions;
+use crate::orient::KnotSpacing;
+use crate::ribbon::Sweep;
 
 /// A pipeline file (`formats/pipeline.md`). Unknown keys are errors.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -126,19 +128,7 @@ pub struct TieConfig {
 pub struct OrientConfig {
     /// Knot sequence: `arc-length` (default) or `uniform`.
     #[serde(default)]
-    pub knots: KnotsConfig,
-}
-
-/// Knot sequence names in the pipeline file.
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-#[non_exhaustive]
-pub enum KnotsConfig {
-    /// Arc-length knots.
-    #[default]
-    ArcLength,
-    /// Uniform knots.
-    Uniform,
+    pub knots: KnotSpacing,
 }
 
 /// `[ribbon]`.
@@ -157,23 +147,11 @@ pub struct RibbonConfig {
     /// Direction of the rows: `dip` (down the dip vector, the default) or
     /// `across-trace` (perpendicular to the trace).
     #[serde(default)]
-    pub sweep: SweepConfig,
-}
-
-/// Sweep names in the pipeline file.
-#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-#[non_exhaustive]
-pub enum SweepConfig {
-    /// Down the dip vector.
-    #[default]
-    Dip,
-    /// Perpendicular to the trace.
-    AcrossTrace,
+    pub sweep: Sweep,
 }
 
 fn default_row_spacing() -> f64 {
-    50.0
+    crate::ribbon::DEFAULT_ROW_SPACING
 }
 
 /// `[output]`: file names inside `dir`; an empty name skips that output.
@@ -244,7 +222,7 @@ impl Config {
                 width,
                 up_width: 0.0,
                 row_spacing: default_row_spacing(),
-                sweep: SweepConfig::default(),
+                sweep: Sweep::default(),
             },
             output: OutputConfig::default(),
         }
@@ -375,9 +353,9 @@ width = 300.0
     #[test]
     fn config_minimal_gets_defaults() {
         let c = Config::from_toml(MINIMAL, Path::new("p.toml")).unwrap();
-        assert_eq!(c.ribbon.row_spacing, 50.0);
+        assert_eq!(c.ribbon.row_spacing, crate::ribbon::DEFAULT_ROW_SPACING);
         assert_eq!(c.output.ribbons, "ribbons.ts");
-        assert_eq!(c.orient.knots, KnotsConfig::ArcLength);
+        assert_eq!(c.orient.knots, KnotSpacing::ArcLength);
     }
 
     #[test]

@@ -23,13 +23,13 @@ mod output;
 mod stages;
 
 pub use config::{
-    Config, DrapeConfig, Inputs, KnotsConfig, OrientConfig, OutputConfig, RibbonConfig,
-    StationsConfig, SweepConfig, TieConfig, TracesConfig,
+    Config, DrapeConfig, Inputs, OrientConfig, OutputConfig, RibbonConfig, StationsConfig,
+    TieConfig, TracesConfig,
 };
 pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, Report};
 pub use stages::{
-    arc_lengths, build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, NoProgress,
-    Progress, TiedStation,
+    build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, NoProgress, Progress,
+    TiedStation,
 };
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.

@@ -4,13 +4,14 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use super::{Config, KnotsConfig, PipelineError, SweepConfig};
+use super::{Config, PipelineError};
+use crate::curve::polyline_arc_lengths;
 use crate::gis::{
     self, Dem, DrapeOptions, Station, StationOptions, TieOptions, Trace, TraceOptions,
 };
 use crate::gocad::CoordinateSystem;
-use crate::orient::{interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample};
-use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep};
+use crate::orient::{interpolate_along, AlongOptions, Orientation, OrientedSample};
+use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
 
 /// Observes the progress of a run (the CLI draws bars with it).
 pub trait Progress {
@@ -99,19 +100,6 @@ pub fn drape_traces(
     Ok((dem, out))
 }
 
-/// Arc length at every vertex of a 3D polyline.
-pub fn arc_lengths(points: &[DVec3]) -> Vec<f64> {
-    let mut s = Vec::with_capacity(points.len());
-    let mut acc = 0.0;
-    for (i, p) in points.iter().enumerate() {
-        if i > 0 {
-            acc += (*p - points[i - 1]).length();
-        }
-        s.push(acc);
-    }
-    s
-}
-
 /// Run the stages on a configuration whose paths are already resolved.
 pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, PipelineError> {
     progress.stage("reading and draping traces", 0);
@@ -176,10 +164,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         });
     }
     progress.stage("orienting and building ribbons", traces.len() as u64);
-    let along = AlongOptions::default().with_knots(match cfg.orient.knots {
-        KnotsConfig::ArcLength => KnotSpacing::ArcLength,
-        KnotsConfig::Uniform => KnotSpacing::Uniform,
-    });
+    let along = AlongOptions::default().with_knots(cfg.orient.knots);
     let extent = match (cfg.ribbon.up_width > 0.0, cfg.ribbon.width > 0.0) {
         (true, true) => Extent::Both {
             up: cfg.ribbon.up_width,
@@ -189,10 +174,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         _ => Extent::DownDip(cfg.ribbon.width),
     };
     let ropts = RibbonOptions::default()
-        .with_sweep(match cfg.ribbon.sweep {
-            SweepConfig::Dip => Sweep::DipVector,
-            SweepConfig::AcrossTrace => Sweep::AcrossTrace,
-        })
+        .with_sweep(cfg.ribbon.sweep)
         .with_extent(extent)
         .with_row_spacing(cfg.ribbon.row_spacing);
     let mut ribbons = Vec::new();
@@ -214,7 +196,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             ));
             continue;
         }
-        let at = arc_lengths(&t.points);
+        let at = polyline_arc_lengths(&t.points);
         let orients =
             interpolate_along(&at, &samples, &along).map_err(|source| PipelineError::Orient {
                 trace: t.trace.id.clone(),
@@ -404,19 +386,4 @@ fn tie_stations(
         }
     }
     Ok(out)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn arc_lengths_closed_form() {
-        let p = [
-            DVec3::ZERO,
-            DVec3::new(3.0, 4.0, 0.0),
-            DVec3::new(3.0, 4.0, 12.0),
-        ];
-        assert_eq!(arc_lengths(&p), vec![0.0, 5.0, 17.0]);
-    }
 }

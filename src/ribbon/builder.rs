@@ -29,8 +29,11 @@ impl Default for Extent {
     }
 }
 
-/// The direction in which the rows of a ribbon leave the trace, within the local plane.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// The direction in which the rows of a ribbon leave the trace, within the local plane
+/// (`dip` or `across-trace` in the pipeline file and on the command line).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Sweep {
     /// Along the plane's dip vector, the line of steepest descent (the default). This is
@@ -39,6 +42,8 @@ pub enum Sweep {
     /// trace has from topography never fold the ribbon; vertical planes extend straight
     /// down.
     #[default]
+    #[serde(rename = "dip")]
+    #[cfg_attr(feature = "cli", value(name = "dip"))]
     DipVector,
     /// Perpendicular to the trace's tangent (projected into the plane), towards depth
     /// on balance (see [`extension_directions`](super::extension_directions)). It gives
@@ -46,6 +51,9 @@ pub enum Sweep {
     /// the inside of any bend tighter than the ribbon is wide.
     AcrossTrace,
 }
+
+/// The default spacing of the rows of vertices across a ribbon, metres.
+pub const DEFAULT_ROW_SPACING: f64 = 50.0;
 
 /// Options of [`build_ribbon`].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +73,7 @@ impl Default for RibbonOptions {
         Self {
             extent: Extent::default(),
             sweep: Sweep::default(),
-            row_spacing: 50.0,
+            row_spacing: DEFAULT_ROW_SPACING,
         }
     }
 }

@@ -6,7 +6,7 @@
 mod builder;
 mod polarity;
 
-pub use builder::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep};
+pub use builder::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep, DEFAULT_ROW_SPACING};
 pub use polarity::{extension_directions, propagate_polarity};
 
 /// Errors building a ribbon.
