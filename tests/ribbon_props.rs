@@ -2,7 +2,8 @@
 
 use georibbon::curve::polyline_arc_lengths;
 use georibbon::orient::{
-    interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample,
+    interpolate_along, AlongOptions, Interpolation, KnotSpacing, Orientation, OrientedSample,
+    SPHERICAL_TOLERANCE_DEG,
 };
 use georibbon::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
 use glam::DVec3;
@@ -34,6 +35,7 @@ proptest! {
     fn interpolation_is_unit_and_hits_the_stations(
         raw in prop::collection::vec((0.0f64..80.0, 60.0f64..120.0), 1..8),
         uniform in any::<bool>(),
+        c2 in any::<bool>(),
     ) {
         let samples: Vec<OrientedSample> = raw.iter().enumerate().map(|(i, (dip, dd))| OrientedSample {
             s: 37.0 * i as f64 + 5.0,
@@ -41,14 +43,56 @@ proptest! {
         }).collect();
         let at: Vec<f64> = (0..100).map(|i| i as f64 * 3.3).collect();
         let knots = if uniform { KnotSpacing::Uniform } else { KnotSpacing::ArcLength };
-        let got = interpolate_along(&at, &samples, &AlongOptions::default().with_knots(knots)).unwrap();
+        let method = if c2 { Interpolation::C2 } else { Interpolation::Spherical };
+        let opts = AlongOptions::default().with_knots(knots).with_interpolation(method);
+        let got = interpolate_along(&at, &samples, &opts).unwrap();
         for o in &got {
             prop_assert!((o.normal().length() - 1.0).abs() < 1e-12);
         }
         let at_s: Vec<f64> = samples.iter().map(|s| s.s).collect();
-        let hit = interpolate_along(&at_s, &samples, &AlongOptions::default().with_knots(knots)).unwrap();
+        let hit = interpolate_along(&at_s, &samples, &opts).unwrap();
         for (h, s) in hit.iter().zip(&samples) {
             prop_assert!((h.normal() - s.orientation.normal()).length() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn spherical_interpolation_stays_within_each_span(
+        raw in prop::collection::vec((0.0f64..89.0, -60.0f64..60.0, -2.0f64..4.0, any::<bool>()), 2..10),
+        dd0 in 0.0f64..360.0,
+        fractions in prop::collection::vec(0.0f64..1.0, 1..30),
+    ) {
+        // Gaps of 1 cm to 10 km; overturned controls anywhere.
+        let mut s = 0.0;
+        let samples: Vec<OrientedSample> = raw.iter().map(|&(dip, dd, gap, ot)| {
+            let smp = OrientedSample {
+                s,
+                orientation: Orientation::from_dip_direction_deg(dip, (dd0 + dd + 360.0) % 360.0)
+                    .unwrap()
+                    .with_overturned(ot),
+            };
+            s += 10f64.powf(gap);
+            smp
+        }).collect();
+        let ang = |a: DVec3, b: DVec3| a.cross(b).length().atan2(a.dot(b));
+        let mut at = Vec::new();
+        let mut span = Vec::new();
+        for (j, w) in samples.windows(2).enumerate() {
+            for f in &fractions {
+                at.push(w[0].s + f * (w[1].s - w[0].s));
+                span.push(j);
+            }
+        }
+        let got = interpolate_along(&at, &samples, &AlongOptions::default()).unwrap();
+        for ((s, o), j) in at.iter().zip(&got).zip(&span) {
+            let (a, b) = (samples[*j].orientation.normal(), samples[*j + 1].orientation.normal());
+            let n = o.normal();
+            let excess = (ang(n, a).max(ang(n, b)) - ang(a, b)).to_degrees();
+            prop_assert!(excess <= SPHERICAL_TOLERANCE_DEG, "at {s}: {excess:e} degrees outside the span");
+            prop_assert!((n.length() - 1.0).abs() < 1e-12);
+            if a.dot(b) > 0.0 {
+                prop_assert!(n.dot(a) > 0.0, "at {s}: polarity flips");
+            }
         }
     }
 

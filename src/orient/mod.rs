@@ -7,7 +7,10 @@ mod along;
 mod orientation;
 mod parse;
 
-pub use along::{interpolate_along, AlongOptions, KnotSpacing, OrientedSample};
+pub use along::{
+    control_distances, departures, interpolate_along, AlongOptions, Departure, Extrapolation,
+    Interpolation, KnotSpacing, OrientedSample, DEPARTURE_WARN_DEG, SPHERICAL_TOLERANCE_DEG,
+};
 pub use orientation::{Orientation, VERTICAL_DIP_DEG};
 pub use parse::{parse_azimuth_deg, parse_orientation, Notation};
 
