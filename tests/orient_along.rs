@@ -345,6 +345,30 @@ fn decay_reaches_the_mean_at_the_decay_distance_and_is_halfway_at_half() {
     let opts = AlongOptions::default()
         .with_extrapolation(Extrapolation::Decay)
         .with_decay_distance(d);
+    // C1 with the spherical method: the rotation starts and ends at rest. One-sided
+    // differences over 1 mm err by 0.5 mm times the angular acceleration (at most
+    // 6 × 0.3 rad / d² in the decay), far below the mid-decay speed of 1.5 × 0.3 / d.
+    let delta = 1e-3;
+    let speeds: Vec<f64> = [10_000.0, 10_000.0 - delta, 10_000.0 + d - delta]
+        .iter()
+        .map(|&s| {
+            let n = interpolate_along(&[s, s + delta], &samples, &opts).unwrap();
+            ang(n[0].normal(), n[1].normal()) / delta
+        })
+        .collect();
+    let mid = {
+        let n = interpolate_along(
+            &[10_000.0 + d / 2.0, 10_000.0 + d / 2.0 + delta],
+            &samples,
+            &opts,
+        )
+        .unwrap();
+        ang(n[0].normal(), n[1].normal()) / delta
+    };
+    assert!(mid > 1.4 * ang(last, mean) / d, "mid-decay speed {mid}");
+    for v in &speeds {
+        assert!(*v < 1e-8, "speeds at the joins {speeds:?} vs {mid}");
+    }
     let at: Vec<f64> = (0..=100).map(|i| 10_000.0 + i as f64 * d / 100.0).collect();
     let got = interpolate_along(&at, &samples, &opts).unwrap();
     for w in got.windows(2) {

@@ -4,55 +4,10 @@
 //! arc-length positions, the *controls*. [`interpolate_along`] fills in the orientation
 //! at any position along the trace.
 //!
-//! # The method: shape-preserving interpolation on the sphere ([`Interpolation::Spherical`])
-//!
-//! Between two consecutive controls with normals `a` and `b` (the angle between them
-//! `θab`), the normal follows a **spherical cubic Bézier** built by de Casteljau's
-//! construction with slerps (great-circle interpolation) in place of straight lines:
-//! its control points are `a`, `exp_a(h/3 · Ta)`, `exp_b(-h/3 · Tb)`, `b`, where `h` is
-//! the span's knot length and `Ta`, `Tb` are the tangents (rates of rotation) at the
-//! controls. The tangent at an interior control is the three-point (parabolic)
-//! estimate from the geodesics to its neighbours, weighted by the spans' lengths, as in
-//! a Hermite spline; at the first and last control it is zero, so the held (or decayed)
-//! extrapolation joins smoothly.
-//!
-//! Each tangent is then shortened, never turned, until both Bézier control points it
-//! produces lie in the **lens** of their span: the points whose angles to `a` and to
-//! `b` are both at most `θab`. From the spherical law of cosines, a step of length `r`
-//! from `a` at an angle `φ` to the geodesic towards `b` stays in the lens if and only
-//! if `r <= θab` and `tan(r/2) <= tan(θab) · cos φ`; a tangent pointing away from
-//! either neighbour (a turning point) becomes zero. For `θab < 90°` the lens is the
-//! intersection of two caps smaller than a hemisphere, so it is geodesically convex, and
-//! every point of the de Casteljau construction — a slerp of two points of the lens —
-//! stays in it. Spans with `θab >= 90°` get zero tangents at both ends and follow the
-//! great-circle arc. Hence:
-//!
-//! - **Bound**: between consecutive controls `a`, `b`, every interpolated normal `n`
-//!   has `angle(n, a) <= θab + tol` and `angle(n, b) <= θab + tol`, with
-//!   `tol =` [`SPHERICAL_TOLERANCE_DEG`] (rounding only: the bound is exact in exact
-//!   arithmetic). No dip, dip direction or polarity appears that the two controls do not
-//!   span: in particular `n · a > 0` whenever `a · b > 0`, so polarity reverses only
-//!   where a control does.
-//! - **Exact** at every control (to 1e-12) and **unit** everywhere (to 1e-12).
-//! - **C1** in the knot parameter (arc length by default) everywhere, including across
-//!   the controls and into the extrapolated ends: the Bézier's derivative at its ends is
-//!   `Ta` and `Tb`. At a turning point, or next to a span of 90° or more, the tangent is
-//!   zero (the rotation pauses), so the curve is C1 but not always G1 there. With
-//!   [`KnotSpacing::Uniform`] it is C1 in the station rank, not in metres.
-//!
-//! Evaluation costs six slerps per position and is O(n + m) for n sorted positions and m
-//! controls (a span cursor; unsorted positions cost a binary search each).
-//!
-//! # Why not a C2 spline of the components ([`Interpolation::C2`])
-//!
-//! The former method, kept as an option bit for bit, interpolates the three components
-//! of the normals with a global C2 cubic spline (natural ends) and renormalises. A C2
-//! spline must match second derivatives at every control, so a short span next to a
-//! long one forces a large curvature that the long span carries far out: with controls
-//! at 0, 300 and 10 000 m (dips 30 toward 000, 12 toward 060, 30 toward 000) the normals
-//! in the long span reach a dip of 57° toward 151, which no station says, and real data
-//! reach near-vertical dips and reversed polarity. [`departures`] finds such places; the
-//! pipeline warns where they exceed [`DEPARTURE_WARN_DEG`].
+//! The method and its guarantees are documented on [`Interpolation`]: by default a
+//! shape-preserving C1 interpolation on the unit sphere, whose normals never leave the
+//! angle their two neighbouring controls span; the former global C2 spline of the
+//! components, which overshoots with unevenly spaced stations, is kept as an option.
 //!
 //! # Before and beyond the controls
 //!
@@ -74,7 +29,7 @@ use crate::curve::{C2Spline, EndCondition};
 
 /// How far (degrees) an orientation given by [`Interpolation::Spherical`] can lie outside
 /// the angle its two neighbouring controls span: rounding only, the construction is
-/// exact in exact arithmetic (see the [module docs](self)).
+/// exact in exact arithmetic (see [`Interpolation`]).
 pub const SPHERICAL_TOLERANCE_DEG: f64 = 1e-12;
 
 /// Departures from the spanned angle larger than this (degrees) are worth a warning:
@@ -100,15 +55,68 @@ pub enum KnotSpacing {
     Uniform,
 }
 
-/// The interpolation between controls (`spherical` or `c2` in the pipeline file and on
-/// the command line).
+/// How the normals are interpolated between controls (`spherical` or `c2` in the
+/// pipeline file and on the command line).
+///
+/// # Spherical (the default): shape-preserving interpolation on the sphere
+///
+/// Between two consecutive controls with normals `a` and `b` (the angle between them
+/// `θab`), the normal follows a **spherical cubic Bézier** built by de Casteljau's
+/// construction with slerps (great-circle interpolation) in place of straight lines:
+/// its control points are `a`, `exp_a(h/3 · Ta)`, `exp_b(-h/3 · Tb)`, `b`, where `h` is
+/// the span's knot length and `Ta`, `Tb` are the tangents (rates of rotation) at the
+/// controls. The tangent at an interior control is the three-point (parabolic)
+/// estimate from the geodesics to its neighbours, weighted by the spans' lengths, as in
+/// a Hermite spline; at the first and last control it is zero, so the held (or decayed)
+/// extrapolation joins smoothly.
+///
+/// Each tangent is then shortened, never turned, until both Bézier control points it
+/// produces lie in the **lens** of their span: the points whose angles to `a` and to
+/// `b` are both at most `θab`. From the spherical law of cosines, a step of length `r`
+/// from `a` at an angle `φ` to the geodesic towards `b` stays in the lens if and only
+/// if `r <= θab` and `tan(r/2) <= tan(θab) · cos φ`; a tangent pointing away from
+/// either neighbour (a turning point) becomes zero. For `θab < 90°` the lens is the
+/// intersection of two caps smaller than a hemisphere, so it is geodesically convex, and
+/// every point of the de Casteljau construction — a slerp of two points of the lens —
+/// stays in it. Spans with `θab >= 90°` get zero tangents at both ends and follow the
+/// great-circle arc. Hence:
+///
+/// - **Bound**: between consecutive controls `a`, `b`, every interpolated normal `n`
+///   has `angle(n, a) <= θab + tol` and `angle(n, b) <= θab + tol`, with
+///   `tol =` [`SPHERICAL_TOLERANCE_DEG`] (rounding only: the bound is exact in exact
+///   arithmetic). No normal lies farther from either control than the two controls lie
+///   from each other; in particular `n · a > 0` and `n · b > 0` whenever `a · b > 0`,
+///   so polarity reverses only where a control does. (The bound is on the angles
+///   between normals, not on dip alone: even the great-circle arc between two planes
+///   of the same dip passes through gentler dips.)
+/// - **Exact** at every control (to 1e-12) and **unit** everywhere (to 1e-12).
+/// - **C1** in the knot parameter (arc length by default) everywhere, including across
+///   the controls and into the extrapolated ends: the Bézier's derivative at its ends is
+///   `Ta` and `Tb`. At a turning point, or next to a span of 90° or more, the tangent is
+///   zero (the rotation pauses), so the curve is C1 but not always G1 there. With
+///   [`KnotSpacing::Uniform`] it is C1 in the station rank, not in metres.
+///
+/// Evaluation costs three fixed arcs and three slerps per position, O(n + m) for n
+/// sorted positions and m controls (a span cursor; unsorted positions cost a binary
+/// search each).
+///
+/// # Why not a C2 spline of the components (`C2`)
+///
+/// The former method, kept as an option bit for bit, interpolates the three components
+/// of the normals with a global C2 cubic spline (natural ends) and renormalises. A C2
+/// spline must match second derivatives at every control, so a short span next to a
+/// long one forces a large curvature that the long span carries far out: with controls
+/// at 0, 300 and 10 000 m (dips 30 toward 000, 12 toward 060, 30 toward 000) the normals
+/// in the long span reach a dip of 57° toward 151, which no station says, and real data
+/// reach near-vertical dips and reversed polarity. [`departures`] finds such places; the
+/// pipeline warns where they exceed [`DEPARTURE_WARN_DEG`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Interpolation {
     /// Shape-preserving C1 interpolation on the unit sphere (the default): between two
-    /// controls the normal stays within the angle they span (see the module docs).
+    /// controls the normal stays within the angle they span (see above).
     #[default]
     Spherical,
     /// A global C2 cubic spline of the normals' components, renormalised (the former
@@ -387,15 +395,15 @@ fn spherical_along(
         KnotSpacing::Uniform => (0..knots_s.len()).map(|i| i as f64).collect(),
     };
     let tangents = limited_tangents(&knots, normals);
-    let spans: Vec<[DVec3; 4]> = (0..normals.len() - 1)
+    let spans: Vec<SphericalBezier> = (0..normals.len() - 1)
         .map(|i| {
             let h3 = (knots[i + 1] - knots[i]) / 3.0;
-            [
+            SphericalBezier::new([
                 normals[i],
                 exp_map(normals[i], tangents[i] * h3),
                 exp_map(normals[i + 1], tangents[i + 1] * -h3),
                 normals[i + 1],
-            ]
+            ])
         })
         .collect();
     let last = knots_s.len() - 1;
@@ -420,7 +428,7 @@ fn spherical_along(
             if t <= 0.0 {
                 normals[j]
             } else {
-                bezier(&spans[j], t)
+                spans[j].eval(t)
             }
         };
         out.push(Orientation::from_normal(v)?);
@@ -428,16 +436,55 @@ fn spherical_along(
     Ok(out)
 }
 
-/// The spherical cubic Bézier through control points `p` at `t` in [0, 1]: de
-/// Casteljau's construction with slerps.
-fn bezier(p: &[DVec3; 4], t: f64) -> DVec3 {
-    let q = [
-        slerp(p[0], p[1], t),
-        slerp(p[1], p[2], t),
-        slerp(p[2], p[3], t),
-    ];
-    let r = [slerp(q[0], q[1], t), slerp(q[1], q[2], t)];
-    slerp(r[0], r[1], t)
+/// A spherical cubic Bézier: de Casteljau's construction with slerps. The first level
+/// joins fixed pairs of control points, so its three arcs are set up once.
+struct SphericalBezier {
+    arcs: [Arc; 3],
+}
+
+impl SphericalBezier {
+    fn new(p: [DVec3; 4]) -> Self {
+        Self {
+            arcs: [
+                Arc::new(p[0], p[1]),
+                Arc::new(p[1], p[2]),
+                Arc::new(p[2], p[3]),
+            ],
+        }
+    }
+
+    /// The point at `t` in [0, 1].
+    fn eval(&self, t: f64) -> DVec3 {
+        let q = self.arcs.each_ref().map(|a| a.eval(t));
+        let r = [slerp(q[0], q[1], t), slerp(q[1], q[2], t)];
+        slerp(r[0], r[1], t)
+    }
+}
+
+/// The great-circle arc from unit `p` through the angle `theta` in the direction `u`
+/// (a unit tangent at `p`, zero for a null arc).
+struct Arc {
+    p: DVec3,
+    u: DVec3,
+    theta: f64,
+}
+
+impl Arc {
+    fn new(p: DVec3, q: DVec3) -> Self {
+        let v = log_map(p, q);
+        let theta = v.length();
+        let u = if theta > 0.0 { v / theta } else { DVec3::ZERO };
+        Self { p, u, theta }
+    }
+
+    /// The point a fraction `t` along: `slerp(p, q, t)`.
+    fn eval(&self, t: f64) -> DVec3 {
+        if t == 0.0 || self.theta == 0.0 {
+            return self.p;
+        }
+        let (s, c) = (t * self.theta).sin_cos();
+        (self.p * c + self.u * s).normalize()
+    }
 }
 
 /// The tangent (rate of rotation per knot unit, in the tangent plane) at each control:

@@ -1,6 +1,12 @@
 //! Orientations: strike/dip in the notations geologists write, as unit vectors, and
 //! their interpolation along a line.
 //!
+//! Along a line, [`interpolate_along`] fills in orientations between controls (stations
+//! at arc-length positions) with a shape-preserving interpolation on the unit sphere:
+//! between two controls the normal never leaves the angle they span (see
+//! [`Interpolation`]); [`departures`] measures how far any interpolation strays outside
+//! it, and [`control_distances`] how far each position is from its nearest control.
+//!
 //! Pure geometry: this module knows no files.
 
 mod along;
