@@ -405,6 +405,24 @@ fn decay_holds_when_the_controls_cancel() {
     ] {
         assert!((got[i].normal() - want).length() < 1e-12, "{i}: {got:?}");
     }
+    // A mean opposite the first normal (straight down, from two overturned controls):
+    // the first end is held, the last decays to it.
+    let normals = [
+        DVec3::Z,
+        DVec3::new(0.6, 0.0, -0.8),
+        DVec3::new(-0.6, 0.0, -0.8),
+    ];
+    let samples: Vec<OrientedSample> = normals
+        .iter()
+        .enumerate()
+        .map(|(i, &n)| OrientedSample {
+            s: 100.0 * i as f64,
+            orientation: Orientation::from_normal(n).unwrap(),
+        })
+        .collect();
+    let got = interpolate_along(&[-500.0, 900.0], &samples, &opts).unwrap();
+    assert!((got[0].normal() - DVec3::Z).length() < 1e-12, "{got:?}");
+    assert!((got[1].normal() + DVec3::Z).length() < 1e-12, "{got:?}");
 }
 
 #[test]

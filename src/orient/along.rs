@@ -270,45 +270,50 @@ struct Ends {
     s1: f64,
     first: DVec3,
     last: DVec3,
-    /// With Decay: the decay distance and the mean orientation each end decays to
-    /// (`None` for an end that is held).
-    decay: Option<(f64, Option<DVec3>, Option<DVec3>)>,
+    /// The decay distance, metres (unused when both ends are held).
+    decay_distance: f64,
+    /// The orientation the first control decays to before it (`None`: held).
+    first_target: Option<DVec3>,
+    /// The orientation the last control decays to after it (`None`: held).
+    last_target: Option<DVec3>,
 }
 
 impl Ends {
     fn new(knots_s: &[f64], normals: &[DVec3], opts: &AlongOptions) -> Self {
         let (first, last) = (normals[0], normals[normals.len() - 1]);
-        let decay = match opts.extrapolation {
+        let mean = match opts.extrapolation {
             Extrapolation::Hold => None,
             Extrapolation::Decay => {
                 let sum: DVec3 = normals.iter().copied().sum();
-                let mean = (sum.length() >= 1e-9).then(|| sum.normalize());
-                let target = |end: DVec3| mean.filter(|&m| angle(end, m) < PI - OPPOSITE_RAD);
-                Some((opts.decay_distance, target(first), target(last)))
+                (sum.length() >= 1e-9).then(|| sum.normalize())
             }
         };
+        // No great circle leads to the mean from an end opposite it: hold that end.
+        let target = |end: DVec3| mean.filter(|&m| angle(end, m) < PI - OPPOSITE_RAD);
         Self {
             s0: knots_s[0],
             s1: knots_s[knots_s.len() - 1],
             first,
             last,
-            decay,
+            decay_distance: opts.decay_distance,
+            first_target: target(first),
+            last_target: target(last),
         }
     }
 
     /// The normal at `s`, which must be at or before the first control.
     fn before(&self, s: f64) -> DVec3 {
-        match self.decay {
-            Some((d, Some(m), _)) => decayed(self.first, m, (self.s0 - s) / d),
-            _ => self.first,
+        match self.first_target {
+            Some(m) => decayed(self.first, m, (self.s0 - s) / self.decay_distance),
+            None => self.first,
         }
     }
 
     /// The normal at `s`, which must be at or after the last control.
     fn after(&self, s: f64) -> DVec3 {
-        match self.decay {
-            Some((d, _, Some(m))) => decayed(self.last, m, (s - self.s1) / d),
-            _ => self.last,
+        match self.last_target {
+            Some(m) => decayed(self.last, m, (s - self.s1) / self.decay_distance),
+            None => self.last,
         }
     }
 }
