@@ -5,9 +5,14 @@
 
 mod builder;
 mod polarity;
+mod trim;
 
-pub use builder::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep, DEFAULT_ROW_SPACING};
+pub use builder::{
+    build_ribbon, Extent, Ribbon, RibbonOptions, Sweep, WidthMode, DEFAULT_MAX_LENGTH_FACTOR,
+    DEFAULT_ROW_SPACING, HORIZONTAL_DIP_DEG,
+};
 pub use polarity::{extension_directions, propagate_polarity};
+pub use trim::{trim_folds, TrimReport, TRIM_MAX_ANGLE_DEG, TRIM_MAX_SEPARATION};
 
 /// Errors building a ribbon.
 #[derive(Debug, thiserror::Error)]
