@@ -230,3 +230,361 @@ fn interiors_overlap(a: [DVec2; 3], b: [DVec2; 3]) -> bool {
     }
     true
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::orient::Orientation;
+    use crate::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
+
+    /// Independent oracle: do the interiors of two 2D triangles intersect? By signed
+    /// areas (no separating axes): a proper crossing of two edges, a vertex strictly
+    /// inside the other triangle, or a centroid strictly inside the other (containment,
+    /// identical triangles). Signed areas within 1e-9 of the squared longest edge count
+    /// as zero.
+    fn oracle_overlap(a: [DVec2; 3], b: [DVec2; 3]) -> bool {
+        let cross = |p: DVec2, q: DVec2, r: DVec2| (q - p).perp_dot(r - p);
+        let mut l: f64 = 0.0;
+        for t in [a, b] {
+            for k in 0..3 {
+                l = l.max((t[(k + 1) % 3] - t[k]).length());
+            }
+        }
+        let tol = 1e-9 * l * l;
+        let ccw = |t: [DVec2; 3]| {
+            if cross(t[0], t[1], t[2]) < 0.0 {
+                [t[0], t[2], t[1]]
+            } else {
+                t
+            }
+        };
+        let (a, b) = (ccw(a), ccw(b));
+        let opposite = |x: f64, y: f64| (x > tol && y < -tol) || (x < -tol && y > tol);
+        for i in 0..3 {
+            let (p1, p2) = (a[i], a[(i + 1) % 3]);
+            for j in 0..3 {
+                let (q1, q2) = (b[j], b[(j + 1) % 3]);
+                if opposite(cross(p1, p2, q1), cross(p1, p2, q2))
+                    && opposite(cross(q1, q2, p1), cross(q1, q2, p2))
+                {
+                    return true;
+                }
+            }
+        }
+        let inside = |v: DVec2, t: [DVec2; 3]| (0..3).all(|k| cross(t[k], t[(k + 1) % 3], v) > tol);
+        let centroid = |t: [DVec2; 3]| (t[0] + t[1] + t[2]) / 3.0;
+        a.iter().any(|&v| inside(v, b))
+            || b.iter().any(|&v| inside(v, a))
+            || inside(centroid(a), b)
+            || inside(centroid(b), a)
+    }
+
+    /// All pairs of triangles of `r` whose projections onto the plane of `o` overlap.
+    fn overlapping_pairs(r: &Ribbon, o: Orientation) -> Vec<(usize, usize)> {
+        let (s, d) = (o.strike_vector(), o.dip_vector());
+        let origin = r.points[0];
+        let flat: Vec<[DVec2; 3]> = r
+            .triangles
+            .iter()
+            .map(|t| {
+                t.map(|v| DVec2::new((r.points[v] - origin).dot(s), (r.points[v] - origin).dot(d)))
+            })
+            .collect();
+        let mut out = Vec::new();
+        for i in 0..flat.len() {
+            for j in i + 1..flat.len() {
+                if oracle_overlap(flat[i], flat[j]) {
+                    out.push((i, j));
+                }
+            }
+        }
+        out
+    }
+
+    fn faces_away_count(r: &Ribbon) -> usize {
+        r.triangles
+            .iter()
+            .filter(|t| faces_away(&r.points, **t, r.orientations[t[0] / r.rows].normal()))
+            .count()
+    }
+
+    fn area(r: &Ribbon) -> f64 {
+        r.triangles
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| r.points[v]);
+                0.5 * (b - a).cross(c - a).length()
+            })
+            .sum()
+    }
+
+    /// Trim and check the invariants: nothing faces away, nothing overlaps, the
+    /// report's counts and area match what went, the kept triangles are the original
+    /// ones in their order.
+    fn trim_and_check(mut r: Ribbon, o: Orientation, ctx: &str) -> (Ribbon, TrimReport) {
+        let before = r.clone();
+        let rep = trim_folds(&mut r);
+        assert_eq!(
+            faces_away_count(&r),
+            0,
+            "{ctx}: triangles face away after trimming"
+        );
+        assert!(r.folded_triangles.is_empty(), "{ctx}");
+        let pairs = overlapping_pairs(&r, o);
+        assert!(
+            pairs.is_empty(),
+            "{ctx}: {} overlapping pairs, e.g. {:?}",
+            pairs.len(),
+            &pairs[..pairs.len().min(3)]
+        );
+        assert_eq!(
+            rep.triangles_removed,
+            before.triangles.len() - r.triangles.len(),
+            "{ctx}"
+        );
+        let gone = area(&before) - area(&r);
+        assert!(
+            (rep.area_removed - gone).abs() <= 1e-9 * area(&before),
+            "{ctx}: {rep:?} vs {gone}"
+        );
+        let mut k = 0;
+        for t in &r.triangles {
+            while before.triangles[k] != *t {
+                k += 1;
+            }
+            k += 1;
+        }
+        assert_eq!(r.points, before.points, "{ctx}: vertices stay");
+        (r, rep)
+    }
+
+    /// A bed dipping 30 E through (500000, 4100000, 1000); a valley running east (down
+    /// the dip) whose floor falls 0.8 m/m, steeper than the bed, with walls rising
+    /// 0.3 m/m: the contact, where the two surfaces meet, is x = 0.3 |y| / (0.8 - tan 30)
+    /// — a V pointing up the valley, up-dip (the rule of Vs), its arms 1.35 m east per
+    /// metre off the axis. Vertices 17.3 m apart (in y) on the south arm, 13.7 m on the
+    /// north arm, so that no two columns are mirror images.
+    fn valley_v() -> (Vec<DVec3>, Orientation) {
+        let o = Orientation::from_dip_direction_deg(30.0, 90.0).unwrap();
+        let tan = 30f64.to_radians().tan();
+        let (x0, y0) = (500_000.0, 4_100_000.0);
+        let plane = |x: f64| 1000.0 - tan * (x - x0);
+        let topo = |x: f64, y: f64| 1000.0 - 0.8 * (x - x0) + 0.3 * (y - y0).abs();
+        let mut ys: Vec<f64> = (0..18).map(|i| -300.0 + 17.3 * i as f64).collect();
+        ys.push(0.0);
+        ys.extend((1..22).map(|i| 13.7 * i as f64));
+        let tr: Vec<DVec3> = ys
+            .iter()
+            .map(|&y| {
+                let x = x0 + 0.3 * y.abs() / (0.8 - tan);
+                DVec3::new(x, y0 + y, plane(x))
+            })
+            .collect();
+        for p in &tr {
+            assert!(
+                (topo(p.x, p.y) - p.z).abs() < 1e-6,
+                "the trace is on the topography"
+            );
+        }
+        (tr, o)
+    }
+
+    #[test]
+    fn trim_folds_v_across_a_valley_keeps_one_sheet() {
+        let (tr, o) = valley_v();
+        let n = tr.len();
+        let opts = RibbonOptions::default()
+            .with_extent(Extent::DownDip(200.0))
+            .with_sweep(Sweep::AcrossTrace);
+        let r = build_ribbon(&tr, &vec![o; n], &opts).unwrap();
+        // The arms' rows converge inside the V and cross: the untrimmed ribbon
+        // overlaps itself.
+        let before = overlapping_pairs(&r, o).len();
+        assert!(before > 100, "the V does not overlap: {before} pairs");
+        let total = area(&r);
+        let (t, rep) = trim_and_check(r, o, "valley V");
+        assert!(
+            rep.area_removed > 0.0 && rep.triangles_removed > 0,
+            "{rep:?}"
+        );
+        // Both arms keep the triangles next to their trace away from the apex.
+        for c in [0, 5, n - 7, n - 2] {
+            let kept = t
+                .triangles
+                .iter()
+                .filter(|x| x[0].min(x[1]).min(x[2]) == c * t.rows)
+                .count();
+            assert_eq!(kept, 2, "column {c}: the row next to the trace was trimmed");
+        }
+    }
+
+    /// A trace in the plane of `o`, given by (strike, down-dip) coordinates of its
+    /// vertices, sampled every `step` metres along each leg.
+    fn in_plane(o: Orientation, legs: &[(f64, f64)], step: f64) -> Vec<DVec3> {
+        let origin = DVec3::new(500_000.0, 4_100_000.0, 1000.0);
+        let (s, d) = (o.strike_vector(), o.dip_vector());
+        let mut out = vec![origin + s * legs[0].0 + d * legs[0].1];
+        for w in legs.windows(2) {
+            let (a, b) = (DVec2::new(w[0].0, w[0].1), DVec2::new(w[1].0, w[1].1));
+            let k = ((b - a).length() / step).ceil() as usize;
+            for i in 1..=k {
+                let p = a + (b - a) * (i as f64 / k as f64);
+                out.push(origin + s * p.x + d * p.y);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn trim_folds_trace_doubling_back_keeps_the_nearer_sheet() {
+        // Along the strike, back, and along again, 40 and 80 m further down the dip:
+        // swept down the dip 200 m the three passes lie on each other.
+        let o = Orientation::from_dip_direction_deg(30.0, 90.0).unwrap();
+        let tr = in_plane(
+            o,
+            &[(0.0, 0.0), (300.0, 40.0), (20.0, 80.0), (320.0, 120.0)],
+            9.7,
+        );
+        let n = tr.len();
+        let r = build_ribbon(
+            &tr,
+            &vec![o; n],
+            &RibbonOptions::default().with_extent(Extent::DownDip(200.0)),
+        )
+        .unwrap();
+        assert!(!r.folded_triangles.is_empty(), "the return pass faces away");
+        assert!(!overlapping_pairs(&r, o).is_empty());
+        let rows = r.rows;
+        let (t, rep) = trim_and_check(r, o, "doubling back");
+        assert!(rep.area_removed > 0.0, "{rep:?}");
+        // The third pass, nearest its trace in the overlap, keeps its first rows whole:
+        // every column of it but its first (where the turn folds) has both triangles
+        // next to its trace.
+        let third = tr
+            .iter()
+            .position(|p| (p - tr[0]).dot(o.dip_vector()) > 80.0 + 1e-6)
+            .unwrap();
+        for c in third + 1..n - 1 {
+            let kept = t
+                .triangles
+                .iter()
+                .filter(|x| x[0].min(x[1]).min(x[2]) == c * rows)
+                .count();
+            assert_eq!(kept, 2, "column {c} of the third pass lost its first row");
+        }
+    }
+
+    #[test]
+    fn trim_folds_keeps_distinct_sheets() {
+        // The same doubling back, but the third pass lies `gap` m off the plane of the
+        // first (along the normal), or in a plane turned by `tilt` degrees: only the
+        // return pass (facing away) goes when the sheets are distinct.
+        let o = Orientation::from_dip_direction_deg(30.0, 90.0).unwrap();
+        for (gap, tilt, distinct) in [
+            (15.0, 0.0, true),
+            (1.0, 0.0, false),
+            (0.0, 20.0, true),
+            (0.0, 3.0, false),
+        ] {
+            let legs = [(0.0, 0.0), (300.0, 40.0), (20.0, 80.0), (320.0, 120.0)];
+            let first = in_plane(o, &legs[..2], 9.7);
+            let rest = in_plane(o, &legs[1..], 9.7);
+            let third_from = first.len() - 1
+                + rest
+                    .iter()
+                    .position(|p| (*p - first[0]).dot(o.dip_vector()) > 80.0 + 1e-6)
+                    .unwrap();
+            let mut tr = first.clone();
+            tr.extend_from_slice(&rest[1..]);
+            let n = tr.len();
+            let turned = Orientation::from_dip_direction_deg(30.0 + tilt, 90.0).unwrap();
+            let mut orients = vec![o; n];
+            for c in third_from - 1..n {
+                tr[c] += o.normal() * gap;
+                orients[c] = turned;
+            }
+            let r = build_ribbon(
+                &tr,
+                &orients,
+                &RibbonOptions::default().with_extent(Extent::DownDip(200.0)),
+            )
+            .unwrap();
+            let away = r.folded_triangles.len();
+            assert!(away > 0);
+            let mut t = r.clone();
+            let rep = trim_folds(&mut t);
+            let ctx = format!("gap {gap} m, tilt {tilt} deg");
+            assert_eq!(faces_away_count(&t), 0, "{ctx}");
+            if distinct {
+                assert_eq!(
+                    rep.triangles_removed, away,
+                    "{ctx}: only the back of the fold goes"
+                );
+            } else {
+                assert!(
+                    rep.triangles_removed > away,
+                    "{ctx}: the overlapping sheets were not trimmed"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn trim_folds_leaves_unfolded_ribbons_bit_for_bit() {
+        // A straight trace; a gently curving one across a fold whose dip direction
+        // turns through 60 degrees along it; the valley V swept down the dip (its arms
+        // run the same way along the strike, so they cover different ground).
+        let o = Orientation::from_dip_direction_deg(40.0, 120.0).unwrap();
+        let straight: Vec<DVec3> = (0..40)
+            .map(|i| DVec3::new(500_000.0, 4_100_000.0 + 10.0 * i as f64, 300.0))
+            .collect();
+        let curve: Vec<DVec3> = (0..60)
+            .map(|i| {
+                let a = i as f64 / 59.0;
+                DVec3::new(
+                    500_000.0 + 800.0 * a,
+                    4_100_000.0 + 150.0 * (3.0 * a).sin(),
+                    300.0 + 20.0 * a,
+                )
+            })
+            .collect();
+        let turning: Vec<Orientation> = (0..60)
+            .map(|i| {
+                Orientation::from_dip_direction_deg(20.0 + 30.0 * i as f64 / 59.0, 150.0 + i as f64)
+                    .unwrap()
+            })
+            .collect();
+        let (v, vo) = valley_v();
+        let cases: Vec<(Vec<DVec3>, Vec<Orientation>, Sweep, &str)> = vec![
+            (straight.clone(), vec![o; 40], Sweep::DipVector, "straight"),
+            (straight, vec![o; 40], Sweep::AcrossTrace, "straight across"),
+            (curve.clone(), turning.clone(), Sweep::DipVector, "curve"),
+            (curve, turning, Sweep::AcrossTrace, "curve across"),
+            (
+                v.clone(),
+                vec![vo; v.len()],
+                Sweep::DipVector,
+                "valley V down the dip",
+            ),
+        ];
+        for (tr, os, sweep, name) in cases {
+            let r = build_ribbon(
+                &tr,
+                &os,
+                &RibbonOptions::default()
+                    .with_extent(Extent::Both {
+                        up: 30.0,
+                        down: 150.0,
+                    })
+                    .with_row_spacing(20.0)
+                    .with_sweep(sweep),
+            )
+            .unwrap();
+            assert!(r.folded_triangles.is_empty(), "{name}");
+            let mut t = r.clone();
+            let rep = trim_folds(&mut t);
+            assert_eq!(rep, TrimReport::default(), "{name}");
+            assert_eq!(t, r, "{name}");
+        }
+    }
+}
