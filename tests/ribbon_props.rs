@@ -1,10 +1,9 @@
 //! Property tests for orientations and ribbons on random inputs.
 
-use georibbon::curve::polyline_arc_lengths;
 use georibbon::orient::{
     interpolate_along, AlongOptions, KnotSpacing, Orientation, OrientedSample,
 };
-use georibbon::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
+use georibbon::ribbon::{build_ribbon, trim_folds, Extent, RibbonOptions, Sweep, WidthMode};
 use glam::DVec3;
 use proptest::prelude::*;
 
@@ -53,15 +52,17 @@ proptest! {
     }
 
     #[test]
-    fn ribbon_is_planar_per_column_faces_way_up_and_never_flips(
+    fn ribbon_rows_are_straight_in_plane_consistently_wound_and_at_depth(
         // Bends of at most 0.1 rad per 20 m: a radius of curvature above 200 m, more than
-        // the ribbon's 120 m extent, so its rows cannot cross (see `folded_triangles`).
+        // the ribbon's 120 m longest in-plane reach, so its rows cannot cross (see
+        // `folded_triangles`).
         bends in prop::collection::vec(-0.1f64..0.1, 3..30),
         dip0 in 5.0f64..85.0,
         ddip in -30.0f64..30.0,
         dd0 in 0.0f64..360.0,
         ot in any::<bool>(),
         across in any::<bool>(),
+        depth in any::<bool>(),
     ) {
         // A wiggly trace heading roughly along the strike of a plane that rotates along it.
         let strike = (dd0 + 270.0).to_radians();
@@ -80,25 +81,74 @@ proptest! {
             let t = i as f64 / (n - 1) as f64;
             Orientation::from_dip_direction_deg((dip0 + ddip * t).clamp(1.0, 89.0), dd0).unwrap().with_overturned(ot)
         }).collect();
+        // Along the dip: 30 m up, 120 m down. As depth: 3 m up and 12 m down, so that
+        // the default cap (10 x) keeps every column within the same 30 m and 120 m.
+        let (mode, extent, spacing) = if depth {
+            (WidthMode::Depth, Extent::Both { up: 3.0, down: 12.0 }, 2.5)
+        } else {
+            (WidthMode::AlongDip, Extent::Both { up: 30.0, down: 120.0 }, 25.0)
+        };
         let r = build_ribbon(&trace, &orients, &RibbonOptions::default()
-            .with_extent(Extent::Both { up: 30.0, down: 120.0 })
-            .with_row_spacing(25.0)
+            .with_extent(extent)
+            .with_row_spacing(spacing)
+            .with_width_mode(mode)
             .with_sweep(if across { Sweep::AcrossTrace } else { Sweep::DipVector })).unwrap();
         prop_assert_eq!(r.points.len(), r.rows * r.columns);
+        prop_assert_eq!(r.down_dip.len(), r.points.len());
         prop_assert_eq!(r.triangles.len(), 2 * (r.rows - 1) * (r.columns - 1));
+        prop_assert!(r.horizontal_columns.is_empty());
+        // Each column is a straight row of vertices p + d * down_dip, d a unit vector in
+        // the column's plane pointing down, the rows in the order of the offsets.
         for c in 0..r.columns {
-            let o = r.orientations[c].normal();
-            for k in 0..r.rows {
-                let q = r.points[r.index(c, k)];
-                prop_assert!((q - trace[c]).dot(o).abs() < 1e-6, "column {c} row {k} off its plane");
-            }
-            prop_assert!(r.directions[c].z <= 1e-12, "column {c} extends upward: {:?}", r.directions[c]);
+            let d = r.directions[c];
+            let nrm = r.orientations[c].normal();
+            prop_assert!((d.length() - 1.0).abs() < 1e-12, "column {c}: |d| = {}", d.length());
+            prop_assert!(d.dot(nrm).abs() < 1e-12, "column {c}: d off the plane by {}", d.dot(nrm));
+            prop_assert!(d.z < 0.0, "column {c} extends upward: {:?}", d);
             if c > 0 {
-                prop_assert!(r.directions[c].dot(r.directions[c - 1]) > 0.0, "flip at column {c}");
+                prop_assert!(d.dot(r.directions[c - 1]) > 0.0, "flip at column {c}");
+            }
+            let rate = -d.z;
+            let capped = r.capped_columns.contains(&c);
+            if depth {
+                // Capped exactly where 10 x the extent is not enough.
+                prop_assert_eq!(capped, rate < 0.1, "column {}: plunge rate {}", c, rate);
+            } else {
+                prop_assert!(!capped);
+            }
+            for k in 0..r.rows {
+                let i = r.index(c, k);
+                let s = r.down_dip[i];
+                prop_assert_eq!(r.points[i], trace[c] + d * s, "vertex ({}, {})", c, k);
+                if k > 0 {
+                    prop_assert!(s > r.down_dip[i - 1], "rows out of order in column {c}");
+                }
+                let o = r.offsets[k];
+                if !depth {
+                    prop_assert_eq!(s, o);
+                } else if !capped {
+                    // Row k at exactly its depth below (height above) the trace vertex.
+                    let got = trace[c].z - r.points[i].z;
+                    prop_assert!((got - o).abs() <= 1e-9 * o.abs().max(1.0),
+                        "column {c} row {k}: depth {got} want {o}");
+                } else {
+                    let ext = if o < 0.0 { 3.0 } else { 12.0 };
+                    prop_assert!((s - o / ext * 10.0 * ext).abs() <= 1e-9 * s.abs(),
+                        "capped column {c} row {k}: {s}");
+                }
             }
         }
-        let s = polyline_arc_lengths(&trace);
-        prop_assert!(s.windows(2).all(|w| w[1] > w[0]));
+        // One winding: every interior edge is used once in each direction, every
+        // directed edge at most once, and the boundary is the strip's outline.
+        let mut edges = std::collections::HashMap::new();
+        for t in &r.triangles {
+            for k in 0..3 {
+                *edges.entry((t[k], t[(k + 1) % 3])).or_insert(0usize) += 1;
+            }
+        }
+        prop_assert!(edges.values().all(|&m| m == 1), "a directed edge is used twice");
+        let boundary = edges.keys().filter(|(a, b)| !edges.contains_key(&(*b, *a))).count();
+        prop_assert_eq!(boundary, 2 * (r.rows - 1) + 2 * (r.columns - 1));
         let mut agree = 0;
         for t in &r.triangles {
             let [a, b, c] = t.map(|i| r.points[i]);
@@ -108,5 +158,10 @@ proptest! {
         }
         prop_assert_eq!(agree, r.triangles.len(), "every triangle faces the way-up side");
         prop_assert!(r.folded_triangles.is_empty());
+        // Nothing to trim: the ribbon stays as it is, bit for bit.
+        let mut t = r.clone();
+        let rep = trim_folds(&mut t);
+        prop_assert_eq!(rep.triangles_removed, 0);
+        prop_assert!(t == r, "trim_folds changed an unfolded ribbon");
     }
 }
