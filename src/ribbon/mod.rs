@@ -4,10 +4,14 @@
 //! Takes in-memory lines and orientations, never paths.
 
 mod builder;
+mod neighbours;
 mod polarity;
+mod solid;
 
 pub use builder::{build_ribbon, Extent, Ribbon, RibbonOptions, Sweep, DEFAULT_ROW_SPACING};
-pub use polarity::{extension_directions, propagate_polarity};
+pub use neighbours::{align_neighbours, compare_neighbours, NeighbourOptions, NeighbourPair};
+pub use polarity::extension_directions;
+pub use solid::{solidify, Solid};
 
 /// Errors building a ribbon.
 #[derive(Debug, thiserror::Error)]
@@ -33,6 +37,23 @@ pub enum RibbonError {
         value: String,
         /// Why it is invalid.
         reason: &'static str,
+    },
+    /// A ribbon's triangle cannot be used: it names a vertex the ribbon does not have,
+    /// repeats a vertex, or is wound inconsistently with its neighbours.
+    #[error("ribbon triangle {triangle} {reason}")]
+    InvalidTriangle {
+        /// Index of the triangle in `Ribbon::triangles`.
+        triangle: usize,
+        /// What is wrong with it (with the vertex indices).
+        reason: String,
+    },
+    /// Comparing neighbouring ribbons needs one group id per ribbon.
+    #[error("{groups} group ids were given for {ribbons} ribbons; one per ribbon is needed")]
+    GroupsMismatch {
+        /// Ribbons given.
+        ribbons: usize,
+        /// Group ids given.
+        groups: usize,
     },
     /// A non-finite coordinate in the trace.
     #[error("trace vertex {index} has a non-finite coordinate ({x}, {y}, {z})")]

@@ -1,38 +1,24 @@
-//! Keeping a ribbon's polarity consistent along its trace.
+//! Keeping a ribbon's extension direction consistent along its trace.
 //!
-//! Two things can flip along a ribbon, and both would make a Möbius twist:
-//! - the **way-up normal** of the plane, when neighbouring orientations carry opposite
-//!   signs for nearly the same plane (a vertical bed written with dip direction 90 at
-//!   one station and 270 at the next). [`propagate_polarity`] removes such jumps, except
-//!   at vertices where the geologist marked a reversal.
-//! - the **extension direction** (down-dip), if it were chosen vertex by vertex from the
-//!   sign of its z: where the trace runs down the dip the direction is nearly
-//!   horizontal and noise would flip it. [`extension_directions`] instead fixes one sign
-//!   for the whole ribbon — the one that points into the ground on balance — and lets
-//!   the continuous normals carry it, so overturned limbs (whose way-up normal points
-//!   down) still extend downward.
+//! The way-up normals need no fixing here: the interpolation along the trace
+//! ([`interpolate_along`](crate::orient::interpolate_along)) already takes the polarity
+//! of vertical planes — whose sign cannot be told from the normal's z — from their
+//! non-vertical neighbours before interpolating. What remains is the **extension direction**
+//! (down-dip), if it were chosen vertex by vertex from the sign of its z: where the
+//! trace runs down the dip the direction is nearly horizontal and noise would flip it,
+//! making a Möbius twist. [`extension_directions`] instead fixes one sign for the whole
+//! ribbon — the one that points into the ground on balance — and lets the continuous
+//! normals carry it, so overturned limbs (whose way-up normal points down) still extend
+//! downward.
+//!
+//! Polarity between neighbouring ribbons of one surface is checked, and set right, by
+//! [`compare_neighbours`](super::compare_neighbours) and
+//! [`align_neighbours`](super::align_neighbours).
 
 use glam::DVec3;
 
 use super::RibbonError;
 use crate::orient::Orientation;
-
-/// Make consecutive normals agree in sign (`n[i] · n[i-1] >= 0`), walking from the
-/// first vertex, except at the indices listed in `reversals` (sorted or not), where a
-/// change of polarity is the geologist's intent and kept. Returns how many were flipped.
-pub fn propagate_polarity(orientations: &mut [Orientation], reversals: &[usize]) -> usize {
-    let mut flipped = 0;
-    for i in 1..orientations.len() {
-        if reversals.contains(&i) {
-            continue;
-        }
-        if orientations[i].normal().dot(orientations[i - 1].normal()) < 0.0 {
-            orientations[i] = orientations[i].reversed();
-            flipped += 1;
-        }
-    }
-    flipped
-}
 
 /// The unit direction, at every trace vertex, in which the ribbon extends down-dip:
 /// within the local plane, perpendicular to the trace's tangent (projected into the
@@ -135,16 +121,5 @@ mod tests {
                 o.dip_vector()
             );
         }
-    }
-
-    #[test]
-    fn propagate_polarity_removes_jumps_but_keeps_marked_reversals() {
-        let v = Orientation::from_dip_direction_deg(90.0, 90.0).unwrap();
-        let mut seq = [v, v.reversed(), v, v.reversed()];
-        let flipped = propagate_polarity(&mut seq, &[3]);
-        assert_eq!(flipped, 1);
-        assert_eq!(seq[1], v);
-        assert_eq!(seq[2], v);
-        assert_eq!(seq[3], v.reversed(), "a marked reversal is kept");
     }
 }
