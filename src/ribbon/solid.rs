@@ -20,7 +20,8 @@ use super::{Ribbon, RibbonError};
 /// A closed triangulated surface: the boundary of a solidified ribbon.
 ///
 /// From [`solidify`], `points[..n]` are the ribbon's used vertices (in the order of their
-/// indices in the ribbon) and `points[n..]` the same vertices moved to the top, in the
+/// indices in the ribbon; a vertex where pieces of the ribbon touch at that vertex only
+/// appears once per piece) and `points[n..]` the same vertices moved to the top, in the
 /// same order; triangles face outward.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Solid {
@@ -154,7 +155,9 @@ pub(crate) fn used_vertices(ribbon: &Ribbon) -> Result<Vec<bool>, TriangleFault>
 /// The bottom is the ribbon's used vertices (vertices no triangle uses are left out),
 /// facing away from the way-up; the top is each of them moved by `thickness` times its
 /// column's unit way-up normal, facing the way-up; a wall of two triangles closes each
-/// boundary edge. Every triangle faces outward, and the result is closed
+/// boundary edge (a vertex where pieces of the ribbon touch at that vertex only is
+/// emitted once per piece, so the walls meeting there stay apart). Every triangle faces
+/// outward, and the result is closed
 /// ([`Solid::is_closed`]) for any subset of the ribbon's triangles, so ribbons trimmed
 /// of their folds solidify too. For a planar ribbon the volume is exactly the ribbon's
 /// area times `thickness`. Folded triangles (those facing away from the way-up, see
@@ -190,16 +193,51 @@ pub fn solidify(ribbon: &Ribbon, thickness: f64) -> Result<Solid, RibbonError> {
             reason: "must be a finite thickness > 0 metres",
         });
     }
-    let used = used_vertices(ribbon).map_err(TriangleFault::into_error)?;
-    // Renumber the used vertices: bottom k, top k + n.
-    let mut new_index = vec![usize::MAX; ribbon.points.len()];
-    let mut bottom = Vec::new();
-    for (v, &u) in used.iter().enumerate() {
-        if u {
-            new_index[v] = bottom.len();
-            bottom.push(v);
+    used_vertices(ribbon).map_err(TriangleFault::into_error)?;
+    let tris = &ribbon.triangles;
+    // Directed edges of the ribbon (as wound, facing the way-up), each with the corner
+    // (3 * triangle + k) it starts from.
+    let mut directed: HashMap<(usize, usize), usize> = HashMap::with_capacity(3 * tris.len());
+    for (i, t) in tris.iter().enumerate() {
+        for k in 0..3 {
+            let e = (t[k], t[(k + 1) % 3]);
+            if directed.insert(e, 3 * i + k).is_some() {
+                return Err(RibbonError::InvalidTriangle {
+                    triangle: i,
+                    reason: format!(
+                        "{t:?} traverses the edge from vertex {} to {} in the same direction                          as another triangle (the triangles are not consistently wound, or                          more than two share the edge)",
+                        e.0, e.1
+                    ),
+                });
+            }
         }
     }
+    // Corners of the triangles around one vertex that are linked through shared edges
+    // form a fan; each fan becomes one vertex of the solid. A vertex where two pieces
+    // of the ribbon touch only at that vertex thus gets one copy per piece, so that the
+    // walls meeting there do not share their vertical edge four ways.
+    let next = |c: usize| 3 * (c / 3) + (c % 3 + 1) % 3;
+    let mut fans = Fans((0..3 * tris.len()).collect());
+    for (&(u, w), &c) in &directed {
+        if let Some(&d) = directed.get(&(w, u)) {
+            // c starts at u and d ends there; d starts at w and c ends there.
+            fans.join(c, next(d));
+            fans.join(next(c), d);
+        }
+    }
+    let vertex_of = |c: usize| tris[c / 3][c % 3];
+    let mut corners: Vec<usize> = (0..3 * tris.len()).collect();
+    corners.sort_unstable_by_key(|&c| (vertex_of(c), c));
+    let mut fan_index = vec![usize::MAX; 3 * tris.len()];
+    let mut bottom = Vec::new();
+    for &c in &corners {
+        let root = fans.root(c);
+        if fan_index[root] == usize::MAX {
+            fan_index[root] = bottom.len();
+            bottom.push(vertex_of(c));
+        }
+    }
+    let id = |fans: &mut Fans, c: usize| fan_index[fans.root(c)];
     let n = bottom.len();
     let mut points = Vec::with_capacity(2 * n);
     points.extend(bottom.iter().map(|&v| ribbon.points[v]));
@@ -207,44 +245,30 @@ pub fn solidify(ribbon: &Ribbon, thickness: f64) -> Result<Solid, RibbonError> {
         let normal = ribbon.orientations[v / ribbon.rows].normal();
         ribbon.points[v] + normal * thickness
     }));
-
-    // Directed edges of the ribbon (as wound, facing the way-up) and the triangle that
-    // first uses each.
-    let mut directed: HashMap<(usize, usize), usize> =
-        HashMap::with_capacity(3 * ribbon.triangles.len());
-    for (i, t) in ribbon.triangles.iter().enumerate() {
-        let t = [new_index[t[0]], new_index[t[1]], new_index[t[2]]];
-        for k in 0..3 {
-            let e = (t[k], t[(k + 1) % 3]);
-            if directed.insert(e, i).is_some() {
-                return Err(RibbonError::InvalidTriangle {
-                    triangle: i,
-                    reason: format!(
-                        "traverses the edge between vertices {} and {} in the same \
-                         direction as another triangle (the triangles are not consistently \
-                         wound)",
-                        bottom[e.0], bottom[e.1]
-                    ),
-                });
-            }
+    let faces: Vec<[usize; 3]> = (0..tris.len())
+        .map(|i| {
+            [
+                id(&mut fans, 3 * i),
+                id(&mut fans, 3 * i + 1),
+                id(&mut fans, 3 * i + 2),
+            ]
+        })
+        .collect();
+    let mut boundary: Vec<(usize, usize)> = Vec::new();
+    for (&(u, w), &c) in &directed {
+        if !directed.contains_key(&(w, u)) {
+            boundary.push((id(&mut fans, c), id(&mut fans, next(c))));
         }
     }
-    let mut triangles = Vec::with_capacity(2 * ribbon.triangles.len() + 2 * directed.len());
-    for t in &ribbon.triangles {
-        let t = [new_index[t[0]], new_index[t[1]], new_index[t[2]]];
+    // Sorted, so the output does not depend on the hash map's order.
+    boundary.sort_unstable();
+    let mut triangles = Vec::with_capacity(2 * faces.len() + 2 * boundary.len());
+    for t in &faces {
         // Bottom faces away from the way-up: reversed winding.
         triangles.push([t[0], t[2], t[1]]);
         // Top faces the way-up: the ribbon's winding.
         triangles.push([t[0] + n, t[1] + n, t[2] + n]);
     }
-    // Boundary edges: directed edges whose reverse no triangle uses. Sorted, so the
-    // output does not depend on the hash map's order.
-    let mut boundary: Vec<(usize, usize)> = directed
-        .keys()
-        .copied()
-        .filter(|&(a, b)| !directed.contains_key(&(b, a)))
-        .collect();
-    boundary.sort_unstable();
     for (a, b) in boundary {
         // The top traverses a' -> b', the bottom b -> a; the wall takes a -> b and
         // b' -> a', which orients it consistently with both, hence outward.
@@ -252,6 +276,23 @@ pub fn solidify(ribbon: &Ribbon, thickness: f64) -> Result<Solid, RibbonError> {
         triangles.push([a, b + n, a + n]);
     }
     Ok(Solid { points, triangles })
+}
+
+/// Union-find over triangle corners.
+struct Fans(Vec<usize>);
+
+impl Fans {
+    fn root(&mut self, mut c: usize) -> usize {
+        while self.0[c] != c {
+            self.0[c] = self.0[self.0[c]];
+            c = self.0[c];
+        }
+        c
+    }
+    fn join(&mut self, a: usize, b: usize) {
+        let (ra, rb) = (self.root(a), self.root(b));
+        self.0[ra.max(rb)] = ra.min(rb);
+    }
 }
 
 #[cfg(test)]
