@@ -3,12 +3,13 @@
 
 use std::collections::HashMap;
 
-use georibbon::demo::SplitMix64;
 use georibbon::orient::Orientation;
 use georibbon::ribbon::{
     build_ribbon, solidify, Extent, Ribbon, RibbonError, RibbonOptions, Solid,
 };
 use glam::DVec3;
+use proptest::prelude::*;
+use proptest::test_runner::RngSeed;
 
 /// A straight trace along the strike of `o`, `columns` vertices `spacing` m apart, at
 /// UTM-sized coordinates, swept `width` m down the dip in rows `row_spacing` apart.
@@ -21,6 +22,14 @@ fn planar(o: Orientation, columns: usize, spacing: f64, width: f64, row_spacing:
         .with_extent(Extent::DownDip(width))
         .with_row_spacing(row_spacing);
     build_ribbon(&trace, &vec![o; columns], &opts).expect("planar ribbon")
+}
+
+/// Relative tolerance of a planar slab's volume. The ribbon's vertices, at northings
+/// near 6.5e6 m, are rounded to half a unit in the last place (4.7e-10 m), so the slab's
+/// faces are off by about that much and its volume by about that over the thickness.
+/// (For a 0.1 m slab that is ~5e-9, far inside the 1e-6 asked for.)
+fn volume_tolerance(thickness: f64) -> f64 {
+    1e-12 + 2.0 * f64::EPSILON * 6.6e6 / thickness
 }
 
 fn normal(s: &Solid, t: [usize; 3]) -> DVec3 {
@@ -100,7 +109,7 @@ fn solid_planar_ribbon_is_a_closed_outward_slab_of_width_length_thickness() {
                 let want = width * length * thickness;
                 let got = s.volume();
                 assert!(
-                    ((got - want) / want).abs() < 1e-9,
+                    ((got - want) / want).abs() < volume_tolerance(thickness),
                     "{case}: volume {got}, want {want}"
                 );
                 // Vertex and triangle counts: both faces, and two triangles on each of
@@ -224,34 +233,45 @@ fn solid_of_a_trimmed_ribbon_is_closed_with_the_kept_area_times_thickness() {
             let want = quads as f64 * quad_area * thickness;
             let got = s.volume();
             assert!(
-                ((got - want) / want).abs() < 1e-9,
+                ((got - want) / want).abs() < volume_tolerance(thickness),
                 "{case}: volume {got}, want {want}"
             );
         }
     }
 }
 
-#[test]
-fn solid_of_random_triangle_subsets_is_closed() {
-    let mut rng = SplitMix64::new(7_100_2026);
-    let o = Orientation::from_dip_direction_deg(55.0, 20.0).unwrap();
-    let r = planar(o, 12, 25.0, 200.0, 20.0);
-    let tri_area = 25.0 * 20.0 / 2.0;
-    for case in 0..60 {
-        let p = rng.range(0.05, 0.95);
-        let keep: Vec<bool> = (0..r.triangles.len()).map(|_| rng.uniform() < p).collect();
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 64,
+        rng_seed: RngSeed::Fixed(71_002_026),
+        ..ProptestConfig::default()
+    })]
+
+    /// Any subset of a planar ribbon's triangles, any orientation and thickness: closed,
+    /// only used vertices, volume = kept area x thickness.
+    #[test]
+    fn solid_of_any_triangle_subset_is_closed_with_its_area_times_thickness(
+        dip in 0.0f64..=90.0,
+        dip_direction in 0.0f64..360.0,
+        overturned in any::<bool>(),
+        thickness in 0.1f64..30.0,
+        keep in prop::collection::vec(any::<bool>(), 11 * 10 * 2),
+    ) {
+        let o = Orientation::from_dip_direction_deg(dip, dip_direction)
+            .unwrap()
+            .with_overturned(overturned);
+        let r = planar(o, 12, 25.0, 200.0, 20.0);
+        prop_assert_eq!(r.triangles.len(), keep.len());
         let t = trimmed(&r, |i| keep[i]);
-        let thickness = rng.range(0.1, 30.0);
         let s = solidify(&t, thickness).unwrap();
-        let ctx = format!("case {case}: keep {p:.2} of the triangles, thickness {thickness}");
-        edge_check(&s).unwrap_or_else(|e| panic!("{ctx}: {e}"));
-        assert!(s.is_closed(), "{ctx}");
-        check_vertices(&t, &s).unwrap_or_else(|e| panic!("{ctx}: {e}"));
-        let want = t.triangles.len() as f64 * tri_area * thickness;
+        prop_assert!(edge_check(&s).is_ok(), "{:?}", edge_check(&s));
+        prop_assert!(s.is_closed());
+        prop_assert!(check_vertices(&t, &s).is_ok(), "{:?}", check_vertices(&t, &s));
+        let want = t.triangles.len() as f64 * (25.0 * 20.0 / 2.0) * thickness;
         let got = s.volume();
-        assert!(
-            ((got - want) / want).abs() < 1e-9,
-            "{ctx}: volume {got}, want {want}"
+        prop_assert!(
+            (got - want).abs() <= volume_tolerance(thickness) * want,
+            "{} triangles kept: volume {}, want {}", t.triangles.len(), got, want
         );
     }
 }

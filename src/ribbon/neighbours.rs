@@ -12,9 +12,12 @@
 //! normals there point the same way; [`align_neighbours`] decides which ribbons to flip
 //! so that each agrees with its neighbours, and [`Ribbon::flip_polarity`] flips one.
 
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
 use glam::DVec3;
 use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{RTree, AABB};
+use rstar::{Envelope, ParentNode, RTree, RTreeNode, RTreeObject, AABB};
 
 use super::solid::used_vertices;
 use super::{Ribbon, RibbonError};
@@ -68,7 +71,6 @@ struct Indexed {
     tree: RTree<Vertex>,
     lo: [f64; 3],
     hi: [f64; 3],
-    len: usize,
 }
 
 fn arr(p: DVec3) -> [f64; 3] {
@@ -96,12 +98,10 @@ fn index_ribbon(i: usize, ribbon: &Ribbon) -> Result<Option<Indexed>, RibbonErro
             hi[k] = hi[k].max(v.geom()[k]);
         }
     }
-    let len = vertices.len();
     Ok(Some(Indexed {
         tree: RTree::bulk_load(vertices),
         lo,
         hi,
-        len,
     }))
 }
 
@@ -109,6 +109,94 @@ fn index_ribbon(i: usize, ribbon: &Ribbon) -> Result<Option<Indexed>, RibbonErro
 /// [`used_vertices`].
 fn normal_at(ribbon: &Ribbon, v: usize) -> DVec3 {
     ribbon.orientations[v / ribbon.rows].normal()
+}
+
+/// The two nearest vertices of two ribbons.
+struct Closest {
+    distance_2: f64,
+    a: usize,
+    b: usize,
+}
+
+/// A node of a vertex tree: a subtree or one vertex.
+#[derive(Clone, Copy)]
+enum Node<'t> {
+    Parent(&'t ParentNode<Vertex>),
+    Leaf(&'t Vertex),
+}
+
+impl<'t> Node<'t> {
+    fn of(n: &'t RTreeNode<Vertex>) -> Self {
+        match n {
+            RTreeNode::Parent(p) => Node::Parent(p),
+            RTreeNode::Leaf(v) => Node::Leaf(v),
+        }
+    }
+    fn envelope(self) -> AABB<[f64; 3]> {
+        match self {
+            Node::Parent(p) => p.envelope(),
+            Node::Leaf(v) => v.envelope(),
+        }
+    }
+}
+
+/// Squared distance between two boxes (0 where they overlap).
+fn box_distance_2(a: &AABB<[f64; 3]>, b: &AABB<[f64; 3]>) -> f64 {
+    let (al, au, bl, bu) = (a.lower(), a.upper(), b.lower(), b.upper());
+    (0..3)
+        .map(|k| (bl[k] - au[k]).max(al[k] - bu[k]).max(0.0).powi(2))
+        .sum()
+}
+
+/// The nearest pair of vertices, one from each tree, if any are within `sqrt(max_2)`:
+/// a branch-and-bound walk down both trees at once, nearest node pairs first, that
+/// drops every pair of subtrees farther apart than the best distance so far. Among
+/// equally near pairs the first found is kept.
+fn closest_pair(a: &RTree<Vertex>, b: &RTree<Vertex>, max_2: f64) -> Option<Closest> {
+    let mut best: Option<Closest> = None;
+    let mut stack = vec![(Node::Parent(a.root()), Node::Parent(b.root()))];
+    let mut children = Vec::new();
+    while let Some((na, nb)) = stack.pop() {
+        let bound = best.as_ref().map_or(max_2, |c| c.distance_2);
+        if box_distance_2(&na.envelope(), &nb.envelope()) > bound {
+            continue;
+        }
+        children.clear();
+        match (na, nb) {
+            (Node::Leaf(va), Node::Leaf(vb)) => {
+                let d2 = box_distance_2(&va.envelope(), &vb.envelope());
+                if d2 <= max_2 && best.as_ref().is_none_or(|c| d2 < c.distance_2) {
+                    best = Some(Closest {
+                        distance_2: d2,
+                        a: va.data,
+                        b: vb.data,
+                    });
+                }
+                continue;
+            }
+            // Split the parent, or of two parents the one with the larger box.
+            (Node::Parent(pa), Node::Parent(pb))
+                if pa.envelope().area() >= pb.envelope().area() =>
+            {
+                children.extend(pa.children().iter().map(|c| (Node::of(c), nb)));
+            }
+            (Node::Parent(pa), Node::Leaf(_)) => {
+                children.extend(pa.children().iter().map(|c| (Node::of(c), nb)));
+            }
+            (_, Node::Parent(pb)) => {
+                children.extend(pb.children().iter().map(|c| (na, Node::of(c))));
+            }
+        }
+        let mut keyed: Vec<(f64, (Node, Node))> = children
+            .iter()
+            .map(|&(x, y)| (box_distance_2(&x.envelope(), &y.envelope()), (x, y)))
+            .filter(|(d2, _)| *d2 <= bound)
+            .collect();
+        // Farthest pushed first, so the nearest is walked first.
+        keyed.sort_by(|x, y| y.0.total_cmp(&x.0));
+        stack.extend(keyed.into_iter().map(|(_, pair)| pair));
+    }
+    best
 }
 
 /// Compare the polarity of neighbouring ribbons of the same surface.
@@ -122,10 +210,11 @@ fn normal_at(ribbon: &Ribbon, v: usize) -> DVec3 {
 /// ones, the first found), sorted by `(a, b)`. Whether they agree is judged by the
 /// way-up normals of the two vertices' columns.
 ///
-/// An R-tree of the ribbons' bounding boxes finds the candidate pairs, and an R-tree of
-/// each ribbon's vertices their closest approach: for `m` candidate pairs of ribbons of
-/// `n` vertices the cost is about `m n log n`, so thousands of ribbons take well under
-/// a second.
+/// An R-tree of the ribbons' bounding boxes finds the candidate pairs (boxes within the
+/// distance of each other), and a walk down both ribbons' vertex R-trees at once finds
+/// their closest approach, dropping every pair of subtrees farther apart than the best
+/// so far. Indexing costs `O(n log n)` for a ribbon of `n` vertices; a candidate pair
+/// whose vertices never come within the distance is usually dismissed near the roots.
 ///
 /// Errors: [`RibbonError::GroupsMismatch`] unless there is one group per ribbon;
 /// [`RibbonError::InvalidOption`] for a distance that is negative or not finite;
@@ -197,33 +286,10 @@ pub fn compare_neighbours(
         candidates.sort_unstable();
         for b in candidates {
             let Some(xb) = &indexed[b] else { continue };
-            // Walk the smaller ribbon's vertices, look each up in the larger one's tree.
-            let (small, large, swapped) = if xa.len <= xb.len {
-                (xa, xb, false)
-            } else {
-                (xb, xa, true)
-            };
-            let large_box = AABB::from_corners(large.lo, large.hi);
-            let mut best: Option<(f64, usize, usize)> = None;
-            for p in small.tree.iter() {
-                let reach = best.map_or(d2, |(b2, _, _)| b2.min(d2));
-                if large_box.distance_2(p.geom()) > reach {
-                    continue;
-                }
-                if let Some((q, q2)) = large
-                    .tree
-                    .nearest_neighbor_iter_with_distance_2(p.geom())
-                    .next()
-                {
-                    if q2 <= d2 && best.is_none_or(|(b2, _, _)| q2 < b2) {
-                        best = Some((q2, p.data, q.data));
-                    }
-                }
-            }
-            let Some((dist2, vs, vl)) = best else {
+            let Some(best) = closest_pair(&xa.tree, &xb.tree, d2) else {
                 continue;
             };
-            let (va, vb) = if swapped { (vl, vs) } else { (vs, vl) };
+            let (dist2, va, vb) = (best.distance_2, best.a, best.b);
             let (ra, rb) = (ribbons[a], ribbons[b]);
             let (na, nb) = (normal_at(ra, va), normal_at(rb, vb));
             let dot = na.dot(nb);
@@ -337,26 +403,23 @@ pub fn align_neighbours(pairs: &[NeighbourPair], ribbons: usize, locked: &[bool]
         .iter()
         .map(|adj| adj.iter().map(|&(_, a)| if a { -1 } else { 1 }).sum())
         .collect();
-    loop {
-        let mut best: Option<usize> = None;
-        for i in 0..ribbons {
-            if by_majority[i]
-                && !is_locked(i)
-                && excess[i] > 0
-                && best.is_none_or(|b| excess[i] > excess[b])
-            {
-                best = Some(i);
-            }
+    let eligible = |i: usize| by_majority[i] && !is_locked(i);
+    // Largest excess first, then the lowest index; stale entries are skipped.
+    let mut heap: BinaryHeap<(i64, Reverse<usize>)> = (0..ribbons)
+        .filter(|&i| eligible(i) && excess[i] > 0)
+        .map(|i| (excess[i], Reverse(i)))
+        .collect();
+    while let Some((e, Reverse(i))) = heap.pop() {
+        if e != excess[i] || e <= 0 {
+            continue;
         }
-        let Some(i) = best else { break };
         flip[i] = !flip[i];
         excess[i] = -excess[i];
         for &(j, a) in &adjacent[i] {
             // The pair (i, j) agrees now exactly when it disagreed before.
-            if a ^ flip[i] ^ flip[j] {
-                excess[j] -= 2;
-            } else {
-                excess[j] += 2;
+            excess[j] += if a ^ flip[i] ^ flip[j] { -2 } else { 2 };
+            if eligible(j) && excess[j] > 0 {
+                heap.push((excess[j], Reverse(j)));
             }
         }
     }

@@ -121,11 +121,7 @@ pub(crate) fn used_vertices(ribbon: &Ribbon) -> Result<Vec<bool>, TriangleFault>
                     reason: format!("{t:?} names vertex {v}, but the ribbon has {n} vertices"),
                 });
             }
-            let column = if ribbon.rows == 0 {
-                usize::MAX
-            } else {
-                v / ribbon.rows
-            };
+            let column = v.checked_div(ribbon.rows).unwrap_or(usize::MAX);
             if column >= ribbon.orientations.len() {
                 return Err(TriangleFault {
                     triangle: i,
@@ -157,17 +153,16 @@ pub(crate) fn used_vertices(ribbon: &Ribbon) -> Result<Vec<bool>, TriangleFault>
 /// column's unit way-up normal, facing the way-up; a wall of two triangles closes each
 /// boundary edge (a vertex where pieces of the ribbon touch at that vertex only is
 /// emitted once per piece, so the walls meeting there stay apart). Every triangle faces
-/// outward, and the result is closed
-/// ([`Solid::is_closed`]) for any subset of the ribbon's triangles, so ribbons trimmed
-/// of their folds solidify too. For a planar ribbon the volume is exactly the ribbon's
+/// outward, and the result is closed ([`Solid::is_closed`]) for any subset of the
+/// ribbon's triangles, so ribbons trimmed of their folds solidify too. For a planar ribbon the volume is exactly the ribbon's
 /// area times `thickness`. Folded triangles (those facing away from the way-up, see
 /// [`Ribbon::folded_triangles`]) give slab pieces turned inside out, which count
 /// negatively in [`Solid::volume`]; where the way-up normals converge faster than
 /// `thickness` (a fold hinge tighter than the slab is thick) the top may cross itself.
 /// A ribbon with no triangles gives an empty solid.
 ///
-/// Errors: [`RibbonError::InvalidOption`] for a `thickness` that is not finite and
-/// > 0; [`RibbonError::InvalidTriangle`] for a triangle naming a vertex the ribbon
+/// Errors: [`RibbonError::InvalidOption`] unless `thickness` is finite and positive;
+/// [`RibbonError::InvalidTriangle`] for a triangle naming a vertex the ribbon
 /// does not have, or repeating one, or for an edge that is traversed twice in the
 /// same direction or shared by more than two triangles (not an oriented surface, so no
 /// closed slab can be built on it).
