@@ -1,6 +1,14 @@
 //! Structural ribbons: a draped map trace extended into the subsurface as a
 //! triangulated strip, following the local plane orientation.
 //!
+//! - [`build_ribbon`] builds one; [`extension_directions`] keeps its down-dip
+//!   direction from flipping along the trace.
+//! - [`solidify`] turns it into a closed slab on its way-up side, which shows
+//!   overturned and refolded limbs at a glance.
+//! - [`compare_neighbours`] checks that neighbouring ribbons of one surface agree in
+//!   polarity, [`align_neighbours`] chooses which to flip, [`Ribbon::flip_polarity`]
+//!   flips one.
+//!
 //! Takes in-memory lines and orientations, never paths.
 
 mod builder;

@@ -201,6 +201,12 @@ fn closest_pair(a: &RTree<Vertex>, b: &RTree<Vertex>, max_2: f64) -> Option<Clos
 
 /// Compare the polarity of neighbouring ribbons of the same surface.
 ///
+/// Each ribbon is built from its own trace and stations, so nothing ties the way-up of
+/// one to the next: two traces of one horizon (the contact on either side of a valley,
+/// say) face opposite ways when an overturned mark is missing on one of them. This
+/// finds where that happens; [`align_neighbours`] decides which ribbons to flip and
+/// [`Ribbon::flip_polarity`] flips them.
+///
 /// `groups[i]` names the surface ribbon `i` belongs to (traces sharing a horizon
 /// field value, say); only ribbons of the same group are compared, and a ribbon is not
 /// its own neighbour. Two ribbons are neighbours when a used vertex of one (a vertex of
@@ -321,8 +327,9 @@ pub fn compare_neighbours(
 ///    ways to do it, flipping complementary sets of ribbons: two polarity classes. The
 ///    smaller class is flipped — the minority joins the majority — so every pair
 ///    agrees afterwards. This sees whole chains: of five ribbons in a row whose last two
-///    are reversed those two are flipped, although each has as many agreeing neighbours
-///    as disagreeing ones. If both classes have the same size the group is a **tie**
+///    are reversed those two are flipped, although neither disagrees with a majority of
+///    its own neighbours (the fourth has one of each, the fifth agrees with the fourth).
+///    If both classes have the same size the group is a **tie**
 ///    and nothing in it is flipped (there is no telling which half is right; the
 ///    disagreeing pairs stay for the geologist to see). If the smaller class holds a
 ///    locked ribbon, the group goes to step 2 instead: a flagged ribbon is not
@@ -334,7 +341,7 @@ pub fn compare_neighbours(
 ///    flipped, until every unlocked ribbon agrees with at least half its neighbours (a
 ///    ribbon with as many agreeing as disagreeing neighbours is a tie and stays). Each
 ///    flip strictly increases the number of agreeing pairs, so this ends after at most
-///    `pairs.len()` flips. A ribbon whose neighbours are all a locked ribbon follows it.
+///    `pairs.len()` flips. A ribbon whose only neighbour is a locked ribbon follows it.
 ///
 /// Outside tied groups, therefore, no unlocked ribbon disagrees with a majority of its
 /// neighbours after the flips.

@@ -146,7 +146,12 @@ pub(crate) fn used_vertices(ribbon: &Ribbon) -> Result<Vec<bool>, TriangleFault>
 }
 
 /// Solidify a ribbon: the closed slab `thickness` metres thick on the ribbon's way-up
-/// side (see the [module docs](self)).
+/// side.
+///
+/// A ribbon is a surface whose two sides look alike in a 3D viewer, so an overturned or
+/// refolded limb is hard to tell from an upright one; a slab on the side the beds young
+/// towards shows it at a glance: it sits above an upright limb and below an overturned
+/// one.
 ///
 /// The bottom is the ribbon's used vertices (vertices no triangle uses are left out),
 /// facing away from the way-up; the top is each of them moved by `thickness` times its
@@ -154,11 +159,14 @@ pub(crate) fn used_vertices(ribbon: &Ribbon) -> Result<Vec<bool>, TriangleFault>
 /// boundary edge (a vertex where pieces of the ribbon touch at that vertex only is
 /// emitted once per piece, so the walls meeting there stay apart). Every triangle faces
 /// outward, and the result is closed ([`Solid::is_closed`]) for any subset of the
-/// ribbon's triangles, so ribbons trimmed of their folds solidify too. For a planar ribbon the volume is exactly the ribbon's
-/// area times `thickness`. Folded triangles (those facing away from the way-up, see
-/// [`Ribbon::folded_triangles`]) give slab pieces turned inside out, which count
-/// negatively in [`Solid::volume`]; where the way-up normals converge faster than
-/// `thickness` (a fold hinge tighter than the slab is thick) the top may cross itself.
+/// ribbon's triangles, so ribbons trimmed of their folds solidify too.
+///
+/// For a planar ribbon the volume is the ribbon's area times `thickness` (up to the
+/// rounding of the coordinates). Folded triangles (those facing away from the way-up,
+/// see [`Ribbon::folded_triangles`]) give pieces of slab turned inside out, which count
+/// negatively in [`Solid::volume`]; where the slab is thicker than the radius of a
+/// bend on its way-up side, the top crosses itself there. Neither stops the surface
+/// being closed.
 /// A ribbon with no triangles gives an empty solid.
 ///
 /// Errors: [`RibbonError::InvalidOption`] unless `thickness` is finite and positive;
