@@ -1,13 +1,19 @@
-//! Orientations: strike/dip in the notations geologists write, as unit vectors, and
-//! their interpolation along a line.
+//! Orientations: strike/dip in the notations geologists write, as unit vectors, their
+//! interpolation along a line, and planes fitted to a draped trace's own shape.
 //!
 //! Pure geometry: this module knows no files.
 
 mod along;
+mod geometry;
 mod orientation;
 mod parse;
 
 pub use along::{interpolate_along, AlongOptions, KnotSpacing, OrientedSample};
+pub use geometry::{
+    check_window, fit_plane_windows, GeometryError, GeometryOptions, WindowFit,
+    DEFAULT_MAX_TILT_DEG, DEFAULT_MIN_PLANARITY, DEFAULT_VERTICAL_BAND_DEG, DEFAULT_WINDOW,
+    MIN_WINDOW_POINTS,
+};
 pub use orientation::{Orientation, VERTICAL_DIP_DEG};
 pub use parse::{parse_azimuth_deg, parse_orientation, Notation};
 
@@ -48,6 +54,9 @@ pub enum OrientError {
     /// Interpolation along a line could not be done.
     #[error("orientation interpolation: {0}")]
     Interpolation(String),
+    /// A plane could not be fitted to a trace's shape.
+    #[error(transparent)]
+    Geometry(#[from] GeometryError),
     /// A curve operation failed during interpolation.
     #[error(transparent)]
     Curve(#[from] crate::curve::CurveError),
