@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, Result};
 use georibbon::gis::TraceOptions;
 use georibbon::gocad::{self, Object, PLine};
-use georibbon::orient::KnotSpacing;
-use georibbon::pipeline::{self, Config, Progress, Report};
-use georibbon::ribbon::Sweep;
+use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
+use georibbon::pipeline::{self, Config, OrientationPriority, Progress, Report};
+use georibbon::ribbon::{Sweep, WidthMode};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Arguments of `georibbon run`.
@@ -46,18 +46,25 @@ pub struct RibbonArgs {
     /// Polyline Shapefile of map traces.
     #[arg(long, value_name = "TRACES.shp")]
     pub traces: PathBuf,
-    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv).
-    #[arg(long, value_name = "STATIONS")]
-    pub stations: PathBuf,
+    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv). Optional when the
+    /// orientations come from trace attributes or --from-geometry.
+    #[arg(long, value_name = "STATIONS", requires = "buffer")]
+    pub stations: Option<PathBuf>,
     /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
     #[arg(long, value_name = "DEM")]
     pub dem: PathBuf,
     /// Buffer distance in metres: stations farther from every trace are not used.
-    #[arg(long, value_name = "METRES")]
-    pub buffer: f64,
-    /// Down-dip width of the ribbons in metres.
-    #[arg(long, value_name = "METRES")]
-    pub width: f64,
+    #[arg(long, value_name = "METRES", requires = "stations")]
+    pub buffer: Option<f64>,
+    /// Down-dip width of the ribbons in metres (or the depth, with --width-mode depth).
+    #[arg(long, value_name = "METRES", required_unless_present = "width_field")]
+    pub width: Option<f64>,
+    /// A trace field holding each ribbon's width in metres, instead of --width.
+    #[arg(long, value_name = "NAME")]
+    pub width_field: Option<String>,
+    /// How the width is measured: within the plane, or as a depth below the trace.
+    #[arg(long, value_enum, default_value_t = WidthMode::AlongDip)]
+    pub width_mode: WidthMode,
     /// Up-dip width in metres (default 0).
     #[arg(long, value_name = "METRES", default_value_t = 0.0)]
     pub up_width: f64,
@@ -79,6 +86,69 @@ pub struct RibbonArgs {
     /// Station id field (detected when absent).
     #[arg(long, value_name = "NAME")]
     pub station_id_field: Option<String>,
+    /// One station field holding the whole orientation as text (`120/45`,
+    /// `N30E/45SE`), instead of dip and azimuth fields; read in --notation.
+    #[arg(long, value_name = "NAME")]
+    pub orientation_field: Option<String>,
+    /// The notation of --orientation-field.
+    #[arg(long, value_enum, default_value_t = Notation::DipDirectionDip, requires = "orientation_field")]
+    pub notation: Notation,
+    /// Trace field holding the dip (degrees; numbers or numeric text) of traces without
+    /// a tied station, such as faults. Empty cells and -999 etc. mean "no value".
+    #[arg(long, value_name = "NAME", requires = "trace_azimuth")]
+    pub trace_dip_field: Option<String>,
+    /// Trace field holding the dip direction (degrees).
+    #[arg(long, value_name = "NAME", group = "trace_azimuth")]
+    pub trace_dip_direction_field: Option<String>,
+    /// Trace field holding the strike (right-hand rule), instead of a dip direction.
+    #[arg(long, value_name = "NAME", group = "trace_azimuth")]
+    pub trace_strike_field: Option<String>,
+    /// Which orientation wins on a trace with both tied stations and attribute values.
+    #[arg(long, value_enum, default_value_t = OrientationPriority::Stations)]
+    pub orientation: OrientationPriority,
+    /// Derive the orientation of traces with neither stations nor attributes from their
+    /// draped 3D shape (best-fit plane over a moving window).
+    #[arg(long)]
+    pub from_geometry: bool,
+    /// Arc length of the --from-geometry window, metres (default 500).
+    #[arg(long, value_name = "METRES", requires = "from_geometry")]
+    pub window: Option<f64>,
+    /// Interpolation of orientations between controls along a trace.
+    #[arg(long, value_enum, default_value_t = Interpolation::Spherical)]
+    pub interpolation: Interpolation,
+    /// Beyond the end controls: hold the end orientation, or decay towards the trace's
+    /// mean orientation over --decay-distance.
+    #[arg(long, value_enum, default_value_t = Extrapolation::Hold)]
+    pub extrapolation: Extrapolation,
+    /// Distance over which --extrapolation decay reaches the mean, metres.
+    #[arg(long, value_name = "METRES")]
+    pub decay_distance: Option<f64>,
+    /// Remove the triangles where a ribbon overlaps itself (a V across a valley).
+    #[arg(long)]
+    pub trim_folds: bool,
+    /// Trace field naming the surface a trace belongs to: ribbons with the same value
+    /// are compared, and opposite polarities reported.
+    #[arg(long, value_name = "NAME")]
+    pub horizon_field: Option<String>,
+    /// Ribbons of one surface closer than this are compared, metres.
+    #[arg(long, value_name = "METRES", default_value_t = 200.0)]
+    pub neighbour_distance: f64,
+    /// Flip a ribbon whose polarity disagrees with the majority of its neighbours
+    /// (never one with an overturned station).
+    #[arg(long, requires = "horizon_field")]
+    pub align_neighbours: bool,
+    /// Also write each ribbon as a closed slab of this thickness (metres) on its way-up
+    /// side, into --solids-out.
+    #[arg(
+        long,
+        value_name = "METRES",
+        requires = "solids_out",
+        allow_negative_numbers = true
+    )]
+    pub thickness: Option<f64>,
+    /// Output GOCAD TSurf of the solid ribbons (.ts).
+    #[arg(long, value_name = "OUT.ts", requires = "thickness")]
+    pub solids_out: Option<PathBuf>,
     /// Trace id field (detected when absent).
     #[arg(long, value_name = "NAME")]
     pub trace_id_field: Option<String>,
@@ -192,59 +262,63 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
-fn file_name(p: &Path) -> Result<(PathBuf, String)> {
-    let name = p
-        .file_name()
-        .with_context(|| format!("{} is not a file path", p.display()))?
-        .to_string_lossy()
-        .into_owned();
-    let dir = match p.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    Ok((dir, name))
-}
-
 /// Run `georibbon ribbon`.
 pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
-    let mut cfg = Config::new(
-        a.traces.clone(),
-        a.stations.clone(),
-        a.dem.clone(),
-        a.buffer,
-        a.width,
-    );
+    let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width.unwrap_or(0.0));
+    if let (Some(st), Some(buffer)) = (&a.stations, a.buffer) {
+        cfg = cfg.with_stations(st.clone(), buffer);
+    }
     cfg.ribbon.up_width = a.up_width;
     cfg.ribbon.row_spacing = a.row_spacing;
+    cfg.ribbon.sweep = a.sweep;
+    cfg.ribbon.width_mode = a.width_mode;
+    cfg.ribbon.trim_folds = a.trim_folds;
+    cfg.ribbon.thickness = a.thickness;
     cfg.stations.dip_field = a.dip_field.clone();
     cfg.stations.dip_direction_field = a.dip_direction_field.clone();
     cfg.stations.strike_field = a.strike_field.clone();
     cfg.stations.overturned_field = a.overturned_field.clone();
     cfg.stations.id_field = a.station_id_field.clone();
+    cfg.stations.orientation_field = a.orientation_field.clone();
+    cfg.stations.notation = a.notation;
     cfg.traces.id_field = a.trace_id_field.clone();
-    cfg.ribbon.sweep = a.sweep;
+    cfg.traces.dip_field = a.trace_dip_field.clone();
+    cfg.traces.dip_direction_field = a.trace_dip_direction_field.clone();
+    cfg.traces.strike_field = a.trace_strike_field.clone();
+    cfg.traces.width_field = a.width_field.clone();
+    cfg.traces.horizon_field = a.horizon_field.clone();
     cfg.orient.knots = a.knots;
+    cfg.orient.interpolation = a.interpolation;
+    cfg.orient.extrapolation = a.extrapolation;
+    cfg.orient.decay_distance = a.decay_distance;
+    cfg.orient.prefer = a.orientation;
+    cfg.orient.from_geometry = a.from_geometry;
+    cfg.orient.window = a.window;
+    cfg.neighbours.distance = a.neighbour_distance;
+    cfg.neighbours.align = a.align_neighbours;
     cfg.check(Path::new("the command line"))?;
-    let (dir, ts) = file_name(&a.output)?;
-    cfg.output.dir = dir.clone();
-    cfg.output.ribbons = ts;
-    cfg.output.stations = String::new();
-    cfg.output.traces = String::new();
-    // The optional outputs may live in other folders: give them as paths relative to
-    // the ribbon's folder only when they share it, else write them separately below.
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
-    let (vs, pl, surfs) = pipeline::to_gocad(&model, &cfg.name)?;
-    let inputs = [&cfg.inputs.traces, &cfg.inputs.stations, &cfg.inputs.dem];
+    let objs = pipeline::to_gocad(&model, &cfg.name)?;
+    let inputs = cfg.inputs.paths();
     let mut planned = vec![(
         a.output.clone(),
-        surfs.into_iter().map(Object::TSurf).collect::<Vec<_>>(),
+        objs.ribbons
+            .into_iter()
+            .map(Object::TSurf)
+            .collect::<Vec<_>>(),
     )];
     if let Some(p) = &a.stations_out {
-        planned.push((p.clone(), vec![Object::VSet(vs)]));
+        planned.push((p.clone(), vec![Object::VSet(objs.stations)]));
     }
     if let Some(p) = &a.traces_out {
-        planned.push((p.clone(), vec![Object::PLine(pl)]));
+        planned.push((p.clone(), vec![Object::PLine(objs.traces)]));
+    }
+    if let Some(p) = &a.solids_out {
+        planned.push((
+            p.clone(),
+            objs.solids.into_iter().map(Object::TSurf).collect(),
+        ));
     }
     let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
     drop(bars);

@@ -168,6 +168,22 @@ pub enum GisError {
         /// Why it is rejected.
         reason: &'static str,
     },
+    /// An orientation text field could not be read in its notation.
+    #[error("{at}{}, field \"{field}\": value {value:?} is not an orientation in {} notation: {source}", fmt_station(.station), .notation.name())]
+    InvalidOrientation {
+        /// The file and feature or line.
+        at: Box<SourceRef>,
+        /// The station id, when known.
+        station: Option<String>,
+        /// The field.
+        field: String,
+        /// The text as written.
+        value: String,
+        /// The notation it was read in.
+        notation: crate::orient::Notation,
+        /// Why it was rejected.
+        source: crate::orient::OrientError,
+    },
     /// The CSV file could not be parsed.
     #[error("{}:{} CSV error: {source}", fmt_path(.path), fmt_line(.line))]
     Csv {

@@ -5,6 +5,7 @@ use std::path::Path;
 
 use super::attr::AttrValue;
 use super::error::{GisError, SourceRef};
+use crate::orient::{parse_orientation, Notation};
 
 /// A strike/dip measurement station on the map.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,6 +52,12 @@ pub struct StationOptions {
     pub y_field: Option<String>,
     /// The z (elevation) column (CSV, or a DBF field overriding PointZ geometry); optional.
     pub z_field: Option<String>,
+    /// One text field holding the whole orientation (`120/45`, `N30E/45SE`, `045/30 OT`),
+    /// read in `notation`, instead of separate dip and azimuth fields. A trailing `OT`
+    /// marks an overturned plane (as does the overturned field, if any).
+    pub orientation_field: Option<String>,
+    /// The notation of `orientation_field` (default dip-direction/dip).
+    pub notation: Notation,
 }
 
 macro_rules! with_field {
@@ -97,6 +104,13 @@ impl StationOptions {
         Self::default()
     }
 
+    /// Read the orientation from one text field written in `notation`.
+    pub fn with_orientation_field(mut self, name: impl Into<String>, notation: Notation) -> Self {
+        self.orientation_field = Some(name.into());
+        self.notation = notation;
+        self
+    }
+
     with_field!(
         with_dip_field => dip_field,
         with_dip_direction_field => dip_direction_field,
@@ -116,13 +130,24 @@ pub(crate) enum AzimuthKind {
     Strike,
 }
 
+/// Where a station table holds its orientation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum OrientCols {
+    /// A dip column and an azimuth column.
+    Angles {
+        dip: usize,
+        azimuth: usize,
+        kind: AzimuthKind,
+    },
+    /// One text column in a notation.
+    Text { column: usize, notation: Notation },
+}
+
 /// The resolved column indices of a station table.
 #[derive(Debug, Clone)]
 pub(crate) struct FieldMap {
     pub id: Option<usize>,
-    pub dip: usize,
-    pub azimuth: usize,
-    pub azimuth_kind: AzimuthKind,
+    pub orient: OrientCols,
     pub overturned: Option<usize>,
     pub x: Option<usize>,
     pub y: Option<usize>,
@@ -176,13 +201,11 @@ fn optional(
 }
 
 impl FieldMap {
-    /// Resolve the options against a table's field names; `xy` when x/y are columns.
-    pub(crate) fn resolve(
+    fn resolve_angles(
         path: &Path,
         names: &[String],
         opts: &StationOptions,
-        xy: bool,
-    ) -> Result<FieldMap, GisError> {
+    ) -> Result<OrientCols, GisError> {
         let dip = required(
             path,
             names,
@@ -190,7 +213,7 @@ impl FieldMap {
             StationOptions::DIP_NAMES,
             "dip",
         )?;
-        let (azimuth, azimuth_kind) = if opts.dip_direction_field.is_some() {
+        let (azimuth, kind) = if opts.dip_direction_field.is_some() {
             let i = required(
                 path,
                 names,
@@ -221,6 +244,25 @@ impl FieldMap {
                 tried,
                 available: names.to_vec(),
             });
+        };
+        Ok(OrientCols::Angles { dip, azimuth, kind })
+    }
+
+    /// Resolve the options against a table's field names; `xy` when x/y are columns.
+    pub(crate) fn resolve(
+        path: &Path,
+        names: &[String],
+        opts: &StationOptions,
+        xy: bool,
+    ) -> Result<FieldMap, GisError> {
+        let orient = if opts.orientation_field.is_some() {
+            let column = required(path, names, &opts.orientation_field, &[], "orientation")?;
+            OrientCols::Text {
+                column,
+                notation: opts.notation,
+            }
+        } else {
+            Self::resolve_angles(path, names, opts)?
         };
         let overturned = optional(
             path,
@@ -258,9 +300,7 @@ impl FieldMap {
         };
         Ok(FieldMap {
             id,
-            dip,
-            azimuth,
-            azimuth_kind,
+            orient,
             overturned,
             x,
             y,
@@ -401,16 +441,37 @@ pub(crate) fn build_station(
             Some(ctx.number(name(zi), &attrs[zi].1)?)
         };
     }
-    let dip_deg = ctx.dip(name(map.dip), &attrs[map.dip].1)?;
-    let az = ctx.azimuth(name(map.azimuth), &attrs[map.azimuth].1)?;
-    let dip_direction_deg = match map.azimuth_kind {
-        AzimuthKind::DipDirection => az,
-        AzimuthKind::Strike => strike_to_dip_direction(az),
+    let (dip_deg, dip_direction_deg, written_overturned) = match map.orient {
+        OrientCols::Angles { dip, azimuth, kind } => {
+            let dip_deg = ctx.dip(name(dip), &attrs[dip].1)?;
+            let az = ctx.azimuth(name(azimuth), &attrs[azimuth].1)?;
+            let dd = match kind {
+                AzimuthKind::DipDirection => az,
+                AzimuthKind::Strike => strike_to_dip_direction(az),
+            };
+            (dip_deg, dd, false)
+        }
+        OrientCols::Text { column, notation } => {
+            let value = &attrs[column].1;
+            let text = value.to_string();
+            let o = parse_orientation(&text, notation).map_err(|source| {
+                GisError::InvalidOrientation {
+                    at: Box::new(ctx.at.clone()),
+                    station: Some(id.clone()),
+                    field: name(column).to_string(),
+                    value: text.clone(),
+                    notation,
+                    source,
+                }
+            })?;
+            (o.dip_deg(), o.dip_direction_deg(), o.is_overturned())
+        }
     };
-    let overturned = match map.overturned {
-        Some(i) => ctx.flag(name(i), &attrs[i].1)?,
-        None => false,
-    };
+    let overturned = written_overturned
+        || match map.overturned {
+            Some(i) => ctx.flag(name(i), &attrs[i].1)?,
+            None => false,
+        };
     Ok(Station {
         id,
         x,
@@ -468,10 +529,17 @@ mod tests {
         let m =
             FieldMap::resolve(Path::new("t.csv"), &names, &StationOptions::new(), true).unwrap();
         assert_eq!(
-            (m.id, m.x, m.y, m.dip, m.azimuth, m.overturned),
-            (Some(0), Some(1), Some(2), 3, 4, Some(5))
+            (m.id, m.x, m.y, m.overturned),
+            (Some(0), Some(1), Some(2), Some(5))
         );
-        assert_eq!(m.azimuth_kind, AzimuthKind::DipDirection);
+        assert_eq!(
+            m.orient,
+            OrientCols::Angles {
+                dip: 3,
+                azimuth: 4,
+                kind: AzimuthKind::DipDirection
+            }
+        );
     }
 
     #[test]
@@ -482,7 +550,14 @@ mod tests {
             .collect();
         let m =
             FieldMap::resolve(Path::new("t.csv"), &names, &StationOptions::new(), true).unwrap();
-        assert_eq!((m.azimuth, m.azimuth_kind), (3, AzimuthKind::Strike));
+        assert_eq!(
+            m.orient,
+            OrientCols::Angles {
+                dip: 2,
+                azimuth: 3,
+                kind: AzimuthKind::Strike
+            }
+        );
     }
 
     #[test]

@@ -13,16 +13,36 @@
 
 use super::{OrientError, Orientation};
 
-/// Which angle comes first in a written orientation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which angle comes first in a written orientation; named `dip-direction/dip`,
+/// `dip/dip-direction` and `strike/dip` in the pipeline file and on the command line.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Notation {
-    /// `dip direction / dip` (Clar notation), e.g. `120/45`.
+    /// `dip direction / dip` (Clar notation), e.g. `120/45` (the default).
+    #[default]
+    #[serde(rename = "dip-direction/dip")]
+    #[cfg_attr(feature = "cli", value(name = "dip-direction/dip"))]
     DipDirectionDip,
     /// `dip / dip direction`, e.g. `45/120`.
+    #[serde(rename = "dip/dip-direction")]
+    #[cfg_attr(feature = "cli", value(name = "dip/dip-direction"))]
     DipDipDirection,
     /// `strike / dip` by the right-hand rule, or with a dip quadrant (`N30E/45SE`).
+    #[serde(rename = "strike/dip")]
+    #[cfg_attr(feature = "cli", value(name = "strike/dip"))]
     StrikeDip,
+}
+
+impl Notation {
+    /// The notation's name as written in pipeline files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Notation::DipDirectionDip => "dip-direction/dip",
+            Notation::DipDipDirection => "dip/dip-direction",
+            Notation::StrikeDip => "strike/dip",
+        }
+    }
 }
 
 fn perr(text: &str, reason: impl Into<String>) -> OrientError {

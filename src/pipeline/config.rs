@@ -6,8 +6,8 @@ use serde::Deserialize;
 
 use super::PipelineError;
 use crate::gis::StationOptions;
-use crate::orient::KnotSpacing;
-use crate::ribbon::Sweep;
+use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
+use crate::ribbon::{Sweep, WidthMode};
 
 /// A pipeline file (`formats/pipeline.md`). Unknown keys are errors.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -28,13 +28,17 @@ pub struct Config {
     /// Draping options.
     #[serde(default)]
     pub drape: DrapeConfig,
-    /// Tying options.
-    pub tie: TieConfig,
+    /// Tying options (required when stations are given).
+    #[serde(default)]
+    pub tie: Option<TieConfig>,
     /// Orientation interpolation options.
     #[serde(default)]
     pub orient: OrientConfig,
     /// Ribbon options.
     pub ribbon: RibbonConfig,
+    /// Comparing neighbouring ribbons of one surface.
+    #[serde(default)]
+    pub neighbours: NeighboursConfig,
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
@@ -51,8 +55,10 @@ fn default_name() -> String {
 pub struct Inputs {
     /// Polyline Shapefile of map traces.
     pub traces: PathBuf,
-    /// Stations: a Point Shapefile (`.shp`) or a CSV file (`.csv`).
-    pub stations: PathBuf,
+    /// Stations: a Point Shapefile (`.shp`) or a CSV file (`.csv`). Optional when the
+    /// orientations come from trace attributes or the traces' geometry.
+    #[serde(default)]
+    pub stations: Option<PathBuf>,
     /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`).
     pub dem: PathBuf,
     /// Check that the traces' and stations' `.prj` name the DEM's CRS (default true).
@@ -60,6 +66,16 @@ pub struct Inputs {
     /// they were the same. Set to false when the `.prj` files are known to be wrong.
     #[serde(default = "default_true")]
     pub crs_check: bool,
+}
+
+impl Inputs {
+    /// Every input file (traces, stations when given, DEM).
+    pub fn paths(&self) -> Vec<&PathBuf> {
+        let mut v = vec![&self.traces];
+        v.extend(self.stations.as_ref());
+        v.push(&self.dem);
+        v
+    }
 }
 
 fn default_true() -> bool {
@@ -73,6 +89,19 @@ fn default_true() -> bool {
 pub struct TracesConfig {
     /// The id field (detected when absent).
     pub id_field: Option<String>,
+    /// A field holding each trace's dip (degrees, number or numeric text): the
+    /// orientation of a trace with no tied station (faults).
+    pub dip_field: Option<String>,
+    /// The traces' dip direction field (degrees).
+    pub dip_direction_field: Option<String>,
+    /// The traces' strike field (right-hand rule), instead of a dip direction field.
+    pub strike_field: Option<String>,
+    /// A field holding each trace's ribbon width (down-dip, metres), instead of
+    /// `[ribbon] width`.
+    pub width_field: Option<String>,
+    /// A field naming the surface (horizon, unit) a trace belongs to: ribbons of traces
+    /// with the same value are compared with each other (`[neighbours]`).
+    pub horizon_field: Option<String>,
 }
 
 /// `[stations]`: field names (each detected when absent).
@@ -94,6 +123,13 @@ pub struct StationsConfig {
     pub x_field: Option<String>,
     /// CSV y column.
     pub y_field: Option<String>,
+    /// One text field holding the whole orientation, in `notation`, instead of the dip
+    /// and azimuth fields.
+    pub orientation_field: Option<String>,
+    /// The notation of `orientation_field`: `dip-direction/dip` (default),
+    /// `dip/dip-direction` or `strike/dip`.
+    #[serde(default)]
+    pub notation: Notation,
 }
 
 /// `[drape]`.
@@ -129,6 +165,39 @@ pub struct OrientConfig {
     /// Knot sequence: `arc-length` (default) or `uniform`.
     #[serde(default)]
     pub knots: KnotSpacing,
+    /// Interpolation between controls: `spherical` (shape-preserving, the default) or
+    /// `c2` (a C2 spline of the normal's components; may overshoot).
+    #[serde(default)]
+    pub interpolation: Interpolation,
+    /// Beyond the end controls: `hold` (default) or `decay` (towards the trace's mean
+    /// orientation over `decay_distance`).
+    #[serde(default)]
+    pub extrapolation: Extrapolation,
+    /// Distance over which `decay` reaches the mean orientation, metres.
+    pub decay_distance: Option<f64>,
+    /// Which orientation wins on a trace that has both tied stations and attribute
+    /// values: `stations` (default) or `trace`.
+    #[serde(default)]
+    pub prefer: OrientationPriority,
+    /// Derive the orientation of traces with neither stations nor attributes from
+    /// their draped 3D shape (moving-window plane fit).
+    #[serde(default)]
+    pub from_geometry: bool,
+    /// Arc length of the plane-fit window, metres (default 500).
+    pub window: Option<f64>,
+}
+
+/// Which orientation wins where a trace has both tied stations and attribute values.
+#[derive(Debug, Clone, Copy, Default, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[non_exhaustive]
+pub enum OrientationPriority {
+    /// Tied stations win; the trace's attributes serve traces without stations.
+    #[default]
+    Stations,
+    /// The trace's attributes win; stations serve traces without attribute values.
+    Trace,
 }
 
 /// `[ribbon]`.
@@ -148,6 +217,44 @@ pub struct RibbonConfig {
     /// `across-trace` (perpendicular to the trace).
     #[serde(default)]
     pub sweep: Sweep,
+    /// How `width` is measured: `along-dip` (within the plane, the default) or `depth`
+    /// (the ribbon reaches that depth below the trace whatever the dip).
+    #[serde(default)]
+    pub width_mode: WidthMode,
+    /// Remove the triangles where a ribbon overlaps itself (default false: kept and
+    /// reported).
+    #[serde(default)]
+    pub trim_folds: bool,
+    /// Also write each ribbon as a closed slab of this thickness on its way-up side,
+    /// metres.
+    pub thickness: Option<f64>,
+}
+
+/// `[neighbours]`: ribbons of one surface (same `[traces] horizon_field` value).
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct NeighboursConfig {
+    /// Ribbons closer than this are compared, metres (default 200).
+    #[serde(default = "default_neighbour_distance")]
+    pub distance: f64,
+    /// Flip a ribbon whose polarity disagrees with the majority of its neighbours
+    /// (never one with an overturned station).
+    #[serde(default)]
+    pub align: bool,
+}
+
+fn default_neighbour_distance() -> f64 {
+    200.0
+}
+
+impl Default for NeighboursConfig {
+    fn default() -> Self {
+        Self {
+            distance: default_neighbour_distance(),
+            align: false,
+        }
+    }
 }
 
 fn default_row_spacing() -> f64 {
@@ -171,6 +278,9 @@ pub struct OutputConfig {
     /// TSurf of the ribbons (one object per ribbon).
     #[serde(default = "default_ts")]
     pub ribbons: String,
+    /// TSurf of the solid ribbons (written when `[ribbon] thickness` is set).
+    #[serde(default = "default_solids")]
+    pub solids: String,
 }
 
 fn default_out_dir() -> PathBuf {
@@ -185,6 +295,9 @@ fn default_pl() -> String {
 fn default_ts() -> String {
     "ribbons.ts".into()
 }
+fn default_solids() -> String {
+    "solids.ts".into()
+}
 
 impl Default for OutputConfig {
     fn default() -> Self {
@@ -193,39 +306,52 @@ impl Default for OutputConfig {
             stations: default_vs(),
             traces: default_pl(),
             ribbons: default_ts(),
+            solids: default_solids(),
         }
     }
 }
 
 impl Config {
-    /// A configuration with the given inputs, buffer and down-dip width, and defaults for
-    /// everything else (for callers that build it in code, like the CLI's `ribbon`).
-    pub fn new(traces: PathBuf, stations: PathBuf, dem: PathBuf, buffer: f64, width: f64) -> Self {
+    /// A configuration with the given inputs and down-dip width, and defaults for
+    /// everything else (for callers that build it in code, like the CLI's `ribbon`);
+    /// stations need a `tie` buffer too ([`Config::with_stations`]).
+    pub fn new(traces: PathBuf, dem: PathBuf, width: f64) -> Self {
         Self {
             name: default_name(),
             inputs: Inputs {
                 traces,
-                stations,
+                stations: None,
                 dem,
                 crs_check: true,
             },
             traces: TracesConfig::default(),
             stations: StationsConfig::default(),
             drape: DrapeConfig::default(),
-            tie: TieConfig {
-                buffer,
-                station_field: None,
-                trace_field: None,
-            },
+            tie: None,
             orient: OrientConfig::default(),
             ribbon: RibbonConfig {
                 width,
                 up_width: 0.0,
                 row_spacing: default_row_spacing(),
                 sweep: Sweep::default(),
+                width_mode: WidthMode::default(),
+                trim_folds: false,
+                thickness: None,
             },
+            neighbours: NeighboursConfig::default(),
             output: OutputConfig::default(),
         }
+    }
+
+    /// Use these stations, tied within `buffer` metres of a trace.
+    pub fn with_stations(mut self, stations: PathBuf, buffer: f64) -> Self {
+        self.inputs.stations = Some(stations);
+        self.tie = Some(TieConfig {
+            buffer,
+            station_field: None,
+            trace_field: None,
+        });
+        self
     }
 
     /// Check the values (distances positive and finite); `path` names the source.
@@ -257,10 +383,77 @@ impl Config {
             path: path.to_path_buf(),
             message: format!("{key} = {v}: {why}"),
         };
-        if !(self.tie.buffer.is_finite() && self.tie.buffer > 0.0) {
+        let msg = |message: String| PipelineError::Config {
+            path: path.to_path_buf(),
+            message,
+        };
+        match (&self.inputs.stations, &self.tie) {
+            (Some(_), None) => {
+                return Err(msg(
+                    "inputs.stations is given but [tie] buffer is missing: say how far from a \
+                     trace a station may lie (e.g. [tie] buffer = 100.0)"
+                        .into(),
+                ))
+            }
+            (_, Some(t)) if !(t.buffer.is_finite() && t.buffer > 0.0) => {
+                return Err(bad("tie.buffer", t.buffer, "must be a distance > 0 metres"));
+            }
+            _ => {}
+        }
+        let t = &self.traces;
+        let has_attr = t.dip_field.is_some();
+        if has_attr != (t.dip_direction_field.is_some() || t.strike_field.is_some()) {
+            return Err(msg(
+                "[traces] dip_field needs dip_direction_field or strike_field, and they need \
+                 dip_field"
+                    .into(),
+            ));
+        }
+        if t.dip_direction_field.is_some() && t.strike_field.is_some() {
+            return Err(msg(
+                "[traces] give dip_direction_field or strike_field, not both".into(),
+            ));
+        }
+        if self.inputs.stations.is_none() && !has_attr && !self.orient.from_geometry {
+            return Err(msg(
+                "no orientation source: give inputs.stations, [traces] dip_field with \
+                 dip_direction_field (or strike_field), or [orient] from_geometry = true"
+                    .into(),
+            ));
+        }
+        if let Some(w) = self.orient.window {
+            if !(w.is_finite() && w > 0.0) {
+                return Err(bad("orient.window", w, "must be a distance > 0 metres"));
+            }
+        }
+        if let Some(d) = self.orient.decay_distance {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(bad(
+                    "orient.decay_distance",
+                    d,
+                    "must be a distance > 0 metres",
+                ));
+            }
+        }
+        if self.orient.extrapolation == Extrapolation::Decay && self.orient.decay_distance.is_none()
+        {
+            return Err(msg(
+                "orient.extrapolation = \"decay\" needs orient.decay_distance (metres)".into(),
+            ));
+        }
+        if let Some(th) = self.ribbon.thickness {
+            if !(th.is_finite() && th > 0.0) {
+                return Err(bad(
+                    "ribbon.thickness",
+                    th,
+                    "must be a thickness > 0 metres",
+                ));
+            }
+        }
+        if !(self.neighbours.distance.is_finite() && self.neighbours.distance > 0.0) {
             return Err(bad(
-                "tie.buffer",
-                self.tie.buffer,
+                "neighbours.distance",
+                self.neighbours.distance,
                 "must be a distance > 0 metres",
             ));
         }
@@ -308,7 +501,9 @@ impl Config {
             }
         };
         abs(&mut self.inputs.traces);
-        abs(&mut self.inputs.stations);
+        if let Some(st) = &mut self.inputs.stations {
+            abs(st);
+        }
         abs(&mut self.inputs.dem);
         abs(&mut self.output.dir);
     }
@@ -331,6 +526,9 @@ impl Config {
         o = set(o, &s.overturned_field, |o, v| o.with_overturned_field(v));
         o = set(o, &s.x_field, |o, v| o.with_x_field(v));
         o = set(o, &s.y_field, |o, v| o.with_y_field(v));
+        if let Some(f) = &s.orientation_field {
+            o = o.with_orientation_field(f.clone(), s.notation);
+        }
         o
     }
 }

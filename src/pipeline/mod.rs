@@ -23,13 +23,13 @@ mod output;
 mod stages;
 
 pub use config::{
-    Config, DrapeConfig, Inputs, OrientConfig, OutputConfig, RibbonConfig, StationsConfig,
-    TieConfig, TracesConfig,
+    Config, DrapeConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority, OutputConfig,
+    RibbonConfig, StationsConfig, TieConfig, TracesConfig,
 };
-pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, Report};
+pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report};
 pub use stages::{
-    build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, NoProgress, Progress,
-    TiedStation,
+    build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, ModelRibbon, NoProgress,
+    OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.
@@ -106,6 +106,23 @@ pub enum PipelineError {
         trace: String,
         /// What went wrong.
         source: crate::ribbon::RibbonError,
+    },
+    /// A trace's attribute field (dip, dip direction, width, horizon) is missing or
+    /// holds a value that is not what the field is for.
+    #[error(
+        "trace {trace:?} ({source_ref}), field \"{field}\": value {value:?} is not {expected}"
+    )]
+    TraceField {
+        /// The trace id.
+        trace: String,
+        /// The file, feature and part.
+        source_ref: String,
+        /// The field.
+        field: String,
+        /// The value as written.
+        value: String,
+        /// What was expected.
+        expected: String,
     },
     /// `[tie] station_field` / `trace_field` name a field a record lacks.
     #[error("tying stations to traces: {0}")]

@@ -7,8 +7,22 @@ use glam::DVec3;
 use super::{build, Config, Model, PipelineError, Progress};
 use crate::gocad::{self, Object, PLine, TSurf, VSet};
 
-/// The GOCAD objects of a model: (stations VSet, traces PLine, ribbon TSurfs).
-pub fn to_gocad(model: &Model, name: &str) -> Result<(VSet, PLine, Vec<TSurf>), PipelineError> {
+/// The GOCAD objects of a model.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct GocadObjects {
+    /// The tied stations.
+    pub stations: VSet,
+    /// The draped traces.
+    pub traces: PLine,
+    /// One TSurf per ribbon.
+    pub ribbons: Vec<TSurf>,
+    /// One closed TSurf per solid ribbon (empty without a thickness).
+    pub solids: Vec<TSurf>,
+}
+
+/// The GOCAD objects of a model.
+pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError> {
     let mut vs = VSet::new(
         &format!("{name}_stations"),
         model.tied.iter().map(|t| t.position).collect(),
@@ -40,32 +54,54 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<(VSet, PLine, Vec<TSurf>), 
     let mut pl = PLine::from_polylines(&format!("{name}_traces"), &lines);
     pl.crs = model.crs.clone();
     let mut surfs = Vec::new();
-    for (ti, r) in &model.ribbons {
+    let mut solids = Vec::new();
+    for mr in &model.ribbons {
+        let r = &mr.ribbon;
+        let id = &model.traces[mr.trace].trace.id;
         let mut ts = TSurf::from_triangles(
-            &format!("{}_ribbon", model.traces[*ti].trace.id),
+            &format!("{id}_ribbon"),
             r.points.clone(),
             r.triangles.clone(),
         );
-        let mut dip = Vec::with_capacity(r.points.len());
-        let mut azi = Vec::with_capacity(r.points.len());
-        let mut pol = Vec::with_capacity(r.points.len());
-        let mut off = Vec::with_capacity(r.points.len());
-        for o in &r.orientations {
-            for k in 0..r.rows {
-                dip.push(o.dip_deg());
-                azi.push(o.dip_direction_deg());
-                pol.push(if o.is_overturned() { -1.0 } else { 1.0 });
-                off.push(r.offsets[k]);
-            }
-        }
-        ts.add_property("dip", 1, dip)?;
-        ts.add_property("dip_azimuth", 1, azi)?;
-        ts.add_property("polarity", 1, pol)?;
-        ts.add_property("down_dip", 1, off)?;
+        let per_vertex = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+            (0..r.columns)
+                .flat_map(|c| std::iter::repeat_n(f(c), r.rows))
+                .collect()
+        };
+        let o = &r.orientations;
+        ts.add_property("dip", 1, per_vertex(&|c| o[c].dip_deg()))?;
+        ts.add_property("dip_azimuth", 1, per_vertex(&|c| o[c].dip_direction_deg()))?;
+        ts.add_property(
+            "polarity",
+            1,
+            per_vertex(&|c| if o[c].is_overturned() { -1.0 } else { 1.0 }),
+        )?;
+        ts.add_property("down_dip", 1, r.down_dip.clone())?;
+        ts.add_property(
+            "control_distance",
+            1,
+            per_vertex(&|c| mr.control_distance[c]),
+        )?;
+        ts.add_property("source", 1, per_vertex(&|_| mr.source.code()))?;
+        ts.add_property("quality", 1, per_vertex(&|c| mr.quality[c]))?;
         ts.crs = model.crs.clone();
         surfs.push(ts);
+        if let Some(solid) = &mr.solid {
+            let mut ts = TSurf::from_triangles(
+                &format!("{id}_solid"),
+                solid.points.clone(),
+                solid.triangles.clone(),
+            );
+            ts.crs = model.crs.clone();
+            solids.push(ts);
+        }
     }
-    Ok((vs, pl, surfs))
+    Ok(GocadObjects {
+        stations: vs,
+        traces: pl,
+        ribbons: surfs,
+        solids,
+    })
 }
 
 /// What [`run`] wrote.
@@ -109,20 +145,29 @@ pub fn run(
 /// Run a configuration whose paths are resolved, and write its outputs.
 pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, PipelineError> {
     let model = build(cfg, progress)?;
-    let (vs, pl, surfs) = to_gocad(&model, &cfg.name)?;
+    let objs = to_gocad(&model, &cfg.name)?;
     let out = &cfg.output;
-    let inputs = [&cfg.inputs.traces, &cfg.inputs.stations, &cfg.inputs.dem];
+    let inputs = cfg.inputs.paths();
     let mut planned: Vec<(PathBuf, Vec<Object>)> = Vec::new();
-    if !out.stations.is_empty() {
-        planned.push((out.dir.join(&out.stations), vec![Object::VSet(vs)]));
+    if !out.stations.is_empty() && cfg.inputs.stations.is_some() {
+        planned.push((
+            out.dir.join(&out.stations),
+            vec![Object::VSet(objs.stations)],
+        ));
     }
     if !out.traces.is_empty() {
-        planned.push((out.dir.join(&out.traces), vec![Object::PLine(pl)]));
+        planned.push((out.dir.join(&out.traces), vec![Object::PLine(objs.traces)]));
     }
     if !out.ribbons.is_empty() {
         planned.push((
             out.dir.join(&out.ribbons),
-            surfs.into_iter().map(Object::TSurf).collect(),
+            objs.ribbons.into_iter().map(Object::TSurf).collect(),
+        ));
+    }
+    if !out.solids.is_empty() && cfg.ribbon.thickness.is_some() {
+        planned.push((
+            out.dir.join(&out.solids),
+            objs.solids.into_iter().map(Object::TSurf).collect(),
         ));
     }
     let outputs = write_outputs(planned, &inputs, progress)?;
@@ -137,7 +182,7 @@ impl Report {
             tied: model.tied.len(),
             untied: model.untied.len(),
             ribbons: model.ribbons.len(),
-            triangles: model.ribbons.iter().map(|(_, r)| r.triangles.len()).sum(),
+            triangles: model.ribbons.iter().map(|r| r.ribbon.triangles.len()).sum(),
             outputs,
             warnings: model.warnings.clone(),
         }

@@ -4,14 +4,21 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
+use super::config::OrientationPriority;
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
 use crate::gis::{
     self, Dem, DrapeOptions, Station, StationOptions, TieOptions, Trace, TraceOptions,
 };
 use crate::gocad::CoordinateSystem;
-use crate::orient::{interpolate_along, AlongOptions, Orientation, OrientedSample};
-use crate::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
+use crate::orient::{
+    check_window, control_distances, departures, fit_plane_windows, interpolate_along,
+    AlongOptions, GeometryOptions, Interpolation, Orientation, OrientedSample, DEPARTURE_WARN_DEG,
+};
+use crate::ribbon::{
+    align_neighbours, build_ribbon, compare_neighbours, solidify, trim_folds, Extent,
+    NeighbourOptions, Ribbon, RibbonOptions, Solid, TrimReport,
+};
 
 /// Observes the progress of a run (the CLI draws bars with it).
 pub trait Progress {
@@ -52,6 +59,65 @@ pub struct TiedStation {
     pub offset: f64,
 }
 
+/// Where a ribbon's orientations come from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum OrientationSource {
+    /// Strike/dip stations tied to the trace, interpolated between them.
+    Station,
+    /// The trace's own dip and dip direction attributes (faults).
+    Attribute,
+    /// The draped trace's 3D shape: moving-window plane fits.
+    Geometry,
+}
+
+impl OrientationSource {
+    /// The code written in the `source` property: 1 station, 2 attribute, 3 geometry.
+    pub fn code(self) -> f64 {
+        match self {
+            OrientationSource::Station => 1.0,
+            OrientationSource::Attribute => 2.0,
+            OrientationSource::Geometry => 3.0,
+        }
+    }
+
+    /// The source's name (`station`, `attribute`, `geometry`).
+    pub fn name(self) -> &'static str {
+        match self {
+            OrientationSource::Station => "station",
+            OrientationSource::Attribute => "attribute",
+            OrientationSource::Geometry => "geometry",
+        }
+    }
+}
+
+/// A ribbon of the model, with what it was built from.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct ModelRibbon {
+    /// Index of its trace in [`Model::traces`].
+    pub trace: usize,
+    /// The ribbon.
+    pub ribbon: Ribbon,
+    /// Where its orientations come from.
+    pub source: OrientationSource,
+    /// Quality of the orientation at each column, in [0, 1]: 1 for stations and
+    /// attributes (measurements), the window's planarity for geometry (0 where the
+    /// window was undefined and the orientation interpolated).
+    pub quality: Vec<f64>,
+    /// Arc length from each column to the nearest orientation control, metres.
+    pub control_distance: Vec<f64>,
+    /// Its polarity comes from a geologist's overturned flag (a tied overturned
+    /// station): never flipped to agree with neighbours.
+    pub locked: bool,
+    /// What `trim_folds` removed, when it ran.
+    pub trimmed: Option<TrimReport>,
+    /// Whether its polarity was flipped to agree with its neighbours.
+    pub flipped: bool,
+    /// The closed slab, when a thickness was asked for.
+    pub solid: Option<Solid>,
+}
+
 /// What a run produced, in memory.
 #[derive(Debug, Clone)]
 pub struct Model {
@@ -61,8 +127,9 @@ pub struct Model {
     pub tied: Vec<TiedStation>,
     /// Ids of the stations outside every buffer.
     pub untied: Vec<String>,
-    /// One ribbon per trace with at least one tied station: (trace index, ribbon).
-    pub ribbons: Vec<(usize, Ribbon)>,
+    /// One ribbon per trace that has an orientation (stations, attributes or
+    /// geometry), in trace order.
+    pub ribbons: Vec<ModelRibbon>,
     /// The model CRS (the DEM's), for the GOCAD block.
     pub crs: Option<CoordinateSystem>,
     /// Notes for the user (traces without stations, polarity conflicts, ...).
@@ -114,17 +181,120 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         cfg.drape.spacing,
     )?;
     if cfg.inputs.crs_check {
-        check_crs(
-            &dem,
-            &cfg.inputs.dem,
-            &[&cfg.inputs.traces, &cfg.inputs.stations],
+        let mut others = vec![&cfg.inputs.traces];
+        others.extend(cfg.inputs.stations.as_ref());
+        check_crs(&dem, &cfg.inputs.dem, &others)?;
+    }
+    let spacing = cfg
+        .drape
+        .spacing
+        .unwrap_or(dem.transform.dx.min(-dem.transform.dy));
+    let geometry = if cfg.orient.from_geometry {
+        let window = cfg
+            .orient
+            .window
+            .unwrap_or(GeometryOptions::default().window);
+        check_window(window, spacing).map_err(|source| PipelineError::Config {
+            path: PathBuf::from("[orient] window"),
+            message: source.to_string(),
+        })?;
+        Some(GeometryOptions::default().with_window(window))
+    } else {
+        None
+    };
+    let mut warnings = Vec::new();
+    let (tied, untied) = match &cfg.inputs.stations {
+        Some(path) => tie_all(cfg, path, &dem, &traces, progress)?,
+        None => (Vec::new(), Vec::new()),
+    };
+    let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
+    if let (Some(tie), true) = (&cfg.tie, tied.is_empty()) {
+        if attrs.orientation.iter().all(Option::is_none) && geometry.is_none() {
+            return Err(PipelineError::NothingTied {
+                stations: untied.len(),
+                buffer: tie.buffer,
+            });
+        }
+    }
+    progress.stage("orienting and building ribbons", traces.len() as u64);
+    let mut along = AlongOptions::default()
+        .with_knots(cfg.orient.knots)
+        .with_interpolation(cfg.orient.interpolation)
+        .with_extrapolation(cfg.orient.extrapolation);
+    if let Some(d) = cfg.orient.decay_distance {
+        along = along.with_decay_distance(d);
+    }
+    let mut ribbons = Vec::new();
+    for (ti, t) in traces.iter().enumerate() {
+        progress.advance(1);
+        let Some(oriented) = orient_trace(
+            cfg,
+            ti,
+            t,
+            &tied,
+            attrs.orientation[ti],
+            geometry.as_ref(),
+            &along,
+            &mut warnings,
+        )?
+        else {
+            continue;
+        };
+        let width = attrs.width[ti].unwrap_or(cfg.ribbon.width);
+        let r = ribbon_of(cfg, t, width, oriented, ti, &mut warnings)?;
+        ribbons.push(r);
+    }
+    if let Some(field) = &cfg.traces.horizon_field {
+        compare_neighbour_ribbons(
+            cfg,
+            field,
+            &traces,
+            &attrs.horizon,
+            &mut ribbons,
+            &mut warnings,
         )?;
     }
+    if let Some(th) = cfg.ribbon.thickness {
+        for r in &mut ribbons {
+            let solid = solidify(&r.ribbon, th).map_err(|source| PipelineError::Ribbon {
+                trace: traces[r.trace].trace.id.clone(),
+                source,
+            })?;
+            r.solid = Some(solid);
+        }
+    }
+    if !untied.is_empty() {
+        warnings.push(format!(
+            "{} station(s) farther than {} m from every trace were not used: {}",
+            untied.len(),
+            cfg.tie.as_ref().map_or(0.0, |t| t.buffer),
+            untied.join(", ")
+        ));
+    }
+    let crs = gocad_crs(&dem);
+    Ok(Model {
+        traces,
+        tied,
+        untied,
+        ribbons,
+        crs,
+        warnings,
+    })
+}
+
+/// Read the stations, drape them and tie them to the traces: (tied, untied ids).
+fn tie_all(
+    cfg: &Config,
+    path: &Path,
+    dem: &Dem,
+    traces: &[DrapedTrace],
+    progress: &mut dyn Progress,
+) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
-    let stations = read_stations(&cfg.inputs.stations, &sopts)?;
+    let stations = read_stations(path, &sopts)?;
     progress.stage("tying stations", stations.len() as u64);
-    let ties = tie_stations(cfg, &traces, &stations)?;
+    let ties = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
     for (st, tie) in stations.into_iter().zip(ties) {
@@ -141,7 +311,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             })?
             .with_overturned(st.overturned);
         let z =
-            gis::drape_point(&dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
+            gis::drape_point(dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
                 station: st.id.clone(),
                 source_ref: st.source.to_string(),
                 x: st.x,
@@ -157,94 +327,480 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             station: st,
         });
     }
-    if tied.is_empty() {
-        return Err(PipelineError::NothingTied {
-            stations: untied.len(),
-            buffer: cfg.tie.buffer,
-        });
+    Ok((tied, untied))
+}
+
+/// Values meaning "no value" in a trace's attribute fields, besides an empty cell:
+/// the usual placeholders of GIS exports.
+pub const NO_VALUE_NUMBERS: [f64; 4] = [-99.0, -999.0, -9999.0, -99999.0];
+/// Texts meaning "no value" (compared case-insensitively, after trimming).
+pub const NO_VALUE_TEXTS: [&str; 6] = ["", "na", "n/a", "nan", "none", "-"];
+
+/// The per-trace values read from the traces' attribute fields.
+struct TraceAttributes {
+    orientation: Vec<Option<Orientation>>,
+    width: Vec<Option<f64>>,
+    horizon: Vec<Option<String>>,
+}
+
+impl TraceAttributes {
+    fn read(
+        cfg: &Config,
+        traces: &[DrapedTrace],
+        warnings: &mut Vec<String>,
+    ) -> Result<Self, PipelineError> {
+        let tc = &cfg.traces;
+        let n = traces.len();
+        let mut out = TraceAttributes {
+            orientation: vec![None; n],
+            width: vec![None; n],
+            horizon: vec![None; n],
+        };
+        for (i, t) in traces.iter().enumerate() {
+            let rd = FieldReader {
+                path: &cfg.inputs.traces,
+                trace: &t.trace,
+            };
+            if let Some(dip_f) = &tc.dip_field {
+                let (az_f, strike) = match (&tc.dip_direction_field, &tc.strike_field) {
+                    (Some(f), _) => (f, false),
+                    (None, Some(f)) => (f, true),
+                    (None, None) => {
+                        return Err(PipelineError::Config {
+                            path: cfg.inputs.traces.clone(),
+                            message: "[traces] dip_field needs dip_direction_field or \
+                                      strike_field"
+                                .into(),
+                        })
+                    }
+                };
+                let dip = rd.number(dip_f, 0.0, 90.0, "a dip in [0, 90] degrees")?;
+                let az = rd.number(az_f, 0.0, 360.0, "an azimuth in [0, 360] degrees")?;
+                match (dip, az) {
+                    (Some(d), Some(a)) => {
+                        let dd = if strike {
+                            (a + 90.0) % 360.0
+                        } else {
+                            a % 360.0
+                        };
+                        let o = Orientation::from_dip_direction_deg(d, dd)
+                            .map_err(|e| rd.invalid(dip_f, &d.to_string(), &e.to_string()))?;
+                        out.orientation[i] = Some(o);
+                    }
+                    (Some(d), None) if d == 0.0 => {
+                        out.orientation[i] = Some(
+                            Orientation::from_dip_direction_deg(0.0, 0.0)
+                                .map_err(|e| rd.invalid(dip_f, "0", &e.to_string()))?,
+                        );
+                    }
+                    (None, None) => {}
+                    (Some(_), None) | (None, Some(_)) => warnings.push(format!(
+                        "trace {:?} ({}): {} has a value but {} has none: its attributes give \
+                         no orientation",
+                        t.trace.id,
+                        rd.at(),
+                        if dip.is_some() { dip_f } else { az_f },
+                        if dip.is_some() { az_f } else { dip_f },
+                    )),
+                }
+            }
+            if let Some(f) = &tc.width_field {
+                let w = rd.number(f, 0.0, f64::INFINITY, "a width >= 0 metres")?;
+                match w {
+                    Some(w) if w + cfg.ribbon.up_width > 0.0 => out.width[i] = Some(w),
+                    Some(w) => {
+                        return Err(rd.invalid(f, &w.to_string(), "gives a ribbon of no width"))
+                    }
+                    None => {
+                        return Err(rd.invalid(
+                            f,
+                            &rd.text(f).unwrap_or_default(),
+                            "is empty: every trace needs a width when [traces] width_field is set",
+                        ))
+                    }
+                }
+            }
+            if let Some(f) = &tc.horizon_field {
+                let Some(v) = rd.text(f) else {
+                    return Err(rd.missing(f));
+                };
+                out.horizon[i] = Some(v);
+            }
+        }
+        Ok(out)
     }
-    progress.stage("orienting and building ribbons", traces.len() as u64);
-    let along = AlongOptions::default().with_knots(cfg.orient.knots);
-    let extent = match (cfg.ribbon.up_width > 0.0, cfg.ribbon.width > 0.0) {
-        (true, true) => Extent::Both {
-            up: cfg.ribbon.up_width,
-            down: cfg.ribbon.width,
-        },
-        (true, false) => Extent::UpDip(cfg.ribbon.up_width),
-        _ => Extent::DownDip(cfg.ribbon.width),
-    };
-    let ropts = RibbonOptions::default()
-        .with_sweep(cfg.ribbon.sweep)
-        .with_extent(extent)
-        .with_row_spacing(cfg.ribbon.row_spacing);
-    let mut ribbons = Vec::new();
-    let mut warnings = Vec::new();
-    for (ti, t) in traces.iter().enumerate() {
-        progress.advance(1);
-        let samples: Vec<OrientedSample> = tied
+}
+
+/// Reads one trace's attribute fields, with errors naming the file, feature and field.
+struct FieldReader<'a> {
+    path: &'a Path,
+    trace: &'a Trace,
+}
+
+impl FieldReader<'_> {
+    fn at(&self) -> String {
+        format!(
+            "{}, feature {} part {}",
+            self.path.display(),
+            self.trace.feature,
+            self.trace.part
+        )
+    }
+
+    fn invalid(&self, field: &str, value: &str, expected: &str) -> PipelineError {
+        PipelineError::TraceField {
+            trace: self.trace.id.clone(),
+            source_ref: self.at(),
+            field: field.to_string(),
+            value: value.to_string(),
+            expected: expected.to_string(),
+        }
+    }
+
+    fn missing(&self, field: &str) -> PipelineError {
+        let have: Vec<&str> = self.trace.attrs.iter().map(|(n, _)| n.as_str()).collect();
+        self.invalid(
+            field,
+            "",
+            &format!(
+                "a field of that name (the traces have: {})",
+                have.join(", ")
+            ),
+        )
+    }
+
+    /// The field's value as text; `None` when the trace has no such field.
+    fn text(&self, field: &str) -> Option<String> {
+        attr_text(&self.trace.attrs, field)
+    }
+
+    /// A number in `[lo, hi]`, `None` for an empty cell or a placeholder.
+    fn number(
+        &self,
+        field: &str,
+        lo: f64,
+        hi: f64,
+        expected: &str,
+    ) -> Result<Option<f64>, PipelineError> {
+        let Some((_, value)) = self
+            .trace
+            .attrs
             .iter()
-            .filter(|s| s.trace == ti)
+            .find(|(n, _)| n.eq_ignore_ascii_case(field))
+        else {
+            return Err(self.missing(field));
+        };
+        let text = value.to_string();
+        let t = text.trim();
+        if value.is_empty() || NO_VALUE_TEXTS.iter().any(|p| t.eq_ignore_ascii_case(p)) {
+            return Ok(None);
+        }
+        let v = match value {
+            gis::AttrValue::Number(v) => *v,
+            _ => t
+                .parse::<f64>()
+                .map_err(|_| self.invalid(field, t, &format!("a number: {expected}")))?,
+        };
+        if NO_VALUE_NUMBERS.contains(&v) {
+            return Ok(None);
+        }
+        if !(v.is_finite() && v >= lo && v <= hi) {
+            return Err(self.invalid(field, t, expected));
+        }
+        Ok(Some(v))
+    }
+}
+
+/// The orientations of one trace's vertices, with where they came from.
+struct Oriented {
+    orientations: Vec<Orientation>,
+    source: OrientationSource,
+    quality: Vec<f64>,
+    control_distance: Vec<f64>,
+    locked: bool,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn orient_trace(
+    cfg: &Config,
+    ti: usize,
+    t: &DrapedTrace,
+    tied: &[TiedStation],
+    attribute: Option<Orientation>,
+    geometry: Option<&GeometryOptions>,
+    along: &AlongOptions,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Oriented>, PipelineError> {
+    let at = polyline_arc_lengths(&t.points);
+    let n = at.len();
+    let stations: Vec<&TiedStation> = tied.iter().filter(|s| s.trace == ti).collect();
+    let use_stations = !stations.is_empty()
+        && (attribute.is_none() || cfg.orient.prefer == OrientationPriority::Stations);
+    let orient_err = |source| PipelineError::Orient {
+        trace: t.trace.id.clone(),
+        source,
+    };
+    let (samples, source, quality, controls) = if use_stations {
+        let samples: Vec<OrientedSample> = stations
+            .iter()
             .map(|s| OrientedSample {
                 s: s.s,
                 orientation: s.orientation,
             })
             .collect();
+        let controls: Vec<f64> = samples.iter().map(|s| s.s).collect();
+        (samples, OrientationSource::Station, vec![1.0; n], controls)
+    } else if let Some(o) = attribute {
+        let samples = vec![OrientedSample {
+            s: 0.0,
+            orientation: o,
+        }];
+        // The attribute is the trace's own: a control everywhere along it.
+        let controls = at.clone();
+        (
+            samples,
+            OrientationSource::Attribute,
+            vec![1.0; n],
+            controls,
+        )
+    } else if let Some(g) = geometry {
+        let fits = fit_plane_windows(&t.points, g).map_err(orient_err)?;
+        let samples: Vec<OrientedSample> = fits
+            .iter()
+            .filter_map(|f| {
+                f.orientation.map(|o| OrientedSample {
+                    s: f.s,
+                    orientation: o,
+                })
+            })
+            .collect();
         if samples.is_empty() {
             warnings.push(format!(
-                "trace {:?} has no station within {} m: no ribbon",
-                t.trace.id, cfg.tie.buffer
+                "trace {:?}: no {} m window of it defines a plane (the trace is too \
+                 straight there; planarity below {}): no ribbon",
+                t.trace.id, g.window, g.min_planarity
             ));
-            continue;
+            return Ok(None);
         }
-        let at = polyline_arc_lengths(&t.points);
-        let orients =
-            interpolate_along(&at, &samples, &along).map_err(|source| PipelineError::Orient {
-                trace: t.trace.id.clone(),
-                source,
-            })?;
-        let r =
-            build_ribbon(&t.points, &orients, &ropts).map_err(|source| PipelineError::Ribbon {
-                trace: t.trace.id.clone(),
-                source,
-            })?;
-        if !r.upward_columns.is_empty() {
+        let undefined = fits.iter().filter(|f| f.orientation.is_none()).count();
+        if undefined > 0 {
             warnings.push(format!(
-                "ribbon of trace {:?} points upward at {} of its {} vertices: the stations' \
-                 polarity disagrees along it (an overturned station not marked as such?)",
-                t.trace.id,
-                r.upward_columns.len(),
-                r.columns
+                "trace {:?}: {undefined} of its {n} vertices have no well-defined {} m \
+                 window (too straight); their orientation is interpolated from the \
+                 neighbouring windows (see the ribbon's quality and control_distance)",
+                t.trace.id, g.window
             ));
         }
-        if !r.folded_triangles.is_empty() {
-            warnings.push(format!(
-                "ribbon of trace {:?}: {} of its {} triangles fold over (face away from the \
-                 way-up side), where the trace doubles back across the dip, as it does in \
-                 valleys, or where stations' polarity disagrees; see formats/pipeline.md",
-                t.trace.id,
-                r.folded_triangles.len(),
-                r.triangles.len()
-            ));
-        }
-        ribbons.push((ti, r));
-    }
-    if !untied.is_empty() {
+        let quality = fits
+            .iter()
+            .map(|f| {
+                if f.orientation.is_some() {
+                    f.planarity
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        let controls = samples.iter().map(|s| s.s).collect();
+        (samples, OrientationSource::Geometry, quality, controls)
+    } else {
+        let why = match (&cfg.inputs.stations, &cfg.traces.dip_field) {
+            (Some(_), Some(f)) => format!(
+                "no station within {} m and no value in {f:?}",
+                cfg.tie.as_ref().map_or(0.0, |t| t.buffer)
+            ),
+            (Some(_), None) => format!(
+                "no station within {} m",
+                cfg.tie.as_ref().map_or(0.0, |t| t.buffer)
+            ),
+            (None, Some(f)) => format!("no value in {f:?}"),
+            (None, None) => "no orientation".into(),
+        };
         warnings.push(format!(
-            "{} station(s) farther than {} m from every trace were not used: {}",
-            untied.len(),
-            cfg.tie.buffer,
-            untied.join(", ")
+            "trace {:?} has {why}: no ribbon (set [orient] from_geometry = true to derive \
+             one from its shape)",
+            t.trace.id
+        ));
+        return Ok(None);
+    };
+    let orientations = interpolate_along(&at, &samples, along).map_err(orient_err)?;
+    for d in departures(&at, &samples, &orientations, DEPARTURE_WARN_DEG) {
+        warnings.push(format!(
+            "trace {:?}: the {} interpolation departs {:.1} degrees from the range of the \
+             controls at s = {:.1} and {:.1} m (worst at s = {:.1} m); the default \
+             `spherical` interpolation stays within it",
+            t.trace.id,
+            interpolation_name(cfg.orient.interpolation),
+            d.excess_deg,
+            d.before,
+            d.after,
+            d.s
         ));
     }
-    let crs = gocad_crs(&dem);
-    Ok(Model {
-        traces,
-        tied,
-        untied,
-        ribbons,
-        crs,
-        warnings,
+    let control_distance = control_distances(&at, &controls);
+    let locked = use_stations && stations.iter().any(|s| s.station.overturned);
+    Ok(Some(Oriented {
+        orientations,
+        source,
+        quality,
+        control_distance,
+        locked,
+    }))
+}
+
+fn interpolation_name(i: Interpolation) -> &'static str {
+    match i {
+        Interpolation::C2 => "c2",
+        _ => "spherical",
+    }
+}
+
+fn ribbon_of(
+    cfg: &Config,
+    t: &DrapedTrace,
+    width: f64,
+    oriented: Oriented,
+    ti: usize,
+    warnings: &mut Vec<String>,
+) -> Result<ModelRibbon, PipelineError> {
+    let up = cfg.ribbon.up_width;
+    let extent = match (up > 0.0, width > 0.0) {
+        (true, true) => Extent::Both { up, down: width },
+        (true, false) => Extent::UpDip(up),
+        _ => Extent::DownDip(width),
+    };
+    let ropts = RibbonOptions::default()
+        .with_sweep(cfg.ribbon.sweep)
+        .with_width_mode(cfg.ribbon.width_mode)
+        .with_extent(extent)
+        .with_row_spacing(cfg.ribbon.row_spacing);
+    let id = &t.trace.id;
+    let mut r = build_ribbon(&t.points, &oriented.orientations, &ropts).map_err(|source| {
+        PipelineError::Ribbon {
+            trace: id.clone(),
+            source,
+        }
+    })?;
+    if !r.upward_columns.is_empty() {
+        warnings.push(format!(
+            "ribbon of trace {id:?} points upward at {} of its {} vertices: the stations' \
+             polarity disagrees along it (an overturned station not marked as such?)",
+            r.upward_columns.len(),
+            r.columns
+        ));
+    }
+    if !r.horizontal_columns.is_empty() {
+        warnings.push(format!(
+            "ribbon of trace {id:?}: the plane is horizontal at {} of its {} vertices (a \
+             dip of 0 has no dip direction): extended across the trace, horizontally, there",
+            r.horizontal_columns.len(),
+            r.columns
+        ));
+    }
+    if !r.capped_columns.is_empty() {
+        warnings.push(format!(
+            "ribbon of trace {id:?}: the plane is too gently dipping at {} of its {} vertices \
+             to reach {width} m depth within the length limit; those rows stop short",
+            r.capped_columns.len(),
+            r.columns
+        ));
+    }
+    let mut trimmed = None;
+    if cfg.ribbon.trim_folds {
+        let rep = trim_folds(&mut r);
+        if rep.triangles_removed > 0 {
+            warnings.push(format!(
+                "ribbon of trace {id:?}: trimmed {} overlapping triangles ({:.0} m²) where it \
+                 folded over itself",
+                rep.triangles_removed, rep.area_removed
+            ));
+        }
+        trimmed = Some(rep);
+    } else if !r.folded_triangles.is_empty() {
+        warnings.push(format!(
+            "ribbon of trace {id:?}: {} of its {} triangles fold over (face away from the \
+             way-up side), where the trace doubles back across the dip or the orientations' \
+             polarity disagrees; kept (set [ribbon] trim_folds = true to remove them; see \
+             formats/pipeline.md)",
+            r.folded_triangles.len(),
+            r.triangles.len()
+        ));
+    }
+    Ok(ModelRibbon {
+        trace: ti,
+        ribbon: r,
+        source: oriented.source,
+        quality: oriented.quality,
+        control_distance: oriented.control_distance,
+        locked: oriented.locked,
+        trimmed,
+        flipped: false,
+        solid: None,
     })
+}
+
+fn compare_neighbour_ribbons(
+    cfg: &Config,
+    field: &str,
+    traces: &[DrapedTrace],
+    horizon: &[Option<String>],
+    ribbons: &mut [ModelRibbon],
+    warnings: &mut Vec<String>,
+) -> Result<(), PipelineError> {
+    let mut names: Vec<&str> = Vec::new();
+    let groups: Vec<usize> = ribbons
+        .iter()
+        .map(|r| {
+            let h = horizon[r.trace].as_deref().unwrap_or("");
+            match names.iter().position(|n| *n == h) {
+                Some(i) => i,
+                None => {
+                    names.push(h);
+                    names.len() - 1
+                }
+            }
+        })
+        .collect();
+    let refs: Vec<&Ribbon> = ribbons.iter().map(|r| &r.ribbon).collect();
+    let opts = NeighbourOptions::default().with_distance(cfg.neighbours.distance);
+    let pairs =
+        compare_neighbours(&refs, &groups, &opts).map_err(|source| PipelineError::Ribbon {
+            trace: format!("(neighbours by {field:?})"),
+            source,
+        })?;
+    let id = |i: usize| &traces[ribbons[i].trace].trace.id;
+    for p in pairs.iter().filter(|p| !p.agree) {
+        warnings.push(format!(
+            "ribbons of traces {:?} and {:?} (same {field} {:?}) have opposite way-up \
+             polarity where they come within {:.0} m of each other, near ({:.1}, {:.1}, \
+             {:.1}){}",
+            id(p.a),
+            id(p.b),
+            names[groups[p.a]],
+            p.distance,
+            p.at.x,
+            p.at.y,
+            p.at.z,
+            if cfg.neighbours.align {
+                ""
+            } else {
+                " (set [neighbours] align = true to flip the one its neighbours contradict)"
+            }
+        ));
+    }
+    if cfg.neighbours.align {
+        let locked: Vec<bool> = ribbons.iter().map(|r| r.locked).collect();
+        for i in align_neighbours(&pairs, ribbons.len(), &locked) {
+            ribbons[i].ribbon.flip_polarity();
+            ribbons[i].flipped = true;
+            warnings.push(format!(
+                "ribbon of trace {:?}: polarity flipped to agree with the majority of its \
+                 neighbours",
+                traces[ribbons[i].trace].trace.id
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// The GOCAD coordinate-system block for a DEM's CRS: its WKT name (spaces replaced by
@@ -334,14 +890,17 @@ fn tie_stations(
 ) -> Result<Vec<Option<gis::Tie>>, PipelineError> {
     let lines: Vec<Vec<DVec3>> = traces.iter().map(|t| t.points.clone()).collect();
     let xy: Vec<(f64, f64)> = stations.iter().map(|s| (s.x, s.y)).collect();
-    let opts = TieOptions::new(cfg.tie.buffer);
-    let Some(sfield) = &cfg.tie.station_field else {
+    let Some(tc) = &cfg.tie else {
+        return Ok(vec![None; stations.len()]);
+    };
+    let opts = TieOptions::new(tc.buffer);
+    let Some(sfield) = &tc.station_field else {
         return Ok(gis::tie(&lines, &xy, &opts));
     };
     let bad = PipelineError::Tie;
     let mut trace_keys = Vec::with_capacity(traces.len());
     for t in traces {
-        let key = match &cfg.tie.trace_field {
+        let key = match &tc.trace_field {
             None => t.trace.id.clone(),
             Some(f) => attr_text(&t.trace.attrs, f).ok_or_else(|| {
                 bad(format!(
