@@ -3,7 +3,9 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use georibbon::curve::{parameterize, C2Spline, EndCondition, Parameterization};
+use georibbon::curve::{
+    parameterize, C1Options, C1Spline, C2Spline, EndCondition, Parameterization, TangentMethod,
+};
 use glam::DVec3;
 
 const NODES: &str = "x,y,z,w\n0,0,0,1\n1,2,0.5,2\n3,2.5,1,1\n4,0,0,1\n6,-1,2,1\n";
@@ -61,14 +63,7 @@ fn curve_cli_c2_csv_matches_library() {
     assert!(ok, "{err}");
     let rows = read_csv(&out);
     assert_eq!(rows.len(), 11);
-    let pts: Vec<DVec3> = NODES
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
-            DVec3::new(v[0], v[1], v[2])
-        })
-        .collect();
+    let pts = nodes();
     let t = parameterize(&pts, Parameterization::ChordLength, false).unwrap();
     let s = C2Spline::interpolate(&t, &pts, EndCondition::Natural).unwrap();
     assert_eq!(rows[0][0], 0.0);
@@ -371,4 +366,108 @@ fn curve_cli_clamped_ends_set_the_end_tangents() {
         !ok && err.contains("--start-tangent needs three comma-separated numbers"),
         "{err}"
     );
+}
+
+/// The nodes of [`NODES`].
+fn nodes() -> Vec<DVec3> {
+    NODES
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            DVec3::new(v[0], v[1], v[2])
+        })
+        .collect()
+}
+
+#[test]
+fn curve_cli_choice_names_select_the_library_variants() {
+    // The command-line names of --param, --ends and --tangents are part of the
+    // interface: each must keep selecting its library variant, bit for bit.
+    let d = tempfile::tempdir().unwrap();
+    let inp = write(d.path(), "n.csv", NODES);
+    let pts = nodes();
+    let chord = parameterize(&pts, Parameterization::ChordLength, false).unwrap();
+    let (ts, te) = (DVec3::new(-1.0, 0.0, 0.0), DVec3::new(0.0, 0.0, 1.0));
+    type Eval = Box<dyn Fn(f64) -> DVec3>;
+    let c2 = |t: &[f64], e: EndCondition| -> Eval {
+        let s = C2Spline::interpolate(t, &pts, e).unwrap();
+        Box::new(move |u| s.eval(u))
+    };
+    let c1 = |m: TangentMethod| -> Eval {
+        let o = C1Options::default().with_tangents(m);
+        let s = C1Spline::interpolate(&chord, &pts, &o).unwrap();
+        Box::new(move |u| s.eval(u))
+    };
+    let param = |name: &'static str, p: Parameterization| {
+        let t = parameterize(&pts, p, false).unwrap();
+        let end = *t.last().unwrap();
+        (
+            vec!["--kind", "c2", "--ends", "natural", "--param", name],
+            end,
+            c2(&t, EndCondition::Natural),
+        )
+    };
+    let ends = |name: &'static str, e: EndCondition| {
+        let mut a = vec!["--kind", "c2", "--ends", name];
+        if name == "clamped" {
+            a.extend(["--start-tangent", "-1,0,0", "--end-tangent", "0,0,1"]);
+        }
+        (a, chord[4], c2(&chord, e))
+    };
+    let tangents = |name: &'static str, m: TangentMethod| {
+        (vec!["--kind", "c1", "--tangents", name], chord[4], c1(m))
+    };
+    let groups = [
+        vec![
+            param("uniform", Parameterization::Uniform),
+            param("chord", Parameterization::ChordLength),
+            param("centripetal", Parameterization::Centripetal),
+            param("foley", Parameterization::Foley),
+        ],
+        vec![
+            ends("bessel", EndCondition::Bessel),
+            ends("natural", EndCondition::Natural),
+            ends("clamped", EndCondition::Clamped { start: ts, end: te }),
+            ends("not-a-knot", EndCondition::NotAKnot),
+        ],
+        vec![
+            tangents("bessel", TangentMethod::Bessel),
+            tangents("catmull-rom", TangentMethod::CatmullRom),
+            tangents("fmill", TangentMethod::Fmill),
+            tangents("akima", TangentMethod::Akima),
+        ],
+    ];
+    for group in &groups {
+        let mut seen: Vec<(String, Vec<[f64; 4]>)> = Vec::new();
+        for (k, (extra, end, eval)) in group.iter().enumerate() {
+            let out = d.path().join(format!("{k}.csv"));
+            let mut a = vec!["-q", "curve", "-i", inp.to_str().unwrap()];
+            a.extend(extra.iter());
+            a.extend(["--samples", "9", "-o", out.to_str().unwrap()]);
+            let (ok, err) = run(&a);
+            assert!(ok, "{extra:?}: {err}");
+            let rows = read_csv(&out);
+            assert_eq!(
+                rows.last().map(|r| r[0]),
+                Some(*end),
+                "{extra:?}: last knot"
+            );
+            for r in &rows {
+                let p = eval(r[0]);
+                assert_eq!(
+                    [r[1], r[2], r[3]],
+                    [p.x, p.y, p.z],
+                    "{extra:?} at t={}",
+                    r[0]
+                );
+            }
+            // The choices in a group give different curves here, so a name mapped to
+            // the wrong variant cannot pass the comparison above.
+            for (other, o) in &seen {
+                assert_ne!(&rows, o, "{extra:?} gives the same samples as {other}");
+            }
+            seen.push((format!("{extra:?}"), rows));
+        }
+    }
 }

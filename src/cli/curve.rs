@@ -35,43 +35,24 @@ pub enum Kind {
     G2,
 }
 
-/// Parameterizations.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum ParamArg {
-    /// t_i = i.
-    Uniform,
-    /// Chord length.
-    Chord,
-    /// Square root of chord length.
-    Centripetal,
-    /// Foley–Nielson.
-    Foley,
-}
-
-/// End conditions.
+/// The end conditions of `--ends`, one per [`EndCondition`] variant.
+///
+/// This is the one choice the CLI selects by hand instead of deriving `clap::ValueEnum`
+/// on the library enum: [`EndCondition::Clamped`] carries the two end tangents, which
+/// come from `--start-tangent` and `--end-tangent`, and a value enum has fieldless
+/// variants only. `build` turns the selector and the two vectors into the
+/// [`EndCondition`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum EndsArg {
-    /// Tangents of the end parabolas.
+    /// The end tangents of the parabolas through the first and the last three nodes.
     Bessel,
-    /// Zero second derivative.
+    /// Zero second derivative: the curve straightens out at its ends.
     Natural,
-    /// Given tangents (--start-tangent, --end-tangent).
+    /// Given end tangents (--start-tangent, --end-tangent).
     Clamped,
-    /// Continuous third derivative at the second and next-to-last node.
+    /// Continuous third derivative at the second and next-to-last node: the first two
+    /// and the last two spans are one cubic each.
     NotAKnot,
-}
-
-/// Tangent estimates.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum TangentsArg {
-    /// Parabola through three nodes.
-    Bessel,
-    /// Mean of adjacent chord slopes.
-    CatmullRom,
-    /// Farin's FMILL.
-    Fmill,
-    /// Akima.
-    Akima,
 }
 
 /// Arguments of `georibbon curve`.
@@ -114,7 +95,7 @@ pub struct CurveArgs {
 pub struct CurveOptions {
     /// Parameterization of the nodes (interpolating kinds). [default: chord]
     #[arg(long, value_enum)]
-    pub param: Option<ParamArg>,
+    pub param: Option<Parameterization>,
     /// End conditions (c2, rational-c2, g2; open curves). [default: not-a-knot]
     #[arg(long, value_enum)]
     pub ends: Option<EndsArg>,
@@ -126,7 +107,7 @@ pub struct CurveOptions {
     pub end_tangent: Option<String>,
     /// Tangent estimate (c1). [default: bessel]
     #[arg(long, value_enum)]
-    pub tangents: Option<TangentsArg>,
+    pub tangents: Option<TangentMethod>,
     /// Tension: Kochanek–Bartels tension (c1, <= 1) or ν-spline tension (g2, >= 0).
     #[arg(long, value_name = "V", allow_hyphen_values = true)]
     pub tension: Option<f64>,
@@ -333,12 +314,7 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
     let pts = &n.points;
     let unit = vec![1.0; pts.len()];
     let weights = n.weights.as_ref().unwrap_or(&unit);
-    let param = match a.opts.param.unwrap_or(ParamArg::Chord) {
-        ParamArg::Uniform => Parameterization::Uniform,
-        ParamArg::Chord => Parameterization::ChordLength,
-        ParamArg::Centripetal => Parameterization::Centripetal,
-        ParamArg::Foley => Parameterization::Foley,
-    };
+    let param = a.opts.param.unwrap_or(Parameterization::ChordLength);
     let ends = || -> anyhow::Result<EndCondition> {
         Ok(match a.opts.ends.unwrap_or(EndsArg::NotAKnot) {
             EndsArg::Bessel => EndCondition::Bessel,
@@ -398,12 +374,7 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
         }
         Kind::C1 => {
             let t = t()?;
-            let method = match a.opts.tangents.unwrap_or(TangentsArg::Bessel) {
-                TangentsArg::Bessel => TangentMethod::Bessel,
-                TangentsArg::CatmullRom => TangentMethod::CatmullRom,
-                TangentsArg::Fmill => TangentMethod::Fmill,
-                TangentsArg::Akima => TangentMethod::Akima,
-            };
+            let method = a.opts.tangents.unwrap_or(TangentMethod::Bessel);
             let g = Shape::default()
                 .with_tension(a.opts.tension.unwrap_or(0.0))
                 .with_bias(a.opts.bias.unwrap_or(0.0))

@@ -6,25 +6,36 @@ use glam::DVec3;
 use super::pieces::{impl_param_curve_for_pieces, pieces_curve_methods, Pieces};
 use super::{check_finite, check_params, CurveError, Nurbs};
 
-/// How the tangent at each node is estimated from its neighbours. With uniform knots
-/// Bessel, Catmull–Rom and FMILL coincide; with chord-based knots they differ.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+/// How the tangent at each node is estimated from its neighbours (`bessel`,
+/// `catmull-rom`, `fmill` or `akima` on the command line, `--tangents`). With uniform
+/// knots Bessel, Catmull–Rom and FMILL coincide; with chord-based knots they differ.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum TangentMethod {
-    /// The derivative at `t_i` of the parabola through `P_{i-1}, P_i, P_{i+1}` (exact
-    /// for nodes on a parabola in `t`); at the ends, the end tangent of that parabola.
+    /// The slope of the parabola through the node and its two neighbours (exact for
+    /// nodes on a parabola); at the ends, the end slope of that parabola.
+    ///
+    /// The derivative at `t_i` of the parabola through `P_{i-1}, P_i, P_{i+1}`. The
+    /// default.
     #[default]
     Bessel,
-    /// The mean of the two adjacent chord slopes `((P_i - P_{i-1})/h_{i-1} + (P_{i+1} -
-    /// P_i)/h_i) / 2`, the cardinal-spline tangent Kochanek–Bartels build on; at the ends
-    /// the end chord slope.
+    /// The mean of the two adjacent chord slopes, the cardinal-spline tangent
+    /// Kochanek–Bartels build on; at the ends, the end chord slope.
+    ///
+    /// `((P_i - P_{i-1})/h_{i-1} + (P_{i+1} - P_i)/h_i) / 2`.
     CatmullRom,
-    /// Farin's FMILL: parallel to `P_{i+1} - P_{i-1}`, `(P_{i+1} - P_{i-1}) / (t_{i+1} -
-    /// t_{i-1})`; at the ends, Bessel end tangents.
+    /// Farin's FMILL: parallel to the chord from the previous to the next node; at the
+    /// ends, Bessel end tangents.
+    ///
+    /// `(P_{i+1} - P_{i-1}) / (t_{i+1} - t_{i-1})`.
     Fmill,
-    /// Akima (1970): a weighted mean of the adjacent chord slopes, weighted by how much
-    /// the slopes on the far side change (`|d_{i+1} - d_i|`, `|d_{i-1} - d_{i-2}|`), so
-    /// a straight run of nodes stays straight and outliers do not ring; ends use Akima's
-    /// extrapolated slopes.
+    /// Akima (1970): the adjacent chord slopes, each weighted by the change of slope on
+    /// the other side of the node, so straight runs stay straight and outliers do not ring.
+    ///
+    /// `(|d_{i+1} - d_i| d_{i-1} + |d_{i-1} - d_{i-2}| d_i) / (|d_{i+1} - d_i| + |d_{i-1} -
+    /// d_{i-2}|)` with `d_k = (P_{k+1} - P_k)/h_k`; the ends use Akima's extrapolated
+    /// slopes.
     Akima,
 }
 
@@ -605,5 +616,30 @@ mod tests {
         }
         let r = C1Spline::interpolate(&t, &p, &C1Options::default().with_per_node(vec![None; 2]));
         assert!(matches!(r, Err(CurveError::LengthMismatch { .. })));
+    }
+
+    #[test]
+    fn tangent_method_names_agree_in_files_and_on_the_command_line() {
+        let names = [
+            (TangentMethod::Bessel, "bessel"),
+            (TangentMethod::CatmullRom, "catmull-rom"),
+            (TangentMethod::Fmill, "fmill"),
+            (TangentMethod::Akima, "akima"),
+        ];
+        for (m, name) in names {
+            let de: Result<TangentMethod, _> = serde_json::from_str(&format!("{name:?}"));
+            assert_eq!(de.ok(), Some(m), "serde name {name:?}");
+            #[cfg(feature = "cli")]
+            {
+                let v = clap::ValueEnum::to_possible_value(&m);
+                let got = v.map(|v| v.get_name().to_string());
+                assert_eq!(got.as_deref(), Some(name), "command-line name of {m:?}");
+            }
+        }
+        #[cfg(feature = "cli")]
+        assert_eq!(
+            <TangentMethod as clap::ValueEnum>::value_variants().len(),
+            names.len()
+        );
     }
 }

@@ -5,27 +5,39 @@ use glam::DVec3;
 
 use super::{check_nodes, CurveError};
 
-/// How to assign parameter values (knots) to a sequence of nodes.
+/// How to assign parameter values (knots) to a sequence of nodes (`uniform`, `chord`,
+/// `centripetal` or `foley` on the command line, `--param`).
 ///
 /// All start at 0. For chord-based choices the knot spacing follows the distance between
 /// consecutive nodes, which is what keeps an interpolating curve from overshooting where
 /// nodes are unevenly spaced (the usual case for field data).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum Parameterization {
-    /// `t_i = i`: ignores spacing; fine for evenly spaced nodes, loops and overshoots
-    /// otherwise.
+    /// Equal steps, one per node: ignores the spacing; fine for evenly spaced nodes, loops
+    /// and overshoots otherwise.
+    ///
+    /// `t_i = i`.
     Uniform,
-    /// `t_{i+1} - t_i = |P_{i+1} - P_i|`: the parameter approximates arc length (SciPy's
-    /// usual choice and the default).
+    /// Steps equal to the distances between consecutive nodes, so the parameter
+    /// approximates arc length.
+    ///
+    /// `t_{i+1} - t_i = |P_{i+1} - P_i|`: SciPy's usual choice and the default.
     #[default]
+    #[serde(rename = "chord")]
+    #[cfg_attr(feature = "cli", value(name = "chord"))]
     ChordLength,
-    /// `t_{i+1} - t_i = |P_{i+1} - P_i|^(1/2)` (Lee 1989): between uniform and chord
-    /// length; avoids cusps and self-intersections of Catmull–Rom-like curves.
+    /// Steps equal to the square roots of the distances (Lee 1989): between uniform and
+    /// chord length; avoids cusps and self-intersections of Catmull–Rom-like curves.
+    ///
+    /// `t_{i+1} - t_i = |P_{i+1} - P_i|^(1/2)`.
     Centripetal,
-    /// Foley–Nielson: chord length corrected by the turning angles at both ends of each
-    /// chord, `Δ_i = d_i (1 + 3/2 θ_i d_{i-1}/(d_{i-1}+d_i) + 3/2 θ_{i+1} d_{i+1}/(d_i+d_{i+1}))`
-    /// with `θ_i = min(π - angle at P_i, π/2)` (0 at the ends of an open curve). Sharp
-    /// turns get more parameter, which tightens the curve there.
+    /// Foley–Nielson: chord length lengthened where the curve turns, so sharp turns get
+    /// more parameter, which tightens the curve there.
+    ///
+    /// `Δ_i = d_i (1 + 3/2 θ_i d_{i-1}/(d_{i-1}+d_i) + 3/2 θ_{i+1} d_{i+1}/(d_i+d_{i+1}))`
+    /// with `θ_i = min(π - angle at P_i, π/2)` (0 at the ends of an open curve).
     Foley,
 }
 
@@ -354,5 +366,35 @@ mod tests {
         assert_eq!(idx, vec![0, 1, 3, 4]);
         assert_eq!(m.len(), 4);
         assert!(parameterize(&m, Parameterization::ChordLength, true).is_ok());
+    }
+
+    #[test]
+    fn parameterization_names_agree_in_files_and_on_the_command_line() {
+        let names = [
+            (Parameterization::Uniform, "uniform"),
+            (Parameterization::ChordLength, "chord"),
+            (Parameterization::Centripetal, "centripetal"),
+            (Parameterization::Foley, "foley"),
+        ];
+        for (p, name) in names {
+            let de: Result<Parameterization, _> = serde_json::from_str(&format!("{name:?}"));
+            assert_eq!(de.ok(), Some(p), "serde name {name:?}");
+            #[cfg(feature = "cli")]
+            {
+                let v = clap::ValueEnum::to_possible_value(&p);
+                let got = v.map(|v| v.get_name().to_string());
+                assert_eq!(got.as_deref(), Some(name), "command-line name of {p:?}");
+            }
+        }
+        #[cfg(feature = "cli")]
+        assert_eq!(
+            <Parameterization as clap::ValueEnum>::value_variants().len(),
+            names.len()
+        );
+        let long = serde_json::from_str::<Parameterization>("\"chord-length\"");
+        assert!(
+            long.is_err(),
+            "the variant's own name is not a second spelling"
+        );
     }
 }
