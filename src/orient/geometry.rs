@@ -3,13 +3,13 @@
 //!
 //! # The rule of V's
 //! A planar contact meets uneven ground along a curve that lies in the contact's plane:
-//! where it crosses a valley its map trace bends into a V (pointing down-dip for a bed
-//! dipping more steeply than the valley floor, up the valley otherwise), over a ridge
-//! it bends the other way. Draped on the DEM, the trace is a 3D curve, and a stretch of
-//! it that is not a straight line defines the plane it lies in. Where no strike/dip
-//! station is near a contact, its slope is "calculated from the trace within an
-//! appropriate 3D distance" (de Kemp): [`fit_plane_windows`] fits that plane over a
-//! moving window of the trace.
+//! where it crosses a valley its map trace bends into a V (downstream when the bed dips
+//! downstream more steeply than the valley floor, upstream otherwise; a vertical bed
+//! crosses straight), and over a ridge it bends the other way. Draped on the DEM, the
+//! trace is a 3D curve, and a stretch of it that is not a straight line defines the
+//! plane it lies in. Where no strike/dip station is near a contact, its slope is
+//! "calculated from the trace within an appropriate 3D distance" (de Kemp):
+//! [`fit_plane_windows`] fits that plane over a moving window of the trace.
 //!
 //! # The window
 //! One fit per trace vertex `i`, over the part of the trace whose arc length lies in
@@ -71,11 +71,13 @@
 //! from stations.
 //!
 //! The planarity alone cannot judge a fit. A steep plane's trace is nearly straight in
-//! map, whatever the relief: in the demo model (`tests/orient_geometry.rs`) the planar
-//! fault, dipping 75°, has planarity 0.01–0.03 in 250 m windows and is fitted to within
-//! 0.1°, while windows on the fold's steep, curved limb have planarity 0.02–0.04 and
-//! are off by 15–50°. What tells them apart is the tilt: below 1° on the fault, 10–30°
-//! on the curved limb. Hence the defaults:
+//! map, whatever the relief. In the demo model (`tests/orient_geometry.rs`, 250 m
+//! windows) the planar fault, dipping 75°, has planarity 0.008–0.03 (10th to 90th
+//! percentile) and is fitted to within 0.11°, while the windows on the fold's steep,
+//! curved limb that miss the truth by more than 10° have the same planarity
+//! (0.004–0.03). What tells them apart is the tilt: 0.05–0.3° on the fault, 3–28°
+//! (median 10°) on the curved limb, and below 2° for 90% of the windows within 3° of
+//! the truth. Hence the defaults:
 //!
 //! - [`DEFAULT_MIN_PLANARITY`] = 0.01 only refuses near-lines. A nearly straight map
 //!   trace has `σ1 ≈ window / √12` (144 m for 500 m); planarity 0.01 asks for `σ2 >=
@@ -84,8 +86,10 @@
 //! - [`DEFAULT_MAX_TILT_DEG`] = 3°: with the bed curving or the points in error by more
 //!   than 5% of the window's width across the trace, the normal is uncertain by more
 //!   than ~3° about the trace's direction — the size of a field measurement's error, so
-//!   a looser fit would be worse than a station. On the demo, tilts of 2° to 5° give the
-//!   same fidelity; 10° lets the curved steep limb in and doubles the far errors.
+//!   a looser fit would be worse than a station. On the demo (250 m windows), limits
+//!   of 2°, 3° and 4° put the 90th percentile of the ribbons' distance to the true
+//!   horizon within 300 m down-dip at 80, 67 and 75 m; 6° at 86 m, 11° at 107 m and no
+//!   limit at 115 m, as the curved steep limb comes in.
 //!
 //! What the window cannot see: a fold nose on low ground. Where relief is small, a
 //! trace is nearly a structure contour of its horizon, and a contour bent by the fold
@@ -117,11 +121,12 @@ use crate::curve::polyline_arc_lengths;
 /// Default window length, metres (arc length along the draped trace).
 pub const DEFAULT_WINDOW: f64 = 500.0;
 
-/// Default least planarity for a window to define a plane (see the module docs).
+/// Default least planarity `(σ2 - σ3) / σ1` for a window to define a plane: V's of at
+/// least ~1.4 m in a 500 m window (see [`fit_plane_windows`]).
 pub const DEFAULT_MIN_PLANARITY: f64 = 0.01;
 
 /// Default largest tilt uncertainty `atan(σ3 / σ2)`, degrees, for a window to define a
-/// plane (see the module docs).
+/// plane: about a field measurement's error (see [`fit_plane_windows`]).
 pub const DEFAULT_MAX_TILT_DEG: f64 = 3.0;
 
 /// Default half-width, in degrees, of the band of dips next to vertical within which
@@ -223,11 +228,12 @@ impl GeometryOptions {
 pub struct WindowFit {
     /// Arc length of the window's centre (the trace vertex it belongs to), metres.
     pub s: f64,
-    /// The plane, oriented upward (see the module docs on way-up); `None` where the
-    /// window is too close to a straight line (planarity below the threshold) or holds
-    /// too few distinct vertices to define one.
+    /// The plane, oriented upward (see [`fit_plane_windows`] on way-up); `None` where the
+    /// window is too close to a straight line (planarity below `min_planarity`), its
+    /// plane too uncertain (tilt above `max_tilt_deg`), or it holds too few distinct
+    /// vertices to define one.
     pub orientation: Option<Orientation>,
-    /// `(σ2 - σ3) / σ1`, in `[0, 1]` (see the module docs).
+    /// `(σ2 - σ3) / σ1`, in `[0, 1]`: 0 for a straight line, 1 for a circle.
     pub planarity: f64,
     /// The tilt uncertainty `atan(σ3 / σ2)`, degrees in `[0, 45]` (90 when `σ2 = 0`).
     pub tilt_deg: f64,
@@ -329,11 +335,30 @@ pub fn check_window(window: f64, spacing: f64) -> Result<(), OrientError> {
 
 /// Fit the least-squares plane of the trace `points` (a draped 3D polyline, metres)
 /// over a moving window of arc length `opts.window` centred at each vertex: one
-/// [`WindowFit`] per vertex, in order. See the module docs for the method, the
-/// planarity measure and the way-up convention. O(n) time.
+/// [`WindowFit`] per vertex, in order. This is the rule of V's: a planar contact
+/// crossing valleys and ridges traces a 3D curve in its own plane.
 ///
-/// A trace of zero length (all vertices equal) gives undefined windows. Errors for
-/// fewer than 2 vertices, a non-finite coordinate, or an invalid option.
+/// - The window is `[s - window/2, s + window/2]` in arc length, clipped at the trace's
+///   ends (never shifted inwards). The polyline is fitted as a continuous curve (exact
+///   arc-length moments of every segment, the two cut segments clipped), so uneven
+///   vertex spacing does not bias it. O(n) time, by a sliding window whose sums are
+///   formed about a nearby trace vertex (never about the UTM origin).
+/// - The covariance's eigenvalues `λ1 >= λ2 >= λ3` (a cyclic Jacobi solver) give the
+///   spreads `σk = √λk`; the normal is the eigenvector of `λ3`; `rms = σ3`.
+/// - A window defines a plane when `planarity = (σ2 - σ3) / σ1 >= min_planarity` (far
+///   enough from a straight line), `tilt = atan(σ3 / σ2) <= max_tilt_deg` (the scatter
+///   off the plane small next to its width across the trace, so the plane is well
+///   determined), and it holds at least [`MIN_WINDOW_POINTS`] distinct vertices.
+///   Otherwise its orientation is `None`: undefined, never guessed.
+/// - Way-up: geometry cannot tell an overturned bed, so normals point upward
+///   (`z >= 0`), except within `vertical_band_deg` of vertical, where each defined
+///   window takes the sign of its defined neighbours along the trace so that a vertical
+///   contact does not flip from window to window.
+///
+/// A trace of zero length (all vertices equal) gives undefined windows; a closed trace
+/// is treated as open. Errors for fewer than 2 vertices, a non-finite coordinate, or an
+/// invalid option. The source's module docs give the reasoning and the defaults'
+/// justification.
 ///
 /// ```
 /// use georibbon::orient::{fit_plane_windows, GeometryOptions};
@@ -567,7 +592,7 @@ fn fit_one(
     let xz = m.m2[4] * inv - c.x * c.z;
     let yz = m.m2[5] * inv - c.y * c.z;
     let trace = xx + yy + zz;
-    if !(trace > 0.0) || !trace.is_finite() {
+    if !trace.is_finite() || trace <= 0.0 {
         return (fit, None);
     }
     // Scale to unit trace so that the solver sees numbers near 1.
@@ -668,7 +693,9 @@ fn sym_eigen3(m: [[f64; 3]; 3]) -> SymEigen3 {
 }
 
 /// Choose the sign of each defined normal: upward, except within `band_deg` of vertical,
-/// where it follows the neighbouring defined windows (see the module docs).
+/// where it follows the neighbouring defined windows (see the module docs: a run of
+/// steep windows follows the non-steep window before it up to its steepest window, the
+/// one after it beyond).
 fn orient_normals(normals: &mut [Option<DVec3>], band_deg: f64) {
     let sin_band = band_deg.to_radians().sin();
     let defined: Vec<usize> = (0..normals.len())
@@ -864,6 +891,26 @@ mod tests {
             );
             assert!((fits[0].length - 250.0).abs() < 1e-6, "{}", fits[0].length);
         }
+    }
+
+    #[test]
+    fn fit_plane_windows_long_trace_keeps_precision() {
+        // 400 km of trace at UTM coordinates: the running sums must keep moving their
+        // origin along, or their cancellation would cost ~1e-7 in the normals here.
+        let o = Orientation::from_dip_direction_deg(25.0, 160.0).unwrap();
+        let pts = wavy_on_plane(
+            DVec3::new(400_000.0, 6_500_000.0, 300.0),
+            o.normal(),
+            20_000,
+            20.0,
+            40.0,
+        );
+        let fits = fit_plane_windows(&pts, &GeometryOptions::default()).unwrap();
+        let worst = fits
+            .iter()
+            .map(|f| normal_of(f).cross(o.normal()).length())
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-9, "worst normal error {worst} over 400 km");
     }
 
     #[test]
