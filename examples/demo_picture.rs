@@ -75,7 +75,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             ));
         }
     }
-    for (_, rb) in &model.ribbons {
+    for rb in model.ribbons.iter().map(|r| &r.ribbon) {
         for c in (0..rb.columns.saturating_sub(6)).step_by(6) {
             for k in 0..rb.rows - 1 {
                 let p = [

@@ -23,7 +23,7 @@ mod common;
 
 use georibbon::demo::{DemoModel, HORIZON_NAMES};
 use georibbon::gis::Dem;
-use georibbon::orient::Orientation;
+use georibbon::orient::{Interpolation, Orientation};
 use georibbon::pipeline::{self, Model, NoProgress};
 use georibbon::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
 
@@ -97,7 +97,8 @@ fn ribbons_lie_near_the_true_horizons() {
     let (model, _) = demo_model();
     let truth = DemoModel::default();
     let mut checked = 0;
-    for (ti, r) in &model.ribbons {
+    for mr in &model.ribbons {
+        let (ti, r) = (&mr.trace, &mr.ribbon);
         let id = &model.traces[*ti].trace.id;
         let Some(h) = horizon_of(id) else { continue };
         let mut near = distances(&truth, h, r, 100.0);
@@ -140,7 +141,8 @@ fn ribbons_lie_near_the_true_horizons() {
 fn ribbons_go_below_ground_and_face_way_up() {
     let (model, dem) = demo_model();
     let truth = DemoModel::default();
-    for (ti, r) in &model.ribbons {
+    for mr in &model.ribbons {
+        let (ti, r) = (&mr.trace, &mr.ribbon);
         let id = &model.traces[*ti].trace.id;
         let (mut below, mut total) = (0usize, 0usize);
         for c in 0..r.columns {
@@ -185,7 +187,8 @@ fn wrong_orientation_or_polarity_fails_the_fidelity_checks() {
     // and extended up-dip (wrong polarity): the checks above must reject both.
     let (model, dem) = demo_model();
     let truth = DemoModel::default();
-    for (ti, r) in &model.ribbons {
+    for mr in &model.ribbons {
+        let (ti, r) = (&mr.trace, &mr.ribbon);
         let id = &model.traces[*ti].trace.id;
         let Some(h) = horizon_of(id) else { continue };
         let pts = &model.traces[*ti].points;
@@ -242,19 +245,20 @@ fn tying_by_attribute_keeps_bedding_off_the_fault() {
     let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).unwrap();
     cfg.resolve_paths(&base);
     let dip_range = |m: &Model| {
-        let (ti, r) = m
+        let r = &m
             .ribbons
             .iter()
-            .find(|(ti, _)| m.traces[*ti].trace.id.starts_with("fault"))
-            .unwrap();
-        let _ = ti;
+            .find(|mr| m.traces[mr.trace].trace.id.starts_with("fault"))
+            .unwrap()
+            .ribbon;
         r.orientations.iter().fold((f64::MAX, f64::MIN), |a, o| {
             (a.0.min(o.dip_deg()), a.1.max(o.dip_deg()))
         })
     };
     let plain = pipeline::build(&cfg, &mut NoProgress).unwrap();
-    cfg.tie.station_field = Some("near".into());
-    cfg.tie.trace_field = Some("name".into());
+    let tie = cfg.tie.as_mut().unwrap();
+    tie.station_field = Some("near".into());
+    tie.trace_field = Some("name".into());
     let matched = pipeline::build(&cfg, &mut NoProgress).unwrap();
     let (lo, hi) = dip_range(&matched);
     assert!(
@@ -279,9 +283,65 @@ fn tying_by_attribute_keeps_bedding_off_the_fault() {
         );
     }
     // A field no station has is an error that names it.
-    cfg.tie.station_field = Some("formation".into());
+    cfg.tie.as_mut().unwrap().station_field = Some("formation".into());
     let e = pipeline::build(&cfg, &mut NoProgress)
         .unwrap_err()
         .to_string();
     assert!(e.contains("formation") && e.contains("S001"), "{e}");
+}
+
+/// (trace id, [p90 within 100 m, median within 300 m, p90 within 300 m]) per horizon
+/// ribbon of a model.
+fn figures(model: &Model) -> Vec<(String, [f64; 3])> {
+    let truth = DemoModel::default();
+    let mut out = Vec::new();
+    for mr in &model.ribbons {
+        let id = &model.traces[mr.trace].trace.id;
+        let Some(h) = horizon_of(id) else { continue };
+        let mut near = distances(&truth, h, &mr.ribbon, 100.0);
+        let mut far = distances(&truth, h, &mr.ribbon, 300.0);
+        out.push((
+            id.clone(),
+            [
+                percentile(&mut near, 0.9),
+                percentile(&mut far, 0.5),
+                percentile(&mut far, 0.9),
+            ],
+        ));
+    }
+    out
+}
+
+#[test]
+fn spherical_interpolation_is_at_least_as_faithful_as_the_c2_spline() {
+    // The default (shape-preserving, spherical) interpolation against the global C2
+    // spline of the normals' components that it replaced: on the demo every fidelity
+    // figure is the same or better, figure by figure.
+    let base = common::demo_dir();
+    let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).unwrap();
+    cfg.resolve_paths(&base);
+    assert_eq!(cfg.orient.interpolation, Interpolation::Spherical);
+    let spherical = figures(&pipeline::build(&cfg, &mut NoProgress).unwrap());
+    cfg.orient.interpolation = Interpolation::C2;
+    let c2 = figures(&pipeline::build(&cfg, &mut NoProgress).unwrap());
+    assert_eq!(spherical.len(), 2);
+    for ((id, s), (id2, c)) in spherical.iter().zip(&c2) {
+        assert_eq!(id, id2);
+        eprintln!("{id}: spherical {s:.2?} m, c2 {c:.2?} m");
+        for (k, name) in [
+            "p90 within 100 m",
+            "median within 300 m",
+            "p90 within 300 m",
+        ]
+        .iter()
+        .enumerate()
+        {
+            assert!(
+                s[k] <= c[k],
+                "{id}: {name} is {} m with the spherical interpolation, {} m with c2",
+                s[k],
+                c[k]
+            );
+        }
+    }
 }

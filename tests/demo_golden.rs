@@ -69,12 +69,16 @@ fn demo_shapefile_stations_and_ascii_dem_give_the_same_model() {
     let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).unwrap();
     cfg.resolve_paths(&base);
     let a = pipeline::build(&cfg, &mut NoProgress).unwrap();
-    cfg.inputs.stations = base.join("stations.shp");
+    cfg.inputs.stations = Some(base.join("stations.shp"));
     cfg.inputs.dem = base.join("dem.asc");
     let b = pipeline::build(&cfg, &mut NoProgress).unwrap();
     assert_eq!(a.ribbons.len(), b.ribbons.len());
-    for ((ta, ra), (tb, rb)) in a.ribbons.iter().zip(&b.ribbons) {
-        assert_eq!(ta, tb);
-        assert_eq!(ra.points, rb.points, "ribbon of trace {ta}");
+    for (ra, rb) in a.ribbons.iter().zip(&b.ribbons) {
+        assert_eq!(ra.trace, rb.trace);
+        assert_eq!(
+            ra.ribbon.points, rb.ribbon.points,
+            "ribbon of trace {}",
+            ra.trace
+        );
     }
 }

@@ -236,8 +236,8 @@ fn spherical_generated_traces_keep_the_bound_and_are_c1() {
             }
             assert!(departures(&at, &samples, &got, SPHERICAL_TOLERANCE_DEG).is_empty());
         }
-        // C1 in arc length: one-sided finite differences agree across every control,
-        // including the ends (held outside, so the tangent there is zero).
+        // C1 in arc length: one-sided finite differences agree across every interior
+        // control (at the ends the held extrapolation stops the rotation).
         let eval = |s: &[f64]| -> Vec<DVec3> {
             interpolate_along(s, &samples, &AlongOptions::default())
                 .unwrap()
@@ -245,7 +245,7 @@ fn spherical_generated_traces_keep_the_bound_and_are_c1() {
                 .map(|o| o.normal())
                 .collect()
         };
-        for i in 0..m {
+        for i in 1..m.saturating_sub(1) {
             let hl = if i > 0 {
                 ctl[i].0 - ctl[i - 1].0
             } else {
@@ -345,11 +345,11 @@ fn decay_reaches_the_mean_at_the_decay_distance_and_is_halfway_at_half() {
     let opts = AlongOptions::default()
         .with_extrapolation(Extrapolation::Decay)
         .with_decay_distance(d);
-    // C1 with the spherical method: the rotation starts and ends at rest. One-sided
+    // The decay starts and ends at rest (so it joins the held end smoothly). One-sided
     // differences over 1 mm err by 0.5 mm times the angular acceleration (at most
     // 6 × 0.3 rad / d² in the decay), far below the mid-decay speed of 1.5 × 0.3 / d.
     let delta = 1e-3;
-    let speeds: Vec<f64> = [10_000.0, 10_000.0 - delta, 10_000.0 + d - delta]
+    let speeds: Vec<f64> = [10_000.0, 10_000.0 + d - delta, 10_000.0 + d]
         .iter()
         .map(|&s| {
             let n = interpolate_along(&[s, s + delta], &samples, &opts).unwrap();

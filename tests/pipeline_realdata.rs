@@ -103,3 +103,35 @@ fn gemgis_ribbons_from_geometry_alone_find_the_layers_plane() {
     assert!(median < 3.0, "median {median} deg from 30.5/180");
     assert!(worst < 8.0, "worst {worst} deg from 30.5/180");
 }
+
+#[test]
+#[ignore]
+fn scratch_geometry_windows() {
+    use georibbon::orient::{fit_plane_windows, GeometryOptions};
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut cfg = config(dir.path());
+    cfg.orient.from_geometry = true;
+    let model = pipeline::build(&cfg, &mut NoProgress).expect("build");
+    for t in &model.traces {
+        for w in [150.0, 300.0, 500.0, 800.0] {
+            for tilt in [3.0, 10.0, 90.0] {
+                let mut g = GeometryOptions::default().with_window(w);
+                g.max_tilt_deg = tilt;
+                let fits = fit_plane_windows(&t.points, &g).unwrap();
+                let def: Vec<_> = fits
+                    .iter()
+                    .filter_map(|f| f.orientation.map(|o| (o, f)))
+                    .collect();
+                let mut ang: Vec<f64> = def.iter().map(|(o, _)| o.angle_to_deg(&truth())).collect();
+                ang.sort_by(f64::total_cmp);
+                let med = ang.get(ang.len() / 2).copied().unwrap_or(f64::NAN);
+                let p90 = ang.get(ang.len() * 9 / 10).copied().unwrap_or(f64::NAN);
+                let mut pl: Vec<f64> = fits.iter().map(|f| f.planarity).collect();
+                pl.sort_by(f64::total_cmp);
+                let mut tl: Vec<f64> = fits.iter().map(|f| f.tilt_deg).collect();
+                tl.sort_by(f64::total_cmp);
+                println!("{} n={} w={w} tilt<{tilt}: defined {} median {med:.2} p90 {p90:.2}; planarity med {:.3}, tilt med {:.2}", t.trace.id, fits.len(), def.len(), pl[pl.len()/2], tl[tl.len()/2]);
+            }
+        }
+    }
+}

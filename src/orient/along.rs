@@ -67,8 +67,10 @@ pub enum KnotSpacing {
 /// the span's knot length and `Ta`, `Tb` are the tangents (rates of rotation) at the
 /// controls. The tangent at an interior control is the three-point (parabolic)
 /// estimate from the geodesics to its neighbours, weighted by the spans' lengths, as in
-/// a Hermite spline; at the first and last control it is zero, so the held (or decayed)
-/// extrapolation joins smoothly.
+/// a Hermite spline; at the first and last control it is the chord rate of the end
+/// span (the geodesic to the neighbour over the span's length), so the rotation does not
+/// pause at the end stations — a zero end tangent would hold the end orientation over
+/// part of the end span, a bias towards the end station that no data asks for.
 ///
 /// Each tangent is then shortened, never turned, until both Bézier control points it
 /// produces lie in the **lens** of their span: the points whose angles to `a` and to
@@ -90,11 +92,13 @@ pub enum KnotSpacing {
 ///   between normals, not on dip alone: even the great-circle arc between two planes
 ///   of the same dip passes through gentler dips.)
 /// - **Exact** at every control (to 1e-12) and **unit** everywhere (to 1e-12).
-/// - **C1** in the knot parameter (arc length by default) everywhere, including across
-///   the controls and into the extrapolated ends: the Bézier's derivative at its ends is
-///   `Ta` and `Tb`. At a turning point, or next to a span of 90° or more, the tangent is
-///   zero (the rotation pauses), so the curve is C1 but not always G1 there. With
-///   [`KnotSpacing::Uniform`] it is C1 in the station rank, not in metres.
+/// - **C1** in the knot parameter (arc length by default) between the first and the
+///   last control, across every interior control: the Bézier's derivative at its ends
+///   is `Ta` and `Tb`. At a turning point, or next to a span of 90° or more, the tangent
+///   is zero (the rotation pauses), so the curve is C1 but not always G1 there. Into the
+///   extrapolated ends the normal is continuous but its rate is not (it stops at the
+///   end station, or starts the decay from rest). With [`KnotSpacing::Uniform`] it is
+///   C1 in the station rank, not in metres.
 ///
 /// Evaluation costs three fixed arcs and three slerps per position, O(n + m) for n
 /// sorted positions and m controls (a span cursor; unsorted positions cost a binary
@@ -493,8 +497,8 @@ impl Arc {
 }
 
 /// The tangent (rate of rotation per knot unit, in the tangent plane) at each control:
-/// zero at the ends, the three-point estimate inside, shortened so that both Bézier
-/// control points it makes stay in the lens of their span.
+/// the end span's chord rate at the ends, the three-point estimate inside, shortened so
+/// that both Bézier control points it makes stay in the lens of their span.
 fn limited_tangents(knots: &[f64], normals: &[DVec3]) -> Vec<DVec3> {
     let m = normals.len();
     let mut out = vec![DVec3::ZERO; m];
@@ -507,6 +511,14 @@ fn limited_tangents(knots: &[f64], normals: &[DVec3]) -> Vec<DVec3> {
         let g = (to_next * (hl / hr) - to_prev * (hr / hl)) / (hl + hr);
         let k = step_limit(to_next, g * (hr / 3.0)).min(step_limit(to_prev, g * (-hl / 3.0)));
         out[i] = g * k;
+    }
+    if m >= 2 {
+        let h = knots[1] - knots[0];
+        let d = log_map(normals[0], normals[1]);
+        out[0] = d / h * step_limit(d, d / 3.0);
+        let h = knots[m - 1] - knots[m - 2];
+        let d = log_map(normals[m - 1], normals[m - 2]);
+        out[m - 1] = -d / h * step_limit(d, d / 3.0);
     }
     out
 }
@@ -876,9 +888,9 @@ mod tests {
 
     #[test]
     fn spherical_uniform_rotation_keeps_its_rate() {
-        // Controls 10 degrees apart on one great circle, 100 m apart: the interior
-        // tangents are the rate 10 degrees per 100 m, and the interior spans rotate
-        // along the circle.
+        // Controls 10 degrees apart on one great circle, 100 m apart: every tangent
+        // (the ends' chord rates too) is the rate 10 degrees per 100 m along the circle,
+        // so the interpolation is the uniform rotation itself between the end controls.
         let samples: Vec<OrientedSample> = (0..5)
             .map(|i| smp(100.0 * i as f64, 10.0 + 10.0 * i as f64, 120.0))
             .collect();
@@ -886,28 +898,32 @@ mod tests {
         let knots: Vec<f64> = samples.iter().map(|s| s.s).collect();
         let normals: Vec<DVec3> = samples.iter().map(|s| s.orientation.normal()).collect();
         let tangents = limited_tangents(&knots, &normals);
-        assert_eq!((tangents[0], tangents[4]), (DVec3::ZERO, DVec3::ZERO));
         let delta = 1e-4;
-        for i in 1..4 {
-            // Along the circle, towards the next control, at the rate.
-            let along = log_map(normals[i], normals[i + 1]).normalize() * rate;
+        for i in 0..5 {
+            // Along the circle, towards the higher dips, at the rate.
+            let along = if i < 4 {
+                log_map(normals[i], normals[i + 1]).normalize() * rate
+            } else {
+                -log_map(normals[i], normals[i - 1]).normalize() * rate
+            };
             let t = tangents[i];
             assert!(
                 (t - along).length() < 1e-12 * rate,
                 "at {i}: {t:?} vs {along:?}"
             );
-            // And the curve moves at that rate. A central difference errs by delta/4
-            // times the jump of the angular acceleration: 2θ/h² next to an end span
-            // (a Hermite cubic from rest to the rate), none between uniform spans.
+            if i == 0 || i == 4 {
+                continue;
+            }
+            // And the curve moves at that rate (a central difference across a control
+            // of a uniform rotation errs only by rounding).
             let s = knots[i];
             let got =
                 interpolate_along(&[s - delta, s + delta], &samples, &AlongOptions::default())
                     .unwrap();
             let speed = angle(got[0].normal(), got[1].normal()) / (2.0 * delta);
-            let jump = if i == 2 { 0.0 } else { 2.0 * rate / 100.0 };
             let err = (speed - rate).abs();
             assert!(
-                err <= 1.01 * delta / 4.0 * jump + 1e-11,
+                err <= 1e-9 * rate,
                 "at {s}: speed {speed} vs {rate} (off {err:e})"
             );
         }
@@ -918,15 +934,12 @@ mod tests {
                 (o.dip_direction_deg() - 120.0).abs() < 1e-9,
                 "at {s}: {o:?}"
             );
-            if (100.0..=300.0).contains(s) {
-                // The middle spans are the uniform rotation itself (symmetric tangents).
-                let want = 10.0 + s / 10.0;
-                assert!(
-                    (o.dip_deg() - want).abs() < 1e-9,
-                    "at {s}: dip {}",
-                    o.dip_deg()
-                );
-            }
+            let want = 10.0 + s / 10.0;
+            assert!(
+                (o.dip_deg() - want).abs() < 1e-9,
+                "at {s}: dip {}",
+                o.dip_deg()
+            );
         }
     }
 
