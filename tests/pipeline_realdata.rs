@@ -68,70 +68,67 @@ fn gemgis_ribbons_from_stations_keep_the_stations_orientation() {
 }
 
 /// Geometry alone on real digitised traces: the window fits must find the layers'
-/// plane from the way the traces cross the topography. The traces are digitised by hand
-/// on a 3.9 m DEM, so a fitted window is off by a few degrees; 5 degrees bounds what
-/// the digitising noise allows over a 300 m window (measured: see the closing note).
+/// plane from the way the traces cross the topography, and say where they cannot.
+///
+/// The traces were digitised by hand on a 3.9 m DEM whose relief along a trace is a
+/// few tens of metres per 100 m, so the V's that define the plane are faint next to
+/// the digitising noise (a few metres in map view, amplified by slopes of 30-45° into
+/// z): short windows (150-300 m) give tilt uncertainties of 12-14° (median) and wrong
+/// planes. An 800 m window averages the noise out: where it defines a plane (the tilt
+/// uncertainty below the default 3°), the fit was measured within 1.2° (median) and
+/// 1.6° (p90) of the truth on `feature0`. The thresholds below, 2° and 4°, leave room
+/// for the noise of a 3° tilt bound while failing any fit that is really off (a plane
+/// of the wrong dip direction is 60° away). `feature1` and `feature2` cross the
+/// topography too straight to define a plane at that bound: they must be reported and
+/// get no ribbon, not a guessed one.
 #[test]
 fn gemgis_ribbons_from_geometry_alone_find_the_layers_plane() {
     let dir = tempfile::tempdir().expect("tmp");
     let mut cfg = config(dir.path());
     cfg.orient.from_geometry = true;
-    cfg.orient.window = Some(300.0);
+    cfg.orient.window = Some(800.0);
     let model = pipeline::build(&cfg, &mut NoProgress).expect("build");
-    assert_eq!(
-        model.ribbons.len(),
-        model.traces.len(),
-        "{:?}",
-        model.warnings
-    );
-    let mut worst: f64 = 0.0;
+    assert!(!model.ribbons.is_empty(), "{:?}", model.warnings);
     let mut angles = Vec::new();
     for mr in &model.ribbons {
         assert_eq!(mr.source, OrientationSource::Geometry);
         for (c, o) in mr.ribbon.orientations.iter().enumerate() {
-            if mr.quality[c] == 0.0 {
-                continue; // interpolated across a straight stretch
+            if mr.quality[c] > 0.0 {
+                angles.push(o.angle_to_deg(&truth()));
+            } else {
+                assert!(
+                    mr.control_distance[c] > 0.0,
+                    "an interpolated column is no control"
+                );
             }
-            let a = o.angle_to_deg(&truth());
-            worst = worst.max(a);
-            angles.push(a);
         }
     }
     angles.sort_by(f64::total_cmp);
     let median = angles[angles.len() / 2];
-    println!("geometry vs truth: median {median:.2} deg, worst {worst:.2} deg");
-    assert!(median < 3.0, "median {median} deg from 30.5/180");
-    assert!(worst < 8.0, "worst {worst} deg from 30.5/180");
-}
-
-#[test]
-#[ignore]
-fn scratch_geometry_windows() {
-    use georibbon::orient::{fit_plane_windows, GeometryOptions};
-    let dir = tempfile::tempdir().expect("tmp");
-    let mut cfg = config(dir.path());
-    cfg.orient.from_geometry = true;
-    let model = pipeline::build(&cfg, &mut NoProgress).expect("build");
+    let p90 = angles[angles.len() * 9 / 10];
+    println!(
+        "geometry vs truth over {} defined windows: median {median:.2} deg, p90 {p90:.2} deg, \
+         worst {:.2} deg",
+        angles.len(),
+        angles[angles.len() - 1]
+    );
+    assert!(median < 2.0, "median {median} deg from 30.5/180");
+    assert!(p90 < 4.0, "p90 {p90} deg from 30.5/180");
     for t in &model.traces {
-        for w in [150.0, 300.0, 500.0, 800.0] {
-            for tilt in [3.0, 10.0, 90.0] {
-                let mut g = GeometryOptions::default().with_window(w);
-                g.max_tilt_deg = tilt;
-                let fits = fit_plane_windows(&t.points, &g).unwrap();
-                let def: Vec<_> = fits
+        if !model
+            .ribbons
+            .iter()
+            .any(|r| model.traces[r.trace].trace.id == t.trace.id)
+        {
+            assert!(
+                model
+                    .warnings
                     .iter()
-                    .filter_map(|f| f.orientation.map(|o| (o, f)))
-                    .collect();
-                let mut ang: Vec<f64> = def.iter().map(|(o, _)| o.angle_to_deg(&truth())).collect();
-                ang.sort_by(f64::total_cmp);
-                let med = ang.get(ang.len() / 2).copied().unwrap_or(f64::NAN);
-                let p90 = ang.get(ang.len() * 9 / 10).copied().unwrap_or(f64::NAN);
-                let mut pl: Vec<f64> = fits.iter().map(|f| f.planarity).collect();
-                pl.sort_by(f64::total_cmp);
-                let mut tl: Vec<f64> = fits.iter().map(|f| f.tilt_deg).collect();
-                tl.sort_by(f64::total_cmp);
-                println!("{} n={} w={w} tilt<{tilt}: defined {} median {med:.2} p90 {p90:.2}; planarity med {:.3}, tilt med {:.2}", t.trace.id, fits.len(), def.len(), pl[pl.len()/2], tl[tl.len()/2]);
-            }
+                    .any(|w| w.contains(&format!("{:?}", t.trace.id)) && w.contains("no ribbon")),
+                "trace {} has no ribbon and no warning: {:?}",
+                t.trace.id,
+                model.warnings
+            );
         }
     }
 }
