@@ -13,9 +13,11 @@
 //!
 //! - [`gis`]: Shapefile traces and stations, CSV stations, DEMs (ESRI ASCII grid,
 //!   GeoTIFF), draping (elevation correction) and tying (spatial buffering).
-//! - [`orient`]: strike/dip as way-up unit normals, the notations geologists write, and
-//!   interpolation along a line.
-//! - [`ribbon`]: structural ribbons with consistent polarity.
+//! - [`orient`]: strike/dip as way-up unit normals, the notations geologists write,
+//!   shape-preserving interpolation along a line on the unit sphere (no overshoot
+//!   between stations), and planes fitted to a draped trace's own 3D shape.
+//! - [`ribbon`]: structural ribbons with consistent polarity (widths along dip or in
+//!   depth), fold trimming, neighbour polarity checks, solid slabs.
 //! - [`curve`]: Bézier, rational Bézier, C1/C2/rational C2/G2 interpolating splines, NURBS.
 //! - [`gocad`]: GOCAD ASCII model, reader, writer and semantic diff; [`export`]: other formats.
 //! - [`pipeline`]: the whole flow from one TOML file; [`demo`]: the analytic demo model.

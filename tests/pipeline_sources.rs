@@ -264,7 +264,7 @@ fn bad_options_are_refused_before_anything_is_read() {
     );
     cfg.ribbon.thickness = Some(-5.0);
     let e = cfg
-        .check(Path::new("p.toml"))
+        .check()
         .expect_err("negative thickness")
         .to_string();
     assert!(e.contains("ribbon.thickness") && e.contains("-5"), "{e}");

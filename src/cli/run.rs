@@ -1,6 +1,6 @@
 //! `georibbon run`, `georibbon drape` and `georibbon ribbon`.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use georibbon::gis::TraceOptions;
@@ -214,9 +214,27 @@ fn print_report(r: &Report, quiet: bool) {
     if quiet {
         return;
     }
+    let stations = if r.tied + r.untied > 0 {
+        format!(
+            "{} stations tied ({} outside every buffer), ",
+            r.tied, r.untied
+        )
+    } else {
+        String::new()
+    };
+    let sources: Vec<String> = r
+        .sources
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|(s, n)| format!("{n} from {}", s.plural()))
+        .collect();
     println!(
-        "{} traces draped, {} stations tied ({} outside every buffer), {} ribbons ({} triangles)",
-        r.traces, r.tied, r.untied, r.ribbons, r.triangles
+        "{} traces draped, {stations}{} ribbons ({} triangles{}{})",
+        r.traces,
+        r.ribbons,
+        r.triangles,
+        if sources.is_empty() { "" } else { "; " },
+        sources.join(", ")
     );
     for p in &r.outputs {
         println!("wrote {}", p.display());
@@ -296,7 +314,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.orient.window = a.window;
     cfg.neighbours.distance = a.neighbour_distance;
     cfg.neighbours.align = a.align_neighbours;
-    cfg.check(Path::new("the command line"))?;
+    cfg.check()?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;

@@ -205,7 +205,8 @@ pub enum OrientationPriority {
 #[serde(deny_unknown_fields)]
 #[non_exhaustive]
 pub struct RibbonConfig {
-    /// Down-dip width in metres.
+    /// Down-dip width in metres (0 when `[traces] width_field` gives each trace's).
+    #[serde(default)]
     pub width: f64,
     /// Up-dip width in metres (default 0).
     #[serde(default)]
@@ -354,9 +355,13 @@ impl Config {
         self
     }
 
-    /// Check the values (distances positive and finite); `path` names the source.
-    pub fn check(&self, path: &Path) -> Result<(), PipelineError> {
-        self.validate(path)
+    /// Check the values (distances positive and finite) of a configuration built in
+    /// code, such as from command-line options: errors are [`PipelineError::Options`].
+    pub fn check(&self) -> Result<(), PipelineError> {
+        self.validate(Path::new("")).map_err(|e| match e {
+            PipelineError::Config { message, .. } => PipelineError::Options { message },
+            other => other,
+        })
     }
 
     /// Parse a pipeline file's text; `path` is used in messages.
@@ -457,6 +462,7 @@ impl Config {
                 "must be a distance > 0 metres",
             ));
         }
+        let per_trace_width = self.traces.width_field.is_some();
         if !(self.ribbon.width.is_finite() && self.ribbon.width >= 0.0) {
             return Err(bad(
                 "ribbon.width",
@@ -471,12 +477,12 @@ impl Config {
                 "must be a distance >= 0 metres",
             ));
         }
-        if self.ribbon.width + self.ribbon.up_width <= 0.0 {
-            return Err(bad(
-                "ribbon.width",
-                self.ribbon.width,
-                "the ribbon must have a width",
-            ));
+        if self.ribbon.width + self.ribbon.up_width <= 0.0 && !per_trace_width {
+            return Err(msg(format!(
+                "ribbon.width = {}: the ribbon must have a width (give [ribbon] width, \
+                 up_width, or [traces] width_field)",
+                self.ribbon.width
+            )));
         }
         if !(self.ribbon.row_spacing.is_finite() && self.ribbon.row_spacing > 0.0) {
             return Err(bad(

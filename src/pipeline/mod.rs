@@ -52,6 +52,12 @@ pub enum PipelineError {
         /// What is wrong, with the line and key.
         message: String,
     },
+    /// Options given in code or on the command line are not valid.
+    #[error("invalid options: {message}")]
+    Options {
+        /// What is wrong, with the key and value.
+        message: String,
+    },
     /// Reading an input failed.
     #[error(transparent)]
     Gis(#[from] gis::GisError),

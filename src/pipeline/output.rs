@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use super::{build, Config, Model, PipelineError, Progress};
+use super::{build, Config, Model, OrientationSource, PipelineError, Progress};
 use crate::gocad::{self, Object, PLine, TSurf, VSet};
 
 /// The GOCAD objects of a model.
@@ -117,6 +117,8 @@ pub struct Report {
     pub ribbons: usize,
     /// Triangles in all ribbons.
     pub triangles: usize,
+    /// Ribbons per orientation source (station, attribute, geometry).
+    pub sources: Vec<(OrientationSource, usize)>,
     /// Files written.
     pub outputs: Vec<PathBuf>,
     /// Notes for the user.
@@ -183,6 +185,14 @@ impl Report {
             untied: model.untied.len(),
             ribbons: model.ribbons.len(),
             triangles: model.ribbons.iter().map(|r| r.ribbon.triangles.len()).sum(),
+            sources: [
+                OrientationSource::Station,
+                OrientationSource::Attribute,
+                OrientationSource::Geometry,
+            ]
+            .into_iter()
+            .map(|s| (s, model.ribbons.iter().filter(|r| r.source == s).count()))
+            .collect(),
             outputs,
             warnings: model.warnings.clone(),
         }

@@ -81,6 +81,15 @@ impl OrientationSource {
         }
     }
 
+    /// The plural for reports (`stations`, `attributes`, `geometry`).
+    pub fn plural(self) -> &'static str {
+        match self {
+            OrientationSource::Station => "stations",
+            OrientationSource::Attribute => "attributes",
+            OrientationSource::Geometry => "geometry",
+        }
+    }
+
     /// The source's name (`station`, `attribute`, `geometry`).
     pub fn name(self) -> &'static str {
         match self {
@@ -169,6 +178,7 @@ pub fn drape_traces(
 
 /// Run the stages on a configuration whose paths are already resolved.
 pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, PipelineError> {
+    cfg.check()?;
     progress.stage("reading and draping traces", 0);
     let mut trace_opts = TraceOptions::new();
     if let Some(f) = &cfg.traces.id_field {
@@ -194,9 +204,8 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             .orient
             .window
             .unwrap_or(GeometryOptions::default().window);
-        check_window(window, spacing).map_err(|source| PipelineError::Config {
-            path: PathBuf::from("[orient] window"),
-            message: source.to_string(),
+        check_window(window, spacing).map_err(|source| PipelineError::Options {
+            message: format!("orient.window = {window}: {source}"),
         })?;
         Some(GeometryOptions::default().with_window(window))
     } else {
@@ -617,8 +626,8 @@ fn orient_trace(
             (None, None) => "no orientation".into(),
         };
         warnings.push(format!(
-            "trace {:?} has {why}: no ribbon (set [orient] from_geometry = true to derive \
-             one from its shape)",
+            "trace {:?} has {why}: no ribbon ([orient] from_geometry = true, or \
+             --from-geometry, derives one from its shape)",
             t.trace.id
         ));
         return Ok(None);
@@ -720,8 +729,8 @@ fn ribbon_of(
         warnings.push(format!(
             "ribbon of trace {id:?}: {} of its {} triangles fold over (face away from the \
              way-up side), where the trace doubles back across the dip or the orientations' \
-             polarity disagrees; kept (set [ribbon] trim_folds = true to remove them; see \
-             formats/pipeline.md)",
+             polarity disagrees; kept ([ribbon] trim_folds = true, or --trim-folds, removes \
+             them; see formats/pipeline.md)",
             r.folded_triangles.len(),
             r.triangles.len()
         ));
@@ -784,7 +793,8 @@ fn compare_neighbour_ribbons(
             if cfg.neighbours.align {
                 ""
             } else {
-                " (set [neighbours] align = true to flip the one its neighbours contradict)"
+                " ([neighbours] align = true, or --align-neighbours, flips the one its \
+                 neighbours contradict)"
             }
         ));
     }
