@@ -396,7 +396,7 @@ impl TraceAttributes {
                             .map_err(|e| rd.invalid(dip_f, &d.to_string(), &e.to_string()))?;
                         out.orientation[i] = Some(o);
                     }
-                    (Some(d), None) if d == 0.0 => {
+                    (Some(0.0), None) => {
                         out.orientation[i] = Some(
                             Orientation::from_dip_direction_deg(0.0, 0.0)
                                 .map_err(|e| rd.invalid(dip_f, "0", &e.to_string()))?,
