@@ -9,7 +9,7 @@
 
 use glam::{DVec2, DVec3};
 use rstar::primitives::{GeomWithData, Rectangle};
-use rstar::{RTree, AABB};
+use rstar::RTree;
 
 use super::builder::faces_away;
 use super::Ribbon;
@@ -70,8 +70,9 @@ const REMOVED: u8 = 2;
 ///    the first rows of its own ribbon, so that the trimmed ribbon still starts at the
 ///    contact everywhere it can. Ties go to the first along the trace.
 ///
-/// Candidate pairs come from an R-tree of the triangles' bounding boxes (grown by the
-/// separation tolerance), so the cost is O(n log n) for n triangles.
+/// Candidate pairs come from a self-join of an R-tree of the triangles' bounding boxes
+/// (grown so that no overlapping pair is missed), so the cost is about O(n log n) for
+/// n triangles; neighbours across a consistently wound edge are never compared.
 ///
 /// Afterwards no triangle faces away (`folded_triangles` is empty), no two triangles
 /// overlap in the sense above, and the indices in `triangles` are unchanged (removed
@@ -85,24 +86,27 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
     let n = ribbon.triangles.len();
     let mut state = vec![PENDING; n];
     let cols = ribbon.orientations.len();
+    let mut away = 0;
     for (i, t) in ribbon.triangles.iter().enumerate() {
         if t.iter().any(|&v| v >= pts.len()) || t[0] / rows >= cols {
             state[i] = KEPT; // not ours to judge; never compared
         } else if faces_away(pts, *t, ribbon.orientations[t[0] / rows].normal()) {
             state[i] = REMOVED;
+            away += 1;
         }
     }
 
-    // Geometry of the remaining triangles.
+    // Geometry of the remaining triangles: unit normals and separation tolerances.
     let mut normals = vec![DVec3::ZERO; n];
     let mut tol = vec![0.0; n];
-    let mut items = Vec::new();
+    let mut sum = DVec3::ZERO;
     for (i, t) in ribbon.triangles.iter().enumerate() {
         if state[i] != PENDING {
             continue;
         }
         let [a, b, c] = t.map(|v| pts[v]);
         normals[i] = (b - a).cross(c - a).normalize();
+        sum += normals[i];
         let v0 = t[0].min(t[1]).min(t[2]);
         let step = if v0 % rows + 1 < rows && v0 + 1 < pts.len() {
             (pts[v0 + 1] - pts[v0]).length()
@@ -110,15 +114,33 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
             (b - a).length().max((c - b).length()).max((a - c).length())
         };
         tol[i] = TRIM_MAX_SEPARATION * step;
-        let (lo, hi) = (a.min(b).min(c), a.max(b).max(c));
-        items.push(GeomWithData::new(
-            Rectangle::from_corners(lo.to_array(), hi.to_array()),
-            i,
-        ));
     }
-    let tree = RTree::bulk_load(items);
 
-    // Visiting order: by rows from the trace row, then along the trace.
+    let pairs = overlapping_pairs(&ribbon.triangles, pts, &normals, &tol, sum, |i| {
+        state[i] == PENDING
+    });
+    if away == 0 && pairs.is_empty() {
+        return TrimReport::default();
+    }
+
+    // Keep, nearest the trace row first and then along the trace, every triangle that
+    // overlaps none already kept.
+    let mut start = vec![0usize; n + 1];
+    for &(i, j) in &pairs {
+        start[i + 1] += 1;
+        start[j + 1] += 1;
+    }
+    for k in 0..n {
+        start[k + 1] += start[k];
+    }
+    let mut fill = start.clone();
+    let mut adjacent = vec![0usize; 2 * pairs.len()];
+    for &(i, j) in &pairs {
+        adjacent[fill[i]] = j;
+        fill[i] += 1;
+        adjacent[fill[j]] = i;
+        fill[j] += 1;
+    }
     let r0 = ribbon.offsets.iter().position(|&o| o == 0.0).unwrap_or(0);
     let band = |i: usize| -> usize {
         let t = ribbon.triangles[i];
@@ -131,29 +153,10 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
     };
     let mut order: Vec<usize> = (0..n).filter(|&i| state[i] == PENDING).collect();
     order.sort_by_key(|&i| band(i));
-
-    let cos_max = TRIM_MAX_ANGLE_DEG.to_radians().cos();
     for &i in &order {
-        let ti = ribbon.triangles[i].map(|v| pts[v]);
-        let g = DVec3::splat(tol[i]);
-        let (lo, hi) = (
-            ti[0].min(ti[1]).min(ti[2]) - g,
-            ti[0].max(ti[1]).max(ti[2]) + g,
-        );
-        let env = AABB::from_corners(lo.to_array(), hi.to_array());
-        let hit = tree.locate_in_envelope_intersecting(&env).any(|cand| {
-            let j = cand.data;
-            j != i
-                && state[j] == KEPT
-                && overlap(
-                    ti,
-                    ribbon.triangles[j].map(|v| pts[v]),
-                    normals[i],
-                    normals[j],
-                    tol[i].min(tol[j]),
-                    cos_max,
-                )
-        });
+        let hit = adjacent[start[i]..start[i + 1]]
+            .iter()
+            .any(|&j| state[j] == KEPT);
         state[i] = if hit { REMOVED } else { KEPT };
     }
 
@@ -174,6 +177,86 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
         ribbon.folded_triangles.clear();
     }
     report
+}
+
+/// The pairs `(i, j)`, `i < j`, of live triangles that overlap (see [`trim_folds`]).
+/// `normals` are their unit normals, `tol` their separation tolerances, `mean_normal`
+/// the sum of the normals (for the frame of the boxes).
+fn overlapping_pairs(
+    tris: &[[usize; 3]],
+    pts: &[DVec3],
+    normals: &[DVec3],
+    tol: &[f64],
+    mean_normal: DVec3,
+    live: impl Fn(usize) -> bool,
+) -> Vec<(usize, usize)> {
+    // Candidate pairs: bounding boxes in a frame of the ribbon's mean orientation (where
+    // they are tight), each grown by half its tolerance plus its diameter times the sine
+    // of half the angle tolerance. Two triangles whose projections onto the plane normal
+    // to the bisector m of their normals overlap at q, with normals within the angle
+    // tolerance and vertex intervals along m within the separation tolerance, have
+    // points above q closer than tol + (diam_a + diam_b) sin(angle / 2): their grown
+    // boxes intersect, so no overlapping pair is missed.
+    let fz = mean_normal.try_normalize().unwrap_or(DVec3::Z);
+    let fx = fz.any_orthonormal_vector();
+    let fy = fz.cross(fx);
+    let origin = pts.first().copied().unwrap_or(DVec3::ZERO);
+    let local: Vec<DVec3> = pts
+        .iter()
+        .map(|p| {
+            let d = *p - origin;
+            DVec3::new(d.dot(fx), d.dot(fy), d.dot(fz))
+        })
+        .collect();
+    let half_angle_sin = (0.5 * TRIM_MAX_ANGLE_DEG).to_radians().sin();
+    let mut items = Vec::new();
+    for (i, t) in tris.iter().enumerate() {
+        if !live(i) {
+            continue;
+        }
+        let [a, b, c] = t.map(|v| local[v]);
+        let diam = (b - a).length().max((c - b).length()).max((a - c).length());
+        let g = DVec3::splat(0.5 * tol[i] + diam * half_angle_sin);
+        let (lo, hi) = (a.min(b).min(c) - g, a.max(b).max(c) + g);
+        items.push(GeomWithData::new(
+            Rectangle::from_corners(lo.to_array(), hi.to_array()),
+            i,
+        ));
+    }
+    let tree = RTree::bulk_load(items);
+    let cos_max = TRIM_MAX_ANGLE_DEG.to_radians().cos();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for (x, y) in tree.intersection_candidates_with_other_tree(&tree) {
+        let (i, j) = (x.data, y.data);
+        if i >= j {
+            continue;
+        }
+        let (ti, tj) = (tris[i], tris[j]);
+        // Neighbours across an edge, wound consistently and facing the same way,
+        // lie on either side of it: they cannot overlap.
+        if normals[i].dot(normals[j]) > 0.0 && shares_edge_reversed(ti, tj) {
+            continue;
+        }
+        if overlap(
+            ti.map(|v| pts[v]),
+            tj.map(|v| pts[v]),
+            normals[i],
+            normals[j],
+            tol[i].min(tol[j]),
+            cos_max,
+        ) {
+            pairs.push((i, j));
+        }
+    }
+    pairs
+}
+
+/// True when `a` and `b` share an edge, used in opposite directions.
+fn shares_edge_reversed(a: [usize; 3], b: [usize; 3]) -> bool {
+    (0..3).any(|k| {
+        let (p, q) = (a[k], a[(k + 1) % 3]);
+        (0..3).any(|l| b[l] == q && b[(l + 1) % 3] == p)
+    })
 }
 
 /// Whether two triangles (unit normals `na`, `nb`) overlap: nearly coplanar (normals
@@ -280,7 +363,7 @@ mod tests {
     }
 
     /// All pairs of triangles of `r` whose projections onto the plane of `o` overlap.
-    fn overlapping_pairs(r: &Ribbon, o: Orientation) -> Vec<(usize, usize)> {
+    fn oracle_pairs(r: &Ribbon, o: Orientation) -> Vec<(usize, usize)> {
         let (s, d) = (o.strike_vector(), o.dip_vector());
         let origin = r.points[0];
         let flat: Vec<[DVec2; 3]> = r
@@ -330,7 +413,7 @@ mod tests {
             "{ctx}: triangles face away after trimming"
         );
         assert!(r.folded_triangles.is_empty(), "{ctx}");
-        let pairs = overlapping_pairs(&r, o);
+        let pairs = oracle_pairs(&r, o);
         assert!(
             pairs.is_empty(),
             "{ctx}: {} overlapping pairs, e.g. {:?}",
@@ -399,9 +482,8 @@ mod tests {
         let r = build_ribbon(&tr, &vec![o; n], &opts).unwrap();
         // The arms' rows converge inside the V and cross: the untrimmed ribbon
         // overlaps itself.
-        let before = overlapping_pairs(&r, o).len();
+        let before = oracle_pairs(&r, o).len();
         assert!(before > 100, "the V does not overlap: {before} pairs");
-        let total = area(&r);
         let (t, rep) = trim_and_check(r, o, "valley V");
         assert!(
             rep.area_removed > 0.0 && rep.triangles_removed > 0,
@@ -453,7 +535,7 @@ mod tests {
         )
         .unwrap();
         assert!(!r.folded_triangles.is_empty(), "the return pass faces away");
-        assert!(!overlapping_pairs(&r, o).is_empty());
+        assert!(!oracle_pairs(&r, o).is_empty());
         let rows = r.rows;
         let (t, rep) = trim_and_check(r, o, "doubling back");
         assert!(rep.area_removed > 0.0, "{rep:?}");
@@ -585,6 +667,81 @@ mod tests {
             let rep = trim_folds(&mut t);
             assert_eq!(rep, TrimReport::default(), "{name}");
             assert_eq!(t, r, "{name}");
+        }
+    }
+
+    #[test]
+    fn trim_folds_candidate_search_misses_no_pair() {
+        // The R-tree self-join with grown boxes and the edge-neighbour shortcut find
+        // exactly the pairs an all-pairs scan finds, facing-away triangles included.
+        let (v, vo) = valley_v();
+        let o = Orientation::from_dip_direction_deg(30.0, 90.0).unwrap();
+        let z = in_plane(
+            o,
+            &[(0.0, 0.0), (300.0, 40.0), (20.0, 80.0), (320.0, 120.0)],
+            9.7,
+        );
+        let bend: Vec<DVec3> = (0..=20)
+            .map(|i| {
+                let a = std::f64::consts::PI * i as f64 / 20.0;
+                DVec3::new(50.0 * a.cos(), 50.0 * a.sin(), 0.0)
+            })
+            .collect();
+        let gentle = Orientation::from_dip_direction_deg(5.0, 180.0).unwrap();
+        let cases = [
+            (v.clone(), vo, Sweep::AcrossTrace, "valley V"),
+            (z.clone(), o, Sweep::DipVector, "doubling back"),
+            (bend, gentle, Sweep::AcrossTrace, "tight bend"),
+        ];
+        for (tr, or, sweep, name) in cases {
+            let opts = RibbonOptions::default()
+                .with_extent(Extent::DownDip(200.0))
+                .with_row_spacing(40.0)
+                .with_sweep(sweep);
+            let r = build_ribbon(&tr, &vec![or; tr.len()], &opts).unwrap();
+            let n = r.triangles.len();
+            let mut normals = vec![DVec3::ZERO; n];
+            let mut tol = vec![0.0; n];
+            let mut live = vec![false; n];
+            for (i, t) in r.triangles.iter().enumerate() {
+                let [a, b, c] = t.map(|k| r.points[k]);
+                let nrm = (b - a).cross(c - a);
+                if nrm.length() > 0.0 {
+                    live[i] = true;
+                    normals[i] = nrm.normalize();
+                    let v0 = t[0].min(t[1]).min(t[2]);
+                    tol[i] = TRIM_MAX_SEPARATION * (r.points[v0 + 1] - r.points[v0]).length();
+                }
+            }
+            let sum: DVec3 = normals.iter().sum();
+            let cos_max = TRIM_MAX_ANGLE_DEG.to_radians().cos();
+            let mut brute = Vec::new();
+            for i in 0..n {
+                for j in i + 1..n {
+                    if live[i]
+                        && live[j]
+                        && overlap(
+                            r.triangles[i].map(|k| r.points[k]),
+                            r.triangles[j].map(|k| r.points[k]),
+                            normals[i],
+                            normals[j],
+                            tol[i].min(tol[j]),
+                            cos_max,
+                        )
+                    {
+                        brute.push((i, j));
+                    }
+                }
+            }
+            let mut fast =
+                super::overlapping_pairs(&r.triangles, &r.points, &normals, &tol, sum, |i| live[i]);
+            fast.sort_unstable();
+            assert!(
+                brute.len() > 10,
+                "{name}: only {} overlapping pairs",
+                brute.len()
+            );
+            assert_eq!(fast, brute, "{name}");
         }
     }
 }
