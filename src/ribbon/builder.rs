@@ -354,11 +354,28 @@ pub fn build_ribbon(
         })
         .collect();
     let mut directions: Vec<DVec3> = match opts.sweep {
-        Sweep::DipVector => orientations
-            .iter()
-            .zip(&horizontal)
-            .map(|(o, &h)| if h { DVec3::ZERO } else { o.dip_vector() })
-            .collect(),
+        Sweep::DipVector => {
+            // dip_vector() costs some trig; runs of equal orientations (a trace with one
+            // station) reuse it.
+            let mut last: Option<(Orientation, DVec3)> = None;
+            orientations
+                .iter()
+                .zip(&horizontal)
+                .map(|(o, &h)| {
+                    if h {
+                        return DVec3::ZERO;
+                    }
+                    match last {
+                        Some((lo, ld)) if lo == *o => ld,
+                        _ => {
+                            let d = o.dip_vector();
+                            last = Some((*o, d));
+                            d
+                        }
+                    }
+                })
+                .collect()
+        }
         Sweep::AcrossTrace => extension_directions(trace, orientations)?,
     };
     let horizontal_columns: Vec<usize> = (0..trace.len()).filter(|&i| horizontal[i]).collect();

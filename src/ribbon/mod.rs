@@ -1,5 +1,7 @@
 //! Structural ribbons: a draped map trace extended into the subsurface as a
-//! triangulated strip, following the local plane orientation.
+//! triangulated strip, following the local plane orientation ([`build_ribbon`]),
+//! measured within the plane or as depth ([`WidthMode`]), and trimmed where it folds
+//! over itself ([`trim_folds`]).
 //!
 //! Takes in-memory lines and orientations, never paths.
 

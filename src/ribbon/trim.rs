@@ -7,7 +7,7 @@
 //! (triangles facing away from the way-up side) and two or three sheets lying on each
 //! other. [`trim_folds`] removes triangles until one sheet is left.
 
-use glam::{DVec2, DVec3};
+use glam::DVec3;
 use rstar::primitives::{GeomWithData, Rectangle};
 use rstar::RTree;
 
@@ -80,6 +80,25 @@ const REMOVED: u8 = 2;
 /// triangles, so the cut between two sheets is a saw-tooth with gaps up to a triangle
 /// wide. A ribbon without folds (no triangle facing away, no overlap) is left as it is,
 /// bit for bit. Triangles with vertex indices out of range are left untouched.
+///
+/// ```
+/// use georibbon::orient::Orientation;
+/// use georibbon::ribbon::{build_ribbon, trim_folds, Extent, RibbonOptions};
+/// use glam::DVec3;
+/// // A trace running 200 m north, then back south 30 m further down a bed dipping 30 E:
+/// // swept 150 m down the dip, the two passes lie on each other.
+/// let o = Orientation::from_dip_direction_deg(30.0, 90.0)?;
+/// let mut trace: Vec<DVec3> = (0..=10).map(|i| DVec3::new(0.0, 20.0 * i as f64, 0.0)).collect();
+/// trace.extend((0..10).rev().map(|i| DVec3::new(0.0, 20.0 * i as f64 + 5.0, 0.0) + o.dip_vector() * 30.0));
+/// let opts = RibbonOptions::default().with_extent(Extent::DownDip(150.0));
+/// let mut r = build_ribbon(&trace, &vec![o; trace.len()], &opts)?;
+/// let folded = r.folded_triangles.len();
+/// assert!(folded > 0);
+/// let report = trim_folds(&mut r);
+/// assert!(report.triangles_removed > folded && report.area_removed > 0.0);
+/// assert!(r.folded_triangles.is_empty());
+/// # Ok::<_, georibbon::Error>(())
+/// ```
 pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
     let pts = &ribbon.points;
     let rows = ribbon.rows.max(1);
@@ -116,7 +135,9 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
         tol[i] = TRIM_MAX_SEPARATION * step;
     }
 
-    let pairs = overlapping_pairs(&ribbon.triangles, pts, &normals, &tol, sum, |i| {
+    let along: DVec3 = ribbon.directions.iter().sum();
+    let frame = Frame::new(sum, along);
+    let pairs = overlapping_pairs(&ribbon.triangles, pts, &normals, &tol, frame, |i| {
         state[i] == PENDING
     });
     if away == 0 && pairs.is_empty() {
@@ -179,27 +200,55 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
     report
 }
 
+/// An orthonormal frame for the bounding boxes: z along the ribbon's mean normal, x
+/// along its mean row direction, so that the boxes of its triangles are tight.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    x: DVec3,
+    y: DVec3,
+    z: DVec3,
+}
+
+impl Frame {
+    /// From the sum of the normals and the sum of the row directions (any frame when
+    /// they vanish or are parallel).
+    fn new(normal: DVec3, along: DVec3) -> Self {
+        let z = normal.try_normalize().unwrap_or(DVec3::Z);
+        let x = (along - z * along.dot(z))
+            .try_normalize()
+            .unwrap_or_else(|| z.any_orthonormal_vector());
+        Self {
+            x,
+            y: z.cross(x),
+            z,
+        }
+    }
+}
+
 /// The pairs `(i, j)`, `i < j`, of live triangles that overlap (see [`trim_folds`]).
-/// `normals` are their unit normals, `tol` their separation tolerances, `mean_normal`
-/// the sum of the normals (for the frame of the boxes).
+/// `normals` are their unit normals, `tol` their separation tolerances; `frame` is
+/// where the bounding boxes are taken (any frame gives the same pairs).
 fn overlapping_pairs(
     tris: &[[usize; 3]],
     pts: &[DVec3],
     normals: &[DVec3],
     tol: &[f64],
-    mean_normal: DVec3,
+    frame: Frame,
     live: impl Fn(usize) -> bool,
 ) -> Vec<(usize, usize)> {
     // Candidate pairs: bounding boxes in a frame of the ribbon's mean orientation (where
-    // they are tight), each grown by half its tolerance plus its diameter times the sine
-    // of half the angle tolerance. Two triangles whose projections onto the plane normal
-    // to the bisector m of their normals overlap at q, with normals within the angle
-    // tolerance and vertex intervals along m within the separation tolerance, have
-    // points above q closer than tol + (diam_a + diam_b) sin(angle / 2): their grown
-    // boxes intersect, so no overlapping pair is missed.
-    let fz = mean_normal.try_normalize().unwrap_or(DVec3::Z);
-    let fx = fz.any_orthonormal_vector();
-    let fy = fz.cross(fx);
+    // they are tight), each grown by G = half its tolerance plus its diameter times the
+    // sine of half the angle tolerance along z, and by G sin(tilt + half angle) along x
+    // and y. Two triangles whose projections onto the plane normal to the bisector m of
+    // their normals overlap at q, with normals within the angle tolerance and vertex
+    // intervals along m within the separation tolerance, have points above q whose
+    // offset is along m and shorter than tol + (diam_a + diam_b) sin(angle / 2) <=
+    // G_a + G_b: their grown boxes intersect, so no overlapping pair is missed.
+    let Frame {
+        x: fx,
+        y: fy,
+        z: fz,
+    } = frame;
     let origin = pts.first().copied().unwrap_or(DVec3::ZERO);
     let local: Vec<DVec3> = pts
         .iter()
@@ -208,7 +257,7 @@ fn overlapping_pairs(
             DVec3::new(d.dot(fx), d.dot(fy), d.dot(fz))
         })
         .collect();
-    let half_angle_sin = (0.5 * TRIM_MAX_ANGLE_DEG).to_radians().sin();
+    let (sin_h, cos_h) = (0.5 * TRIM_MAX_ANGLE_DEG).to_radians().sin_cos();
     let mut items = Vec::new();
     for (i, t) in tris.iter().enumerate() {
         if !live(i) {
@@ -216,7 +265,18 @@ fn overlapping_pairs(
         }
         let [a, b, c] = t.map(|v| local[v]);
         let diam = (b - a).length().max((c - b).length()).max((a - c).length());
-        let g = DVec3::splat(0.5 * tol[i] + diam * half_angle_sin);
+        let grow = 0.5 * tol[i] + diam * sin_h;
+        // The offset between the two triangles is along m, within half the angle
+        // tolerance of this normal: its x and y parts are at most sin(tilt + half
+        // angle) of it, the tilt being this normal's angle to the frame's z.
+        let cos_t = normals[i].dot(fz).abs().min(1.0);
+        let sin_t = (1.0 - cos_t * cos_t).sqrt();
+        let sideways = if cos_t * cos_h - sin_t * sin_h <= 0.0 {
+            1.0
+        } else {
+            (sin_t * cos_h + cos_t * sin_h).min(1.0)
+        };
+        let g = DVec3::new(grow * sideways, grow * sideways, grow);
         let (lo, hi) = (a.min(b).min(c) - g, a.max(b).max(c) + g);
         items.push(GeomWithData::new(
             Rectangle::from_corners(lo.to_array(), hi.to_array()),
@@ -268,45 +328,36 @@ fn overlap(a: [DVec3; 3], b: [DVec3; 3], na: DVec3, nb: DVec3, tol: f64, cos_max
         return false;
     }
     let m = if dot >= 0.0 { na + nb } else { na - nb }.normalize();
+    // Relative to one vertex, for precision at UTM coordinates.
     let o = a[0];
-    let along = |t: [DVec3; 3]| {
-        let h = t.map(|p| (p - o).dot(m));
+    let (a, b) = (a.map(|p| p - o), b.map(|p| p - o));
+    let span = |t: &[DVec3; 3], axis: DVec3| {
+        let h = t.map(|p| p.dot(axis));
         (h[0].min(h[1]).min(h[2]), h[0].max(h[1]).max(h[2]))
     };
-    let ((alo, ahi), (blo, bhi)) = (along(a), along(b));
+    let ((alo, ahi), (blo, bhi)) = (span(&a, m), span(&b, m));
     if blo - ahi > tol || alo - bhi > tol {
         return false;
     }
-    let e1 = m.any_orthonormal_vector();
-    let e2 = m.cross(e1);
-    let flat = |t: [DVec3; 3]| t.map(|p| DVec2::new((p - o).dot(e1), (p - o).dot(e2)));
-    interiors_overlap(flat(a), flat(b))
-}
-
-/// Separating-axis test of two 2D triangles: true when their interiors overlap by more
-/// than [`TOUCH`] of the longest edge on every edge normal.
-fn interiors_overlap(a: [DVec2; 3], b: [DVec2; 3]) -> bool {
+    // Separating axes within the common plane: m x e is perpendicular, in that plane,
+    // to the projection of edge e.
     let mut longest: f64 = 0.0;
     for t in [&a, &b] {
         for k in 0..3 {
-            longest = longest.max((t[(k + 1) % 3] - t[k]).length());
+            longest = longest.max((t[(k + 1) % 3] - t[k]).length_squared());
         }
     }
-    let eps = TOUCH * longest;
+    let eps = TOUCH * longest.sqrt();
     for t in [&a, &b] {
         for k in 0..3 {
-            let e = t[(k + 1) % 3] - t[k];
-            let len = e.length();
+            let axis = m.cross(t[(k + 1) % 3] - t[k]);
+            let len = axis.length();
             if len == 0.0 {
                 continue;
             }
-            let axis = e.perp() / len;
-            let span = |u: &[DVec2; 3]| {
-                let d = u.map(|p| p.dot(axis));
-                (d[0].min(d[1]).min(d[2]), d[0].max(d[1]).max(d[2]))
-            };
-            let ((alo, ahi), (blo, bhi)) = (span(&a), span(&b));
-            if ahi.min(bhi) - alo.max(blo) <= eps {
+            let ((alo, ahi), (blo, bhi)) = (span(&a, axis), span(&b, axis));
+            // The overlap along the axis, in units of its length.
+            if ahi.min(bhi) - alo.max(blo) <= eps * len {
                 return false;
             }
         }
@@ -319,6 +370,7 @@ mod tests {
     use super::*;
     use crate::orient::Orientation;
     use crate::ribbon::{build_ribbon, Extent, RibbonOptions, Sweep};
+    use glam::DVec2;
 
     /// Independent oracle: do the interiors of two 2D triangles intersect? By signed
     /// areas (no separating axes): a proper crossing of two edges, a vertex strictly
@@ -556,6 +608,31 @@ mod tests {
         }
     }
 
+    /// The doubling back of [`trim_folds_trace_doubling_back_keeps_the_nearer_sheet`]
+    /// with its third pass `gap` m off the plane of `o` and its plane dipping `tilt`
+    /// degrees more.
+    fn lifted_doubling_back(o: Orientation, gap: f64, tilt: f64) -> (Vec<DVec3>, Vec<Orientation>) {
+        let legs = [(0.0, 0.0), (300.0, 40.0), (20.0, 80.0), (320.0, 120.0)];
+        let first = in_plane(o, &legs[..2], 9.7);
+        let rest = in_plane(o, &legs[1..], 9.7);
+        let third_from = first.len() - 1
+            + rest
+                .iter()
+                .position(|p| (*p - first[0]).dot(o.dip_vector()) > 80.0 + 1e-6)
+                .unwrap();
+        let mut tr = first.clone();
+        tr.extend_from_slice(&rest[1..]);
+        let n = tr.len();
+        let turned =
+            Orientation::from_dip_direction_deg(o.dip_deg() + tilt, o.dip_direction_deg()).unwrap();
+        let mut orients = vec![o; n];
+        for c in third_from - 1..n {
+            tr[c] += o.normal() * gap;
+            orients[c] = turned;
+        }
+        (tr, orients)
+    }
+
     #[test]
     fn trim_folds_keeps_distinct_sheets() {
         // The same doubling back, but the third pass lies `gap` m off the plane of the
@@ -568,23 +645,7 @@ mod tests {
             (0.0, 20.0, true),
             (0.0, 3.0, false),
         ] {
-            let legs = [(0.0, 0.0), (300.0, 40.0), (20.0, 80.0), (320.0, 120.0)];
-            let first = in_plane(o, &legs[..2], 9.7);
-            let rest = in_plane(o, &legs[1..], 9.7);
-            let third_from = first.len() - 1
-                + rest
-                    .iter()
-                    .position(|p| (*p - first[0]).dot(o.dip_vector()) > 80.0 + 1e-6)
-                    .unwrap();
-            let mut tr = first.clone();
-            tr.extend_from_slice(&rest[1..]);
-            let n = tr.len();
-            let turned = Orientation::from_dip_direction_deg(30.0 + tilt, 90.0).unwrap();
-            let mut orients = vec![o; n];
-            for c in third_from - 1..n {
-                tr[c] += o.normal() * gap;
-                orients[c] = turned;
-            }
+            let (tr, orients) = lifted_doubling_back(o, gap, tilt);
             let r = build_ribbon(
                 &tr,
                 &orients,
@@ -688,17 +749,35 @@ mod tests {
             })
             .collect();
         let gentle = Orientation::from_dip_direction_deg(5.0, 180.0).unwrap();
+        // Sheets 2 m apart at 4 degrees: the boxes must be grown to meet.
+        let (lifted, lifted_o) = lifted_doubling_back(o, 2.0, 4.0);
         let cases = [
-            (v.clone(), vo, Sweep::AcrossTrace, "valley V"),
-            (z.clone(), o, Sweep::DipVector, "doubling back"),
-            (bend, gentle, Sweep::AcrossTrace, "tight bend"),
+            (v.clone(), vec![vo; v.len()], Sweep::AcrossTrace, "valley V"),
+            (
+                z.clone(),
+                vec![o; z.len()],
+                Sweep::DipVector,
+                "doubling back",
+            ),
+            (
+                lifted,
+                lifted_o,
+                Sweep::DipVector,
+                "doubling back, lifted and tilted",
+            ),
+            (
+                bend.clone(),
+                vec![gentle; bend.len()],
+                Sweep::AcrossTrace,
+                "tight bend",
+            ),
         ];
-        for (tr, or, sweep, name) in cases {
+        for (tr, ors, sweep, name) in cases {
             let opts = RibbonOptions::default()
                 .with_extent(Extent::DownDip(200.0))
                 .with_row_spacing(40.0)
                 .with_sweep(sweep);
-            let r = build_ribbon(&tr, &vec![or; tr.len()], &opts).unwrap();
+            let r = build_ribbon(&tr, &ors, &opts).unwrap();
             let n = r.triangles.len();
             let mut normals = vec![DVec3::ZERO; n];
             let mut tol = vec![0.0; n];
@@ -733,8 +812,24 @@ mod tests {
                     }
                 }
             }
-            let mut fast =
-                super::overlapping_pairs(&r.triangles, &r.points, &normals, &tol, sum, |i| live[i]);
+            // Two frames: the ribbon's own and an arbitrary one.
+            let mut fast = super::overlapping_pairs(
+                &r.triangles,
+                &r.points,
+                &normals,
+                &tol,
+                Frame::new(sum, r.directions.iter().sum()),
+                |i| live[i],
+            );
+            let mut other = super::overlapping_pairs(
+                &r.triangles,
+                &r.points,
+                &normals,
+                &tol,
+                Frame::new(DVec3::new(0.3, -0.5, 0.8), DVec3::X),
+                |i| live[i],
+            );
+            other.sort_unstable();
             fast.sort_unstable();
             assert!(
                 brute.len() > 10,
@@ -742,6 +837,7 @@ mod tests {
                 brute.len()
             );
             assert_eq!(fast, brute, "{name}");
+            assert_eq!(other, brute, "{name}, another frame");
         }
     }
 }
