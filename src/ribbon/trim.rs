@@ -95,7 +95,9 @@ const REMOVED: u8 = 2;
 /// let folded = r.folded_triangles.len();
 /// assert!(folded > 0);
 /// let report = trim_folds(&mut r);
-/// assert!(report.triangles_removed > folded && report.area_removed > 0.0);
+/// // The return pass faces away: it is the back of the fold, and goes.
+/// assert_eq!(report.triangles_removed, folded);
+/// assert!(report.area_removed > 0.0);
 /// assert!(r.folded_triangles.is_empty());
 /// # Ok::<_, georibbon::Error>(())
 /// ```
