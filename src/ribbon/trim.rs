@@ -70,9 +70,12 @@ const REMOVED: u8 = 2;
 ///    the first rows of its own ribbon, so that the trimmed ribbon still starts at the
 ///    contact everywhere it can. Ties go to the first along the trace.
 ///
-/// Candidate pairs come from a self-join of an R-tree of the triangles' bounding boxes
-/// (grown so that no overlapping pair is missed), so the cost is about O(n log n) for
-/// n triangles; neighbours across a consistently wound edge are never compared.
+/// Candidate pairs are those whose bounding boxes, in a frame of the ribbon's mean
+/// orientation and grown so that no overlapping pair is missed, intersect: found by
+/// sorting the boxes along the strip's long axis and sweeping (a strip meets only its
+/// neighbours along it), or, for a trace wound up on itself, by an R-tree self-join;
+/// about O(n log n) for n triangles either way. Neighbours across a consistently wound
+/// edge are never compared.
 ///
 /// Afterwards no triangle faces away (`folded_triangles` is empty), no two triangles
 /// overlap in the sense above, and the indices in `triangles` are unchanged (removed
@@ -139,9 +142,15 @@ pub fn trim_folds(ribbon: &mut Ribbon) -> TrimReport {
 
     let along: DVec3 = ribbon.directions.iter().sum();
     let frame = Frame::new(sum, along);
-    let pairs = overlapping_pairs(&ribbon.triangles, pts, &normals, &tol, frame, |i| {
-        state[i] == PENDING
-    });
+    let pairs = overlapping_pairs(
+        &ribbon.triangles,
+        pts,
+        &normals,
+        &tol,
+        frame,
+        Broad::Auto,
+        |i| state[i] == PENDING,
+    );
     if away == 0 && pairs.is_empty() {
         return TrimReport::default();
     }
@@ -236,6 +245,7 @@ fn overlapping_pairs(
     normals: &[DVec3],
     tol: &[f64],
     frame: Frame,
+    broad: Broad,
     live: impl Fn(usize) -> bool,
 ) -> Vec<(usize, usize)> {
     // Candidate pairs: bounding boxes in a frame of the ribbon's mean orientation (where
@@ -260,7 +270,7 @@ fn overlapping_pairs(
         })
         .collect();
     let (sin_h, cos_h) = (0.5 * TRIM_MAX_ANGLE_DEG).to_radians().sin_cos();
-    let mut items = Vec::new();
+    let mut boxes: Vec<Boxed> = Vec::new();
     for (i, t) in tris.iter().enumerate() {
         if !live(i) {
             continue;
@@ -279,25 +289,21 @@ fn overlapping_pairs(
             (sin_t * cos_h + cos_t * sin_h).min(1.0)
         };
         let g = DVec3::new(grow * sideways, grow * sideways, grow);
-        let (lo, hi) = (a.min(b).min(c) - g, a.max(b).max(c) + g);
-        items.push(GeomWithData::new(
-            Rectangle::from_corners(lo.to_array(), hi.to_array()),
-            i,
-        ));
+        boxes.push(Boxed {
+            lo: a.min(b).min(c) - g,
+            hi: a.max(b).max(c) + g,
+            index: i,
+        });
     }
-    let tree = RTree::bulk_load(items);
     let cos_max = TRIM_MAX_ANGLE_DEG.to_radians().cos();
     let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for (x, y) in tree.intersection_candidates_with_other_tree(&tree) {
-        let (i, j) = (x.data, y.data);
-        if i >= j {
-            continue;
-        }
+    let mut test = |i: usize, j: usize| {
+        let (i, j) = (i.min(j), i.max(j));
         let (ti, tj) = (tris[i], tris[j]);
         // Neighbours across an edge, wound consistently and facing the same way,
         // lie on either side of it: they cannot overlap.
         if normals[i].dot(normals[j]) > 0.0 && shares_edge_reversed(ti, tj) {
-            continue;
+            return;
         }
         if overlap(
             ti.map(|v| pts[v]),
@@ -309,8 +315,80 @@ fn overlapping_pairs(
         ) {
             pairs.push((i, j));
         }
+    };
+    // A strip is long and narrow: sorted along its long axis (the frame's x or y,
+    // whichever gives fewer overlapping intervals), each box meets only the few boxes
+    // that follow it within its own length. Should neither axis do (a trace wound up
+    // on itself), an R-tree self-join.
+    let candidates = |axis: usize, boxes: &mut Vec<Boxed>| -> usize {
+        boxes.sort_unstable_by(|p, q| p.lo[axis].total_cmp(&q.lo[axis]));
+        boxes
+            .iter()
+            .enumerate()
+            .map(|(k, b)| boxes[k + 1..].partition_point(|q| q.lo[axis] <= b.hi[axis]))
+            .sum()
+    };
+    let along_x = candidates(0, &mut boxes);
+    let along_y = if broad == Broad::Tree {
+        usize::MAX
+    } else {
+        candidates(1, &mut boxes)
+    };
+    let axis = if along_y <= along_x { 1 } else { 0 };
+    if broad == Broad::Sweep || (broad == Broad::Auto && along_x.min(along_y) <= 64 * boxes.len()) {
+        if axis == 0 {
+            boxes.sort_unstable_by(|p, q| p.lo[0].total_cmp(&q.lo[0]));
+        }
+        for (k, b) in boxes.iter().enumerate() {
+            for q in &boxes[k + 1..] {
+                if q.lo[axis] > b.hi[axis] {
+                    break;
+                }
+                if b.lo.cmple(q.hi).all() && q.lo.cmple(b.hi).all() {
+                    test(b.index, q.index);
+                }
+            }
+        }
+    } else {
+        let items: Vec<_> = boxes
+            .iter()
+            .map(|b| {
+                GeomWithData::new(
+                    Rectangle::from_corners(b.lo.to_array(), b.hi.to_array()),
+                    b.index,
+                )
+            })
+            .collect();
+        let tree = RTree::bulk_load(items);
+        for (x, y) in tree.intersection_candidates_with_other_tree(&tree) {
+            if x.data < y.data {
+                test(x.data, y.data);
+            }
+        }
     }
     pairs
+}
+
+/// A triangle's grown bounding box in the frame.
+#[derive(Debug, Clone, Copy)]
+struct Boxed {
+    lo: DVec3,
+    hi: DVec3,
+    index: usize,
+}
+
+/// How [`overlapping_pairs`] finds candidates (the choice is for testing: all give the
+/// same pairs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Broad {
+    /// Sweep along the better axis unless the strip is wound up on itself.
+    Auto,
+    /// Always sweep.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Sweep,
+    /// Always the R-tree.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Tree,
 }
 
 /// True when `a` and `b` share an edge, used in opposite directions.
@@ -814,32 +892,31 @@ mod tests {
                     }
                 }
             }
-            // Two frames: the ribbon's own and an arbitrary one.
-            let mut fast = super::overlapping_pairs(
-                &r.triangles,
-                &r.points,
-                &normals,
-                &tol,
-                Frame::new(sum, r.directions.iter().sum()),
-                |i| live[i],
-            );
-            let mut other = super::overlapping_pairs(
-                &r.triangles,
-                &r.points,
-                &normals,
-                &tol,
-                Frame::new(DVec3::new(0.3, -0.5, 0.8), DVec3::X),
-                |i| live[i],
-            );
-            other.sort_unstable();
-            fast.sort_unstable();
             assert!(
                 brute.len() > 10,
                 "{name}: only {} overlapping pairs",
                 brute.len()
             );
-            assert_eq!(fast, brute, "{name}");
-            assert_eq!(other, brute, "{name}, another frame");
+            // Every broad phase, in the ribbon's own frame and in an arbitrary one.
+            let frames = [
+                Frame::new(sum, r.directions.iter().sum()),
+                Frame::new(DVec3::new(0.3, -0.5, 0.8), DVec3::X),
+            ];
+            for (f, frame) in frames.into_iter().enumerate() {
+                for broad in [Broad::Auto, Broad::Sweep, Broad::Tree] {
+                    let mut fast = super::overlapping_pairs(
+                        &r.triangles,
+                        &r.points,
+                        &normals,
+                        &tol,
+                        frame,
+                        broad,
+                        |i| live[i],
+                    );
+                    fast.sort_unstable();
+                    assert_eq!(fast, brute, "{name}, frame {f}, {broad:?}");
+                }
+            }
         }
     }
 }
