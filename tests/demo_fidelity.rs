@@ -21,6 +21,7 @@
 
 mod common;
 
+use common::percentile;
 use georibbon::demo::{DemoModel, HORIZON_NAMES};
 use georibbon::gis::Dem;
 use georibbon::orient::{Interpolation, Orientation};
@@ -42,28 +43,8 @@ fn horizon_of(trace_id: &str) -> Option<usize> {
         .position(|h| trace_id.starts_with(&format!("{h}.")))
 }
 
-fn percentile(v: &mut [f64], q: f64) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
-/// Distances of the ribbon vertices with `0 < down-dip <= max_d` to the true horizon.
 fn distances(truth: &DemoModel, h: usize, r: &Ribbon, max_d: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for c in 0..r.columns {
-        for (k, &d) in r.offsets.iter().enumerate() {
-            if d > 0.0 && d <= max_d {
-                let p = r.points[r.index(c, k)];
-                out.push(
-                    truth
-                        .fold
-                        .distance_to_horizon(h, p)
-                        .unwrap_or(f64::INFINITY),
-                );
-            }
-        }
-    }
-    out
+    common::distances_to_horizon(truth, h, r, max_d)
 }
 
 #[test]
@@ -101,11 +82,11 @@ fn ribbons_lie_near_the_true_horizons() {
         let (ti, r) = (&mr.trace, &mr.ribbon);
         let id = &model.traces[*ti].trace.id;
         let Some(h) = horizon_of(id) else { continue };
-        let mut near = distances(&truth, h, r, 100.0);
-        let mut far = distances(&truth, h, r, 300.0);
-        let p90_near = percentile(&mut near, 0.9);
-        let med = percentile(&mut far, 0.5);
-        let p90 = percentile(&mut far, 0.9);
+        let near = distances(&truth, h, r, 100.0);
+        let far = distances(&truth, h, r, 300.0);
+        let p90_near = percentile(&near, 0.9);
+        let med = percentile(&far, 0.5);
+        let p90 = percentile(&far, 0.9);
         // The oracle: the same trace, the true orientation at every vertex.
         let pts = &model.traces[*ti].points;
         let exact: Vec<Orientation> = pts.iter().map(|p| truth.fold.orientation(*p)).collect();
@@ -115,8 +96,8 @@ fn ribbons_lie_near_the_true_horizons() {
             &RibbonOptions::default().with_extent(Extent::DownDip(300.0)),
         )
         .unwrap();
-        let mut od = distances(&truth, h, &oracle, 300.0);
-        let oracle_p90 = percentile(&mut od, 0.9);
+        let od = distances(&truth, h, &oracle, 300.0);
+        let oracle_p90 = percentile(&od, 0.9);
         eprintln!(
             "{id}: within 100 m p90 {p90_near:.2} m; within 300 m median {med:.2} m, p90 {p90:.2} m (oracle p90 {oracle_p90:.2} m)"
         );
@@ -206,8 +187,8 @@ fn wrong_orientation_or_polarity_fails_the_fidelity_checks() {
             .collect();
         let opts = RibbonOptions::default().with_extent(Extent::DownDip(300.0));
         let wrong = build_ribbon(pts, &turned, &opts).unwrap();
-        let mut d = distances(&truth, h, &wrong, 300.0);
-        let med = percentile(&mut d, 0.5);
+        let d = distances(&truth, h, &wrong, 300.0);
+        let med = percentile(&d, 0.5);
         assert!(
             med > 12.0,
             "{id}: a ribbon with the dip direction turned 180° passed (median {med} m)"
@@ -298,14 +279,14 @@ fn figures(model: &Model) -> Vec<(String, [f64; 3])> {
     for mr in &model.ribbons {
         let id = &model.traces[mr.trace].trace.id;
         let Some(h) = horizon_of(id) else { continue };
-        let mut near = distances(&truth, h, &mr.ribbon, 100.0);
-        let mut far = distances(&truth, h, &mr.ribbon, 300.0);
+        let near = distances(&truth, h, &mr.ribbon, 100.0);
+        let far = distances(&truth, h, &mr.ribbon, 300.0);
         out.push((
             id.clone(),
             [
-                percentile(&mut near, 0.9),
-                percentile(&mut far, 0.5),
-                percentile(&mut far, 0.9),
+                percentile(&near, 0.9),
+                percentile(&far, 0.5),
+                percentile(&far, 0.9),
             ],
         ));
     }

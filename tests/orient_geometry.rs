@@ -71,13 +71,16 @@
 //! errors of metres to tens of metres that a longer window averages, and most folds
 //! are more open than the demo's.
 
+mod common;
+
 use std::time::Instant;
 
+use common::percentile;
 use georibbon::curve::polyline_arc_lengths;
 use georibbon::demo::{DemoModel, Grid, SplitMix64};
 use georibbon::orient::{
-    check_window, fit_plane_windows, interpolate_along, AlongOptions, GeometryOptions, Orientation,
-    OrientedSample, WindowFit,
+    check_window, fit_plane_windows, interpolate_along, window_controls, AlongOptions,
+    GeometryOptions, Orientation, WindowFit,
 };
 use georibbon::ribbon::{build_ribbon, Extent, Ribbon, RibbonOptions};
 use glam::{DMat3, DVec3, EulerRot};
@@ -111,42 +114,13 @@ fn drape(dem: &Grid, pts: &[(f64, f64)]) -> Vec<DVec3> {
     out
 }
 
-fn percentile(v: &[f64], q: f64) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v[((v.len() - 1) as f64 * q).round() as usize]
-}
-
-/// Distances of the ribbon vertices with `0 < down-dip <= max_d` to the true horizon.
 fn distances(truth: &DemoModel, h: usize, r: &Ribbon, max_d: f64) -> Vec<f64> {
-    let mut out = Vec::new();
-    for c in 0..r.columns {
-        for (k, &d) in r.offsets.iter().enumerate() {
-            if d > 0.0 && d <= max_d {
-                let p = r.points[r.index(c, k)];
-                out.push(
-                    truth
-                        .fold
-                        .distance_to_horizon(h, p)
-                        .unwrap_or(f64::INFINITY),
-                );
-            }
-        }
-    }
-    out
+    common::distances_to_horizon(truth, h, r, max_d)
 }
 
 /// Defined windows as interpolation controls; the orientation at every vertex.
 fn interpolate_fits(pts: &[DVec3], fits: &[WindowFit]) -> Vec<Orientation> {
-    let controls: Vec<OrientedSample> = fits
-        .iter()
-        .filter_map(|f| {
-            f.orientation.map(|o| OrientedSample {
-                s: f.s,
-                orientation: o,
-            })
-        })
-        .collect();
+    let controls = window_controls(fits);
     interpolate_along(
         &polyline_arc_lengths(pts),
         &controls,

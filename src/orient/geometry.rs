@@ -762,6 +762,19 @@ fn orient_normals(normals: &mut [Option<DVec3>], band_deg: f64) {
     }
 }
 
+/// The well-defined windows as orientation controls at their arc lengths, for
+/// [`interpolate_along`](super::interpolate_along) to fill the undefined ones.
+pub fn window_controls(fits: &[WindowFit]) -> Vec<super::OrientedSample> {
+    fits.iter()
+        .filter_map(|f| {
+            f.orientation.map(|orientation| super::OrientedSample {
+                s: f.s,
+                orientation,
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

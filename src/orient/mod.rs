@@ -19,7 +19,7 @@ pub use along::{
     Interpolation, KnotSpacing, OrientedSample, DEPARTURE_WARN_DEG, SPHERICAL_TOLERANCE_DEG,
 };
 pub use geometry::{
-    check_window, fit_plane_windows, GeometryError, GeometryOptions, WindowFit,
+    check_window, fit_plane_windows, window_controls, GeometryError, GeometryOptions, WindowFit,
     DEFAULT_MAX_TILT_DEG, DEFAULT_MIN_PLANARITY, DEFAULT_VERTICAL_BAND_DEG, DEFAULT_WINDOW,
     MIN_WINDOW_POINTS,
 };

@@ -13,7 +13,8 @@ use crate::gis::{
 use crate::gocad::CoordinateSystem;
 use crate::orient::{
     check_window, control_distances, departures, fit_plane_windows, interpolate_along,
-    AlongOptions, GeometryOptions, Interpolation, Orientation, OrientedSample, DEPARTURE_WARN_DEG,
+    window_controls, AlongOptions, GeometryOptions, Interpolation, Orientation, OrientedSample,
+    DEPARTURE_WARN_DEG,
 };
 use crate::ribbon::{
     align_neighbours, build_ribbon, compare_neighbours, solidify, trim_folds, Extent,
@@ -574,15 +575,7 @@ fn orient_trace(
         )
     } else if let Some(g) = geometry {
         let fits = fit_plane_windows(&t.points, g).map_err(orient_err)?;
-        let samples: Vec<OrientedSample> = fits
-            .iter()
-            .filter_map(|f| {
-                f.orientation.map(|o| OrientedSample {
-                    s: f.s,
-                    orientation: o,
-                })
-            })
-            .collect();
+        let samples = window_controls(&fits);
         if samples.is_empty() {
             warnings.push(format!(
                 "trace {:?}: no {} m window of it defines a plane (the trace is too \

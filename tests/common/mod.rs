@@ -57,3 +57,35 @@ pub fn files_in(dir: &Path) -> Vec<String> {
     out.sort();
     out
 }
+
+/// The `q` quantile (0..1) of the values, by the nearest rank.
+pub fn percentile(v: &[f64], q: f64) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v[((v.len() - 1) as f64 * q).round() as usize]
+}
+
+/// Distances to the demo's true horizon `h` of the ribbon vertices whose nominal
+/// down-dip offset is in `(0, max_d]`.
+pub fn distances_to_horizon(
+    truth: &georibbon::demo::DemoModel,
+    h: usize,
+    r: &georibbon::ribbon::Ribbon,
+    max_d: f64,
+) -> Vec<f64> {
+    let mut out = Vec::new();
+    for c in 0..r.columns {
+        for (k, &d) in r.offsets.iter().enumerate() {
+            if d > 0.0 && d <= max_d {
+                let p = r.points[r.index(c, k)];
+                out.push(
+                    truth
+                        .fold
+                        .distance_to_horizon(h, p)
+                        .unwrap_or(f64::INFINITY),
+                );
+            }
+        }
+    }
+    out
+}
