@@ -24,6 +24,9 @@ pub enum Error {
     /// A ribbon could not be built.
     #[error(transparent)]
     Ribbon(#[from] crate::ribbon::RibbonError),
+    /// A skeleton (ribs and skin of a horizon) could not be built.
+    #[error(transparent)]
+    Skeleton(#[from] crate::skeleton::SkeletonError),
     /// A pipeline file was invalid, or a stage of the pipeline failed.
     #[error(transparent)]
     Pipeline(#[from] crate::pipeline::PipelineError),

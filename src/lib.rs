@@ -18,6 +18,8 @@
 //!   between stations), and planes fitted to a draped trace's own 3D shape.
 //! - [`ribbon`]: structural ribbons with consistent polarity (widths along dip or in
 //!   depth), fold trimming, neighbour polarity checks, solid slabs.
+//! - [`skeleton`]: the draped traces of one horizon sliced along the structure's axis,
+//!   rib curves through a depth line, lofted into a surface facing the ribbons' way-up.
 //! - [`curve`]: Bézier, rational Bézier, C1/C2/rational C2/G2 interpolating splines, NURBS.
 //! - [`gocad`]: GOCAD ASCII model, reader, writer and semantic diff; [`export`]: other formats.
 //! - [`pipeline`]: the whole flow from one TOML file; [`demo`]: the analytic demo model.
@@ -71,6 +73,7 @@ pub mod gocad;
 pub mod orient;
 pub mod pipeline;
 pub mod ribbon;
+pub mod skeleton;
 
 pub use crate::error::{Error, Result};
 

@@ -626,16 +626,18 @@ fn fit_one(
 
 /// Eigenvalues (largest first) and unit eigenvectors of a symmetric 3x3 matrix.
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct SymEigen3 {
-    values: [f64; 3],
-    vectors: [DVec3; 3],
+pub(crate) struct SymEigen3 {
+    /// Eigenvalues, largest first.
+    pub(crate) values: [f64; 3],
+    /// Unit eigenvectors, in the order of `values`.
+    pub(crate) vectors: [DVec3; 3],
 }
 
 /// Cyclic Jacobi: rotate away each off-diagonal entry in turn until every one is
 /// negligible next to both diagonal entries it couples (or exactly zero). Quadratically
 /// convergent; a 3x3 matrix needs a handful of sweeps. The accumulated rotations are
 /// orthonormal whatever the eigenvalue multiplicities.
-fn sym_eigen3(m: [[f64; 3]; 3]) -> SymEigen3 {
+pub(crate) fn sym_eigen3(m: [[f64; 3]; 3]) -> SymEigen3 {
     let mut a = m;
     let mut v = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     for _sweep in 0..64 {

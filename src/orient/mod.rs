@@ -18,6 +18,7 @@ pub use along::{
     control_distances, departures, interpolate_along, AlongOptions, Departure, Extrapolation,
     Interpolation, KnotSpacing, OrientedSample, DEPARTURE_WARN_DEG, SPHERICAL_TOLERANCE_DEG,
 };
+pub(crate) use geometry::sym_eigen3;
 pub use geometry::{
     check_window, fit_plane_windows, GeometryError, GeometryOptions, WindowFit,
     DEFAULT_MAX_TILT_DEG, DEFAULT_MIN_PLANARITY, DEFAULT_VERTICAL_BAND_DEG, DEFAULT_WINDOW,

@@ -1,0 +1,420 @@
+//! Slicing planes normal to the axis, and where they cut the traces.
+
+use glam::DVec3;
+
+use super::{SkeletonError, SkeletonTrace};
+
+/// The default number of slicing planes.
+pub const DEFAULT_PLANE_COUNT: usize = 20;
+
+/// The most slicing planes [`slicing_planes`] makes.
+pub const MAX_PLANES: usize = 100_000;
+
+/// How many slicing planes, and where: exactly one of `spacing` and `count` is set
+/// (by default `count = 20`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub struct SliceOptions {
+    /// Distance between consecutive planes along the axis, metres (> 0). The planes are
+    /// centred in the traces' extent along the axis.
+    pub spacing: Option<f64>,
+    /// Number of planes (>= 1), evenly spaced strictly inside the extent: plane `k` of
+    /// `n` (from 1) lies `k / (n + 1)` of the way along it.
+    pub count: Option<usize>,
+}
+
+impl Default for SliceOptions {
+    fn default() -> Self {
+        Self {
+            spacing: None,
+            count: Some(DEFAULT_PLANE_COUNT),
+        }
+    }
+}
+
+impl SliceOptions {
+    /// Planes `metres` apart along the axis (clears `count`).
+    pub fn with_spacing(mut self, metres: f64) -> Self {
+        self.spacing = Some(metres);
+        self.count = None;
+        self
+    }
+    /// `count` evenly spaced planes (clears `spacing`).
+    pub fn with_count(mut self, count: usize) -> Self {
+        self.count = Some(count);
+        self.spacing = None;
+        self
+    }
+}
+
+/// A slicing plane: the points `p` with `(p - origin) · normal = 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlicePlane {
+    /// A point of the plane, on the axis line through the reference point (see
+    /// [`slicing_planes`]).
+    pub origin: DVec3,
+    /// Unit normal: the axis direction (plunging downward).
+    pub normal: DVec3,
+    /// Position of the plane along the axis, metres from the reference point (the
+    /// first vertex of the first trace), increasing down the plunge.
+    pub position: f64,
+}
+
+impl SlicePlane {
+    /// Signed distance of `p` from the plane, metres (positive down the plunge).
+    pub fn signed_distance(&self, p: DVec3) -> f64 {
+        (p - self.origin).dot(self.normal)
+    }
+}
+
+/// The in-plane frame of the profile planes of an axis: `across` is horizontal,
+/// perpendicular to the axis and to the right looking down the plunge; `up` is the
+/// upward vertical projected into the plane (for a vertical axis, north projected).
+/// `(across, up, axis)` is right-handed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct ProfileFrame {
+    pub(crate) across: DVec3,
+    pub(crate) up: DVec3,
+}
+
+impl ProfileFrame {
+    pub(crate) fn new(axis: DVec3) -> Self {
+        let mut up = DVec3::Z - axis * axis.z;
+        if up.length() < 1e-9 {
+            up = DVec3::Y - axis * axis.y;
+        }
+        let up = up.normalize();
+        let across = axis.cross(up).normalize();
+        Self { across, up }
+    }
+    /// `v` projected into the plane, as (across, up) components.
+    pub(crate) fn coords(&self, v: DVec3) -> [f64; 2] {
+        [v.dot(self.across), v.dot(self.up)]
+    }
+}
+
+/// The slicing planes normal to `axis_dir` across the traces' extent along it.
+///
+/// The positions are the projections of the traces' vertices onto the axis direction
+/// (metres from the first vertex of the first trace), so the planes are the profile
+/// planes of the fold and are defined for any plunge, vertical included (where planes
+/// normal to the trend would not be). Every plane lies strictly inside the extent
+/// `[min, max]` of those projections: `count` planes at `min + k (max - min) / (count
+/// + 1)` for `k = 1..=count`, or planes `spacing` apart centred in the extent (as many
+/// as fit strictly inside it; at least one, in the middle).
+///
+/// # Errors
+/// [`SkeletonError::InvalidOption`] when `spacing` and `count` are both or neither set,
+/// `spacing` is not finite and > 0, `count` is 0, or more than [`MAX_PLANES`] planes
+/// would be made; [`SkeletonError::InvalidAxis`] for a zero or non-finite
+/// `axis_dir`; [`SkeletonError::NoExtent`] when the traces have no vertex, or no
+/// extent along the axis.
+pub fn slicing_planes(
+    axis_dir: DVec3,
+    traces: &[SkeletonTrace],
+    opts: &SliceOptions,
+) -> Result<Vec<SlicePlane>, SkeletonError> {
+    let len = axis_dir.length();
+    if !(len.is_finite() && len > 0.0) {
+        return Err(SkeletonError::InvalidAxis {
+            what: "direction length",
+            value: len,
+            expected: "a finite non-zero vector",
+        });
+    }
+    let d = axis_dir / len;
+    let Some(reference) = traces.iter().find_map(|t| t.points.first().copied()) else {
+        return Err(SkeletonError::NoExtent { extent: 0.0 });
+    };
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in traces.iter().flat_map(|t| &t.points) {
+        let s = (*p - reference).dot(d);
+        lo = lo.min(s);
+        hi = hi.max(s);
+    }
+    let extent = hi - lo;
+    if !(extent.is_finite() && extent > 0.0) {
+        return Err(SkeletonError::NoExtent { extent });
+    }
+    let positions: Vec<f64> = match (opts.spacing, opts.count) {
+        (Some(_), Some(_)) | (None, None) => {
+            return Err(SkeletonError::InvalidOption {
+                option: "slices",
+                value: format!("spacing {:?}, count {:?}", opts.spacing, opts.count),
+                reason: "give exactly one of spacing and count",
+            })
+        }
+        (None, Some(n)) => {
+            if n == 0 || n > MAX_PLANES {
+                return Err(SkeletonError::InvalidOption {
+                    option: "count",
+                    value: n.to_string(),
+                    reason: "must be between 1 and 100000 planes",
+                });
+            }
+            (1..=n)
+                .map(|k| lo + extent * k as f64 / (n + 1) as f64)
+                .collect()
+        }
+        (Some(s), None) => {
+            if !(s.is_finite() && s > 0.0) {
+                return Err(SkeletonError::InvalidOption {
+                    option: "spacing",
+                    value: s.to_string(),
+                    reason: "must be a finite distance > 0 metres",
+                });
+            }
+            let fit = extent / s;
+            if fit > MAX_PLANES as f64 {
+                return Err(SkeletonError::InvalidOption {
+                    option: "spacing",
+                    value: s.to_string(),
+                    reason: "gives more than 100000 planes across the traces",
+                });
+            }
+            // The most planes n with (n - 1) s < extent, so that all are strictly inside.
+            let mut n = (fit.ceil() as usize).max(1);
+            while n > 1 && (n - 1) as f64 * s >= extent {
+                n -= 1;
+            }
+            let first = lo + 0.5 * (extent - (n - 1) as f64 * s);
+            (0..n).map(|k| first + k as f64 * s).collect()
+        }
+    };
+    Ok(positions
+        .into_iter()
+        .map(|position| SlicePlane {
+            origin: reference + d * position,
+            normal: d,
+            position,
+        })
+        .collect())
+}
+
+/// Where a slicing plane cuts a trace.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cut {
+    /// Index of the trace.
+    pub trace: usize,
+    /// The segment `(segment, segment + 1)` of the trace holding the cut.
+    pub segment: usize,
+    /// Position along the segment, `[0, 1]` (0 at vertex `segment`).
+    pub t: f64,
+    /// The cut point.
+    pub point: DVec3,
+    /// The way-up unit normal there, interpolated linearly between the segment's
+    /// vertices and made unit again.
+    pub normal: DVec3,
+    /// The unit down-dip direction there, interpolated the same way.
+    pub direction: DVec3,
+}
+
+/// The crossings of a polyline with a plane: (segment, t, point). A vertex on the plane
+/// gives one crossing (at `t = 0` of the segment it starts, or `t = 1` of the last
+/// segment), consecutive equal vertices on the plane one between them; a segment's
+/// interior gives one where the signed distances change sign strictly.
+pub(crate) fn polyline_crossings(plane: &SlicePlane, points: &[DVec3]) -> Vec<(usize, f64, DVec3)> {
+    let f: Vec<f64> = points.iter().map(|p| plane.signed_distance(*p)).collect();
+    let mut out: Vec<(usize, f64, DVec3)> = Vec::new();
+    let n = points.len();
+    for i in 0..n {
+        if f[i] == 0.0 {
+            let repeat = out
+                .last()
+                .is_some_and(|&(_, _, q)| q == points[i] && i > 0 && f[i - 1] == 0.0);
+            if !repeat {
+                let (seg, t) = if i + 1 < n || n < 2 {
+                    (i, 0.0)
+                } else {
+                    (i - 1, 1.0)
+                };
+                out.push((seg, t, points[i]));
+            }
+        }
+        if i + 1 < n && (f[i] < 0.0 && f[i + 1] > 0.0 || f[i] > 0.0 && f[i + 1] < 0.0) {
+            let t = (f[i] / (f[i] - f[i + 1])).clamp(0.0, 1.0);
+            out.push((i, t, points[i].lerp(points[i + 1], t)));
+        }
+    }
+    out
+}
+
+/// Unit `a` to `b` interpolated at `t` (normalised linear interpolation); the nearer
+/// end where they are opposite.
+fn nlerp(a: DVec3, b: DVec3, t: f64) -> DVec3 {
+    let v = a.lerp(b, t);
+    if v.length() > 1e-12 {
+        v.normalize()
+    } else if t < 0.5 {
+        a
+    } else {
+        b
+    }
+}
+
+/// Every cut of `plane` with the traces, in trace order and along each trace.
+///
+/// A plane may meet a trace several times (a trace bending back along the axis) or not
+/// at all; each crossing is one cut. A vertex exactly on the plane is one cut (not one
+/// per segment it ends). A trace's normals and directions are interpolated at the cut
+/// (normalised linear interpolation between the segment's vertices); a trace whose
+/// `normals` or `directions` are shorter than its `points` contributes no cut beyond
+/// them (`build_skeleton` checks the lengths first).
+pub fn cut(plane: &SlicePlane, traces: &[SkeletonTrace]) -> Vec<Cut> {
+    let mut out = Vec::new();
+    for (ti, tr) in traces.iter().enumerate() {
+        for (segment, t, point) in polyline_crossings(plane, &tr.points) {
+            let j = (segment + 1).min(tr.points.len() - 1);
+            let (Some(&n0), Some(&n1), Some(&d0), Some(&d1)) = (
+                tr.normals.get(segment),
+                tr.normals.get(j),
+                tr.directions.get(segment),
+                tr.directions.get(j),
+            ) else {
+                continue;
+            };
+            out.push(Cut {
+                trace: ti,
+                segment,
+                t,
+                point,
+                normal: nlerp(n0, n1, t),
+                direction: nlerp(d0, d1, t),
+            });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn trace(points: Vec<DVec3>) -> SkeletonTrace {
+        let n = points.len();
+        SkeletonTrace {
+            points,
+            normals: vec![DVec3::Z; n],
+            directions: vec![DVec3::X; n],
+        }
+    }
+
+    fn plane_y(y: f64) -> SlicePlane {
+        SlicePlane {
+            origin: DVec3::new(0.0, y, 0.0),
+            normal: DVec3::Y,
+            position: y,
+        }
+    }
+
+    #[test]
+    fn slicing_planes_strictly_inside_extent() {
+        let tr = trace(vec![DVec3::new(0.0, 0.0, 5.0), DVec3::new(3.0, 100.0, 5.0)]);
+        let planes = slicing_planes(DVec3::Y, &[tr.clone()], &SliceOptions::default()).unwrap();
+        assert_eq!(planes.len(), 20);
+        for (k, p) in planes.iter().enumerate() {
+            let want = 100.0 * (k + 1) as f64 / 21.0;
+            assert!((p.position - want).abs() < 1e-9, "plane {k}: {p:?}");
+            assert!((p.origin.y - want).abs() < 1e-9 && p.normal == DVec3::Y);
+        }
+        // Spacing 30 m over 100 m: 4 planes (0..90 fits, 120 does not), centred.
+        let opts = SliceOptions::default().with_spacing(30.0);
+        let planes = slicing_planes(DVec3::Y, &[tr.clone()], &opts).unwrap();
+        let pos: Vec<f64> = planes.iter().map(|p| p.position).collect();
+        assert_eq!(pos, vec![5.0, 35.0, 65.0, 95.0]);
+        // Exactly 100/50: 50 apart would put planes on both ends; only 2 inside.
+        let opts = SliceOptions::default().with_spacing(50.0);
+        let pos: Vec<f64> = slicing_planes(DVec3::Y, &[tr.clone()], &opts)
+            .unwrap()
+            .iter()
+            .map(|p| p.position)
+            .collect();
+        assert_eq!(pos, vec![25.0, 75.0]);
+    }
+
+    #[test]
+    fn slicing_planes_refuse_bad_options() {
+        let tr = trace(vec![DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0)]);
+        let both = SliceOptions {
+            spacing: Some(1.0),
+            count: Some(3),
+        };
+        for (opts, word) in [
+            (both, "exactly one"),
+            (SliceOptions::default().with_count(0), "count"),
+            (SliceOptions::default().with_spacing(-2.0), "-2"),
+            (SliceOptions::default().with_spacing(1e-9), "100000"),
+        ] {
+            let e = slicing_planes(DVec3::Y, &[tr.clone()], &opts).unwrap_err();
+            assert!(e.to_string().contains(word), "{opts:?}: {e}");
+        }
+        // All vertices at one position along the axis: no extent.
+        let e = slicing_planes(DVec3::X, &[tr], &SliceOptions::default()).unwrap_err();
+        assert!(matches!(e, SkeletonError::NoExtent { .. }), "{e}");
+    }
+
+    #[test]
+    fn cut_plane_meets_trace_twice() {
+        // A U-shaped trace: up the axis and back.
+        let tr = trace(vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(0.0, 10.0, 0.0),
+            DVec3::new(5.0, 10.0, 0.0),
+            DVec3::new(5.0, 0.0, 0.0),
+        ]);
+        let cuts = cut(&plane_y(4.0), &[tr]);
+        assert_eq!(cuts.len(), 2, "{cuts:?}");
+        assert_eq!((cuts[0].segment, cuts[1].segment), (0, 2));
+        assert!((cuts[0].point - DVec3::new(0.0, 4.0, 0.0)).length() < 1e-12);
+        assert!((cuts[1].point - DVec3::new(5.0, 4.0, 0.0)).length() < 1e-12);
+        assert!((cuts[0].t - 0.4).abs() < 1e-12 && (cuts[1].t - 0.6).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cut_vertex_on_plane_is_one_cut() {
+        let pts = vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 5.0, 0.0),
+            DVec3::new(2.0, 10.0, 0.0),
+        ];
+        // Crossing through a vertex.
+        let cuts = cut(&plane_y(5.0), &[trace(pts.clone())]);
+        assert_eq!(cuts.len(), 1, "{cuts:?}");
+        assert_eq!((cuts[0].segment, cuts[0].t), (1, 0.0));
+        assert_eq!(cuts[0].point, pts[1]);
+        // Touching at a vertex from either side: one cut.
+        for sign in [1.0, -1.0] {
+            let touch = vec![
+                DVec3::new(0.0, 5.0 - 3.0 * sign, 0.0),
+                DVec3::new(1.0, 5.0, 0.0),
+                DVec3::new(2.0, 5.0 - 2.0 * sign, 0.0),
+            ];
+            let cuts = cut(&plane_y(5.0), &[trace(touch)]);
+            assert_eq!(cuts.len(), 1, "touch from {sign}: {cuts:?}");
+        }
+        // The end vertices on the plane; a repeated vertex on the plane.
+        let cuts = cut(&plane_y(0.0), &[trace(pts.clone())]);
+        assert_eq!(cuts.len(), 1);
+        assert_eq!((cuts[0].segment, cuts[0].t), (0, 0.0));
+        let cuts = cut(&plane_y(10.0), &[trace(pts.clone())]);
+        assert_eq!((cuts.len(), cuts[0].segment, cuts[0].t), (1, 1, 1.0));
+        let rep = vec![pts[0], pts[1], pts[1], pts[2]];
+        assert_eq!(cut(&plane_y(5.0), &[trace(rep)]).len(), 1);
+        // A plane beyond the trace: no cut.
+        assert!(cut(&plane_y(11.0), &[trace(pts)]).is_empty());
+    }
+
+    #[test]
+    fn cut_interpolates_normal_and_direction() {
+        let a = DVec3::new(0.0, 0.0, 1.0);
+        let b = DVec3::new(1.0, 0.0, 1.0).normalize();
+        let tr = SkeletonTrace {
+            points: vec![DVec3::ZERO, DVec3::new(0.0, 10.0, 0.0)],
+            normals: vec![a, b],
+            directions: vec![DVec3::X, DVec3::Y],
+        };
+        let c = cut(&plane_y(5.0), &[tr])[0];
+        assert!((c.normal - (a + b).normalize()).length() < 1e-12, "{c:?}");
+        assert!((c.direction - DVec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-12);
+    }
+}
