@@ -99,9 +99,10 @@ impl ProfileFrame {
 /// (metres from the first vertex of the first trace), so the planes are the profile
 /// planes of the fold and are defined for any plunge, vertical included (where planes
 /// normal to the trend would not be). Every plane lies strictly inside the extent
-/// `[min, max]` of those projections: `count` planes at `min + k (max - min) / (count
-/// + 1)` for `k = 1..=count`, or planes `spacing` apart centred in the extent (as many
-/// as fit strictly inside it; at least one, in the middle).
+/// `[min, max]` of those projections: `count` planes at
+/// `min + k (max - min) / (count + 1)` for `k = 1..=count`, or planes `spacing` apart
+/// centred in the extent (as many as fit strictly inside it; at least one, in the
+/// middle).
 ///
 /// # Errors
 /// [`SkeletonError::InvalidOption`] when `spacing` and `count` are both or neither set,
@@ -310,7 +311,12 @@ mod tests {
     #[test]
     fn slicing_planes_strictly_inside_extent() {
         let tr = trace(vec![DVec3::new(0.0, 0.0, 5.0), DVec3::new(3.0, 100.0, 5.0)]);
-        let planes = slicing_planes(DVec3::Y, &[tr.clone()], &SliceOptions::default()).unwrap();
+        let planes = slicing_planes(
+            DVec3::Y,
+            std::slice::from_ref(&tr),
+            &SliceOptions::default(),
+        )
+        .unwrap();
         assert_eq!(planes.len(), 20);
         for (k, p) in planes.iter().enumerate() {
             let want = 100.0 * (k + 1) as f64 / 21.0;
@@ -319,12 +325,12 @@ mod tests {
         }
         // Spacing 30 m over 100 m: 4 planes (0..90 fits, 120 does not), centred.
         let opts = SliceOptions::default().with_spacing(30.0);
-        let planes = slicing_planes(DVec3::Y, &[tr.clone()], &opts).unwrap();
+        let planes = slicing_planes(DVec3::Y, std::slice::from_ref(&tr), &opts).unwrap();
         let pos: Vec<f64> = planes.iter().map(|p| p.position).collect();
         assert_eq!(pos, vec![5.0, 35.0, 65.0, 95.0]);
         // Exactly 100/50: 50 apart would put planes on both ends; only 2 inside.
         let opts = SliceOptions::default().with_spacing(50.0);
-        let pos: Vec<f64> = slicing_planes(DVec3::Y, &[tr.clone()], &opts)
+        let pos: Vec<f64> = slicing_planes(DVec3::Y, std::slice::from_ref(&tr), &opts)
             .unwrap()
             .iter()
             .map(|p| p.position)
@@ -345,7 +351,7 @@ mod tests {
             (SliceOptions::default().with_spacing(-2.0), "-2"),
             (SliceOptions::default().with_spacing(1e-9), "100000"),
         ] {
-            let e = slicing_planes(DVec3::Y, &[tr.clone()], &opts).unwrap_err();
+            let e = slicing_planes(DVec3::Y, std::slice::from_ref(&tr), &opts).unwrap_err();
             assert!(e.to_string().contains(word), "{opts:?}: {e}");
         }
         // All vertices at one position along the axis: no extent.
