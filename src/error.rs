@@ -27,6 +27,9 @@ pub enum Error {
     /// A pipeline file was invalid, or a stage of the pipeline failed.
     #[error(transparent)]
     Pipeline(#[from] crate::pipeline::PipelineError),
+    /// A triangle mesh was invalid, or smoothing it failed.
+    #[error(transparent)]
+    Surface(#[from] crate::surface::SurfaceError),
     /// Writing another 3D format failed.
     #[error(transparent)]
     Export(#[from] crate::export::ExportError),

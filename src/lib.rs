@@ -71,6 +71,7 @@ pub mod gocad;
 pub mod orient;
 pub mod pipeline;
 pub mod ribbon;
+pub mod surface;
 
 pub use crate::error::{Error, Result};
 
