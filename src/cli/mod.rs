@@ -7,6 +7,7 @@ use clap::{Parser, Subcommand};
 
 mod convert;
 mod curve;
+mod dsi;
 mod gis_info;
 mod gocad_info;
 mod info;
@@ -41,6 +42,8 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// Compare two GOCAD files semantically; exit 1 when they differ.
     Diff(convert::DiffArgs),
+    /// Smooth every TSurf of a GOCAD file by Discrete Smooth Interpolation.
+    Dsi(dsi::DsiArgs),
 }
 
 /// Parse the command line, run it, and map the outcome to an exit code.
@@ -54,6 +57,7 @@ pub fn main() -> ExitCode {
         Command::Curve(a) => curve::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Diff(a) => convert::run_diff(a, cli.quiet),
+        Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

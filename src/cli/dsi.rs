@@ -1,0 +1,177 @@
+//! `georibbon dsi`: smooth every TSurf of a GOCAD file by Discrete Smooth Interpolation
+//! ([`georibbon::surface::dsi`]), optionally pulled toward constraint points from a
+//! GOCAD VSet/PLine or a CSV file with x,y,z columns. Vertices, triangles, properties,
+//! header and CRS are kept; only the positions change.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+use georibbon::gocad::{self, Object};
+use georibbon::surface::{
+    dsi, Constraint, DsiOptions, Fixed, Solver, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT,
+};
+use glam::DVec3;
+
+/// Arguments of `georibbon dsi`.
+#[derive(Debug, clap::Args)]
+pub struct DsiArgs {
+    /// Input GOCAD file holding one or more TSurfs (other objects are copied unchanged).
+    #[arg(value_name = "IN.ts")]
+    pub input: PathBuf,
+    /// Output GOCAD file.
+    #[arg(long, short = 'o', value_name = "OUT.ts")]
+    pub output: PathBuf,
+    /// Weight of each vertex's pull toward its input position (>= 0; smaller smooths
+    /// harder).
+    #[arg(long, value_name = "W", default_value_t = DEFAULT_DATA_WEIGHT, allow_hyphen_values = true)]
+    pub data_weight: f64,
+    /// Which vertices keep their positions.
+    #[arg(long, value_enum, default_value = "border")]
+    pub fixed: Fixed,
+    /// Constraint points: the vertices of a GOCAD VSet/PLine (.vs .pl) or a CSV file
+    /// with x,y,z columns; each pulls the nearest point of every surface toward it.
+    #[arg(long, value_name = "POINTS.(vs|pl|csv)")]
+    pub constraints: Option<PathBuf>,
+    /// Weight of each constraint point (>= 0).
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    pub constraint_weight: f64,
+    /// The linear solver.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub solver: Solver,
+}
+
+/// Run `georibbon dsi`: read, smooth every TSurf, then write (atomically) only if all
+/// succeeded.
+pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
+    let input = args.input.display();
+    for (what, w) in [
+        ("--data-weight", args.data_weight),
+        ("--constraint-weight", args.constraint_weight),
+    ] {
+        if !(w.is_finite() && w >= 0.0) {
+            bail!("{what} {w}: expected a finite number >= 0");
+        }
+    }
+    if same_file(&args.input, &args.output) {
+        bail!(
+            "{}: refusing to write over the input {input}",
+            args.output.display()
+        );
+    }
+    let mut objects = gocad::read_path(&args.input).with_context(|| format!("reading {input}"))?;
+    if !objects.iter().any(|o| matches!(o, Object::TSurf(_))) {
+        let found: Vec<String> = objects
+            .iter()
+            .map(|o| format!("{} '{}'", o.kind(), o.name()))
+            .collect();
+        bail!(
+            "{input}: no TSurf to smooth (found: {})",
+            if found.is_empty() {
+                "nothing".to_string()
+            } else {
+                found.join(", ")
+            }
+        );
+    }
+    let constraints = match &args.constraints {
+        Some(p) => read_constraints(p)?
+            .into_iter()
+            .map(|q| Constraint::new(q, args.constraint_weight))
+            .collect(),
+        None => Vec::new(),
+    };
+    let opts = DsiOptions::default()
+        .with_data_weight(args.data_weight)
+        .with_fixed(args.fixed)
+        .with_constraints(constraints)
+        .with_solver(args.solver);
+    let mut lines = Vec::new();
+    for o in &mut objects {
+        let Object::TSurf(ts) = o else { continue };
+        let name = ts.header.name.clone();
+        let triangles: Vec<[usize; 3]> = ts
+            .parts
+            .iter()
+            .flat_map(|p| p.triangles.iter().copied())
+            .collect();
+        let smooth = || -> Result<_, SurfaceError> {
+            let mesh = TriMesh::new(ts.points.clone(), triangles)?;
+            dsi(&mesh, &opts)
+        };
+        let (out, rep) = smooth().with_context(|| format!("{input}: TSurf '{name}'"))?;
+        ts.points = out.points;
+        lines.push(format!(
+            "TSurf '{name}': {} vertices ({} fixed), {}, {} iterations, relative residual {:.1e}",
+            rep.vertices,
+            rep.fixed,
+            match rep.solver {
+                Solver::Cholesky => "cholesky",
+                Solver::ConjugateGradient => "conjugate gradients",
+                _ => "auto",
+            },
+            rep.iterations,
+            rep.residual
+        ));
+    }
+    gocad::write_path(&args.output, &objects)
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    if !quiet {
+        for l in &lines {
+            eprintln!("{l}");
+        }
+        eprintln!(
+            "wrote {} object(s) to {}",
+            objects.len(),
+            args.output.display()
+        );
+    }
+    Ok(())
+}
+
+/// The constraint points: a CSV's x,y,z rows, or the vertices of the VSets and PLines
+/// of a GOCAD file.
+fn read_constraints(path: &Path) -> anyhow::Result<Vec<DVec3>> {
+    let shown = path.display();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let points = if ext == "csv" {
+        super::curve::read_nodes(path, None)
+            .with_context(|| format!("reading constraints from {shown}"))?
+            .points
+    } else {
+        let objects =
+            gocad::read_path(path).with_context(|| format!("reading constraints from {shown}"))?;
+        let mut points = Vec::new();
+        for o in &objects {
+            match o {
+                Object::VSet(_) | Object::PLine(_) => points.extend_from_slice(o.points()),
+                other => bail!(
+                    "{shown}: {} '{}' cannot give constraint points (use a VSet, a PLine or a CSV file)",
+                    other.kind(),
+                    other.name()
+                ),
+            }
+        }
+        points
+    };
+    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        bail!("{shown}: constraint point {} is not finite ({p})", i + 1);
+    }
+    Ok(points)
+}
+
+/// Whether `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
