@@ -86,6 +86,38 @@ impl TriMesh {
         Ok(TriMesh { points, triangles })
     }
 
+    /// A regular grid of `nx` x `ny` vertices (row by row, x fastest), `spacing` metres
+    /// apart from `origin`, z = `origin.z + height(x, y)` with `x`, `y` measured from the
+    /// origin; two triangles per cell, counter-clockwise seen from above, split along the
+    /// diagonal from the cell's lower left to its upper right corner.
+    ///
+    /// # Errors
+    /// [`SurfaceError::NonFiniteVertex`] if a coordinate is not finite.
+    pub fn grid(
+        nx: usize,
+        ny: usize,
+        origin: DVec3,
+        spacing: f64,
+        mut height: impl FnMut(f64, f64) -> f64,
+    ) -> Result<Self, SurfaceError> {
+        let mut points = Vec::with_capacity(nx * ny);
+        for j in 0..ny {
+            for i in 0..nx {
+                let (x, y) = (i as f64 * spacing, j as f64 * spacing);
+                points.push(origin + DVec3::new(x, y, height(x, y)));
+            }
+        }
+        let mut triangles = Vec::with_capacity(2 * nx.saturating_sub(1) * ny.saturating_sub(1));
+        for j in 0..ny.saturating_sub(1) {
+            for i in 0..nx.saturating_sub(1) {
+                let v = j * nx + i;
+                triangles.push([v, v + 1, v + nx + 1]);
+                triangles.push([v, v + nx + 1, v + nx]);
+            }
+        }
+        TriMesh::new(points, triangles)
+    }
+
     /// Number of vertices.
     pub fn vertex_count(&self) -> usize {
         self.points.len()
@@ -191,23 +223,23 @@ impl TriMesh {
 mod tests {
     use super::*;
 
-    /// A `nx` x `ny` vertex grid with spacing `h`, two triangles per cell.
+    /// A flat `nx` x `ny` vertex grid with spacing `h`.
     fn grid(nx: usize, ny: usize, h: f64) -> TriMesh {
-        let mut points = Vec::new();
-        for j in 0..ny {
-            for i in 0..nx {
-                points.push(DVec3::new(i as f64 * h, j as f64 * h, 0.0));
-            }
+        TriMesh::grid(nx, ny, DVec3::ZERO, h, |_, _| 0.0).unwrap()
+    }
+
+    #[test]
+    fn trimesh_grid_layout_and_winding() {
+        let m = TriMesh::grid(3, 2, DVec3::new(10.0, 20.0, 5.0), 2.0, |x, y| x + y).unwrap();
+        assert_eq!(m.points.len(), 6);
+        assert_eq!(m.points[4], DVec3::new(12.0, 22.0, 9.0));
+        assert_eq!(m.triangles, vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]]);
+        for t in &m.triangles {
+            let [a, b, c] = t.map(|v| m.points[v]);
+            assert!((b - a).cross(c - a).z > 0.0, "triangle {t:?} faces down");
         }
-        let mut triangles = Vec::new();
-        for j in 0..ny - 1 {
-            for i in 0..nx - 1 {
-                let v = j * nx + i;
-                triangles.push([v, v + 1, v + nx + 1]);
-                triangles.push([v, v + nx + 1, v + nx]);
-            }
-        }
-        TriMesh::new(points, triangles).unwrap()
+        let e = TriMesh::grid(2, 2, DVec3::ZERO, 1.0, |_, _| f64::NAN).unwrap_err();
+        assert!(matches!(e, SurfaceError::NonFiniteVertex { vertex: 0, .. }), "{e}");
     }
 
     #[test]
