@@ -19,6 +19,8 @@
 //! - [`ribbon`]: structural ribbons with consistent polarity (widths along dip or in
 //!   depth), fold trimming, neighbour polarity checks, solid slabs.
 //! - [`curve`]: Bézier, rational Bézier, C1/C2/rational C2/G2 interpolating splines, NURBS.
+//! - [`surface`]: triangle meshes and their smoothing by Discrete Smooth Interpolation
+//!   (Mallet), with point constraints and fixed vertices.
 //! - [`gocad`]: GOCAD ASCII model, reader, writer and semantic diff; [`export`]: other formats.
 //! - [`pipeline`]: the whole flow from one TOML file; [`demo`]: the analytic demo model.
 //!
