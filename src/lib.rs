@@ -21,6 +21,8 @@
 //! - [`skeleton`]: the draped traces of one horizon sliced along the structure's axis,
 //!   rib curves through a depth line, lofted into a surface facing the ribbons' way-up.
 //! - [`curve`]: Bézier, rational Bézier, C1/C2/rational C2/G2 interpolating splines, NURBS.
+//! - [`surface`]: triangle meshes and their smoothing by Discrete Smooth Interpolation
+//!   (Mallet), with point constraints and fixed vertices.
 //! - [`gocad`]: GOCAD ASCII model, reader, writer and semantic diff; [`export`]: other formats.
 //! - [`pipeline`]: the whole flow from one TOML file; [`demo`]: the analytic demo model.
 //!
@@ -74,6 +76,7 @@ pub mod orient;
 pub mod pipeline;
 pub mod ribbon;
 pub mod skeleton;
+pub mod surface;
 
 pub use crate::error::{Error, Result};
 
