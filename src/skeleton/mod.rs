@@ -416,6 +416,30 @@ fn check_traces(traces: &[SkeletonTrace]) -> Result<(), SkeletonError> {
 /// guessed; so are parts of the surface that disagree with the data (ribs crossing,
 /// ribs or triangles whose way-up disagrees with the ribbons).
 ///
+/// ```
+/// use georibbon::skeleton::{build_skeleton, Axis, AxisChoice, SkeletonOptions, SkeletonTrace};
+/// use georibbon::orient::Orientation;
+/// use glam::DVec3;
+/// // Two limbs of a syncline trending north, cropping out 400 m apart at z = 500 m and
+/// // dipping 45 degrees towards each other.
+/// let limb = |x: f64, dip_direction: f64| {
+///     let o = Orientation::from_dip_direction_deg(45.0, dip_direction).unwrap();
+///     SkeletonTrace {
+///         points: (0..11).map(|i| DVec3::new(x, 100.0 * i as f64, 500.0)).collect(),
+///         normals: vec![o.normal(); 11],
+///         directions: vec![o.dip_vector(); 11],
+///     }
+/// };
+/// let traces = [limb(-200.0, 90.0), limb(200.0, 270.0)];
+/// let opts = SkeletonOptions::default().with_axis(AxisChoice::Given(Axis::parse("000/0")?));
+/// let sk = build_skeleton(&traces, &opts)?;
+/// assert_eq!(sk.ribs.len(), 20);
+/// assert!(sk.issues.is_empty());
+/// // The dips meet 200 m down; the estimated depth point is half-way, at z = 400 m.
+/// assert!(sk.depth_points.iter().all(|p| (p.z - 400.0).abs() < 1e-9));
+/// # Ok::<_, georibbon::Error>(())
+/// ```
+///
 /// # Errors
 /// [`SkeletonError::InvalidTrace`] (no traces; fewer than 2 vertices; lengths not
 /// matching; non-finite vertex; non-unit normal or direction),
@@ -801,6 +825,27 @@ mod tests {
         // One trace: one cut per plane.
         let e = build_skeleton(&[left], &opts).unwrap_err();
         assert!(e.to_string().contains("cuts the traces 1 times"), "{e}");
+    }
+
+    #[test]
+    fn build_skeleton_reports_rib_way_up_against_an_overturned_limb() {
+        // The right limb's normals reversed (marked overturned where it is not): each
+        // rib's surface agrees with the left limb's ribbon and not with the right's.
+        let mut traces = limbs(200.0, 45.0);
+        traces[1].normals.iter_mut().for_each(|n| *n = -*n);
+        let opts = SkeletonOptions::default()
+            .with_axis(given_north())
+            .with_slices(SliceOptions::default().with_count(3));
+        let sk = build_skeleton(&traces, &opts).unwrap();
+        let way_up: Vec<f64> = sk
+            .issues
+            .iter()
+            .filter_map(|i| match i {
+                SkeletonIssue::RibWayUp { position } => Some(*position),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(way_up, vec![250.0, 500.0, 750.0], "{:?}", sk.issues);
     }
 
     #[test]

@@ -410,6 +410,42 @@ mod tests {
         assert!(cut(&plane_y(11.0), &[trace(pts)]).is_empty());
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(300))]
+
+        /// Random walks on an integer grid (so vertices often lie exactly on the plane,
+        /// and some repeat): every cut is on the plane and on its segment, and the
+        /// count is the oracle's — on the walk with repeated consecutive vertices
+        /// merged, one per vertex on the plane plus one per segment whose ends are
+        /// strictly on opposite sides.
+        #[test]
+        fn cut_is_on_plane_once_per_crossing(
+            steps in proptest::collection::vec((-2i32..=2, -2i32..=2), 1..40),
+            y in -3i32..=3,
+        ) {
+            let mut p = DVec3::ZERO;
+            let mut pts = vec![p];
+            for (dx, dy) in &steps {
+                p += DVec3::new(*dx as f64, *dy as f64, 0.5);
+                pts.push(p);
+            }
+            let plane = plane_y(y as f64);
+            let cuts = cut(&plane, &[trace(pts.clone())]);
+            for c in &cuts {
+                proptest::prop_assert!(plane.signed_distance(c.point).abs() < 1e-12, "{c:?}");
+                let (a, b) = (pts[c.segment], pts[c.segment + 1]);
+                proptest::prop_assert!((a.lerp(b, c.t) - c.point).length() < 1e-12);
+                proptest::prop_assert!((0.0..=1.0).contains(&c.t));
+            }
+            let mut merged = pts.clone();
+            merged.dedup();
+            let f: Vec<f64> = merged.iter().map(|q| q.y - y as f64).collect();
+            let want = f.iter().filter(|v| **v == 0.0).count()
+                + f.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
+            proptest::prop_assert_eq!(cuts.len(), want, "walk {:?}, plane y = {}", pts, y);
+        }
+    }
+
     #[test]
     fn cut_interpolates_normal_and_direction() {
         let a = DVec3::new(0.0, 0.0, 1.0);
