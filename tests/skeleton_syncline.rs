@@ -389,11 +389,24 @@ fn skeleton_syncline_true_depth_line_noise_free_shape_error() {
     for p in &sk.depth_points {
         assert!(m.distance(*p) < 1e-6, "depth point {p:?}");
     }
-    check(
-        "noise-free, true depth",
-        &measure(&m, &sk),
-        [6.2, 11.8, 17.0],
-        0.85,
+    let spline = measure(&m, &sk);
+    check("noise-free, true depth", &spline, [6.2, 11.8, 17.0], 0.85);
+
+    // The original rib with the true trough point as its middle control point does not
+    // reach it: its middle lies at (A + 2D + B) / 4, half-way between the trough and the
+    // ends' midpoint, so it is too shallow by about half the trough's depth below the
+    // ends (113-288 m here): why the spline is the default.
+    let bezier = build_skeleton(&tr, &opts.clone().with_rib(RibKind::Bezier)).unwrap();
+    let b = measure(&m, &bezier);
+    eprintln!(
+        "noise-free, true depth, Bézier ribs: median {:.2} m, p90 {:.2} m, max {:.2} m",
+        b.median, b.p90, b.max
+    );
+    assert!(
+        b.median > 10.0 * spline.median && b.max > 100.0,
+        "Bézier {} {}",
+        b.median,
+        b.max
     );
 }
 

@@ -444,7 +444,7 @@ fn check_traces(traces: &[SkeletonTrace]) -> Result<(), SkeletonError> {
 /// [`SkeletonError::InvalidTrace`] (no traces; fewer than 2 vertices; lengths not
 /// matching; non-finite vertex; non-unit normal or direction),
 /// [`SkeletonError::InvalidOption`] (`rib_samples` < 2 or > 100000, a bad Bézier
-/// weight, bad slice options), the axis estimate's errors; and where no surface can be
+/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices), the axis estimate's errors; and where no surface can be
 /// made: [`SkeletonError::NoCuts`] (every plane misses the traces),
 /// [`SkeletonError::DepthLineAbove`] (a given depth line is above the surface points
 /// in every plane that cuts both limbs), [`SkeletonError::TooFewPlanes`] (fewer than
@@ -468,6 +468,22 @@ pub fn build_skeleton(
         });
     }
     check_traces(traces)?;
+    if let Some(line) = &opts.depth_line {
+        if line.len() < 2 {
+            return Err(SkeletonError::InvalidOption {
+                option: "depth_line",
+                value: format!("{} vertices", line.len()),
+                reason: "a depth line needs at least 2 vertices",
+            });
+        }
+        if let Some((i, p)) = line.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return Err(SkeletonError::InvalidOption {
+                option: "depth_line",
+                value: format!("vertex {i} = {p}"),
+                reason: "every vertex must be finite",
+            });
+        }
+    }
     let (axis, axis_estimate) = match opts.axis {
         AxisChoice::Given(a) => (a, None),
         AxisChoice::Auto => {
@@ -868,6 +884,16 @@ mod tests {
         let e = build_skeleton(&traces, &SkeletonOptions::default().with_bezier_weight(0.0))
             .unwrap_err();
         assert!(e.to_string().contains("bezier_weight = 0"), "{e}");
+        let e = build_skeleton(
+            &traces,
+            &SkeletonOptions::default().with_depth_line(vec![DVec3::ZERO, DVec3::NAN]),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("depth_line = vertex 1 = [NaN, NaN, NaN]"),
+            "{e}"
+        );
         // Every normal parallel (two planar limbs dipping the same): no π-axis.
         let mut same = traces;
         same[1] = same[0].clone();
