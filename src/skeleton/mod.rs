@@ -16,9 +16,14 @@
 //!    their neighbours, ribs or triangles whose way-up disagrees with the ribbons.
 //!
 //! The skeleton is made for *synforms*: a horizon below ground between two limbs that
-//! dip towards each other (a syncline, a basin's flank pair). In each plane the *left*
-//! limb is the one whose down-dip direction points to the right looking down the
-//! plunge (see the depth module's docs in the source for the exact rule).
+//! dip towards each other (a syncline, a basin's flank pair). In each plane the cuts
+//! are sorted across the axis (the horizontal direction perpendicular to it, to the
+//! right looking down the plunge); a cut belongs to the *left* limb when its down-dip
+//! direction points to the right, to the *right* limb when it points to the left. The
+//! rib runs from the outermost left-limb cut to the outermost right-limb cut
+//! ([`RibEnds`]). A plane with fewer than two cuts, with cuts of one limb only, or whose
+//! limbs dip away from each other (an antiform: no trough between them) carries no rib
+//! and is reported.
 //!
 //! # The depth line
 //! A given depth line (the trough line from a cross-section or drill holes, say) is
