@@ -729,6 +729,36 @@ mod tests {
     }
 
     #[test]
+    fn build_skeleton_one_u_shaped_trace_gives_both_limbs() {
+        // The two limbs joined around the fold's nose into one trace: down the left limb
+        // from y = 1000 to 0, across, and up the right limb. Every plane cuts the one
+        // trace twice; the limbs are told apart by their dips.
+        let two = limbs(200.0, 45.0);
+        let mut u = two[0].clone();
+        u.points.reverse();
+        u.normals.reverse();
+        u.directions.reverse();
+        u.points.extend(&two[1].points);
+        u.normals.extend(&two[1].normals);
+        u.directions.extend(&two[1].directions);
+        let opts = SkeletonOptions::default()
+            .with_axis(given_north())
+            .with_slices(SliceOptions::default().with_count(4));
+        let sk = build_skeleton(&[u.clone()], &opts).unwrap();
+        assert!(sk.issues.is_empty(), "{:?}", sk.issues);
+        assert_eq!(sk.ribs.len(), 4);
+        for r in &sk.ribs {
+            assert_eq!(r.ends.first.trace, 0);
+            assert_eq!((r.ends.first.point.x, r.ends.last.point.x), (-200.0, 200.0));
+        }
+        // The same surface as from the two traces.
+        let sk2 = build_skeleton(&two, &opts).unwrap();
+        for (a, b) in sk.skin.points.iter().zip(&sk2.skin.points) {
+            assert!((*a - *b).length() < 1e-9, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
     fn build_skeleton_reports_plane_missing_every_trace() {
         // Two traces with a gap along the axis: y in [0, 400] and [600, 1000].
         let mut traces = limbs(200.0, 45.0);
