@@ -16,9 +16,14 @@
 //!    their neighbours, ribs or triangles whose way-up disagrees with the ribbons.
 //!
 //! The skeleton is made for *synforms*: a horizon below ground between two limbs that
-//! dip towards each other (a syncline, a basin's flank pair). In each plane the *left*
-//! limb is the one whose down-dip direction points to the right looking down the
-//! plunge (see the depth module's docs in the source for the exact rule).
+//! dip towards each other (a syncline, a basin's flank pair). In each plane the cuts
+//! are sorted across the axis (the horizontal direction perpendicular to it, to the
+//! right looking down the plunge); a cut belongs to the *left* limb when its down-dip
+//! direction points to the right, to the *right* limb when it points to the left. The
+//! rib runs from the outermost left-limb cut to the outermost right-limb cut
+//! ([`RibEnds`]). A plane with fewer than two cuts, with cuts of one limb only, or whose
+//! limbs dip away from each other (an antiform: no trough between them) carries no rib
+//! and is reported.
 //!
 //! # The depth line
 //! A given depth line (the trough line from a cross-section or drill holes, say) is
@@ -416,11 +421,35 @@ fn check_traces(traces: &[SkeletonTrace]) -> Result<(), SkeletonError> {
 /// guessed; so are parts of the surface that disagree with the data (ribs crossing,
 /// ribs or triangles whose way-up disagrees with the ribbons).
 ///
+/// ```
+/// use georibbon::skeleton::{build_skeleton, Axis, AxisChoice, SkeletonOptions, SkeletonTrace};
+/// use georibbon::orient::Orientation;
+/// use glam::DVec3;
+/// // Two limbs of a syncline trending north, cropping out 400 m apart at z = 500 m and
+/// // dipping 45 degrees towards each other.
+/// let limb = |x: f64, dip_direction: f64| {
+///     let o = Orientation::from_dip_direction_deg(45.0, dip_direction).unwrap();
+///     SkeletonTrace {
+///         points: (0..11).map(|i| DVec3::new(x, 100.0 * i as f64, 500.0)).collect(),
+///         normals: vec![o.normal(); 11],
+///         directions: vec![o.dip_vector(); 11],
+///     }
+/// };
+/// let traces = [limb(-200.0, 90.0), limb(200.0, 270.0)];
+/// let opts = SkeletonOptions::default().with_axis(AxisChoice::Given(Axis::parse("000/0")?));
+/// let sk = build_skeleton(&traces, &opts)?;
+/// assert_eq!(sk.ribs.len(), 20);
+/// assert!(sk.issues.is_empty());
+/// // The dips meet 200 m down; the estimated depth point is half-way, at z = 400 m.
+/// assert!(sk.depth_points.iter().all(|p| (p.z - 400.0).abs() < 1e-9));
+/// # Ok::<_, georibbon::Error>(())
+/// ```
+///
 /// # Errors
 /// [`SkeletonError::InvalidTrace`] (no traces; fewer than 2 vertices; lengths not
 /// matching; non-finite vertex; non-unit normal or direction),
 /// [`SkeletonError::InvalidOption`] (`rib_samples` < 2 or > 100000, a bad Bézier
-/// weight, bad slice options), the axis estimate's errors; and where no surface can be
+/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices), the axis estimate's errors; and where no surface can be
 /// made: [`SkeletonError::NoCuts`] (every plane misses the traces),
 /// [`SkeletonError::DepthLineAbove`] (a given depth line is above the surface points
 /// in every plane that cuts both limbs), [`SkeletonError::TooFewPlanes`] (fewer than
@@ -444,6 +473,22 @@ pub fn build_skeleton(
         });
     }
     check_traces(traces)?;
+    if let Some(line) = &opts.depth_line {
+        if line.len() < 2 {
+            return Err(SkeletonError::InvalidOption {
+                option: "depth_line",
+                value: format!("{} vertices", line.len()),
+                reason: "a depth line needs at least 2 vertices",
+            });
+        }
+        if let Some((i, p)) = line.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+            return Err(SkeletonError::InvalidOption {
+                option: "depth_line",
+                value: format!("vertex {i} = {p}"),
+                reason: "every vertex must be finite",
+            });
+        }
+    }
     let (axis, axis_estimate) = match opts.axis {
         AxisChoice::Given(a) => (a, None),
         AxisChoice::Auto => {
@@ -684,6 +729,36 @@ mod tests {
     }
 
     #[test]
+    fn build_skeleton_one_u_shaped_trace_gives_both_limbs() {
+        // The two limbs joined around the fold's nose into one trace: down the left limb
+        // from y = 1000 to 0, across, and up the right limb. Every plane cuts the one
+        // trace twice; the limbs are told apart by their dips.
+        let two = limbs(200.0, 45.0);
+        let mut u = two[0].clone();
+        u.points.reverse();
+        u.normals.reverse();
+        u.directions.reverse();
+        u.points.extend(&two[1].points);
+        u.normals.extend(&two[1].normals);
+        u.directions.extend(&two[1].directions);
+        let opts = SkeletonOptions::default()
+            .with_axis(given_north())
+            .with_slices(SliceOptions::default().with_count(4));
+        let sk = build_skeleton(&[u.clone()], &opts).unwrap();
+        assert!(sk.issues.is_empty(), "{:?}", sk.issues);
+        assert_eq!(sk.ribs.len(), 4);
+        for r in &sk.ribs {
+            assert_eq!(r.ends.first.trace, 0);
+            assert_eq!((r.ends.first.point.x, r.ends.last.point.x), (-200.0, 200.0));
+        }
+        // The same surface as from the two traces.
+        let sk2 = build_skeleton(&two, &opts).unwrap();
+        for (a, b) in sk.skin.points.iter().zip(&sk2.skin.points) {
+            assert!((*a - *b).length() < 1e-9, "{a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
     fn build_skeleton_reports_plane_missing_every_trace() {
         // Two traces with a gap along the axis: y in [0, 400] and [600, 1000].
         let mut traces = limbs(200.0, 45.0);
@@ -804,6 +879,27 @@ mod tests {
     }
 
     #[test]
+    fn build_skeleton_reports_rib_way_up_against_an_overturned_limb() {
+        // The right limb's normals reversed (marked overturned where it is not): each
+        // rib's surface agrees with the left limb's ribbon and not with the right's.
+        let mut traces = limbs(200.0, 45.0);
+        traces[1].normals.iter_mut().for_each(|n| *n = -*n);
+        let opts = SkeletonOptions::default()
+            .with_axis(given_north())
+            .with_slices(SliceOptions::default().with_count(3));
+        let sk = build_skeleton(&traces, &opts).unwrap();
+        let way_up: Vec<f64> = sk
+            .issues
+            .iter()
+            .filter_map(|i| match i {
+                SkeletonIssue::RibWayUp { position } => Some(*position),
+                _ => None,
+            })
+            .collect();
+        assert_eq!(way_up, vec![250.0, 500.0, 750.0], "{:?}", sk.issues);
+    }
+
+    #[test]
     fn build_skeleton_refuses_bad_input() {
         let traces = limbs(200.0, 45.0);
         let mut bad = traces.clone();
@@ -823,6 +919,16 @@ mod tests {
         let e = build_skeleton(&traces, &SkeletonOptions::default().with_bezier_weight(0.0))
             .unwrap_err();
         assert!(e.to_string().contains("bezier_weight = 0"), "{e}");
+        let e = build_skeleton(
+            &traces,
+            &SkeletonOptions::default().with_depth_line(vec![DVec3::ZERO, DVec3::NAN]),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("depth_line = vertex 1 = [NaN, NaN, NaN]"),
+            "{e}"
+        );
         // Every normal parallel (two planar limbs dipping the same): no π-axis.
         let mut same = traces;
         same[1] = same[0].clone();
