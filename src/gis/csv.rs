@@ -4,6 +4,8 @@ use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
+use glam::DVec3;
+
 use super::attr::{find_attr, AttrValue};
 use super::error::{write_bytes_atomic, GisError, IoContext, SourceRef};
 use super::shp::reserved_names;
@@ -91,6 +93,85 @@ pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Stati
             SourceRef::line(path, line),
             index,
         )?);
+    }
+    Ok(out)
+}
+
+/// Read 3D points (a depth line, constraint points) from a CSV file with a header row:
+/// x, y and z columns found case-insensitively among the usual names (`x`, `easting`,
+/// ...; see [`StationOptions::X_NAMES`]), the delimiter and comments as for
+/// [`read_stations_csv`]. A missing column, or a cell that is not a finite number, is an
+/// error naming the file, line, column and value.
+pub fn read_points_csv(path: &Path) -> Result<Vec<DVec3>, GisError> {
+    let mut text = String::new();
+    File::open(path)
+        .at(path)?
+        .read_to_string(&mut text)
+        .at(path)?;
+    let first = BufReader::new(text.as_bytes())
+        .lines()
+        .map_while(Result::ok)
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .unwrap_or_default();
+    let csv_err = |line: Option<u64>| {
+        move |source: ::csv::Error| GisError::Csv {
+            path: path.to_path_buf(),
+            line,
+            source,
+        }
+    };
+    let mut rdr = ::csv::ReaderBuilder::new()
+        .delimiter(sniff_delimiter(&first))
+        .has_headers(true)
+        .trim(::csv::Trim::All)
+        .comment(Some(b'#'))
+        .flexible(false)
+        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
+    let names: Vec<String> = rdr
+        .headers()
+        .map_err(csv_err(Some(1)))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    let column = |tried: &'static [&'static str], role: &'static str| {
+        names
+            .iter()
+            .position(|n| tried.iter().any(|t| n.eq_ignore_ascii_case(t)))
+            .ok_or_else(|| GisError::NoField {
+                path: path.to_path_buf(),
+                role,
+                tried: tried.to_vec(),
+                available: names.clone(),
+            })
+    };
+    let cols = [
+        column(StationOptions::X_NAMES, "x")?,
+        column(StationOptions::Y_NAMES, "y")?,
+        column(StationOptions::Z_NAMES, "z")?,
+    ];
+    let mut out = Vec::new();
+    for (index, rec) in rdr.records().enumerate() {
+        let rec = rec.map_err(|e| {
+            let line = e.position().map(|p| p.line());
+            csv_err(line)(e)
+        })?;
+        let line = rec.position().map(|p| p.line()).unwrap_or(index as u64 + 2);
+        let at = SourceRef::line(path, line);
+        let ctx = super::station::RecordCtx {
+            at: &at,
+            station: None,
+        };
+        let mut v = [0.0; 3];
+        for (k, &c) in cols.iter().enumerate() {
+            let cell = rec.get(c).unwrap_or("");
+            let value = if cell.is_empty() {
+                AttrValue::Null
+            } else {
+                AttrValue::Text(cell.to_string())
+            };
+            v[k] = ctx.number(&names[c], &value)?;
+        }
+        out.push(DVec3::from_array(v));
     }
     Ok(out)
 }

@@ -21,7 +21,7 @@ mod tie;
 
 pub use attr::AttrValue;
 pub use crs::Crs;
-pub use csv::{read_stations_csv, write_stations_csv};
+pub use csv::{read_points_csv, read_stations_csv, write_stations_csv};
 pub use dem::{Dem, GeoTransform, SampleError};
 pub use drape::{
     drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,

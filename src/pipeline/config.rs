@@ -8,6 +8,8 @@ use super::PipelineError;
 use crate::gis::StationOptions;
 use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
 use crate::ribbon::{Sweep, WidthMode};
+use crate::skeleton::{Axis, RibKind};
+use crate::surface::Fixed;
 
 /// A pipeline file (`formats/pipeline.md`). Unknown keys are errors.
 #[derive(Debug, Clone, Deserialize, PartialEq)]
@@ -39,6 +41,13 @@ pub struct Config {
     /// Comparing neighbouring ribbons of one surface.
     #[serde(default)]
     pub neighbours: NeighboursConfig,
+    /// The skeleton of one horizon and its skinned surface (built when present).
+    #[serde(default)]
+    pub skeleton: Option<SkeletonConfig>,
+    /// Discrete Smooth Interpolation of the skeleton surface (and of the ribbons with
+    /// `[ribbon] smooth`).
+    #[serde(default)]
+    pub dsi: DsiConfig,
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
@@ -229,6 +238,61 @@ pub struct RibbonConfig {
     /// Also write each ribbon as a closed slab of this thickness on its way-up side,
     /// metres.
     pub thickness: Option<f64>,
+    /// Smooth each ribbon with DSI (border fixed) before it is written.
+    #[serde(default)]
+    pub smooth: bool,
+}
+
+/// `[skeleton]`: slicing planes along the axis, a depth line, ribs, the skin.
+#[derive(Debug, Clone, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct SkeletonConfig {
+    /// The `[traces] horizon_field` value of the traces that form the surface; absent:
+    /// every trace with a ribbon.
+    pub horizon: Option<String>,
+    /// The structure's axis: `"auto"` (the π-axis of the ribbons' normals, the default)
+    /// or `"TREND/PLUNGE"` in degrees.
+    pub axis: Option<String>,
+    /// Slicing planes every this many metres along the axis.
+    pub slice_spacing: Option<f64>,
+    /// Or this many slicing planes (default 20).
+    pub slices: Option<usize>,
+    /// A depth line (CSV with x, y, z columns, or a GOCAD PLine/VSet); absent: estimated
+    /// from the limbs' dips.
+    pub depth_line: Option<PathBuf>,
+    /// The rib curve: `spline` (default) or `bezier`.
+    #[serde(default)]
+    pub rib: RibKind,
+    /// Weight of a Bézier rib's middle control point (default 1).
+    pub bezier_weight: Option<f64>,
+    /// Points per rib (default 41).
+    pub rib_samples: Option<usize>,
+}
+
+/// `[dsi]`: smoothing of the skeleton surface.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct DsiConfig {
+    /// Smooth the skeleton surface (default true).
+    #[serde(default = "default_true")]
+    pub enabled: bool,
+    /// Weight of each vertex's own position against the roughness (default 0.1).
+    pub data_weight: Option<f64>,
+    /// Vertices held fixed: `border` (default) or `none`.
+    #[serde(default)]
+    pub fixed: Fixed,
+}
+
+impl Default for DsiConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            data_weight: None,
+            fixed: Fixed::default(),
+        }
+    }
 }
 
 /// `[neighbours]`: ribbons of one surface (same `[traces] horizon_field` value).
@@ -282,6 +346,18 @@ pub struct OutputConfig {
     /// TSurf of the solid ribbons (written when `[ribbon] thickness` is set).
     #[serde(default = "default_solids")]
     pub solids: String,
+    /// TSurf of the skeleton's surface (written with `[skeleton]`).
+    #[serde(default = "default_surface")]
+    pub surface: String,
+    /// PLine of the ribs, one ILINE each.
+    #[serde(default = "default_ribs")]
+    pub ribs: String,
+    /// VSet of the ribs' control nodes.
+    #[serde(default = "default_rib_nodes")]
+    pub rib_nodes: String,
+    /// PLine of the depth line (its points in the slicing planes).
+    #[serde(default = "default_depth_line")]
+    pub depth_line: String,
 }
 
 fn default_out_dir() -> PathBuf {
@@ -299,6 +375,18 @@ fn default_ts() -> String {
 fn default_solids() -> String {
     "solids.ts".into()
 }
+fn default_surface() -> String {
+    "surface.ts".into()
+}
+fn default_ribs() -> String {
+    "ribs.pl".into()
+}
+fn default_rib_nodes() -> String {
+    "rib_nodes.vs".into()
+}
+fn default_depth_line() -> String {
+    "depth_line.pl".into()
+}
 
 impl Default for OutputConfig {
     fn default() -> Self {
@@ -308,6 +396,10 @@ impl Default for OutputConfig {
             traces: default_pl(),
             ribbons: default_ts(),
             solids: default_solids(),
+            surface: default_surface(),
+            ribs: default_ribs(),
+            rib_nodes: default_rib_nodes(),
+            depth_line: default_depth_line(),
         }
     }
 }
@@ -338,8 +430,11 @@ impl Config {
                 width_mode: WidthMode::default(),
                 trim_folds: false,
                 thickness: None,
+                smooth: false,
             },
             neighbours: NeighboursConfig::default(),
+            skeleton: None,
+            dsi: DsiConfig::default(),
             output: OutputConfig::default(),
         }
     }
@@ -455,6 +550,50 @@ impl Config {
                 ));
             }
         }
+        if let Some(sk) = &self.skeleton {
+            if sk.horizon.is_some() && self.traces.horizon_field.is_none() {
+                return Err(msg(
+                    "[skeleton] horizon needs [traces] horizon_field (the field it is a value of)"
+                        .into(),
+                ));
+            }
+            if let Some(a) = sk.axis.as_deref().filter(|a| !a.eq_ignore_ascii_case("auto")) {
+                Axis::parse(a).map_err(|e| msg(format!("skeleton.axis: {e}")))?;
+            }
+            match (sk.slice_spacing, sk.slices) {
+                (Some(_), Some(_)) => {
+                    return Err(msg(
+                        "[skeleton] give slice_spacing or slices, not both".into(),
+                    ))
+                }
+                (Some(d), None) if !(d.is_finite() && d > 0.0) => {
+                    return Err(bad("skeleton.slice_spacing", d, "must be a distance > 0 metres"))
+                }
+                (None, Some(n)) if n < 2 => {
+                    return Err(msg(format!(
+                        "skeleton.slices = {n}: at least 2 planes make a surface"
+                    )))
+                }
+                _ => {}
+            }
+            if let Some(w) = sk.bezier_weight {
+                if !(w.is_finite() && w > 0.0) {
+                    return Err(bad("skeleton.bezier_weight", w, "must be a weight > 0"));
+                }
+            }
+            if let Some(n) = sk.rib_samples {
+                if n < 2 {
+                    return Err(msg(format!(
+                        "skeleton.rib_samples = {n}: a rib needs at least 2 points"
+                    )));
+                }
+            }
+        }
+        if let Some(w) = self.dsi.data_weight {
+            if !(w.is_finite() && w >= 0.0) {
+                return Err(bad("dsi.data_weight", w, "must be a weight >= 0"));
+            }
+        }
         if !(self.neighbours.distance.is_finite() && self.neighbours.distance > 0.0) {
             return Err(bad(
                 "neighbours.distance",
@@ -512,6 +651,9 @@ impl Config {
         }
         abs(&mut self.inputs.dem);
         abs(&mut self.output.dir);
+        if let Some(d) = self.skeleton.as_mut().and_then(|s| s.depth_line.as_mut()) {
+            abs(d);
+        }
     }
 
     pub(crate) fn station_options(&self) -> StationOptions {

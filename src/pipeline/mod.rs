@@ -23,12 +23,15 @@ mod output;
 mod stages;
 
 pub use config::{
-    Config, DrapeConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority, OutputConfig,
-    RibbonConfig, StationsConfig, TieConfig, TracesConfig,
+    Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
+    OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
-pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report};
+pub use output::{check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
+    SkeletonObjects,
+};
 pub use stages::{
-    build, drape_traces, gocad_crs, read_stations, DrapedTrace, Model, ModelRibbon, NoProgress,
+    build, drape_traces, gocad_crs, read_points, read_stations, DrapedTrace, Model, ModelRibbon,
+    ModelSkeleton, NoProgress,
     OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 
@@ -160,6 +163,30 @@ pub enum PipelineError {
         stations: usize,
         /// The buffer.
         buffer: f64,
+    },
+    /// The skeleton could not be built.
+    #[error("skeleton of {what}: {source}")]
+    Skeleton {
+        /// Which traces (the horizon).
+        what: String,
+        /// What went wrong.
+        source: crate::skeleton::SkeletonError,
+    },
+    /// A surface could not be smoothed.
+    #[error("smoothing {what}: {source}")]
+    Surface {
+        /// Which surface.
+        what: String,
+        /// What went wrong.
+        source: crate::surface::SurfaceError,
+    },
+    /// A points file (depth line) could not be used.
+    #[error("{}: {message}", path.display())]
+    Points {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
     },
     /// An output path is one of the inputs.
     #[error("output {} is also an input: refusing to overwrite it", path.display())]

@@ -19,6 +19,23 @@ pub struct GocadObjects {
     pub ribbons: Vec<TSurf>,
     /// One closed TSurf per solid ribbon (empty without a thickness).
     pub solids: Vec<TSurf>,
+    /// The skeleton's objects, with `[skeleton]`.
+    pub skeleton: Option<SkeletonObjects>,
+}
+
+/// The GOCAD objects of a skeleton.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct SkeletonObjects {
+    /// The surface (skinned ribs, DSI-smoothed), with a `dsi_shift` property (metres
+    /// each vertex moved in the smoothing) when DSI ran.
+    pub surface: TSurf,
+    /// The ribs, one ILINE each.
+    pub ribs: PLine,
+    /// The ribs' control nodes (first surface point, depth point, last surface point).
+    pub rib_nodes: VSet,
+    /// The depth line through the depth points of the planes.
+    pub depth_line: PLine,
 }
 
 /// The GOCAD objects of a model.
@@ -96,11 +113,52 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
             solids.push(ts);
         }
     }
+    let skeleton = match &model.skeleton {
+        Some(ms) => {
+            let sk = &ms.skeleton;
+            let label = ms.horizon.as_deref().unwrap_or(name);
+            let mut surface = TSurf::from_triangles(
+                &format!("{label}_surface"),
+                ms.surface.points.clone(),
+                ms.surface.triangles.clone(),
+            );
+            if ms.dsi.is_some() {
+                let shift = ms
+                    .surface
+                    .points
+                    .iter()
+                    .zip(&sk.skin.points)
+                    .map(|(a, b)| (*a - *b).length())
+                    .collect();
+                surface.add_property("dsi_shift", 1, shift)?;
+            }
+            surface.crs = model.crs.clone();
+            let rib_lines: Vec<Vec<DVec3>> = sk.ribs.iter().map(|r| r.points.clone()).collect();
+            let mut ribs = PLine::from_polylines(&format!("{label}_ribs"), &rib_lines);
+            ribs.crs = model.crs.clone();
+            let mut rib_nodes = VSet::new(
+                &format!("{label}_rib_nodes"),
+                sk.ribs.iter().flat_map(|r| r.nodes.iter().copied()).collect(),
+            );
+            rib_nodes.crs = model.crs.clone();
+            let mut depth_line =
+                PLine::from_polylines(&format!("{label}_depth_line"), &[sk.depth_points.clone()]);
+            depth_line.crs = model.crs.clone();
+            Some(SkeletonObjects {
+                surface,
+                ribs,
+                rib_nodes,
+                depth_line,
+            })
+        }
+        None => None,
+    };
     Ok(GocadObjects {
         stations: vs,
         traces: pl,
         ribbons: surfs,
         solids,
+        skeleton,
     })
 }
 
@@ -119,6 +177,8 @@ pub struct Report {
     pub triangles: usize,
     /// Ribbons per orientation source (station, attribute, geometry).
     pub sources: Vec<(OrientationSource, usize)>,
+    /// Triangles of the skeleton surface (0 without one).
+    pub surface_triangles: usize,
     /// Files written.
     pub outputs: Vec<PathBuf>,
     /// Notes for the user.
@@ -172,6 +232,18 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             objs.solids.into_iter().map(Object::TSurf).collect(),
         ));
     }
+    if let Some(sk) = objs.skeleton {
+        for (file, obj) in [
+            (&out.surface, Object::TSurf(sk.surface)),
+            (&out.ribs, Object::PLine(sk.ribs)),
+            (&out.rib_nodes, Object::VSet(sk.rib_nodes)),
+            (&out.depth_line, Object::PLine(sk.depth_line)),
+        ] {
+            if !file.is_empty() {
+                planned.push((out.dir.join(file), vec![obj]));
+            }
+        }
+    }
     let outputs = write_outputs(planned, &inputs, progress)?;
     Ok(Report::new(&model, outputs))
 }
@@ -193,6 +265,10 @@ impl Report {
             .into_iter()
             .map(|s| (s, model.ribbons.iter().filter(|r| r.source == s).count()))
             .collect(),
+            surface_triangles: model
+                .skeleton
+                .as_ref()
+                .map_or(0, |s| s.surface.triangles.len()),
             outputs,
             warnings: model.warnings.clone(),
         }

@@ -16,6 +16,12 @@ use crate::orient::{
     window_controls, AlongOptions, GeometryOptions, Interpolation, Orientation, OrientedSample,
     DEPARTURE_WARN_DEG,
 };
+use super::config::SkeletonConfig;
+use crate::skeleton::{
+    build_skeleton, Axis, AxisChoice, Skeleton, SkeletonOptions, SkeletonTrace,
+    SliceOptions,
+};
+use crate::surface::{dsi, DsiOptions, DsiReport, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT};
 use crate::ribbon::{
     align_neighbours, build_ribbon, compare_neighbours, solidify, trim_folds, Extent,
     NeighbourOptions, Ribbon, RibbonOptions, Solid, TrimReport,
@@ -142,8 +148,26 @@ pub struct Model {
     pub ribbons: Vec<ModelRibbon>,
     /// The model CRS (the DEM's), for the GOCAD block.
     pub crs: Option<CoordinateSystem>,
+    /// The skeleton and its surface, with `[skeleton]`.
+    pub skeleton: Option<ModelSkeleton>,
     /// Notes for the user (traces without stations, polarity conflicts, ...).
     pub warnings: Vec<String>,
+}
+
+/// The skeleton of one horizon and its (smoothed) surface.
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub struct ModelSkeleton {
+    /// The horizon's name (`[skeleton] horizon`), if one was chosen.
+    pub horizon: Option<String>,
+    /// Indices into [`Model::traces`] of the traces it was built from.
+    pub traces: Vec<usize>,
+    /// Axis, planes, ribs, depth points, the skin, issues.
+    pub skeleton: Skeleton,
+    /// The surface written: the skin, smoothed by DSI unless `[dsi] enabled = false`.
+    pub surface: TriMesh,
+    /// What DSI did, when it ran.
+    pub dsi: Option<DsiReport>,
 }
 
 /// Read the DEM and the traces and drape every trace.
@@ -264,6 +288,26 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             &mut warnings,
         )?;
     }
+    if cfg.ribbon.smooth {
+        for r in &mut ribbons {
+            let id = &traces[r.trace].trace.id;
+            smooth_ribbon(cfg, &mut r.ribbon).map_err(|source| PipelineError::Surface {
+                what: format!("the ribbon of trace {id:?}"),
+                source,
+            })?;
+        }
+    }
+    let skeleton = match &cfg.skeleton {
+        Some(sk) => Some(skeleton_of(
+            cfg,
+            sk,
+            &traces,
+            &attrs.horizon,
+            &ribbons,
+            &mut warnings,
+        )?),
+        None => None,
+    };
     if let Some(th) = cfg.ribbon.thickness {
         for r in &mut ribbons {
             let solid = solidify(&r.ribbon, th).map_err(|source| PipelineError::Ribbon {
@@ -288,7 +332,187 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         untied,
         ribbons,
         crs,
+        skeleton,
         warnings,
+    })
+}
+
+fn dsi_options(cfg: &Config) -> DsiOptions {
+    DsiOptions::default()
+        .with_data_weight(cfg.dsi.data_weight.unwrap_or(DEFAULT_DATA_WEIGHT))
+        .with_fixed(cfg.dsi.fixed)
+}
+
+/// DSI on a ribbon's triangles (its vertices move; rows and columns stay).
+fn smooth_ribbon(cfg: &Config, r: &mut Ribbon) -> Result<(), SurfaceError> {
+    let mesh = TriMesh::new(r.points.clone(), r.triangles.clone())?;
+    let (smooth, _) = dsi(&mesh, &dsi_options(cfg))?;
+    r.points = smooth.points;
+    Ok(())
+}
+
+/// Read a points file: a GOCAD PLine or VSet (its vertices, in order), or a CSV file
+/// with x, y, z columns.
+pub fn read_points(path: &Path) -> Result<Vec<DVec3>, PipelineError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if ext == "csv" || ext == "txt" {
+        return Ok(gis::read_points_csv(path)?);
+    }
+    let objects = crate::gocad::read_path(path)?;
+    let mut out = Vec::new();
+    for o in &objects {
+        match o {
+            crate::gocad::Object::PLine(_) | crate::gocad::Object::VSet(_) => {
+                out.extend_from_slice(o.points())
+            }
+            other => {
+                return Err(PipelineError::Points {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "{} {:?} holds no line: give a PLine, a VSet or a CSV file with x, y, z",
+                        other.kind(),
+                        other.name()
+                    ),
+                })
+            }
+        }
+    }
+    if out.len() < 2 {
+        return Err(PipelineError::Points {
+            path: path.to_path_buf(),
+            message: format!("{} point(s): a line needs at least 2", out.len()),
+        });
+    }
+    Ok(out)
+}
+
+fn skeleton_of(
+    cfg: &Config,
+    sk: &SkeletonConfig,
+    traces: &[DrapedTrace],
+    horizon: &[Option<String>],
+    ribbons: &[ModelRibbon],
+    warnings: &mut Vec<String>,
+) -> Result<ModelSkeleton, PipelineError> {
+    let what = match &sk.horizon {
+        Some(h) => format!("horizon {h:?}"),
+        None => "all traces".to_string(),
+    };
+    if let Some(h) = &sk.horizon {
+        if !horizon.iter().any(|v| v.as_deref() == Some(h.as_str())) {
+            let mut have: Vec<&str> = horizon.iter().flatten().map(String::as_str).collect();
+            have.sort_unstable();
+            have.dedup();
+            return Err(PipelineError::Options {
+                message: format!(
+                    "skeleton.horizon = {h:?}: no trace has that {} value (the traces have: {})",
+                    cfg.traces.horizon_field.as_deref().unwrap_or("horizon"),
+                    have.join(", ")
+                ),
+            });
+        }
+    }
+    let chosen: Vec<&ModelRibbon> = ribbons
+        .iter()
+        .filter(|r| match &sk.horizon {
+            Some(h) => horizon[r.trace].as_deref() == Some(h.as_str()),
+            None => true,
+        })
+        .collect();
+    if chosen.is_empty() {
+        return Err(PipelineError::Options {
+            message: format!(
+                "[skeleton]: none of the traces of {what} has a ribbon (an orientation) to \
+                 guide the ribs"
+            ),
+        });
+    }
+    let sk_traces: Vec<SkeletonTrace> = chosen
+        .iter()
+        .map(|r| SkeletonTrace {
+            points: traces[r.trace].points.clone(),
+            normals: r.ribbon.orientations.iter().map(Orientation::normal).collect(),
+            directions: r.ribbon.directions.clone(),
+        })
+        .collect();
+    let axis = match sk.axis.as_deref() {
+        None => AxisChoice::Auto,
+        Some(a) if a.eq_ignore_ascii_case("auto") => AxisChoice::Auto,
+        Some(a) => AxisChoice::Given(Axis::parse(a).map_err(|source| PipelineError::Skeleton {
+            what: what.clone(),
+            source,
+        })?),
+    };
+    let mut slices = SliceOptions::default();
+    if let Some(d) = sk.slice_spacing {
+        slices = slices.with_spacing(d);
+    }
+    if let Some(n) = sk.slices {
+        slices = slices.with_count(n);
+    }
+    let mut opts = SkeletonOptions::default()
+        .with_axis(axis)
+        .with_slices(slices)
+        .with_rib(sk.rib);
+    if let Some(w) = sk.bezier_weight {
+        opts = opts.with_bezier_weight(w);
+    }
+    if let Some(n) = sk.rib_samples {
+        opts = opts.with_rib_samples(n);
+    }
+    if let Some(p) = &sk.depth_line {
+        opts = opts.with_depth_line(read_points(p)?);
+    }
+    let skeleton = build_skeleton(&sk_traces, &opts).map_err(|source| PipelineError::Skeleton {
+        what: what.clone(),
+        source,
+    })?;
+    if let Some(e) = &skeleton.axis_estimate {
+        warnings.push(format!(
+            "skeleton of {what}: estimated axis {:.1}/{:.1} (trend/plunge) from the ribbons' \
+             normals; cylindricity {:.3} (eigenvalues {:.4}, {:.4}, {:.4})",
+            e.axis.trend_deg,
+            e.axis.plunge_deg,
+            e.cylindricity,
+            e.eigenvalues[0],
+            e.eigenvalues[1],
+            e.eigenvalues[2]
+        ));
+    }
+    if sk.depth_line.is_none() {
+        warnings.push(format!(
+            "skeleton of {what}: the depth line is estimated from the limbs' dips (an \
+             interpretation: give [skeleton] depth_line where a section or a geologist \
+             says where the structure bottoms out)"
+        ));
+    }
+    for issue in &skeleton.issues {
+        warnings.push(format!("skeleton of {what}: {issue}"));
+    }
+    let skin = TriMesh::new(skeleton.skin.points.clone(), skeleton.skin.triangles.clone())
+        .map_err(|source| PipelineError::Surface {
+            what: format!("the skeleton surface of {what}"),
+            source,
+        })?;
+    let (surface, report) = if cfg.dsi.enabled {
+        let (m, rep) = dsi(&skin, &dsi_options(cfg)).map_err(|source| PipelineError::Surface {
+            what: format!("the skeleton surface of {what}"),
+            source,
+        })?;
+        (m, Some(rep))
+    } else {
+        (skin, None)
+    };
+    Ok(ModelSkeleton {
+        horizon: sk.horizon.clone(),
+        traces: chosen.iter().map(|r| r.trace).collect(),
+        skeleton,
+        surface,
+        dsi: report,
     })
 }
 
