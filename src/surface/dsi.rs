@@ -1327,6 +1327,54 @@ mod tests {
         );
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// On random small grids with random fixed vertices, weights and a constraint:
+        /// the counts and triangles are kept, fixed vertices keep their positions bit
+        /// for bit, and smoothing commutes with a rigid motion (a turn about z and a
+        /// shift to UTM-sized coordinates): the functional knows no frame.
+        #[test]
+        fn dsi_fixed_exact_and_rigid_motion_equivariant(
+            nx in 3usize..8,
+            ny in 3usize..8,
+            heights in proptest::collection::vec(-5.0f64..5.0, 64),
+            fixed_bits in proptest::collection::vec(proptest::bool::weighted(0.2), 64),
+            w in 0.01f64..2.0,
+            border in proptest::bool::ANY,
+            angle in 0.0f64..std::f64::consts::TAU,
+            cw in 0.0f64..10.0,
+        ) {
+            let mut mesh = grid(nx, ny, 7.0, DVec3::ZERO, |_, _| 0.0, None);
+            for (v, p) in mesh.points.iter_mut().enumerate() {
+                p.z = heights[v];
+            }
+            let fixed_vertices: Vec<usize> = (0..nx * ny).filter(|&v| fixed_bits[v]).collect();
+            let target = DVec3::new(10.0, 8.0, 12.0);
+            let opts = DsiOptions::default()
+                .with_data_weight(w)
+                .with_fixed(if border { Fixed::Border } else { Fixed::None })
+                .with_fixed_vertices(fixed_vertices.clone())
+                .with_constraints(vec![Constraint::new(target, cw)])
+                .with_solver(Solver::Cholesky);
+            let (out, _) = dsi(&mesh, &opts).unwrap();
+            proptest::prop_assert_eq!(&out.triangles, &mesh.triangles);
+            proptest::prop_assert_eq!(out.points.len(), mesh.points.len());
+            for &v in &fixed_vertices {
+                proptest::prop_assert_eq!(out.points[v], mesh.points[v]);
+            }
+            let (c, sn) = (angle.cos(), angle.sin());
+            let shift = DVec3::new(500_000.0, 7_000_000.0, 900.0);
+            let motion = |p: DVec3| DVec3::new(c * p.x - sn * p.y, sn * p.x + c * p.y, p.z) + shift;
+            let moved = TriMesh::new(mesh.points.iter().map(|&p| motion(p)).collect(), mesh.triangles.clone()).unwrap();
+            let opts_moved = opts.clone().with_constraints(vec![Constraint::new(motion(target), cw)]);
+            let (out_moved, _) = dsi(&moved, &opts_moved).unwrap();
+            for (v, (a, b)) in out_moved.points.iter().zip(&out.points).enumerate() {
+                let gap = (*a - motion(*b)).length();
+                proptest::prop_assert!(gap < 1e-7, "vertex {}: {} vs {} ({} m apart)", v, a, motion(*b), gap);
+            }
+        }
+    }
+
     #[test]
     fn dsi_keeps_counts_and_empty_mesh() {
         let empty = TriMesh::new(vec![], vec![]).unwrap();
