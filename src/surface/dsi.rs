@@ -1,83 +1,13 @@
-//! Discrete Smooth Interpolation (Mallet 1989) on a [`TriMesh`].
-//!
-//! # What is minimised
-//!
-//! With `p` the input positions and `x` the output positions (each coordinate on its
-//! own, the three solved together):
-//!
-//! ```text
-//! F(x) = Σ_v |(L x)_v|²  +  w_d Σ_v |x_v − p_v|²  +  Σ_c w_c |Σ_k β_ck x_{t_ck} − q_c|²
-//! (L x)_v = Σ_{u ∈ N(v)} (x_u − x_v) / |N(v)|
-//! ```
-//!
-//! - **Roughness** `Σ_v |(L x)_v|²`: the squared *umbrella* Laplacian, uniform weights
-//!   `1/|N(v)|`, at every vertex. For an interior vertex `N(v)` is its mesh neighbours;
-//!   for a boundary vertex it is its neighbours along the boundary (the ends of its
-//!   boundary edges), so the border is smoothed as a curve: a one-sided umbrella over
-//!   all its neighbours would drag the interior vertices outward, several metres on the
-//!   10 m test grid. A vertex in no triangle contributes nothing. `(L x)_v` is the vector from
-//!   `x_v` to the centroid of its neighbours, a length: all three terms are squared
-//!   lengths, so the weights are dimensionless and do not depend on the mesh's scale or
-//!   its coordinates' offset.
-//! - **Data term**, weight `w_d` = [`DsiOptions::data_weight`]: each vertex pulled toward
-//!   its own input position.
-//! - **Constraint points** `q_c`, weight `w_c` ([`Constraint`]): the point of the input
-//!   surface nearest to `q_c` — barycentric coordinates `β_c` in the nearest triangle
-//!   `t_c`, found once on the input mesh by an exact point–triangle distance in an
-//!   R-tree — is pulled toward `q_c`. The anchor keeps its barycentric coordinates while
-//!   the surface moves (Mallet's linear constraint), so one linear solve suffices.
-//! - **Fixed vertices** (hard constraints, [`Fixed`] and
-//!   [`DsiOptions::fixed_vertices`]) keep their input position exactly; they are
-//!   eliminated from the unknowns.
-//!
-//! The unknowns are the displacements `d = x − p` of the free vertices, so the system
-//! does not carry UTM-sized numbers: `(LᵀL + w_d I + Σ_c w_c β_c β_cᵀ)_ff d_f = r_f` with
-//! `r = −LᵀL p + Σ_c w_c β_c (q_c − β_cᵀ p)`. The matrix is symmetric positive definite
-//! as soon as every connected part of the mesh has a fixed vertex, a constraint point or
-//! `w_d > 0` (otherwise a constant shift costs nothing: [`SurfaceError::Unconstrained`]).
-//! It has the sparsity of the mesh's 2-ring.
-//!
-//! # Solvers
-//!
-//! [`Solver::Cholesky`]: faer's supernodal sparse Cholesky (AMD ordering), one
-//! factorisation and three right-hand sides. [`Solver::ConjugateGradient`]:
-//! Jacobi-preconditioned conjugate gradients on the three coordinates at once, to
-//! [`DsiOptions::tolerance`]; with `w_d > 0` the system's condition number is at most
-//! about `(4 + w_d) / w_d` whatever the mesh size (the umbrella's eigenvalues lie in
-//! `[0, 2]`), so CG needs a few dozen iterations and no fill-in. [`Solver::Auto`]
-//! (the default) takes CG when `w_d > 0` and Cholesky otherwise (with `w_d = 0` the
-//! system is a discrete bi-Laplacian whose condition grows like the square of the vertex
-//! count, where CG crawls), and falls back to CG when the factor would need more than
-//! [`CHOLESKY_MEMORY_LIMIT`] bytes.
-//!
-//! # Choosing the data weight
-//!
-//! [`DEFAULT_DATA_WEIGHT`] = 0.1. A mode of the surface keeps the fraction
-//! `w_d / (μ² + w_d)` of its amplitude, with `μ` its umbrella eigenvalue: on a grid
-//! of spacing `h`, `μ ≈ (2πh/λ)²` for z = sin(kx) cos(ky) of wavelength `λ`, while
-//! vertex-scale noise has `μ` near 1 and keeps about `w_d`. Measured (z = 50 sin(kx)
-//! cos(ky) m on 60 x 60 vertices at 10 m, 3 m Gaussian noise on z, fixed border; RMS
-//! error to the truth over the free vertices, relief = RMS of z − mean over the truth's):
-//!
-//! | wavelength | w_d = 0.01 | 0.05 | **0.1** | 0.5 |
-//! |---|---|---|---|---|
-//! | 24 vertices | 0.54x, relief 0.838 | 1.62x, 0.949 | **2.33x, 0.971** | 2.19x, 0.992 |
-//! | 40 vertices | 2.08x, 0.963 | 3.75x, 0.990 | **3.51x, 0.995** | 2.24x, 0.999 |
-//! | 60 vertices | 4.95x, 0.989 | 4.41x, 0.998 | **3.70x, 1.000** | 2.24x, 1.002 |
-//!
-//! (noise cut = error before / after). 0.1 is the one weight that at least doubles
-//! the accuracy for every feature at least 24 vertices across and flattens none by more
-//! than 3 %; smaller weights smooth harder and flatten narrow features (0.01 makes
-//! the 24-vertex case worse than the noise), larger ones leave more noise. Features
-//! narrower than about 20 vertices are not resolved well enough by the mesh to be told
-//! from noise; raise `data_weight` for them.
+//! Discrete Smooth Interpolation (Mallet 1989) on a [`TriMesh`]: the functional, the
+//! weights and the solvers are described in the [`surface`](super) module docs.
 
 use glam::DVec3;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use super::{SurfaceError, TriMesh};
 
-/// The default [`DsiOptions::data_weight`]; see the module docs for why.
+/// The default [`DsiOptions::data_weight`]; see the [`surface`](super) module docs for
+/// why.
 pub const DEFAULT_DATA_WEIGHT: f64 = 0.1;
 
 /// [`Solver::Auto`] falls back to conjugate gradients when the Cholesky factor would
@@ -104,9 +34,9 @@ pub enum Fixed {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Solver {
-    /// Conjugate gradients when the data weight is > 0, Cholesky otherwise or when
-    /// CG would crawl; see the module docs. Never reported: [`DsiReport::solver`] says
-    /// which one ran.
+    /// Conjugate gradients when the data weight is > 0 (faster, no fill-in), Cholesky
+    /// otherwise (where CG would crawl); see the [`surface`](super) module docs. Never
+    /// reported: [`DsiReport::solver`] says which one ran.
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (faer), direct.
@@ -232,8 +162,8 @@ pub struct DsiReport {
     pub fixed: usize,
 }
 
-/// Smooth `mesh` by Discrete Smooth Interpolation; see the module docs for the
-/// functional, the weights and the solvers.
+/// Smooth `mesh` by Discrete Smooth Interpolation; see the [`surface`](super) module
+/// docs for the functional, the weights and the solvers.
 ///
 /// The result has the same vertices (in the same order, fixed ones unmoved) and the
 /// same triangles.
@@ -415,7 +345,7 @@ fn closest_on_triangle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> ([f64; 3], DVe
         return ([0.0, 1.0 - t, t], b + t * (c - b));
     }
     let denom = va + vb + vc;
-    if !(denom > 0.0) {
+    if denom.is_nan() || denom <= 0.0 {
         // Zero area: the nearest of the three sides.
         let side = |p0: DVec3, p1: DVec3| {
             let e = p1 - p0;
@@ -827,7 +757,7 @@ fn solve_cholesky(
         }
         return Err(fail(format!(
             "out of memory for a factor of {len} values ({} MiB)",
-            len * 8 >> 20
+            (len * 8) >> 20
         )));
     }
     l_values.resize(len, 0.0f64);

@@ -233,13 +233,19 @@ mod tests {
         let m = TriMesh::grid(3, 2, DVec3::new(10.0, 20.0, 5.0), 2.0, |x, y| x + y).unwrap();
         assert_eq!(m.points.len(), 6);
         assert_eq!(m.points[4], DVec3::new(12.0, 22.0, 9.0));
-        assert_eq!(m.triangles, vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]]);
+        assert_eq!(
+            m.triangles,
+            vec![[0, 1, 4], [0, 4, 3], [1, 2, 5], [1, 5, 4]]
+        );
         for t in &m.triangles {
             let [a, b, c] = t.map(|v| m.points[v]);
             assert!((b - a).cross(c - a).z > 0.0, "triangle {t:?} faces down");
         }
         let e = TriMesh::grid(2, 2, DVec3::ZERO, 1.0, |_, _| f64::NAN).unwrap_err();
-        assert!(matches!(e, SurfaceError::NonFiniteVertex { vertex: 0, .. }), "{e}");
+        assert!(
+            matches!(e, SurfaceError::NonFiniteVertex { vertex: 0, .. }),
+            "{e}"
+        );
     }
 
     #[test]

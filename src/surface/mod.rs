@@ -10,6 +10,87 @@
 //! Pure geometry: this module knows no files; the `georibbon dsi` subcommand reads and
 //! writes GOCAD TSurfs with [`crate::gocad`].
 //!
+//! # Discrete Smooth Interpolation
+//!
+//! ## What is minimised
+//!
+//! With `p` the input positions and `x` the output positions (each coordinate on its
+//! own, the three solved together):
+//!
+//! ```text
+//! F(x) = Σ_v |(L x)_v|²  +  w_d Σ_v |x_v − p_v|²  +  Σ_c w_c |Σ_k β_ck x_{t_ck} − q_c|²
+//! (L x)_v = Σ_{u ∈ N(v)} (x_u − x_v) / |N(v)|
+//! ```
+//!
+//! - **Roughness** `Σ_v |(L x)_v|²`: the squared *umbrella* Laplacian, uniform weights
+//!   `1/|N(v)|`, at every vertex. For an interior vertex `N(v)` is its mesh neighbours;
+//!   for a boundary vertex it is its neighbours along the boundary (the ends of its
+//!   boundary edges), so the border is smoothed as a curve: a one-sided umbrella over
+//!   all its neighbours would drag the interior vertices outward, several metres on the
+//!   10 m test grid. A vertex in no triangle contributes nothing. `(L x)_v` is the vector from
+//!   `x_v` to the centroid of its neighbours, a length: all three terms are squared
+//!   lengths, so the weights are dimensionless and do not depend on the mesh's scale or
+//!   its coordinates' offset.
+//! - **Data term**, weight `w_d` = [`DsiOptions::data_weight`]: each vertex pulled toward
+//!   its own input position.
+//! - **Constraint points** `q_c`, weight `w_c` ([`Constraint`]): the point of the input
+//!   surface nearest to `q_c` — barycentric coordinates `β_c` in the nearest triangle
+//!   `t_c`, found once on the input mesh by an exact point–triangle distance in an
+//!   R-tree — is pulled toward `q_c`. The anchor keeps its barycentric coordinates while
+//!   the surface moves (Mallet's linear constraint), so one linear solve suffices.
+//! - **Fixed vertices** (hard constraints, [`Fixed`] and
+//!   [`DsiOptions::fixed_vertices`]) keep their input position exactly; they are
+//!   eliminated from the unknowns.
+//!
+//! The unknowns are the displacements `d = x − p` of the free vertices, so the system
+//! does not carry UTM-sized numbers: `(LᵀL + w_d I + Σ_c w_c β_c β_cᵀ)_ff d_f = r_f` with
+//! `r = −LᵀL p + Σ_c w_c β_c (q_c − β_cᵀ p)`. The matrix is symmetric positive definite
+//! as soon as every connected part of the mesh has a fixed vertex, a constraint point or
+//! `w_d > 0` (otherwise a constant shift costs nothing: [`SurfaceError::Unconstrained`]).
+//! It has the sparsity of the mesh's 2-ring.
+//!
+//! ## Solvers
+//!
+//! [`Solver::Cholesky`]: faer's sparse Cholesky (AMD ordering), one factorisation and
+//! three right-hand sides. [`Solver::ConjugateGradient`]: Jacobi-preconditioned
+//! conjugate gradients on the three coordinates at once, to [`DsiOptions::tolerance`].
+//! With `w_d > 0` the matrix's eigenvalues lie in `[w_d, |L|² + w_d]` plus the
+//! constraint weights, and `|L|² <= |L|₁ |L|∞` is about 8 on meshes of even degree,
+//! whatever their size: CG needs the same few dozen iterations at any size (61 at
+//! 1e4, 1e5 and 1e6 vertices in `benches/dsi.rs` and `examples/dsi_large.rs`) and no
+//! fill-in. [`Solver::Auto`] (the default) takes CG when `w_d > 0` and Cholesky
+//! otherwise (with `w_d = 0` the system is a discrete bi-Laplacian whose condition
+//! grows like the square of the vertex count, where CG crawls), and falls back to CG
+//! when the factor would need more than [`CHOLESKY_MEMORY_LIMIT`] bytes.
+//!
+//! Measured on one core (release, a noisy grid at the default weight, fixed border):
+//! 1e5 vertices CG 0.50 s, Cholesky 0.62 s; 1e6 vertices CG 5.8 s with a peak resident
+//! memory of 0.73 GB, Cholesky 13.3 s and 2.7 GB.
+//!
+//! ## Choosing the data weight
+//!
+//! [`DEFAULT_DATA_WEIGHT`] = 0.1. A mode of the surface keeps the fraction
+//! `w_d / (μ² + w_d)` of its amplitude, with `μ` its umbrella eigenvalue: on a grid
+//! of spacing `h`, `μ ≈ (2πh/λ)²` for z = sin(kx) cos(ky) of wavelength `λ`, while
+//! vertex-scale noise has `μ` near 1 and keeps about `w_d`. Measured (z = 50 sin(kx)
+//! cos(ky) m on 60 x 60 vertices at 10 m, 3 m Gaussian noise on z, fixed border; RMS
+//! error to the truth over the free vertices, relief = RMS of z − mean over the truth's):
+//!
+//! | wavelength | w_d = 0.01 | 0.05 | **0.1** | 0.5 |
+//! |---|---|---|---|---|
+//! | 24 vertices | 0.54x, relief 0.838 | 1.62x, 0.949 | **2.33x, 0.971** | 2.19x, 0.992 |
+//! | 40 vertices | 2.08x, 0.963 | 3.75x, 0.990 | **3.51x, 0.995** | 2.24x, 0.999 |
+//! | 60 vertices | 4.95x, 0.989 | 4.41x, 0.998 | **3.70x, 1.000** | 2.24x, 1.002 |
+//!
+//! (noise cut = error before / after). 0.1 is the one weight that at least doubles
+//! the accuracy for every feature at least 24 vertices across and flattens none by more
+//! than 3 %; smaller weights smooth harder and flatten narrow features (0.01 makes
+//! the 24-vertex case worse than the noise), larger ones leave more noise. Features
+//! narrower than about 20 vertices are not resolved well enough by the mesh to be told
+//! from noise; raise `data_weight` for them.
+//!
+//! # Example
+//!
 //! ```
 //! use georibbon::surface::{dsi, DsiOptions, TriMesh};
 //! use glam::DVec3;
@@ -40,7 +121,10 @@
 mod dsi;
 mod mesh;
 
-pub use dsi::{dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, DEFAULT_DATA_WEIGHT};
+pub use dsi::{
+    dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, CHOLESKY_MEMORY_LIMIT,
+    DEFAULT_DATA_WEIGHT,
+};
 pub use mesh::{Adjacency, TriMesh};
 
 use glam::DVec3;
