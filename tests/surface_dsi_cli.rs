@@ -125,6 +125,28 @@ fn dsi_cli_smooths_and_keeps_everything_else() {
 }
 
 #[test]
+fn dsi_cli_reports_the_solver_that_ran() {
+    let tmp = tempfile::tempdir().unwrap();
+    let inp = tmp.path().join("in.ts");
+    gocad::write_path(&inp, &[Object::TSurf(noisy_tsurf())]).unwrap();
+    let mut z = Vec::new();
+    for (solver, says) in [
+        ("cg", "conjugate gradients"),
+        ("cholesky", "cholesky, 0 iterations"),
+        ("auto", "conjugate gradients"),
+    ] {
+        let out = tmp.path().join(format!("{solver}.ts"));
+        let stderr = run_ok(&["dsi", s(&inp), "-o", s(&out), "--solver", solver]);
+        assert!(stderr.contains(says), "--solver {solver}: {stderr}");
+        z.push(gocad::read_path(&out).unwrap()[0].points().to_vec());
+    }
+    // Same answer to far below a millimetre, whichever solver ran.
+    for (a, b) in z[0].iter().zip(&z[1]) {
+        assert!(a.distance(*b) < 1e-6, "cg {a} vs cholesky {b}");
+    }
+}
+
+#[test]
 fn dsi_cli_pulls_toward_constraints_from_csv_and_vset() {
     let tmp = tempfile::tempdir().unwrap();
     let inp = tmp.path().join("in.ts");

@@ -1306,6 +1306,24 @@ mod tests {
     }
 
     #[test]
+    fn fixed_and_solver_names_are_kebab_case() {
+        let fixed: Vec<Fixed> = serde_json::from_str(r#"["border", "none"]"#).unwrap();
+        assert_eq!(fixed, [Fixed::Border, Fixed::None]);
+        let solvers: Vec<Solver> =
+            serde_json::from_str(r#"["auto", "cholesky", "conjugate-gradient", "cg"]"#).unwrap();
+        assert_eq!(
+            solvers,
+            [
+                Solver::Auto,
+                Solver::Cholesky,
+                Solver::ConjugateGradient,
+                Solver::ConjugateGradient
+            ]
+        );
+        assert!(serde_json::from_str::<Fixed>(r#""all""#).is_err());
+    }
+
+    #[test]
     fn dsi_keeps_counts_and_empty_mesh() {
         let empty = TriMesh::new(vec![], vec![]).unwrap();
         let (out, rep) = dsi(&empty, &DsiOptions::default()).unwrap();
