@@ -14,6 +14,11 @@ pub const DEFAULT_DATA_WEIGHT: f64 = 0.1;
 /// take more than this many bytes (8 GiB).
 pub const CHOLESKY_MEMORY_LIMIT: usize = 8 << 30;
 
+/// [`Solver::Auto`] takes Cholesky when a constraint weight exceeds this multiple of
+/// the data weight (the condition number grows with the ratio, and CG with its square
+/// root).
+pub const AUTO_CG_WEIGHT_RATIO: f64 = 1000.0;
+
 /// Which vertices are held fixed (`border` or `none` on the command line).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -34,9 +39,10 @@ pub enum Fixed {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Solver {
-    /// Conjugate gradients when the data weight is > 0 (faster, no fill-in), Cholesky
-    /// otherwise (where CG would crawl); see the [`surface`](super) module docs. Never
-    /// reported: [`DsiReport::solver`] says which one ran.
+    /// Conjugate gradients when the data weight is > 0 and no constraint weight exceeds
+    /// [`AUTO_CG_WEIGHT_RATIO`] times it (faster, no fill-in), Cholesky otherwise
+    /// (where CG would crawl) or when CG does not converge; see the [`surface`](super)
+    /// module docs. Never reported: [`DsiReport::solver`] says which one ran.
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (faer), direct.
@@ -197,7 +203,7 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
     }
     let mut report = DsiReport {
         solver: match opts.solver {
-            Solver::Auto if opts.data_weight > 0.0 => Solver::ConjugateGradient,
+            Solver::Auto if cg_is_quick(opts) => Solver::ConjugateGradient,
             Solver::Auto => Solver::Cholesky,
             s => s,
         },
@@ -211,15 +217,23 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
     }
     let sys = System::assemble(mesh, &stencil, &anchors, opts.data_weight, &free, &free_id);
     let rhs = sys.rhs(mesh, &stencil, &anchors, &free);
+    let auto = opts.solver == Solver::Auto;
     let d = match report.solver {
-        Solver::Cholesky => match solve_cholesky(&sys, &rhs, opts.solver == Solver::Auto)? {
+        Solver::Cholesky => match solve_cholesky(&sys, &rhs, auto)? {
             Some(d) => d,
             None => {
                 report.solver = Solver::ConjugateGradient;
                 solve_cg(&sys, &rhs, opts, &mut report)?
             }
         },
-        _ => solve_cg(&sys, &rhs, opts, &mut report)?,
+        _ => match solve_cg(&sys, &rhs, opts, &mut report) {
+            Err(SurfaceError::NotConverged { .. }) if auto => {
+                report.solver = Solver::Cholesky;
+                report.iterations = 0;
+                solve_cholesky(&sys, &rhs, false)?.unwrap_or_default()
+            }
+            other => other?,
+        },
     };
     report.residual = sys.relative_residual(&d, &rhs);
     let mut out = mesh.clone();
@@ -227,6 +241,18 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
         out.points[v] += DVec3::from_array(d[k]);
     }
     Ok((out, report))
+}
+
+/// [`Solver::Auto`]'s choice of conjugate gradients: a data weight > 0 bounds the
+/// condition number independently of the mesh size, and constraint weights up to
+/// [`AUTO_CG_WEIGHT_RATIO`] times the data weight keep it small.
+fn cg_is_quick(opts: &DsiOptions) -> bool {
+    let heaviest = opts
+        .constraints
+        .iter()
+        .map(|c| c.weight)
+        .fold(0.0, f64::max);
+    opts.data_weight > 0.0 && heaviest <= AUTO_CG_WEIGHT_RATIO * opts.data_weight
 }
 
 fn check_options(mesh: &TriMesh, opts: &DsiOptions) -> Result<(), SurfaceError> {
@@ -1095,7 +1121,9 @@ mod tests {
         let plate = grid(11, 11, 10.0, DVec3::ZERO, |_, _| 0.0, None);
         let target = DVec3::new(52.0, 47.0, 10.0);
         let opts = DsiOptions::default().with_constraints(vec![Constraint::new(target, 1e4)]);
-        let (out, _) = dsi(&plate, &opts).unwrap();
+        let (out, rep) = dsi(&plate, &opts).unwrap();
+        // 1e4 / 0.1 is past AUTO_CG_WEIGHT_RATIO: the direct solver runs.
+        assert_eq!(rep.solver, Solver::Cholesky, "{rep:?}");
         // The anchor (barycentric in the triangle under the target) ends near the target.
         let objects = TriangleObject {
             index: 0,
@@ -1321,6 +1349,20 @@ mod tests {
             ]
         );
         assert!(serde_json::from_str::<Fixed>(r#""all""#).is_err());
+    }
+
+    #[test]
+    fn dsi_auto_falls_back_to_cholesky_when_cg_stalls() {
+        let (_, noisy, _) = wavy();
+        let opts = DsiOptions::default().with_max_iterations(2);
+        let (auto, rep) = dsi(&noisy, &opts).unwrap();
+        assert_eq!((rep.solver, rep.iterations), (Solver::Cholesky, 0), "{rep:?}");
+        let (direct, _) = dsi(&noisy, &opts.with_solver(Solver::Cholesky)).unwrap();
+        assert_eq!(auto, direct);
+        // With data weight 0 Auto goes straight to Cholesky.
+        let (_, rep) = dsi(&noisy, &DsiOptions::default().with_data_weight(0.0)).unwrap();
+        assert_eq!(rep.solver, Solver::Cholesky, "{rep:?}");
+        assert!(rep.residual < 1e-10, "{rep:?}");
     }
 
     #[test]

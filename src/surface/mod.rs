@@ -58,10 +58,12 @@
 //! constraint weights, and `|L|² <= |L|₁ |L|∞` is about 8 on meshes of even degree,
 //! whatever their size: CG needs the same few dozen iterations at any size (61 at
 //! 1e4, 1e5 and 1e6 vertices in `benches/dsi.rs` and `examples/dsi_large.rs`) and no
-//! fill-in. [`Solver::Auto`] (the default) takes CG when `w_d > 0` and Cholesky
-//! otherwise (with `w_d = 0` the system is a discrete bi-Laplacian whose condition
-//! grows like the square of the vertex count, where CG crawls), and falls back to CG
-//! when the factor would need more than [`CHOLESKY_MEMORY_LIMIT`] bytes.
+//! fill-in. [`Solver::Auto`] (the default) takes CG when `w_d > 0` and no constraint
+//! weight exceeds [`AUTO_CG_WEIGHT_RATIO`] `w_d`, and Cholesky otherwise (with
+//! `w_d = 0` the system is a discrete bi-Laplacian whose condition grows like the
+//! square of the vertex count, where CG crawls); it falls back to Cholesky when CG does
+//! not converge, and to CG when the factor would need more than
+//! [`CHOLESKY_MEMORY_LIMIT`] bytes.
 //!
 //! Measured on one core (release, a noisy grid at the default weight, fixed border):
 //! 1e5 vertices CG 0.50 s, Cholesky 0.62 s; 1e6 vertices CG 5.8 s with a peak resident
@@ -122,8 +124,8 @@ mod dsi;
 mod mesh;
 
 pub use dsi::{
-    dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, CHOLESKY_MEMORY_LIMIT,
-    DEFAULT_DATA_WEIGHT,
+    dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, AUTO_CG_WEIGHT_RATIO,
+    CHOLESKY_MEMORY_LIMIT, DEFAULT_DATA_WEIGHT,
 };
 pub use mesh::{Adjacency, TriMesh};
 
