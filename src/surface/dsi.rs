@@ -1,88 +1,23 @@
-//! Discrete Smooth Interpolation (Mallet 1989) on a [`TriMesh`].
-//!
-//! # What is minimised
-//!
-//! With `p` the input positions and `x` the output positions (each coordinate on its
-//! own, the three solved together):
-//!
-//! ```text
-//! F(x) = Σ_v |(L x)_v|²  +  w_d Σ_v |x_v − p_v|²  +  Σ_c w_c |Σ_k β_ck x_{t_ck} − q_c|²
-//! (L x)_v = Σ_{u ∈ N(v)} (x_u − x_v) / |N(v)|
-//! ```
-//!
-//! - **Roughness** `Σ_v |(L x)_v|²`: the squared *umbrella* Laplacian, uniform weights
-//!   `1/|N(v)|`, at every vertex. For an interior vertex `N(v)` is its mesh neighbours;
-//!   for a boundary vertex it is its neighbours along the boundary (the ends of its
-//!   boundary edges), so the border is smoothed as a curve: a one-sided umbrella over
-//!   all its neighbours would drag the interior vertices outward, several metres on the
-//!   10 m test grid. A vertex in no triangle contributes nothing. `(L x)_v` is the vector from
-//!   `x_v` to the centroid of its neighbours, a length: all three terms are squared
-//!   lengths, so the weights are dimensionless and do not depend on the mesh's scale or
-//!   its coordinates' offset.
-//! - **Data term**, weight `w_d` = [`DsiOptions::data_weight`]: each vertex pulled toward
-//!   its own input position.
-//! - **Constraint points** `q_c`, weight `w_c` ([`Constraint`]): the point of the input
-//!   surface nearest to `q_c` — barycentric coordinates `β_c` in the nearest triangle
-//!   `t_c`, found once on the input mesh by an exact point–triangle distance in an
-//!   R-tree — is pulled toward `q_c`. The anchor keeps its barycentric coordinates while
-//!   the surface moves (Mallet's linear constraint), so one linear solve suffices.
-//! - **Fixed vertices** (hard constraints, [`Fixed`] and
-//!   [`DsiOptions::fixed_vertices`]) keep their input position exactly; they are
-//!   eliminated from the unknowns.
-//!
-//! The unknowns are the displacements `d = x − p` of the free vertices, so the system
-//! does not carry UTM-sized numbers: `(LᵀL + w_d I + Σ_c w_c β_c β_cᵀ)_ff d_f = r_f` with
-//! `r = −LᵀL p + Σ_c w_c β_c (q_c − β_cᵀ p)`. The matrix is symmetric positive definite
-//! as soon as every connected part of the mesh has a fixed vertex, a constraint point or
-//! `w_d > 0` (otherwise a constant shift costs nothing: [`SurfaceError::Unconstrained`]).
-//! It has the sparsity of the mesh's 2-ring.
-//!
-//! # Solvers
-//!
-//! [`Solver::Cholesky`]: faer's supernodal sparse Cholesky (AMD ordering), one
-//! factorisation and three right-hand sides. [`Solver::ConjugateGradient`]:
-//! Jacobi-preconditioned conjugate gradients on the three coordinates at once, to
-//! [`DsiOptions::tolerance`]; with `w_d > 0` the system's condition number is at most
-//! about `(4 + w_d) / w_d` whatever the mesh size (the umbrella's eigenvalues lie in
-//! `[0, 2]`), so CG needs a few dozen iterations and no fill-in. [`Solver::Auto`]
-//! (the default) takes CG when `w_d > 0` and Cholesky otherwise (with `w_d = 0` the
-//! system is a discrete bi-Laplacian whose condition grows like the square of the vertex
-//! count, where CG crawls), and falls back to CG when the factor would need more than
-//! [`CHOLESKY_MEMORY_LIMIT`] bytes.
-//!
-//! # Choosing the data weight
-//!
-//! [`DEFAULT_DATA_WEIGHT`] = 0.1. A mode of the surface keeps the fraction
-//! `w_d / (μ² + w_d)` of its amplitude, with `μ` its umbrella eigenvalue: on a grid
-//! of spacing `h`, `μ ≈ (2πh/λ)²` for z = sin(kx) cos(ky) of wavelength `λ`, while
-//! vertex-scale noise has `μ` near 1 and keeps about `w_d`. Measured (z = 50 sin(kx)
-//! cos(ky) m on 60 x 60 vertices at 10 m, 3 m Gaussian noise on z, fixed border; RMS
-//! error to the truth over the free vertices, relief = RMS of z − mean over the truth's):
-//!
-//! | wavelength | w_d = 0.01 | 0.05 | **0.1** | 0.5 |
-//! |---|---|---|---|---|
-//! | 24 vertices | 0.54x, relief 0.838 | 1.62x, 0.949 | **2.33x, 0.971** | 2.19x, 0.992 |
-//! | 40 vertices | 2.08x, 0.963 | 3.75x, 0.990 | **3.51x, 0.995** | 2.24x, 0.999 |
-//! | 60 vertices | 4.95x, 0.989 | 4.41x, 0.998 | **3.70x, 1.000** | 2.24x, 1.002 |
-//!
-//! (noise cut = error before / after). 0.1 is the one weight that at least doubles
-//! the accuracy for every feature at least 24 vertices across and flattens none by more
-//! than 3 %; smaller weights smooth harder and flatten narrow features (0.01 makes
-//! the 24-vertex case worse than the noise), larger ones leave more noise. Features
-//! narrower than about 20 vertices are not resolved well enough by the mesh to be told
-//! from noise; raise `data_weight` for them.
+//! Discrete Smooth Interpolation (Mallet 1989) on a [`TriMesh`]: the functional, the
+//! weights and the solvers are described in the [`surface`](super) module docs.
 
 use glam::DVec3;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 use super::{SurfaceError, TriMesh};
 
-/// The default [`DsiOptions::data_weight`]; see the module docs for why.
+/// The default [`DsiOptions::data_weight`]; see the [`surface`](super) module docs for
+/// why.
 pub const DEFAULT_DATA_WEIGHT: f64 = 0.1;
 
 /// [`Solver::Auto`] falls back to conjugate gradients when the Cholesky factor would
 /// take more than this many bytes (8 GiB).
 pub const CHOLESKY_MEMORY_LIMIT: usize = 8 << 30;
+
+/// [`Solver::Auto`] takes Cholesky when a constraint weight exceeds this multiple of
+/// the data weight (the condition number grows with the ratio, and CG with its square
+/// root).
+pub const AUTO_CG_WEIGHT_RATIO: f64 = 1000.0;
 
 /// Which vertices are held fixed (`border` or `none` on the command line).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
@@ -104,9 +39,10 @@ pub enum Fixed {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Solver {
-    /// Conjugate gradients when the data weight is > 0, Cholesky otherwise or when
-    /// CG would crawl; see the module docs. Never reported: [`DsiReport::solver`] says
-    /// which one ran.
+    /// Conjugate gradients when the data weight is > 0 and no constraint weight exceeds
+    /// [`AUTO_CG_WEIGHT_RATIO`] times it (faster, no fill-in), Cholesky otherwise
+    /// (where CG would crawl) or when CG does not converge; see the [`surface`](super)
+    /// module docs. Never reported: [`DsiReport::solver`] says which one ran.
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (faer), direct.
@@ -232,8 +168,8 @@ pub struct DsiReport {
     pub fixed: usize,
 }
 
-/// Smooth `mesh` by Discrete Smooth Interpolation; see the module docs for the
-/// functional, the weights and the solvers.
+/// Smooth `mesh` by Discrete Smooth Interpolation; see the [`surface`](super) module
+/// docs for the functional, the weights and the solvers.
 ///
 /// The result has the same vertices (in the same order, fixed ones unmoved) and the
 /// same triangles.
@@ -267,7 +203,7 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
     }
     let mut report = DsiReport {
         solver: match opts.solver {
-            Solver::Auto if opts.data_weight > 0.0 => Solver::ConjugateGradient,
+            Solver::Auto if cg_is_quick(opts) => Solver::ConjugateGradient,
             Solver::Auto => Solver::Cholesky,
             s => s,
         },
@@ -281,15 +217,23 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
     }
     let sys = System::assemble(mesh, &stencil, &anchors, opts.data_weight, &free, &free_id);
     let rhs = sys.rhs(mesh, &stencil, &anchors, &free);
+    let auto = opts.solver == Solver::Auto;
     let d = match report.solver {
-        Solver::Cholesky => match solve_cholesky(&sys, &rhs, opts.solver == Solver::Auto)? {
+        Solver::Cholesky => match solve_cholesky(&sys, &rhs, auto)? {
             Some(d) => d,
             None => {
                 report.solver = Solver::ConjugateGradient;
                 solve_cg(&sys, &rhs, opts, &mut report)?
             }
         },
-        _ => solve_cg(&sys, &rhs, opts, &mut report)?,
+        _ => match solve_cg(&sys, &rhs, opts, &mut report) {
+            Err(SurfaceError::NotConverged { .. }) if auto => {
+                report.solver = Solver::Cholesky;
+                report.iterations = 0;
+                solve_cholesky(&sys, &rhs, false)?.unwrap_or_default()
+            }
+            other => other?,
+        },
     };
     report.residual = sys.relative_residual(&d, &rhs);
     let mut out = mesh.clone();
@@ -297,6 +241,18 @@ pub fn dsi(mesh: &TriMesh, opts: &DsiOptions) -> Result<(TriMesh, DsiReport), Su
         out.points[v] += DVec3::from_array(d[k]);
     }
     Ok((out, report))
+}
+
+/// [`Solver::Auto`]'s choice of conjugate gradients: a data weight > 0 bounds the
+/// condition number independently of the mesh size, and constraint weights up to
+/// [`AUTO_CG_WEIGHT_RATIO`] times the data weight keep it small.
+fn cg_is_quick(opts: &DsiOptions) -> bool {
+    let heaviest = opts
+        .constraints
+        .iter()
+        .map(|c| c.weight)
+        .fold(0.0, f64::max);
+    opts.data_weight > 0.0 && heaviest <= AUTO_CG_WEIGHT_RATIO * opts.data_weight
 }
 
 fn check_options(mesh: &TriMesh, opts: &DsiOptions) -> Result<(), SurfaceError> {
@@ -415,7 +371,7 @@ fn closest_on_triangle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> ([f64; 3], DVe
         return ([0.0, 1.0 - t, t], b + t * (c - b));
     }
     let denom = va + vb + vc;
-    if !(denom > 0.0) {
+    if denom.is_nan() || denom <= 0.0 {
         // Zero area: the nearest of the three sides.
         let side = |p0: DVec3, p1: DVec3| {
             let e = p1 - p0;
@@ -827,7 +783,7 @@ fn solve_cholesky(
         }
         return Err(fail(format!(
             "out of memory for a factor of {len} values ({} MiB)",
-            len * 8 >> 20
+            (len * 8) >> 20
         )));
     }
     l_values.resize(len, 0.0f64);
@@ -1165,7 +1121,9 @@ mod tests {
         let plate = grid(11, 11, 10.0, DVec3::ZERO, |_, _| 0.0, None);
         let target = DVec3::new(52.0, 47.0, 10.0);
         let opts = DsiOptions::default().with_constraints(vec![Constraint::new(target, 1e4)]);
-        let (out, _) = dsi(&plate, &opts).unwrap();
+        let (out, rep) = dsi(&plate, &opts).unwrap();
+        // 1e4 / 0.1 is past AUTO_CG_WEIGHT_RATIO: the direct solver runs.
+        assert_eq!(rep.solver, Solver::Cholesky, "{rep:?}");
         // The anchor (barycentric in the triangle under the target) ends near the target.
         let objects = TriangleObject {
             index: 0,
@@ -1325,6 +1283,86 @@ mod tests {
             matches!(e, SurfaceError::NoTriangles { constraints: 1 }),
             "{e}"
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(48))]
+        /// On random small grids with random fixed vertices, weights and a constraint:
+        /// the counts and triangles are kept, fixed vertices keep their positions bit
+        /// for bit, and smoothing commutes with a rigid motion (a turn about z and a
+        /// shift to UTM-sized coordinates): the functional knows no frame.
+        #[test]
+        fn dsi_fixed_exact_and_rigid_motion_equivariant(
+            nx in 3usize..8,
+            ny in 3usize..8,
+            heights in proptest::collection::vec(-5.0f64..5.0, 64),
+            fixed_bits in proptest::collection::vec(proptest::bool::weighted(0.2), 64),
+            w in 0.01f64..2.0,
+            border in proptest::bool::ANY,
+            angle in 0.0f64..std::f64::consts::TAU,
+            cw in 0.0f64..10.0,
+        ) {
+            let mut mesh = grid(nx, ny, 7.0, DVec3::ZERO, |_, _| 0.0, None);
+            for (v, p) in mesh.points.iter_mut().enumerate() {
+                p.z = heights[v];
+            }
+            let fixed_vertices: Vec<usize> = (0..nx * ny).filter(|&v| fixed_bits[v]).collect();
+            let target = DVec3::new(10.0, 8.0, 12.0);
+            let opts = DsiOptions::default()
+                .with_data_weight(w)
+                .with_fixed(if border { Fixed::Border } else { Fixed::None })
+                .with_fixed_vertices(fixed_vertices.clone())
+                .with_constraints(vec![Constraint::new(target, cw)])
+                .with_solver(Solver::Cholesky);
+            let (out, _) = dsi(&mesh, &opts).unwrap();
+            proptest::prop_assert_eq!(&out.triangles, &mesh.triangles);
+            proptest::prop_assert_eq!(out.points.len(), mesh.points.len());
+            for &v in &fixed_vertices {
+                proptest::prop_assert_eq!(out.points[v], mesh.points[v]);
+            }
+            let (c, sn) = (angle.cos(), angle.sin());
+            let shift = DVec3::new(500_000.0, 7_000_000.0, 900.0);
+            let motion = |p: DVec3| DVec3::new(c * p.x - sn * p.y, sn * p.x + c * p.y, p.z) + shift;
+            let moved = TriMesh::new(mesh.points.iter().map(|&p| motion(p)).collect(), mesh.triangles.clone()).unwrap();
+            let opts_moved = opts.clone().with_constraints(vec![Constraint::new(motion(target), cw)]);
+            let (out_moved, _) = dsi(&moved, &opts_moved).unwrap();
+            for (v, (a, b)) in out_moved.points.iter().zip(&out.points).enumerate() {
+                let gap = (*a - motion(*b)).length();
+                proptest::prop_assert!(gap < 1e-7, "vertex {}: {} vs {} ({} m apart)", v, a, motion(*b), gap);
+            }
+        }
+    }
+
+    #[test]
+    fn fixed_and_solver_names_are_kebab_case() {
+        let fixed: Vec<Fixed> = serde_json::from_str(r#"["border", "none"]"#).unwrap();
+        assert_eq!(fixed, [Fixed::Border, Fixed::None]);
+        let solvers: Vec<Solver> =
+            serde_json::from_str(r#"["auto", "cholesky", "conjugate-gradient", "cg"]"#).unwrap();
+        assert_eq!(
+            solvers,
+            [
+                Solver::Auto,
+                Solver::Cholesky,
+                Solver::ConjugateGradient,
+                Solver::ConjugateGradient
+            ]
+        );
+        assert!(serde_json::from_str::<Fixed>(r#""all""#).is_err());
+    }
+
+    #[test]
+    fn dsi_auto_falls_back_to_cholesky_when_cg_stalls() {
+        let (_, noisy, _) = wavy();
+        let opts = DsiOptions::default().with_max_iterations(2);
+        let (auto, rep) = dsi(&noisy, &opts).unwrap();
+        assert_eq!((rep.solver, rep.iterations), (Solver::Cholesky, 0), "{rep:?}");
+        let (direct, _) = dsi(&noisy, &opts.with_solver(Solver::Cholesky)).unwrap();
+        assert_eq!(auto, direct);
+        // With data weight 0 Auto goes straight to Cholesky.
+        let (_, rep) = dsi(&noisy, &DsiOptions::default().with_data_weight(0.0)).unwrap();
+        assert_eq!(rep.solver, Solver::Cholesky, "{rep:?}");
+        assert!(rep.residual < 1e-10, "{rep:?}");
     }
 
     #[test]
