@@ -76,12 +76,22 @@ fn fault_layer_with_text_attributes_gives_vertical_ribbons() {
     let n = || AttrValue::Number(250.0);
     let (shp, dem) = fault_map(dir.path(), ["90", "90"], [n(), n()]);
     let out = dir.path().join("faults.ts");
-    let (s, d, o) = (shp.to_str().unwrap(), dem.to_str().unwrap(), out.to_str().unwrap());
+    let (s, d, o) = (
+        shp.to_str().unwrap(),
+        dem.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
     let r = common::georibbon(&args(s, d, o, &["--width", "400"]));
     let stdout = String::from_utf8_lossy(&r.stdout);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-    assert!(stdout.contains("2 ribbons") && stdout.contains("2 from attributes"), "{stdout}");
-    assert!(!stdout.contains("stations tied"), "no stations were given: {stdout}");
+    assert!(
+        stdout.contains("2 ribbons") && stdout.contains("2 from attributes"),
+        "{stdout}"
+    );
+    assert!(
+        !stdout.contains("stations tied"),
+        "no stations were given: {stdout}"
+    );
     let objs = gocad::read_path(&out).expect("read");
     assert_eq!(objs.len(), 2);
     for obj in &objs {
@@ -92,10 +102,18 @@ fn fault_layer_with_text_attributes_gives_vertical_ribbons() {
         for t in ts.parts.iter().flat_map(|part| part.triangles.iter()) {
             let n = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).normalize();
             let tilt = n.z.abs().asin().to_degrees();
-            assert!(tilt < 0.1, "{}: triangle {t:?} is {tilt} deg off vertical", ts.header.name);
+            assert!(
+                tilt < 0.1,
+                "{}: triangle {t:?} is {tilt} deg off vertical",
+                ts.header.name
+            );
         }
         let zmin = p.iter().map(|q| q.z).fold(f64::INFINITY, f64::min);
-        assert!((zmin - (300.0 - 400.0)).abs() < 1e-6, "{}: deepest z {zmin}", ts.header.name);
+        assert!(
+            (zmin - (300.0 - 400.0)).abs() < 1e-6,
+            "{}: deepest z {zmin}",
+            ts.header.name
+        );
     }
 }
 
@@ -107,7 +125,10 @@ fn fails(a: &[&str], out_dir: &Path, wants: &[&str]) {
     for w in wants {
         assert!(stderr.contains(w), "{a:?}: missing {w:?} in: {stderr}");
     }
-    assert!(!stderr.contains("Error {") && !stderr.contains("kind:"), "debug text: {stderr}");
+    assert!(
+        !stderr.contains("Error {") && !stderr.contains("kind:"),
+        "debug text: {stderr}"
+    );
     assert_eq!(stderr.trim().lines().count(), 1, "one message: {stderr}");
     assert_eq!(common::files_in(out_dir), before, "{a:?} wrote something");
 }
@@ -125,7 +146,13 @@ fn bad_fault_input_is_refused_with_one_clear_message() {
     fails(
         &args(s, m, o, &["--width", "400"]),
         d,
-        &["faults.shp", "feature 1", "\"dip\"", "\"abc\"", "not a number"],
+        &[
+            "faults.shp",
+            "feature 1",
+            "\"dip\"",
+            "\"abc\"",
+            "not a number",
+        ],
     );
 
     let (shp, dem) = fault_map(d, ["90", "90"], [n(250.0), n(250.0)]);
@@ -135,13 +162,25 @@ fn bad_fault_input_is_refused_with_one_clear_message() {
             s,
             m,
             o,
-            &["--width", "400", "--thickness", "-5", "--solids-out", "solids.ts"],
+            &[
+                "--width",
+                "400",
+                "--thickness",
+                "-5",
+                "--solids-out",
+                "solids.ts",
+            ],
         ),
         d,
         &["thickness", "-5", "> 0"],
     );
     fails(
-        &args(s, m, o, &["--width", "400", "--from-geometry", "--window", "5"]),
+        &args(
+            s,
+            m,
+            o,
+            &["--width", "400", "--from-geometry", "--window", "5"],
+        ),
         d,
         &["window", "5 m", "drape spacing 10 m"],
     );
@@ -151,6 +190,12 @@ fn bad_fault_input_is_refused_with_one_clear_message() {
     fails(
         &args(s, m, o, &["--width-field", "width"]),
         d,
-        &["faults.shp", "feature 1", "\"width\"", "F2", "every trace needs a width"],
+        &[
+            "faults.shp",
+            "feature 1",
+            "\"width\"",
+            "F2",
+            "every trace needs a width",
+        ],
     );
 }

@@ -161,7 +161,7 @@ fn cli_convert_gocad_to_each_format() {
         assert!(text.contains(must), "{ext} lacks {must:?}:\n{text}");
     }
     let back = gocad::read_path(&dir.path().join("out.ts")).unwrap();
-    assert_eq!(back, vec![Object::TSurf(surface())]);
+    assert_eq!(back, vec![Object::TSurf(surface()).with_gocad_defaults()]);
 }
 
 #[test]

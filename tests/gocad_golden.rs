@@ -34,9 +34,15 @@ fn check(name: &str, objs: &[Object]) {
         String::from_utf8_lossy(&bytes),
         String::from_utf8_lossy(&want)
     );
-    // And the golden file reads back to the objects.
+    // And the golden file reads back to the objects, their property declarations
+    // completed with gOcad's defaults by the writer.
     let back = gocad::read(&want[..], &ReadOptions::default()).unwrap();
-    assert_eq!(back.objects, objs, "{name}");
+    let completed: Vec<Object> = objs
+        .iter()
+        .cloned()
+        .map(Object::with_gocad_defaults)
+        .collect();
+    assert_eq!(back.objects, completed, "{name}");
 }
 
 #[test]

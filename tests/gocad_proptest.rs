@@ -247,9 +247,13 @@ proptest! {
     #[test]
     fn prop_random_objects_roundtrip_exactly(objs in prop::collection::vec(object(), 1..3)) {
         let back = roundtrip(&objs);
-        prop_assert_eq!(&back, &objs);
+        // The writer completes every property's declarations with gOcad's defaults.
+        let want: Vec<Object> = objs.iter().cloned().map(Object::with_gocad_defaults).collect();
+        prop_assert_eq!(&back, &want);
         prop_assert!(same_bits(&objs, &back));
-        prop_assert!(gocad::diff(&objs, &back, 0.0).is_empty());
+        // A second round trip changes nothing.
+        prop_assert_eq!(&roundtrip(&back), &back);
+        prop_assert!(gocad::diff(&want, &back, 0.0).is_empty());
         // Writing is deterministic.
         let (mut w1, mut w2) = (Vec::new(), Vec::new());
         gocad::write(&mut w1, &objs).unwrap();

@@ -263,10 +263,7 @@ fn bad_options_are_refused_before_anything_is_read() {
         200.0,
     );
     cfg.ribbon.thickness = Some(-5.0);
-    let e = cfg
-        .check()
-        .expect_err("negative thickness")
-        .to_string();
+    let e = cfg.check().expect_err("negative thickness").to_string();
     assert!(e.contains("ribbon.thickness") && e.contains("-5"), "{e}");
     let e = run_err(&cfg);
     assert!(e.contains("thickness"), "{e}");

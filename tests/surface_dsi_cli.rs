@@ -91,7 +91,8 @@ fn dsi_cli_smooths_and_keeps_everything_else() {
     );
     let back = gocad::read_path(&out).unwrap();
     assert_eq!(back.len(), 2);
-    let before = Object::TSurf(ts.clone());
+    // The writer completes the property declarations with gOcad's defaults.
+    let before = Object::TSurf(ts.clone()).with_gocad_defaults();
     for o in &back {
         assert_eq!(o.vertex_count(), before.vertex_count());
         assert_eq!(tri_count(o), tri_count(&before));

@@ -157,7 +157,32 @@ pub struct Property {
     pub values: Vec<f64>,
 }
 
+/// The no-data value gOcad (and the writer) uses for a property without one.
+pub const DEFAULT_NO_DATA: f64 = -99999.0;
+/// The property kind written for a property without one.
+pub const DEFAULT_KIND: &str = "unknown";
+/// The property subclass written for a property without one.
+pub const DEFAULT_SUBCLASS: [&str; 2] = ["QUANTITY", "Float"];
+/// The unit written for a property without one.
+pub const DEFAULT_UNIT: &str = "none";
+
 impl Property {
+    /// This property with gOcad's defaults where it has no value — the declarations
+    /// the writer writes for it: no-data -99999, class = its name, kind `unknown`,
+    /// subclass `QUANTITY Float`, unit `none` (a legal range stays `**none**`). Reading
+    /// a written file gives back `self.with_gocad_defaults()`.
+    pub fn with_gocad_defaults(mut self) -> Self {
+        self.no_data.get_or_insert(DEFAULT_NO_DATA);
+        if self.class.is_none() {
+            self.class = Some(self.name.clone());
+        }
+        self.kind.get_or_insert_with(|| DEFAULT_KIND.to_string());
+        self.subclass
+            .get_or_insert_with(|| DEFAULT_SUBCLASS.iter().map(|s| s.to_string()).collect());
+        self.unit.get_or_insert_with(|| DEFAULT_UNIT.to_string());
+        self
+    }
+
     /// A property with only a name, element size and values.
     pub fn new(name: &str, esize: usize, values: Vec<f64>) -> Self {
         Property {
@@ -487,6 +512,22 @@ pub enum Object {
     PLine(PLine),
     /// A triangulated surface.
     TSurf(TSurf),
+}
+
+impl Object {
+    /// The object with gOcad's defaults filled into every property
+    /// ([`Property::with_gocad_defaults`]): what reading its written file gives back.
+    pub fn with_gocad_defaults(mut self) -> Self {
+        let props = match &mut self {
+            Object::VSet(o) => &mut o.properties,
+            Object::PLine(o) => &mut o.properties,
+            Object::TSurf(o) => &mut o.properties,
+        };
+        for p in props.iter_mut() {
+            *p = p.clone().with_gocad_defaults();
+        }
+        self
+    }
 }
 
 impl From<VSet> for Object {

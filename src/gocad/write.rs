@@ -8,7 +8,10 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::lex::{quote_rest, quote_token, quote_value};
-use super::model::{CoordinateSystem, Metadata, Object, Property, ZPositive};
+use super::model::{
+    CoordinateSystem, Metadata, Object, Property, ZPositive, DEFAULT_KIND, DEFAULT_NO_DATA,
+    DEFAULT_SUBCLASS, DEFAULT_UNIT,
+};
 use super::GocadError;
 
 const FLUSH_AT: usize = 1 << 16;
@@ -361,39 +364,41 @@ fn write_properties<W: Write>(out: &mut Out<'_, W>, props: &[Property]) -> Resul
     if props.is_empty() {
         return Ok(());
     }
+    // The whole declaration set gOcad writes, in its order, with gOcad's defaults where
+    // the model has no value (`Property::with_gocad_defaults`): readers such as
+    // OpenGeode-GeosciencesIO look for every one of these keywords.
     prop_line(out, "PROPERTIES", props, |p| Some(quote_token(&p.name)))?;
-    if props.iter().any(|p| p.legal_range.is_some()) {
-        // A property without a range needs two placeholders.
-        prop_line(out, "PROP_LEGAL_RANGES", props, |p| {
-            Some(match &p.legal_range {
-                Some(r) => format!("{} {}", quote_token(&r[0]), quote_token(&r[1])),
-                None => format!("{NONE} {NONE}"),
-            })
-        })?;
-    }
-    prop_line(out, "NO_DATA_VALUES", props, |p| {
-        p.no_data.map(|v| {
-            let mut b = Vec::new();
-            format_f64(v, &mut b);
-            String::from_utf8_lossy(&b).into_owned()
+    prop_line(out, "PROP_LEGAL_RANGES", props, |p| {
+        Some(match &p.legal_range {
+            Some(r) => format!("{} {}", quote_token(&r[0]), quote_token(&r[1])),
+            None => format!("{NONE} {NONE}"),
         })
     })?;
+    prop_line(out, "NO_DATA_VALUES", props, |p| {
+        let mut b = Vec::new();
+        format_f64(p.no_data.unwrap_or(DEFAULT_NO_DATA), &mut b);
+        Some(String::from_utf8_lossy(&b).into_owned())
+    })?;
     prop_line(out, "PROPERTY_CLASSES", props, |p| {
-        p.class.as_deref().map(quote_token)
+        Some(quote_token(p.class.as_deref().unwrap_or(&p.name)))
     })?;
     prop_line(out, "PROPERTY_KINDS", props, |p| {
-        p.kind.as_deref().map(quote_token)
+        Some(quote_token(p.kind.as_deref().unwrap_or(DEFAULT_KIND)))
     })?;
     prop_line(out, "PROPERTY_SUBCLASSES", props, |p| {
-        p.subclass.as_ref().map(|t| {
-            t.iter()
+        Some(match &p.subclass {
+            Some(t) => t
+                .iter()
                 .map(|s| quote_token(s))
                 .collect::<Vec<_>>()
-                .join(" ")
+                .join(" "),
+            None => DEFAULT_SUBCLASS.join(" "),
         })
     })?;
     prop_line(out, "ESIZES", props, |p| Some(p.esize.to_string()))?;
-    prop_line(out, "UNITS", props, |p| p.unit.as_deref().map(quote_token))
+    prop_line(out, "UNITS", props, |p| {
+        Some(quote_token(p.unit.as_deref().unwrap_or(DEFAULT_UNIT)))
+    })
 }
 
 fn write_meta_head<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), GocadError> {

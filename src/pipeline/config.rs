@@ -557,17 +557,25 @@ impl Config {
                         .into(),
                 ));
             }
-            if let Some(a) = sk.axis.as_deref().filter(|a| !a.eq_ignore_ascii_case("auto")) {
+            if let Some(a) = sk
+                .axis
+                .as_deref()
+                .filter(|a| !a.eq_ignore_ascii_case("auto"))
+            {
                 Axis::parse(a).map_err(|e| msg(format!("skeleton.axis: {e}")))?;
             }
             match (sk.slice_spacing, sk.slices) {
                 (Some(_), Some(_)) => {
                     return Err(msg(
-                        "[skeleton] give slice_spacing or slices, not both".into(),
+                        "[skeleton] give slice_spacing or slices, not both".into()
                     ))
                 }
                 (Some(d), None) if !(d.is_finite() && d > 0.0) => {
-                    return Err(bad("skeleton.slice_spacing", d, "must be a distance > 0 metres"))
+                    return Err(bad(
+                        "skeleton.slice_spacing",
+                        d,
+                        "must be a distance > 0 metres",
+                    ))
                 }
                 (None, Some(n)) if n < 2 => {
                     return Err(msg(format!(

@@ -138,7 +138,10 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
             ribs.crs = model.crs.clone();
             let mut rib_nodes = VSet::new(
                 &format!("{label}_rib_nodes"),
-                sk.ribs.iter().flat_map(|r| r.nodes.iter().copied()).collect(),
+                sk.ribs
+                    .iter()
+                    .flat_map(|r| r.nodes.iter().copied())
+                    .collect(),
             );
             rib_nodes.crs = model.crs.clone();
             let mut depth_line =

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use super::config::OrientationPriority;
+use super::config::SkeletonConfig;
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
 use crate::gis::{
@@ -16,16 +17,14 @@ use crate::orient::{
     window_controls, AlongOptions, GeometryOptions, Interpolation, Orientation, OrientedSample,
     DEPARTURE_WARN_DEG,
 };
-use super::config::SkeletonConfig;
-use crate::skeleton::{
-    build_skeleton, Axis, AxisChoice, Skeleton, SkeletonOptions, SkeletonTrace,
-    SliceOptions,
-};
-use crate::surface::{dsi, DsiOptions, DsiReport, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT};
 use crate::ribbon::{
     align_neighbours, build_ribbon, compare_neighbours, solidify, trim_folds, Extent,
     NeighbourOptions, Ribbon, RibbonOptions, Solid, TrimReport,
 };
+use crate::skeleton::{
+    build_skeleton, Axis, AxisChoice, Skeleton, SkeletonOptions, SkeletonTrace, SliceOptions,
+};
+use crate::surface::{dsi, DsiOptions, DsiReport, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT};
 
 /// Observes the progress of a run (the CLI draws bars with it).
 pub trait Progress {
@@ -435,7 +434,12 @@ fn skeleton_of(
         .iter()
         .map(|r| SkeletonTrace {
             points: traces[r.trace].points.clone(),
-            normals: r.ribbon.orientations.iter().map(Orientation::normal).collect(),
+            normals: r
+                .ribbon
+                .orientations
+                .iter()
+                .map(Orientation::normal)
+                .collect(),
             directions: r.ribbon.directions.clone(),
         })
         .collect();
@@ -493,11 +497,14 @@ fn skeleton_of(
     for issue in &skeleton.issues {
         warnings.push(format!("skeleton of {what}: {issue}"));
     }
-    let skin = TriMesh::new(skeleton.skin.points.clone(), skeleton.skin.triangles.clone())
-        .map_err(|source| PipelineError::Surface {
-            what: format!("the skeleton surface of {what}"),
-            source,
-        })?;
+    let skin = TriMesh::new(
+        skeleton.skin.points.clone(),
+        skeleton.skin.triangles.clone(),
+    )
+    .map_err(|source| PipelineError::Surface {
+        what: format!("the skeleton surface of {what}"),
+        source,
+    })?;
     let (surface, report) = if cfg.dsi.enabled {
         let (m, rep) = dsi(&skin, &dsi_options(cfg)).map_err(|source| PipelineError::Surface {
             what: format!("the skeleton surface of {what}"),

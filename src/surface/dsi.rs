@@ -1356,7 +1356,11 @@ mod tests {
         let (_, noisy, _) = wavy();
         let opts = DsiOptions::default().with_max_iterations(2);
         let (auto, rep) = dsi(&noisy, &opts).unwrap();
-        assert_eq!((rep.solver, rep.iterations), (Solver::Cholesky, 0), "{rep:?}");
+        assert_eq!(
+            (rep.solver, rep.iterations),
+            (Solver::Cholesky, 0),
+            "{rep:?}"
+        );
         let (direct, _) = dsi(&noisy, &opts.with_solver(Solver::Cholesky)).unwrap();
         assert_eq!(auto, direct);
         // With data weight 0 Auto goes straight to Cholesky.

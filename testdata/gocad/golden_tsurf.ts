@@ -5,10 +5,12 @@ name:ribbon
 STRATIGRAPHIC_POSITION Jurassic 180
 PROPERTIES normal " spaced name"
 PROP_LEGAL_RANGES **none** 1 **none** **none**
-PROPERTY_CLASSES vector3d **none**
-PROPERTY_KINDS Length **none**
-PROPERTY_SUBCLASSES LINEARFUNCTION Float 1 0 **none**
+NO_DATA_VALUES -99999 -99999
+PROPERTY_CLASSES vector3d " spaced name"
+PROPERTY_KINDS Length unknown
+PROPERTY_SUBCLASSES LINEARFUNCTION Float 1 0 QUANTITY Float
 ESIZES 3 1
+UNITS none none
 PROPERTY_CLASS_HEADER vector3d {
 kind: Length
 }

@@ -9,7 +9,13 @@ AXIS_UNIT m m m
 ZPOSITIVE Elevation
 END_ORIGINAL_COORDINATE_SYSTEM
 PROPERTIES dip dip_azimuth polarity down_dip control_distance source quality
+PROP_LEGAL_RANGES **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none**
+NO_DATA_VALUES -99999 -99999 -99999 -99999 -99999 -99999 -99999
+PROPERTY_CLASSES dip dip_azimuth polarity down_dip control_distance source quality
+PROPERTY_KINDS unknown unknown unknown unknown unknown unknown unknown
+PROPERTY_SUBCLASSES QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float
 ESIZES 1 1 1 1 1 1 1
+UNITS none none none none none none none
 TFACE
 PVRTX 1 500010 4103850.145313891 1185.6912463737553 59.99999999999999 131.30000000000004 1 0 251.7335863512248 1 1
 PVRTX 2 500028.7816033376 4103833.645272192 1142.3899761845335 59.99999999999999 131.30000000000004 1 50 251.7335863512248 1 1
@@ -24507,7 +24513,13 @@ AXIS_UNIT m m m
 ZPOSITIVE Elevation
 END_ORIGINAL_COORDINATE_SYSTEM
 PROPERTIES dip dip_azimuth polarity down_dip control_distance source quality
+PROP_LEGAL_RANGES **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none**
+NO_DATA_VALUES -99999 -99999 -99999 -99999 -99999 -99999 -99999
+PROPERTY_CLASSES dip dip_azimuth polarity down_dip control_distance source quality
+PROPERTY_KINDS unknown unknown unknown unknown unknown unknown unknown
+PROPERTY_SUBCLASSES QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float
 ESIZES 1 1 1 1 1 1 1
+UNITS none none none none none none none
 TFACE
 PVRTX 1 500010 4104172.042247363 1186.0892387584047 66.8 127.9 1 0 164.48923703797686 1 1
 PVRTX 2 500025.5426645604 4104159.942613125 1140.132471795643 66.8 127.9 1 50 164.48923703797686 1 1
@@ -48830,7 +48842,13 @@ AXIS_UNIT m m m
 ZPOSITIVE Elevation
 END_ORIGINAL_COORDINATE_SYSTEM
 PROPERTIES dip dip_azimuth polarity down_dip control_distance source quality
+PROP_LEGAL_RANGES **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none** **none**
+NO_DATA_VALUES -99999 -99999 -99999 -99999 -99999 -99999 -99999
+PROPERTY_CLASSES dip dip_azimuth polarity down_dip control_distance source quality
+PROPERTY_KINDS unknown unknown unknown unknown unknown unknown unknown
+PROPERTY_SUBCLASSES QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float
 ESIZES 1 1 1 1 1 1 1
+UNITS none none none none none none none
 TFACE
 PVRTX 1 505930.02135859913 4104990 1124.5015685221235 74.1 121.80000000000001 1 0 270.2375829989549 1 1
 PVRTX 2 505941.6631555063 4104982.781780099 1076.414503044663 74.1 121.80000000000001 1 50 270.2375829989549 1 1
