@@ -163,9 +163,9 @@ pub enum CurveInputError {
     },
 }
 
-/// Nodes read from the CSV file (also the point reader of `georibbon dsi --constraints`).
-pub(crate) struct Nodes {
-    pub(crate) points: Vec<DVec3>,
+/// Nodes read from the CSV file.
+struct Nodes {
+    points: Vec<DVec3>,
     weights: Option<Vec<f64>>,
     tension: Option<Vec<f64>>,
     bias: Option<Vec<f64>>,
@@ -173,10 +173,7 @@ pub(crate) struct Nodes {
     lines: Vec<u64>,
 }
 
-pub(crate) fn read_nodes(
-    path: &Path,
-    weight_column: Option<&str>,
-) -> Result<Nodes, CurveInputError> {
+fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveInputError> {
     let file = path.display().to_string();
     let mut rdr = csv::ReaderBuilder::new()
         .comment(Some(b'#'))

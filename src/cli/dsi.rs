@@ -134,38 +134,9 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
 }
 
 /// The constraint points: a CSV's x,y,z rows, or the vertices of the VSets and PLines
-/// of a GOCAD file.
+/// of a GOCAD file (the pipeline's points reader).
 fn read_constraints(path: &Path) -> anyhow::Result<Vec<DVec3>> {
-    let shown = path.display();
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    let points = if ext == "csv" {
-        super::curve::read_nodes(path, None)
-            .with_context(|| format!("reading constraints from {shown}"))?
-            .points
-    } else {
-        let objects =
-            gocad::read_path(path).with_context(|| format!("reading constraints from {shown}"))?;
-        let mut points = Vec::new();
-        for o in &objects {
-            match o {
-                Object::VSet(_) | Object::PLine(_) => points.extend_from_slice(o.points()),
-                other => bail!(
-                    "{shown}: {} '{}' cannot give constraint points (use a VSet, a PLine or a CSV file)",
-                    other.kind(),
-                    other.name()
-                ),
-            }
-        }
-        points
-    };
-    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
-        bail!("{shown}: constraint point {} is not finite ({p})", i + 1);
-    }
-    Ok(points)
+    Ok(georibbon::pipeline::read_points(path)?)
 }
 
 /// Whether `a` and `b` name the same existing file.

@@ -12,6 +12,7 @@ mod gis_info;
 mod gocad_info;
 mod info;
 mod run;
+mod skeleton;
 
 /// georibbon: a field geologist's 2D map to 3D structural objects (GOCAD ASCII).
 #[derive(Debug, Parser)]
@@ -46,6 +47,9 @@ pub enum Command {
     Diff(convert::DiffArgs),
     /// Smooth every TSurf of a GOCAD file by Discrete Smooth Interpolation.
     Dsi(dsi::DsiArgs),
+    /// Build one horizon's 3D surface: slicing planes along the axis, ribs through the
+    /// depth line, skinned and smoothed by DSI.
+    Skeleton(skeleton::SkeletonArgs),
 }
 
 /// Parse the command line, run it, and map the outcome to an exit code.
@@ -60,6 +64,7 @@ pub fn main() -> ExitCode {
         Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Diff(a) => convert::run_diff(a, cli.quiet),
         Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Skeleton(a) => skeleton::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

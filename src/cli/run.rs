@@ -71,28 +71,9 @@ pub struct RibbonArgs {
     /// Spacing of the rows across a ribbon, metres.
     #[arg(long, value_name = "METRES", default_value_t = georibbon::ribbon::DEFAULT_ROW_SPACING)]
     pub row_spacing: f64,
-    /// Dip field of the stations (detected when absent).
-    #[arg(long, value_name = "NAME")]
-    pub dip_field: Option<String>,
-    /// Dip direction field of the stations (detected when absent).
-    #[arg(long, value_name = "NAME", conflicts_with = "strike_field")]
-    pub dip_direction_field: Option<String>,
-    /// Strike field (right-hand rule), instead of a dip direction field.
-    #[arg(long, value_name = "NAME")]
-    pub strike_field: Option<String>,
-    /// Overturned flag field (detected when absent; no field means upright).
-    #[arg(long, value_name = "NAME")]
-    pub overturned_field: Option<String>,
-    /// Station id field (detected when absent).
-    #[arg(long, value_name = "NAME")]
-    pub station_id_field: Option<String>,
-    /// One station field holding the whole orientation as text (`120/45`,
-    /// `N30E/45SE`), instead of dip and azimuth fields; read in --notation.
-    #[arg(long, value_name = "NAME")]
-    pub orientation_field: Option<String>,
-    /// The notation of --orientation-field.
-    #[arg(long, value_enum, default_value_t = Notation::DipDirectionDip, requires = "orientation_field")]
-    pub notation: Notation,
+    /// How the stations' fields are named.
+    #[command(flatten)]
+    pub fields: StationFields,
     /// Trace field holding the dip (degrees; numbers or numeric text) of traces without
     /// a tied station, such as faults. Empty cells and -999 etc. mean "no value".
     #[arg(long, value_name = "NAME", requires = "trace_azimuth")]
@@ -149,9 +130,6 @@ pub struct RibbonArgs {
     /// Output GOCAD TSurf of the solid ribbons (.ts).
     #[arg(long, value_name = "OUT.ts", requires = "thickness")]
     pub solids_out: Option<PathBuf>,
-    /// Trace id field (detected when absent).
-    #[arg(long, value_name = "NAME")]
-    pub trace_id_field: Option<String>,
     /// Knot sequence for interpolating orientations along a trace.
     #[arg(long, value_enum, default_value_t = KnotSpacing::ArcLength)]
     pub knots: KnotSpacing,
@@ -167,6 +145,50 @@ pub struct RibbonArgs {
     /// Also write the draped traces as a GOCAD PLine.
     #[arg(long, value_name = "OUT.pl")]
     pub traces_out: Option<PathBuf>,
+}
+
+/// The stations' and traces' field names on the command line (`ribbon`, `skeleton`).
+#[derive(Debug, clap::Args)]
+pub struct StationFields {
+    /// Dip field of the stations (detected when absent).
+    #[arg(long, value_name = "NAME")]
+    pub dip_field: Option<String>,
+    /// Dip direction field of the stations (detected when absent).
+    #[arg(long, value_name = "NAME", conflicts_with = "strike_field")]
+    pub dip_direction_field: Option<String>,
+    /// Strike field (right-hand rule), instead of a dip direction field.
+    #[arg(long, value_name = "NAME")]
+    pub strike_field: Option<String>,
+    /// Overturned flag field (detected when absent; no field means upright).
+    #[arg(long, value_name = "NAME")]
+    pub overturned_field: Option<String>,
+    /// Station id field (detected when absent).
+    #[arg(long, value_name = "NAME")]
+    pub station_id_field: Option<String>,
+    /// One station field holding the whole orientation as text (`120/45`,
+    /// `N30E/45SE`), instead of dip and azimuth fields; read in --notation.
+    #[arg(long, value_name = "NAME")]
+    pub orientation_field: Option<String>,
+    /// The notation of --orientation-field.
+    #[arg(long, value_enum, default_value_t = Notation::DipDirectionDip, requires = "orientation_field")]
+    pub notation: Notation,
+    /// Trace id field (detected when absent).
+    #[arg(long, value_name = "NAME")]
+    pub trace_id_field: Option<String>,
+}
+
+impl StationFields {
+    /// Put the field names into a configuration.
+    pub fn apply(&self, cfg: &mut Config) {
+        cfg.stations.dip_field = self.dip_field.clone();
+        cfg.stations.dip_direction_field = self.dip_direction_field.clone();
+        cfg.stations.strike_field = self.strike_field.clone();
+        cfg.stations.overturned_field = self.overturned_field.clone();
+        cfg.stations.id_field = self.station_id_field.clone();
+        cfg.stations.orientation_field = self.orientation_field.clone();
+        cfg.stations.notation = self.notation;
+        cfg.traces.id_field = self.trace_id_field.clone();
+    }
 }
 
 /// Progress bars on stderr (hidden with --quiet or when stderr is not a terminal).
@@ -207,7 +229,7 @@ impl Drop for Bars {
     }
 }
 
-fn print_report(r: &Report, quiet: bool) {
+pub(crate) fn print_report(r: &Report, quiet: bool) {
     for w in &r.warnings {
         eprintln!("warning: {w}");
     }
@@ -236,6 +258,9 @@ fn print_report(r: &Report, quiet: bool) {
         if sources.is_empty() { "" } else { "; " },
         sources.join(", ")
     );
+    if r.surface_triangles > 0 {
+        println!("skeleton surface: {} triangles", r.surface_triangles);
+    }
     for p in &r.outputs {
         println!("wrote {}", p.display());
     }
@@ -292,14 +317,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.ribbon.width_mode = a.width_mode;
     cfg.ribbon.trim_folds = a.trim_folds;
     cfg.ribbon.thickness = a.thickness;
-    cfg.stations.dip_field = a.dip_field.clone();
-    cfg.stations.dip_direction_field = a.dip_direction_field.clone();
-    cfg.stations.strike_field = a.strike_field.clone();
-    cfg.stations.overturned_field = a.overturned_field.clone();
-    cfg.stations.id_field = a.station_id_field.clone();
-    cfg.stations.orientation_field = a.orientation_field.clone();
-    cfg.stations.notation = a.notation;
-    cfg.traces.id_field = a.trace_id_field.clone();
+    a.fields.apply(&mut cfg);
     cfg.traces.dip_field = a.trace_dip_field.clone();
     cfg.traces.dip_direction_field = a.trace_dip_direction_field.clone();
     cfg.traces.strike_field = a.trace_strike_field.clone();

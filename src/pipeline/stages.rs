@@ -350,8 +350,8 @@ fn smooth_ribbon(cfg: &Config, r: &mut Ribbon) -> Result<(), SurfaceError> {
     Ok(())
 }
 
-/// Read a points file: a GOCAD PLine or VSet (its vertices, in order), or a CSV file
-/// with x, y, z columns.
+/// Read a points file (a depth line, constraint points): a GOCAD PLine or VSet (its
+/// vertices, in order), or a CSV file with x, y, z columns; at least one point.
 pub fn read_points(path: &Path) -> Result<Vec<DVec3>, PipelineError> {
     let ext = path
         .extension()
@@ -380,10 +380,10 @@ pub fn read_points(path: &Path) -> Result<Vec<DVec3>, PipelineError> {
             }
         }
     }
-    if out.len() < 2 {
+    if out.is_empty() {
         return Err(PipelineError::Points {
             path: path.to_path_buf(),
-            message: format!("{} point(s): a line needs at least 2", out.len()),
+            message: "no points".into(),
         });
     }
     Ok(out)
@@ -469,7 +469,14 @@ fn skeleton_of(
         opts = opts.with_rib_samples(n);
     }
     if let Some(p) = &sk.depth_line {
-        opts = opts.with_depth_line(read_points(p)?);
+        let line = read_points(p)?;
+        if line.len() < 2 {
+            return Err(PipelineError::Points {
+                path: p.clone(),
+                message: format!("{} point: a depth line needs at least 2", line.len()),
+            });
+        }
+        opts = opts.with_depth_line(line);
     }
     let skeleton = build_skeleton(&sk_traces, &opts).map_err(|source| PipelineError::Skeleton {
         what: what.clone(),

@@ -1,0 +1,119 @@
+//! `georibbon skeleton`: from one horizon's map traces and stations to a 3D surface —
+//! ribbons guide the ribs, slicing planes along the axis cut the draped traces, ribs
+//! through the depth line are skinned and smoothed by DSI.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use georibbon::gocad::Object;
+use georibbon::pipeline::{self, Config, Report, SkeletonConfig};
+use georibbon::skeleton::RibKind;
+
+use super::run::{print_report, Bars, StationFields};
+
+/// Arguments of `georibbon skeleton`.
+#[derive(Debug, clap::Args)]
+pub struct SkeletonArgs {
+    /// Polyline Shapefile of map traces.
+    #[arg(long, value_name = "TRACES.shp")]
+    pub traces: PathBuf,
+    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv).
+    #[arg(long, value_name = "STATIONS")]
+    pub stations: PathBuf,
+    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
+    #[arg(long, value_name = "DEM")]
+    pub dem: PathBuf,
+    /// Buffer distance in metres: stations farther from every trace are not used.
+    #[arg(long, value_name = "METRES")]
+    pub buffer: f64,
+    /// Trace field naming the horizon each trace belongs to.
+    #[arg(long, value_name = "NAME", requires = "horizon")]
+    pub horizon_field: Option<String>,
+    /// The horizon to build: traces whose --horizon-field has this value (default: all).
+    #[arg(long, value_name = "VALUE", requires = "horizon_field")]
+    pub horizon: Option<String>,
+    /// The structure's axis as TREND/PLUNGE in degrees, or `auto` (the π-axis of the
+    /// stations' and ribbons' normals).
+    #[arg(long, value_name = "TREND/PLUNGE|auto", default_value = "auto")]
+    pub axis: String,
+    /// Slicing planes every this many metres along the axis.
+    #[arg(long, value_name = "METRES", conflicts_with = "slices")]
+    pub slice_spacing: Option<f64>,
+    /// Or this many slicing planes (default 20).
+    #[arg(long, value_name = "N")]
+    pub slices: Option<usize>,
+    /// A depth line where the structure bottoms out (CSV with x,y,z columns, or a GOCAD
+    /// PLine); without it the depth is estimated from the limbs' dips.
+    #[arg(long, value_name = "LINE.(csv|pl)")]
+    pub depth_line: Option<PathBuf>,
+    /// The rib curve.
+    #[arg(long, value_enum, default_value_t = RibKind::Spline)]
+    pub rib: RibKind,
+    /// Do not smooth the skinned surface with DSI.
+    #[arg(long)]
+    pub no_dsi: bool,
+    /// Width of the ribbons that guide the ribs, metres.
+    #[arg(long, value_name = "METRES", default_value_t = 500.0)]
+    pub width: f64,
+    /// How the stations' and traces' fields are named.
+    #[command(flatten)]
+    pub fields: StationFields,
+    /// Output GOCAD TSurf of the surface.
+    #[arg(short, long, value_name = "SURFACE.ts")]
+    pub output: PathBuf,
+    /// Also write the ribs as a GOCAD PLine (one ILINE each).
+    #[arg(long, value_name = "RIBS.pl")]
+    pub ribs_out: Option<PathBuf>,
+    /// Also write the depth line as a GOCAD PLine.
+    #[arg(long, value_name = "DEPTH.pl")]
+    pub depth_line_out: Option<PathBuf>,
+    /// Also write the ribbons as a GOCAD TSurf.
+    #[arg(long, value_name = "RIBBONS.ts")]
+    pub ribbons_out: Option<PathBuf>,
+}
+
+/// Run `georibbon skeleton`.
+pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
+    let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width)
+        .with_stations(a.stations.clone(), a.buffer);
+    a.fields.apply(&mut cfg);
+    cfg.traces.horizon_field = a.horizon_field.clone();
+    let mut sk = SkeletonConfig::default();
+    sk.horizon = a.horizon.clone();
+    sk.axis = Some(a.axis.clone());
+    sk.slice_spacing = a.slice_spacing;
+    sk.slices = a.slices;
+    sk.depth_line = a.depth_line.clone();
+    sk.rib = a.rib;
+    cfg.skeleton = Some(sk);
+    cfg.dsi.enabled = !a.no_dsi;
+    cfg.check()?;
+    let mut bars = Bars::new(quiet);
+    let model = pipeline::build(&cfg, &mut bars)?;
+    let objs = pipeline::to_gocad(&model, &cfg.name)?;
+    let Some(sk) = objs.skeleton else {
+        anyhow::bail!("no skeleton was built");
+    };
+    let mut inputs = cfg.inputs.paths();
+    if let Some(d) = &a.depth_line {
+        inputs.push(d);
+    }
+    let mut planned = vec![(a.output.clone(), vec![Object::TSurf(sk.surface)])];
+    if let Some(p) = &a.ribs_out {
+        planned.push((p.clone(), vec![Object::PLine(sk.ribs)]));
+    }
+    if let Some(p) = &a.depth_line_out {
+        planned.push((p.clone(), vec![Object::PLine(sk.depth_line)]));
+    }
+    if let Some(p) = &a.ribbons_out {
+        planned.push((
+            p.clone(),
+            objs.ribbons.into_iter().map(Object::TSurf).collect(),
+        ));
+    }
+    let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
+    drop(bars);
+    let report = Report::new(&model, outputs);
+    print_report(&report, quiet);
+    Ok(())
+}
