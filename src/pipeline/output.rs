@@ -144,8 +144,10 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
                     .collect(),
             );
             rib_nodes.crs = model.crs.clone();
-            let mut depth_line =
-                PLine::from_polylines(&format!("{label}_depth_line"), &[sk.depth_points.clone()]);
+            let mut depth_line = PLine::from_polylines(
+                &format!("{label}_depth_line"),
+                std::slice::from_ref(&sk.depth_points),
+            );
             depth_line.crs = model.crs.clone();
             Some(SkeletonObjects {
                 surface,
