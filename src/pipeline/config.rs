@@ -741,4 +741,33 @@ width = 300.0
         .to_string();
         assert!(e.contains("tie"), "{e}");
     }
+
+    #[test]
+    fn config_skeleton_and_dsi_sections_are_checked() {
+        let ok = MINIMAL.to_string()
+            + "[traces]\nhorizon_field = \"unit\"\n[skeleton]\nhorizon = \"S\"\naxis = \"20/10\"\n\
+               slices = 12\nrib = \"bezier\"\n[dsi]\ndata_weight = 0.5\nfixed = \"none\"\n";
+        let c = Config::from_toml(&ok, Path::new("p.toml")).unwrap();
+        let sk = c.skeleton.as_ref().unwrap();
+        assert_eq!((sk.slices, sk.rib), (Some(12), RibKind::Bezier));
+        assert_eq!((c.dsi.data_weight, c.dsi.fixed), (Some(0.5), Fixed::None));
+        assert!(c.dsi.enabled);
+        for (from, to, want) in [
+            ("horizon_field = \"unit\"\n", "", "horizon_field"),
+            ("axis = \"20/10\"", "axis = \"20/100\"", "skeleton.axis"),
+            (
+                "slices = 12",
+                "slices = 12\nslice_spacing = 100.0",
+                "not both",
+            ),
+            ("slices = 12", "slices = 1", "skeleton.slices"),
+            ("data_weight = 0.5", "data_weight = -1.0", "dsi.data_weight"),
+            ("rib = \"bezier\"", "rib = \"cubic\"", "cubic"),
+        ] {
+            let e = Config::from_toml(&ok.replace(from, to), Path::new("p.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(want) && e.contains("p.toml"), "{to}: {e}");
+        }
+    }
 }
