@@ -326,3 +326,49 @@ fn spherical_interpolation_is_at_least_as_faithful_as_the_c2_spline() {
         }
     }
 }
+
+/// Sum over interior vertices of the squared umbrella Laplacian of a ribbon's grid
+/// (mean of the 4 grid neighbours minus the vertex): its roughness.
+fn grid_roughness(r: &Ribbon) -> f64 {
+    let mut sum = 0.0;
+    for c in 1..r.columns - 1 {
+        for k in 1..r.rows - 1 {
+            let p = r.points[r.index(c, k)];
+            let mean = (r.points[r.index(c - 1, k)]
+                + r.points[r.index(c + 1, k)]
+                + r.points[r.index(c, k - 1)]
+                + r.points[r.index(c, k + 1)])
+                / 4.0;
+            sum += (mean - p).length_squared();
+        }
+    }
+    sum
+}
+
+#[test]
+fn ribbon_smoothing_keeps_the_border_and_lowers_the_roughness() {
+    let base = common::demo_dir();
+    let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).unwrap();
+    cfg.resolve_paths(&base);
+    let plain = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    cfg.ribbon.smooth = true;
+    let smooth = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    for (a, b) in plain.ribbons.iter().zip(&smooth.ribbons) {
+        let (ra, rb) = (&a.ribbon, &b.ribbon);
+        let id = &plain.traces[a.trace].trace.id;
+        assert_eq!(ra.points.len(), rb.points.len());
+        assert_eq!(ra.triangles, rb.triangles);
+        for c in 0..ra.columns {
+            for k in [0, ra.rows - 1] {
+                let i = ra.index(c, k);
+                assert_eq!(
+                    ra.points[i], rb.points[i],
+                    "{id}: border vertex ({c}, {k}) moved"
+                );
+            }
+        }
+        let (before, after) = (grid_roughness(ra), grid_roughness(rb));
+        eprintln!("{id}: roughness {before:.1} -> {after:.1} m²");
+        assert!(after < 0.5 * before, "{id}: roughness {before} -> {after}");
+    }
+}
