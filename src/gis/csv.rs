@@ -25,6 +25,53 @@ fn sniff_delimiter(first: &str) -> u8 {
     }
 }
 
+/// The whole text of a file.
+fn read_text(path: &Path) -> Result<String, GisError> {
+    let mut text = String::new();
+    File::open(path)
+        .at(path)?
+        .read_to_string(&mut text)
+        .at(path)?;
+    Ok(text)
+}
+
+/// A CSV error at `line` of `path`.
+fn csv_error(path: &Path, line: Option<u64>) -> impl Fn(::csv::Error) -> GisError + '_ {
+    move |source| GisError::Csv {
+        path: path.to_path_buf(),
+        line,
+        source,
+    }
+}
+
+/// A CSV table over `text` (the file `path`): its header names and a reader of its
+/// records. The delimiter is sniffed from the first line that is not empty or a `#`
+/// comment, `#` lines are comments, cells are trimmed, a byte-order mark is skipped.
+fn open_table<'t>(
+    path: &Path,
+    text: &'t str,
+) -> Result<(Vec<String>, ::csv::Reader<&'t [u8]>), GisError> {
+    let first = BufReader::new(text.as_bytes())
+        .lines()
+        .map_while(Result::ok)
+        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        .unwrap_or_default();
+    let mut rdr = ::csv::ReaderBuilder::new()
+        .delimiter(sniff_delimiter(&first))
+        .has_headers(true)
+        .trim(::csv::Trim::All)
+        .comment(Some(b'#'))
+        .flexible(false)
+        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
+    let names = rdr
+        .headers()
+        .map_err(csv_error(path, Some(1)))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    Ok((names, rdr))
+}
+
 /// Read stations from a CSV file with a header row.
 ///
 /// Columns are found by the names in `opts` or detected case-insensitively (see
@@ -34,36 +81,9 @@ fn sniff_delimiter(first: &str) -> u8 {
 /// are parsed from the text, and `NaN`, `inf`, empty or non-numeric coordinates and
 /// angles are errors naming the file, line, field and value.
 pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
-    let mut text = String::new();
-    File::open(path)
-        .at(path)?
-        .read_to_string(&mut text)
-        .at(path)?;
-    let first = BufReader::new(text.as_bytes())
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .unwrap_or_default();
-    let csv_err = |line: Option<u64>| {
-        move |source: ::csv::Error| GisError::Csv {
-            path: path.to_path_buf(),
-            line,
-            source,
-        }
-    };
-    let mut rdr = ::csv::ReaderBuilder::new()
-        .delimiter(sniff_delimiter(&first))
-        .has_headers(true)
-        .trim(::csv::Trim::All)
-        .comment(Some(b'#'))
-        .flexible(false)
-        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
-    let names: Vec<String> = rdr
-        .headers()
-        .map_err(csv_err(Some(1)))?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let text = read_text(path)?;
+    let csv_err = |line: Option<u64>| csv_error(path, line);
+    let (names, mut rdr) = open_table(path, &text)?;
     let map = FieldMap::resolve(path, &names, opts, true)?;
     let mut out = Vec::new();
     for (index, rec) in rdr.records().enumerate() {
@@ -103,36 +123,9 @@ pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Stati
 /// [`read_stations_csv`]. A missing column, or a cell that is not a finite number, is an
 /// error naming the file, line, column and value.
 pub fn read_points_csv(path: &Path) -> Result<Vec<DVec3>, GisError> {
-    let mut text = String::new();
-    File::open(path)
-        .at(path)?
-        .read_to_string(&mut text)
-        .at(path)?;
-    let first = BufReader::new(text.as_bytes())
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .unwrap_or_default();
-    let csv_err = |line: Option<u64>| {
-        move |source: ::csv::Error| GisError::Csv {
-            path: path.to_path_buf(),
-            line,
-            source,
-        }
-    };
-    let mut rdr = ::csv::ReaderBuilder::new()
-        .delimiter(sniff_delimiter(&first))
-        .has_headers(true)
-        .trim(::csv::Trim::All)
-        .comment(Some(b'#'))
-        .flexible(false)
-        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
-    let names: Vec<String> = rdr
-        .headers()
-        .map_err(csv_err(Some(1)))?
-        .iter()
-        .map(str::to_string)
-        .collect();
+    let text = read_text(path)?;
+    let csv_err = |line: Option<u64>| csv_error(path, line);
+    let (names, mut rdr) = open_table(path, &text)?;
     let column = |tried: &'static [&'static str], role: &'static str| {
         names
             .iter()
