@@ -460,3 +460,31 @@ fn ascii_grid_variants_and_errors() {
         assert!(m.contains("c.asc") && m.contains(want), "{body:?} -> {m}");
     }
 }
+
+#[test]
+fn points_csv_reads_xyz_and_names_bad_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("line.csv");
+    std::fs::write(
+        &p,
+        "# a depth line\nEasting;Northing;Elevation\n1;2;3\n4.5;5;-6\n",
+    )
+    .unwrap();
+    let pts = georibbon::gis::read_points_csv(&p).unwrap();
+    assert_eq!(
+        pts,
+        vec![
+            glam::DVec3::new(1.0, 2.0, 3.0),
+            glam::DVec3::new(4.5, 5.0, -6.0)
+        ]
+    );
+    std::fs::write(&p, "x,y,z\n1,2,3\n4,five,6\n").unwrap();
+    let e = georibbon::gis::read_points_csv(&p).unwrap_err().to_string();
+    assert!(
+        e.contains("line.csv") && e.contains("line 3") && e.contains("\"y\"") && e.contains("five"),
+        "{e}"
+    );
+    std::fs::write(&p, "x,y\n1,2\n").unwrap();
+    let e = georibbon::gis::read_points_csv(&p).unwrap_err().to_string();
+    assert!(e.contains("z") && e.contains("x, y"), "{e}");
+}
