@@ -182,9 +182,11 @@ pub(crate) fn depth_from_line(plane: &SlicePlane, line: &[DVec3], ends: &RibEnds
 }
 
 /// Smooth points lying in the given planes along the axis (module docs): returns the
-/// smoothed points, each in its own plane. `planes` and `points` have the same length.
+/// smoothed points, each in its own plane. `frames` (each plane's profile frame),
+/// `planes` and `points` have the same length; each point's (across, up) coordinates
+/// are taken and rebuilt in its own plane's frame.
 pub(crate) fn smooth_along_axis(
-    frame: &ProfileFrame,
+    frames: &[ProfileFrame],
     planes: &[SlicePlane],
     points: &[DVec3],
 ) -> Vec<DVec3> {
@@ -196,7 +198,8 @@ pub(crate) fn smooth_along_axis(
     let uv: Vec<[f64; 2]> = planes
         .iter()
         .zip(points)
-        .map(|(pl, p)| frame.coords(*p - pl.origin))
+        .zip(frames)
+        .map(|((pl, p), f)| f.coords(*p - pl.origin))
         .collect();
     let mut gaps: Vec<f64> = pos.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
     gaps.sort_by(f64::total_cmp);
@@ -235,7 +238,7 @@ pub(crate) fn smooth_along_axis(
                     sy[k] / sw
                 }
             };
-            planes[i].origin + frame.across * fit(0) + frame.up * fit(1)
+            planes[i].origin + frames[i].across * fit(0) + frames[i].up * fit(1)
         })
         .collect()
 }
@@ -380,7 +383,8 @@ mod tests {
             .iter()
             .map(|p| p.origin + frame.across * (3.0 + 0.02 * p.position) - frame.up * 200.0)
             .collect();
-        let s = smooth_along_axis(&frame, &planes, &line);
+        let frames = vec![frame; planes.len()];
+        let s = smooth_along_axis(&frames, &planes, &line);
         for (k, (a, b)) in line.iter().zip(&s).enumerate() {
             assert!((*a - *b).length() < 1e-9, "plane {k}: {a:?} -> {b:?}");
         }
@@ -393,7 +397,7 @@ mod tests {
             .enumerate()
             .map(|(k, p)| *p + frame.up * if k % 2 == 0 { 10.0 } else { -10.0 })
             .collect();
-        let s = smooth_along_axis(&frame, &planes, &noisy);
+        let s = smooth_along_axis(&frames, &planes, &noisy);
         for (k, (a, b)) in line.iter().zip(&s).enumerate() {
             let dev = (*a - *b).length();
             let bound = if (2..10).contains(&k) { 0.5 } else { 10.0 };

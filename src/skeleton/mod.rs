@@ -60,7 +60,8 @@ pub use depth::{RibEnds, DEPTH_SMOOTHING_SPACINGS};
 pub use rib::{Rib, RibKind, RIB_ACCURACY};
 pub use skin::Skin;
 pub use slice::{
-    cut, slicing_planes, Cut, SliceOptions, SlicePlane, DEFAULT_PLANE_COUNT, MAX_PLANES,
+    cut, slicing_planes, slicing_planes_along, Cut, SliceOptions, SlicePlane, DEFAULT_PLANE_COUNT,
+    MAX_PLANES,
 };
 
 use depth::{DepthProblem, LimbProblem};
@@ -82,8 +83,8 @@ pub struct SkeletonTrace {
     pub directions: Vec<DVec3>,
 }
 
-/// Where the axis comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Where the slicing planes' normals come from: one straight axis, or a curve.
+#[derive(Debug, Clone, PartialEq, Default)]
 #[non_exhaustive]
 pub enum AxisChoice {
     /// The π-axis of all the traces' normals ([`estimate_axis`]; the default).
@@ -91,6 +92,16 @@ pub enum AxisChoice {
     Auto,
     /// This axis.
     Given(Axis),
+    /// A curved axis, for non-cylindrical folds: a polyline (metres, x east, y north,
+    /// z up) along the fold's hinge or trough, curving in map view or in plunge. The
+    /// planes are normal to its smoothed tangent at stations along its arc length
+    /// ([`slicing_planes_along`]): the slice options place them within the curve's
+    /// length (not the traces' extent), and each plane has its own profile frame, so
+    /// the limbs' left and right, the estimated depth points and the ribs follow the
+    /// local axis. At least 2 distinct, finite vertices. Consecutive planes that
+    /// intersect within the ribs (a curve bending more tightly than the fold is wide)
+    /// are reported ([`SkeletonIssue::PlanesIntersect`]).
+    Curve(Vec<DVec3>),
 }
 
 /// Options of [`build_skeleton`].
@@ -164,7 +175,7 @@ impl SkeletonOptions {
 
 /// Something [`build_skeleton`] noticed: a plane it skipped, or a part of the surface
 /// that disagrees with the data. Positions are the planes' [`SlicePlane::position`]s,
-/// metres along the axis.
+/// metres along the axis (or along the curve).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SkeletonIssue {
@@ -240,6 +251,22 @@ pub enum SkeletonIssue {
         next_position: f64,
         /// Pairs of adjacent triangles facing opposite ways.
         folds: usize,
+    },
+    /// Two consecutive planes along a curved axis intersect within the ribs' extent (a
+    /// rib reaches the other plane): the curve bends more tightly than the fold is
+    /// wide, and the skin between the two ribs folds over. Slice along a smoother
+    /// curve, with fewer planes, or over a narrower part of the fold.
+    #[error(
+        "planes at {position:.3} m and {next_position:.3} m intersect {distance:.3} m from the curve, within the ribs: the curve bends more tightly than the fold is wide, the skin folds between them"
+    )]
+    PlanesIntersect {
+        /// Position of the first plane, metres along the curve.
+        position: f64,
+        /// Position of the next plane, metres along the curve.
+        next_position: f64,
+        /// Distance from the first plane's origin (the curve point) to the planes'
+        /// line of intersection, within the first plane, metres.
+        distance: f64,
     },
     /// Triangles between two consecutive ribs face away from the way-up side.
     #[error("{} triangles between the ribs at {position:.3} m and {next_position:.3} m face away from the way-up", triangles.len())]
@@ -489,17 +516,31 @@ pub fn build_skeleton(
             });
         }
     }
-    let (axis, axis_estimate) = match opts.axis {
-        AxisChoice::Given(a) => (a, None),
+    let (axis, axis_estimate, planes) = match &opts.axis {
+        AxisChoice::Given(a) => (
+            *a,
+            None,
+            slicing_planes(a.direction(), traces, &opts.slices)?,
+        ),
         AxisChoice::Auto => {
             let normals: Vec<DVec3> = traces.iter().flat_map(|t| t.normals.clone()).collect();
             let e = estimate_axis(&normals)?;
-            (e.axis, Some(e))
+            let planes = slicing_planes(e.axis.direction(), traces, &opts.slices)?;
+            (e.axis, Some(e), planes)
+        }
+        AxisChoice::Curve(curve) => {
+            let planes = slicing_planes_along(curve, &opts.slices)?;
+            let sum: DVec3 = planes.iter().map(|p| p.normal).sum();
+            let mean = if sum.length() > 1e-9 {
+                sum
+            } else {
+                planes[0].normal
+            };
+            (Axis::from_direction(mean)?, None, planes)
         }
     };
-    let d = axis.direction();
-    let planes = slicing_planes(d, traces, &opts.slices)?;
-    let frame = ProfileFrame::new(d);
+    // Each plane's own profile frame (all equal for a straight axis).
+    let frames: Vec<ProfileFrame> = planes.iter().map(|p| ProfileFrame::new(p.normal)).collect();
     let mut issues: Vec<(usize, SkeletonIssue)> = Vec::new();
 
     // Rib ends per plane.
@@ -509,7 +550,7 @@ pub fn build_skeleton(
         let cuts = cut(plane, traces);
         any_cut |= !cuts.is_empty();
         let position = plane.position;
-        match depth::select_limbs(&frame, plane, &cuts) {
+        match depth::select_limbs(&frames[k], plane, &cuts) {
             Ok(e) => with_ends.push((k, e)),
             Err(LimbProblem::TooFewCuts(n)) => {
                 issues.push((k, SkeletonIssue::TooFewCuts { position, cuts: n }))
@@ -579,14 +620,15 @@ pub fn build_skeleton(
         None => {
             let mut accepted = Vec::new();
             for (k, e) in &with_ends {
-                match depth::estimate_depth(&frame, e) {
+                match depth::estimate_depth(&frames[*k], e) {
                     Ok(est) => accepted.push((*k, *e, est.depth)),
                     Err(problem) => issues.push((*k, above(*k, problem, true))),
                 }
             }
             let acc_planes: Vec<SlicePlane> = accepted.iter().map(|a| planes[a.0]).collect();
             let raw: Vec<DVec3> = accepted.iter().map(|a| a.2).collect();
-            let smooth = depth::smooth_along_axis(&frame, &acc_planes, &raw);
+            let acc_frames: Vec<ProfileFrame> = accepted.iter().map(|a| frames[a.0]).collect();
+            let smooth = depth::smooth_along_axis(&acc_frames, &acc_planes, &raw);
             for ((k, e, _), p) in accepted.into_iter().zip(smooth) {
                 match depth::check_below(&e, p) {
                     Ok(()) => {
@@ -611,7 +653,7 @@ pub fn build_skeleton(
     for (k, e, p, middle) in usable {
         let rib = rib::build_rib(
             k,
-            &frame,
+            &frames[k],
             e,
             p,
             middle,
@@ -619,7 +661,7 @@ pub fn build_skeleton(
             opts.bezier_weight,
             opts.rib_samples,
         )?;
-        if !skin::rib_way_up_agrees(&rib, d) {
+        if !skin::rib_way_up_agrees(&rib, planes[k].normal) {
             issues.push((
                 k,
                 SkeletonIssue::RibWayUp {
@@ -629,6 +671,19 @@ pub fn build_skeleton(
         }
         ribs.push(rib);
         depth_points.push(p);
+    }
+    for w in ribs.windows(2) {
+        let (a, b) = (&planes[w[0].plane], &planes[w[1].plane]);
+        if let Some(distance) = slice::planes_cross_within(a, b, &w[0].points, &w[1].points) {
+            issues.push((
+                w[0].plane,
+                SkeletonIssue::PlanesIntersect {
+                    position: a.position,
+                    next_position: b.position,
+                    distance,
+                },
+            ));
+        }
     }
     let loft = skin::loft(&ribs);
     for (s, (away, folds)) in loft.facing_away.into_iter().zip(loft.folds).enumerate() {

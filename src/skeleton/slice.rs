@@ -1,4 +1,5 @@
-//! Slicing planes normal to the axis, and where they cut the traces.
+//! Slicing planes normal to the axis (or to a curve's tangent), and where they cut the
+//! traces.
 
 use glam::DVec3;
 
@@ -137,7 +138,127 @@ pub fn slicing_planes(
     if !(extent.is_finite() && extent > 0.0) {
         return Err(SkeletonError::NoExtent { extent });
     }
-    let positions: Vec<f64> = match (opts.spacing, opts.count) {
+    let positions = station_positions(lo, extent, opts)?;
+    Ok(positions
+        .into_iter()
+        .map(|position| SlicePlane {
+            origin: reference + d * position,
+            normal: d,
+            position,
+        })
+        .collect())
+}
+
+/// The slicing planes along a curve (a fold's hinge or trough trace, say): normal to
+/// its tangent at stations along it, for folds whose axis is not straight.
+///
+/// The stations are placed along the curve's arc length `L` (metres, from its first
+/// vertex) as [`slicing_planes`] places them along the axis, with `[0, L]` as the
+/// extent: `count` stations at `k L / (count + 1)`, or stations `spacing` apart centred
+/// in it; all strictly inside the curve. Each plane's origin is the curve's point at
+/// its station, its `position` the station's arc length, and its normal the curve's
+/// **smoothed** unit tangent there: the chord between the curve's points half a
+/// station spacing before and after the station (clamped to the curve's ends), so that
+/// a digitised polyline's kinks do not twist the planes. On a straight curve the
+/// planes are those of [`slicing_planes`] with its direction as the axis; on a circular
+/// arc the chord is parallel to the tangent at the station. The normal points along
+/// the curve in the order of its vertices (give the curve down the plunge to have the
+/// limbs' left and right as [`slicing_planes`] has them; either way the skin is the
+/// same).
+///
+/// Repeated consecutive vertices are allowed (they add no length).
+///
+/// # Errors
+/// [`SkeletonError::InvalidOption`] (option `axis curve`) for a non-finite vertex
+/// (naming it), a curve with fewer than 2 distinct vertices, a station where the
+/// smoothed tangent vanishes (the curve doubles back on itself within a station
+/// spacing), and the slice options' errors as in [`slicing_planes`].
+pub fn slicing_planes_along(
+    curve: &[DVec3],
+    opts: &SliceOptions,
+) -> Result<Vec<SlicePlane>, SkeletonError> {
+    if let Some((i, p)) = curve.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(SkeletonError::InvalidOption {
+            option: "axis curve",
+            value: format!("vertex {i} = {p}"),
+            reason: "every vertex must be finite",
+        });
+    }
+    let s = crate::curve::polyline_arc_lengths(curve);
+    let length = s.last().copied().unwrap_or(0.0);
+    if !(length > 0.0) {
+        let mut distinct = curve.to_vec();
+        distinct.dedup();
+        return Err(SkeletonError::InvalidOption {
+            option: "axis curve",
+            value: format!("{} vertices ({} distinct)", curve.len(), distinct.len()),
+            reason: "a slicing curve needs at least 2 distinct vertices",
+        });
+    }
+    let positions = station_positions(0.0, length, opts)?;
+    let step = match (opts.spacing, opts.count) {
+        (Some(d), _) => d,
+        (None, Some(n)) => length / (n + 1) as f64,
+        (None, None) => length,
+    };
+    let half = 0.5 * step;
+    let at = |t: f64| -> DVec3 {
+        let t = t.clamp(0.0, length);
+        // The last vertex whose arc length is <= t, and the next one.
+        let i = s.partition_point(|&v| v <= t).clamp(1, s.len() - 1) - 1;
+        let seg = s[i + 1] - s[i];
+        if seg > 0.0 {
+            curve[i].lerp(curve[i + 1], ((t - s[i]) / seg).clamp(0.0, 1.0))
+        } else {
+            curve[i + 1]
+        }
+    };
+    positions
+        .into_iter()
+        .map(|position| {
+            let chord = at(position + half) - at(position - half);
+            let len = chord.length();
+            if !(len > 1e-9 * step) {
+                return Err(SkeletonError::InvalidOption {
+                    option: "axis curve",
+                    value: format!("station at {position:.3} m, chord {len} m"),
+                    reason: "the curve doubles back on itself within a station spacing: no tangent",
+                });
+            }
+            Ok(SlicePlane {
+                origin: at(position),
+                normal: chord / len,
+                position,
+            })
+        })
+        .collect()
+}
+
+/// Whether two slicing planes, `a` before `b` (by position, normals pointing from `a`
+/// towards `b`), intersect within the extent of the points lying in them: whether a
+/// point of `in_a` lies on or beyond `b`, or a point of `in_b` on or before `a`.
+/// Returns the distance from `a`'s origin to the planes' line of intersection,
+/// measured within `a` (metres), when they do.
+pub(crate) fn planes_cross_within(
+    a: &SlicePlane,
+    b: &SlicePlane,
+    in_a: &[DVec3],
+    in_b: &[DVec3],
+) -> Option<f64> {
+    let crosses = in_a.iter().any(|p| b.signed_distance(*p) >= 0.0)
+        || in_b.iter().any(|p| a.signed_distance(*p) <= 0.0);
+    if !crosses {
+        return None;
+    }
+    // Within a, the line is where b's signed distance vanishes; it changes at the rate
+    // of b's normal projected into a.
+    let rate = (b.normal - a.normal * a.normal.dot(b.normal)).length();
+    Some(b.signed_distance(a.origin).abs() / rate)
+}
+
+/// The positions of the planes in `[lo, lo + extent]` (see [`slicing_planes`]).
+fn station_positions(lo: f64, extent: f64, opts: &SliceOptions) -> Result<Vec<f64>, SkeletonError> {
+    Ok(match (opts.spacing, opts.count) {
         (Some(_), Some(_)) | (None, None) => {
             return Err(SkeletonError::InvalidOption {
                 option: "slices",
@@ -170,7 +291,7 @@ pub fn slicing_planes(
                 return Err(SkeletonError::InvalidOption {
                     option: "spacing",
                     value: s.to_string(),
-                    reason: "gives more than 100000 planes across the traces",
+                    reason: "gives more than 100000 planes across the extent to slice",
                 });
             }
             // The most planes n with (n - 1) s < extent, so that all are strictly inside.
@@ -181,15 +302,7 @@ pub fn slicing_planes(
             let first = lo + 0.5 * (extent - (n - 1) as f64 * s);
             (0..n).map(|k| first + k as f64 * s).collect()
         }
-    };
-    Ok(positions
-        .into_iter()
-        .map(|position| SlicePlane {
-            origin: reference + d * position,
-            normal: d,
-            position,
-        })
-        .collect())
+    })
 }
 
 /// Where a slicing plane cuts a trace.
