@@ -386,7 +386,8 @@ pub enum SkeletonError {
 /// A skeleton and its skin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Skeleton {
-    /// The axis used.
+    /// The axis used; along a curve, the mean of the planes' normals (as a line: a
+    /// summary only, each plane has its own normal).
     pub axis: Axis,
     /// The π-axis estimate, when the axis was estimated.
     pub axis_estimate: Option<AxisEstimate>,
@@ -952,6 +953,100 @@ mod tests {
             })
             .collect();
         assert_eq!(way_up, vec![250.0, 500.0, 750.0], "{:?}", sk.issues);
+    }
+
+    #[test]
+    fn build_skeleton_straight_curve_equals_given_axis() {
+        // A curve along the trough (x = 0, z = 400) over the traces' extent: the same
+        // planes, cuts, depth points, ribs and skin as the straight axis north.
+        let traces = limbs(200.0, 45.0);
+        let curve = vec![
+            DVec3::new(0.0, 0.0, 400.0),
+            DVec3::new(0.0, 370.0, 400.0),
+            DVec3::new(0.0, 1000.0, 400.0),
+        ];
+        for slices in [
+            SliceOptions::default().with_count(6),
+            SliceOptions::default().with_spacing(90.0),
+        ] {
+            let opts = SkeletonOptions::default().with_slices(slices);
+            let straight = build_skeleton(&traces, &opts.clone().with_axis(given_north())).unwrap();
+            let along =
+                build_skeleton(&traces, &opts.with_axis(AxisChoice::Curve(curve.clone()))).unwrap();
+            assert!(along.issues.is_empty(), "{:?}", along.issues);
+            assert!(
+                along.axis.angle_to_deg(&straight.axis) < 1e-9,
+                "{:?}",
+                along.axis
+            );
+            assert_eq!(along.ribs.len(), straight.ribs.len());
+            assert_eq!(along.skin.triangles, straight.skin.triangles);
+            for (a, b) in along.skin.points.iter().zip(&straight.skin.points) {
+                assert!((*a - *b).length() < 1e-9, "{slices:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn build_skeleton_reports_planes_intersecting_on_a_tight_curve() {
+        // The curve runs north along the trough for 500 m, then turns 90 degrees east:
+        // at the turn the planes (stations 100 m apart, tangents over +-50 m) swing by
+        // 45 degrees per station, and the planes at 400 and 500 m meet 100 m east of
+        // the curve, inside the 400 m wide fold. The planes beyond the turn miss the
+        // traces.
+        let traces = limbs(200.0, 45.0);
+        let curve = vec![
+            DVec3::new(0.0, 0.0, 400.0),
+            DVec3::new(0.0, 500.0, 400.0),
+            DVec3::new(500.0, 500.0, 400.0),
+        ];
+        let opts = SkeletonOptions::default()
+            .with_axis(AxisChoice::Curve(curve))
+            .with_slices(SliceOptions::default().with_count(9));
+        let sk = build_skeleton(&traces, &opts).unwrap();
+        let intersect: Vec<&SkeletonIssue> = sk
+            .issues
+            .iter()
+            .filter(|i| matches!(i, SkeletonIssue::PlanesIntersect { .. }))
+            .collect();
+        assert_eq!(intersect.len(), 1, "{:?}", sk.issues);
+        let SkeletonIssue::PlanesIntersect {
+            position,
+            next_position,
+            distance,
+        } = intersect[0]
+        else {
+            unreachable!()
+        };
+        assert_eq!((*position, *next_position), (400.0, 500.0));
+        assert!((distance - 100.0).abs() < 1e-6, "{distance}");
+        assert!(intersect[0]
+            .to_string()
+            .contains("100.000 m from the curve"));
+        // The straight part alone: nothing reported.
+        let straight = vec![DVec3::new(0.0, 0.0, 400.0), DVec3::new(0.0, 500.0, 400.0)];
+        let sk = build_skeleton(&traces, &opts.with_axis(AxisChoice::Curve(straight))).unwrap();
+        assert!(sk.issues.is_empty(), "{:?}", sk.issues);
+    }
+
+    #[test]
+    fn build_skeleton_refuses_bad_curves() {
+        let traces = limbs(200.0, 45.0);
+        for (curve, words) in [
+            (
+                vec![DVec3::new(0.0, 10.0, 400.0)],
+                "axis curve = 1 vertices (1 distinct)",
+            ),
+            (
+                vec![DVec3::ZERO, DVec3::new(0.0, f64::NAN, 0.0)],
+                "axis curve = vertex 1 = [0, NaN, 0]",
+            ),
+        ] {
+            let opts = SkeletonOptions::default().with_axis(AxisChoice::Curve(curve.clone()));
+            let e = build_skeleton(&traces, &opts).unwrap_err();
+            assert!(matches!(e, SkeletonError::InvalidOption { .. }), "{e}");
+            assert!(e.to_string().contains(words), "{curve:?}: {e}");
+        }
     }
 
     #[test]

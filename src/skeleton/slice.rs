@@ -473,6 +473,157 @@ mod tests {
     }
 
     #[test]
+    fn slicing_planes_along_straight_curve_equal_axis_planes() {
+        // Traces around an axis trending 20 and plunging 10 degrees; the curve is the
+        // axis line over the traces' extent along it, with unevenly spaced and repeated
+        // vertices.
+        let d = crate::skeleton::Axis::new(20.0, 10.0).unwrap().direction();
+        let side = d.cross(DVec3::Z).normalize();
+        let tr = vec![
+            trace(vec![
+                DVec3::new(100.0, 200.0, 50.0) + side * 300.0,
+                DVec3::new(100.0, 200.0, 50.0) + side * 280.0 + d * 900.0,
+            ]),
+            trace(vec![
+                DVec3::new(100.0, 200.0, 50.0) - side * 250.0 + d * 40.0,
+                DVec3::new(100.0, 200.0, 50.0) - side * 310.0 + d * 1130.0,
+            ]),
+        ];
+        let reference = tr[0].points[0];
+        let proj: Vec<f64> = tr
+            .iter()
+            .flat_map(|t| &t.points)
+            .map(|p| (*p - reference).dot(d))
+            .collect();
+        let lo = proj.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = proj.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let curve: Vec<DVec3> = [0.0, 0.13, 0.13, 0.5, 0.52, 0.9, 1.0]
+            .iter()
+            .map(|f| reference + d * (lo + f * (hi - lo)))
+            .collect();
+        for opts in [
+            SliceOptions::default(),
+            SliceOptions::default().with_count(1),
+            SliceOptions::default().with_spacing(70.0),
+        ] {
+            let straight = slicing_planes(d, &tr, &opts).unwrap();
+            let along = slicing_planes_along(&curve, &opts).unwrap();
+            assert_eq!(straight.len(), along.len(), "{opts:?}");
+            for (k, (a, b)) in straight.iter().zip(&along).enumerate() {
+                assert!(
+                    (a.normal - b.normal).length() < 1e-9,
+                    "{opts:?} plane {k}: normal {} vs {}",
+                    a.normal,
+                    b.normal
+                );
+                assert!(
+                    (a.origin - b.origin).length() < 1e-9,
+                    "{opts:?} plane {k}: origin {} vs {}",
+                    a.origin,
+                    b.origin
+                );
+                // Positions are arc lengths from the curve's start.
+                assert!((a.position - lo - b.position).abs() < 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn slicing_planes_along_smooth_a_zigzag_curve() {
+        // A line along x digitised with +-2 m of zigzag every 10 m: each segment is
+        // 21.8 degrees off the line; the smoothed tangent (a chord over one station
+        // spacing, here about 108 m of arc and 100 m of x) is off by at most
+        // atan(4 / 100) = 2.3 degrees.
+        let curve: Vec<DVec3> = (0..=100)
+            .map(|i| DVec3::new(10.0 * i as f64, if i % 2 == 0 { 2.0 } else { -2.0 }, 0.0))
+            .collect();
+        let seg = (curve[1] - curve[0]).normalize().angle_between(DVec3::X);
+        assert!((seg.to_degrees() - 21.8).abs() < 0.1);
+        let planes = slicing_planes_along(&curve, &SliceOptions::default().with_count(9)).unwrap();
+        assert_eq!(planes.len(), 9);
+        for p in &planes {
+            let angle = p.normal.angle_between(DVec3::X).to_degrees();
+            assert!(
+                angle < 2.3,
+                "plane at {} m: normal {} is {angle} deg off",
+                p.position,
+                p.normal
+            );
+            assert!((p.normal.length() - 1.0).abs() < 1e-12);
+            // The origin is the curve's point at the station.
+            assert!(p.origin.y.abs() <= 2.0 && (0.0..=1000.0).contains(&p.origin.x));
+        }
+    }
+
+    #[test]
+    fn slicing_planes_along_refuse_bad_curves() {
+        let opts = SliceOptions::default();
+        let p = DVec3::new(1.0, 2.0, 3.0);
+        for (curve, words) in [
+            (vec![], "0 vertices (0 distinct)"),
+            (vec![p], "1 vertices (1 distinct)"),
+            (vec![p, p, p], "3 vertices (1 distinct)"),
+            (
+                vec![p, DVec3::new(f64::NAN, 0.0, 0.0)],
+                "vertex 1 = [NaN, 0, 0]",
+            ),
+            (
+                vec![p, DVec3::new(1.0, f64::INFINITY, 0.0)],
+                "vertex 1 = [1, inf, 0]",
+            ),
+        ] {
+            let e = slicing_planes_along(&curve, &opts).unwrap_err();
+            let text = e.to_string();
+            assert!(
+                text.contains("axis curve") && text.contains(words),
+                "{curve:?}: {text}"
+            );
+        }
+        // Out 100 m and straight back: the one station, at the turn, has no tangent.
+        let back = vec![DVec3::ZERO, DVec3::new(100.0, 0.0, 0.0), DVec3::ZERO];
+        let e = slicing_planes_along(&back, &SliceOptions::default().with_count(1)).unwrap_err();
+        assert!(e.to_string().contains("doubles back"), "{e}");
+        // The slice options are checked as for a straight axis.
+        let e =
+            slicing_planes_along(&back[..2], &SliceOptions::default().with_count(0)).unwrap_err();
+        assert!(e.to_string().contains("count = 0"), "{e}");
+    }
+
+    #[test]
+    fn planes_cross_within_finds_the_intersection_line() {
+        // y = 0 and the plane through (0, 100) at 45 degrees: they meet along x = 100.
+        let a = plane_y(0.0);
+        let n = DVec3::new(1.0, 1.0, 0.0).normalize();
+        let b = SlicePlane {
+            origin: DVec3::new(0.0, 100.0, 0.0),
+            normal: n,
+            position: 100.0,
+        };
+        let narrow: Vec<DVec3> = (-5..=5)
+            .map(|i| DVec3::new(15.0 * i as f64, 0.0, 0.0))
+            .collect();
+        assert_eq!(planes_cross_within(&a, &b, &narrow, &[b.origin]), None);
+        let wide: Vec<DVec3> = (-5..=5)
+            .map(|i| DVec3::new(30.0 * i as f64, 0.0, 0.0))
+            .collect();
+        let d = planes_cross_within(&a, &b, &wide, &[b.origin]).unwrap();
+        assert!((d - 100.0).abs() < 1e-9, "{d}");
+        // Parallel planes never cross.
+        assert_eq!(
+            planes_cross_within(
+                &a,
+                &plane_y(10.0),
+                &wide,
+                &wide
+                    .iter()
+                    .map(|p| *p + DVec3::Y * 10.0)
+                    .collect::<Vec<_>>()
+            ),
+            None
+        );
+    }
+
+    #[test]
     fn cut_plane_meets_trace_twice() {
         // A U-shaped trace: up the axis and back.
         let tr = trace(vec![
