@@ -45,12 +45,35 @@
 //! radius `R + x'`, so it covers `R / (R + x')` of the trough's arc length, and the
 //! profile changes by `w sin P tan P x' / (R + x')`: under 400 · 0.03 · 1100 / 3900 =
 //! 3.4 m at `R = 5 km` (`w` ≤ 400 m, `|x'|` ≤ 1100 m). The limbs crop out at the same
-//! phases (64°-116°: the same trough depths under the same ground), so the rib's shape
-//! bounds of the cylindrical test hold with that distortion added: noise-free median
-//! 6.2 + 3.4 ≈ 9.6 m, p90 11.8 + 3.4 ≈ 15.2 m, max 17 + 3.4 ≈ 20.4 m [measured:
-//! 1.28, 4.31, 7.11 m; the cylindrical test measures 1.58, 3.68, 5.21 m]; with the
-//! 2.5° noise, the cylindrical test's noise allowance of 10 m more: 19.6, 25.2,
-//! 30.4 m [measured: 2.53, 7.12, 14.70 m; cylindrical 2.44, 6.90, 13.28 m].
+//! phases (64°-116°: the same trough depths under the same ground).
+//!
+//! The fold is not cylindrical, and the limbs' normals are not in the planes: the
+//! horizon's slope along the arc at radius `r = R + x'` is `(R / r) tan P`, the
+//! trough's `tan P`, so the unit normal leans out of the plane by
+//! `β = sin P |x'| / (r |N|)` (`|N|` the length of `Z - ∇h`): at the down-plunge end's
+//! inner limb (`x'` = 967 m at phase 116°, `r` = 4033 m, `|N|` = 1.27) β = 1.9°. The
+//! down-dip direction projected into the plane is then off the section's tangent by
+//! `δ ≈ sin P β / sin(dip)` = 0.53° (dip 38°). A spline rib leaves along it: `(4/27) L δ`
+//! = 1.5 m for the longest span chord `L` ≈ 1120 m.
+//!
+//! So the rib's shape bounds of the cylindrical test hold with 3.4 + 1.5 = 4.9 m added:
+//! noise-free median 6.2 + 4.9 = 11.1 m, p90 11.8 + 4.9 = 16.7 m, max 17 + 4.9 =
+//! 21.9 m [measured: 1.28, 4.31, 7.11 m; the cylindrical test measures 1.58, 3.68,
+//! 5.21 m]; with the 2.5° noise, the cylindrical test's noise allowance of 10 m more:
+//! 21.1, 26.7, 31.9 m [measured: 2.53, 7.12, 14.70 m; cylindrical 2.44, 6.90, 13.28 m].
+//!
+//! **Estimated depth line along the curve** (noise-free): each plane's depth point must
+//! follow the closed form of the cylindrical test for the plane's own cosine profile.
+//! The lean δ turns both limbs' rays the same way (the inner and outer limbs lean
+//! oppositely, and are mirror images), moving their apex sideways by up to
+//! `2 L δ / sin γ` ≈ 2 · 1200 · 0.0092 / 0.97 = 23 m (`L` ≈ 1200 m from surface point to
+//! apex, rays meeting at `γ` = 104°), the depth point by half of that, 11.4 m; with the
+//! cylindrical test's 1.5 m and the 1.4 m the profile's tilt (`w sin P tan P x' / r`,
+//! a slope of 0.0024) moves the trough sideways (`0.0024 / (A' k²)`): 15 m [measured:
+//! 10.4 m worst, at the down-plunge end, across the axis (the depth points lie 2-10 m
+//! towards the arc's centre); within 2.8 m in height]. A bias of the estimator on a
+//! non-cylindrical fold (the surface dips are not the profile's tangents), not of the
+//! slicing.
 //!
 //! Coverage: at least 0.85 as in the cylindrical test (19/21 of the arc between the
 //! first and last ribs, less the corners the straight rib-to-rib edges cut off)
@@ -435,10 +458,80 @@ fn run(noise_deg: f64, seed: u64, bounds: [f64; 3], max_margin: Option<f64>) {
 
 #[test]
 fn skeleton_curved_syncline_noise_free() {
-    run(0.0, 1, [9.6, 15.2, 20.4], Some(1.4));
+    run(0.0, 1, [11.1, 16.7, 21.9], Some(1.4));
 }
 
 #[test]
 fn skeleton_curved_syncline_noisy_stations() {
-    run(NOISE_DEG, 7, [19.6, 25.2, 30.4], None);
+    run(NOISE_DEG, 7, [21.1, 26.7, 31.9], None);
+}
+
+#[test]
+fn skeleton_curved_syncline_model_distance_is_exact() {
+    // A point 50 m off the horizon along its normal is 50 m from it (the horizon's
+    // curvature radii, over 1 km, exceed 50 m); a point on it is 0 m away.
+    let m = Model::new();
+    for (xp, s) in [(0.0, 0.0), (-700.0, 300.0), (900.0, -800.0)] {
+        let p = m.surface(xp, s);
+        assert!(m.distance(p) < 1e-6, "({xp}, {s})");
+        let q = p + m.normal(xp, s) * 50.0;
+        let d = m.distance(q);
+        assert!((d - 50.0).abs() < 1e-3, "({xp}, {s}): {d}");
+    }
+}
+
+/// The estimator's closed form in a profile plane of the cosine (as in
+/// `tests/skeleton_syncline.rs`): (across offset, height) of the depth point above the
+/// trough for ends `zl`, `zr` metres above it.
+fn predicted_depth(zl: f64, zr: f64) -> (f64, f64) {
+    let a = AMP * PLUNGE.to_radians().cos().powi(2);
+    let k = Model::k();
+    let end = |h: f64, sign: f64| {
+        let th = (1.0 - h / a).clamp(-1.0, 1.0).acos();
+        let x = sign * th / k;
+        (x, a * (1.0 - th.cos()), a * k * (k * x).sin())
+    };
+    let (xl, zl, sl) = end(zl, -1.0);
+    let (xr, zr, sr) = end(zr, 1.0);
+    let xc = (zr - zl + sl * xl - sr * xr) / (sl - sr);
+    let zc = zl + sl * (xc - xl);
+    ((xl + 2.0 * xc + xr) / 4.0, (zl + 2.0 * zc + zr) / 4.0)
+}
+
+#[test]
+fn skeleton_curved_syncline_estimated_depth_follows_local_profiles() {
+    // Without a depth line, each plane's depth point is estimated in its own frame and
+    // smoothed along the curve: it must follow the closed form of the plane's own
+    // profile within 15 m (module docs: the tilt of the limbs' normals out of the
+    // planes, up to 11.4 m; the cylindrical test's 1.5 m; the profile's tilt, 1.4 m);
+    // the skin must face up with no issue.
+    let m = Model::new();
+    let tr = traces(&m, 0.0, 1);
+    let curve = m.slicing_curve(&tr);
+    let sk = build_skeleton(
+        &tr,
+        &SkeletonOptions::default().with_axis(AxisChoice::Curve(curve)),
+    )
+    .unwrap();
+    assert!(sk.issues.is_empty(), "{:?}", sk.issues);
+    assert_eq!(sk.ribs.len(), 20);
+    let mut worst: f64 = 0.0;
+    for (r, d) in sk.ribs.iter().zip(&sk.depth_points) {
+        let plane = sk.planes[r.plane];
+        // The plane's origin is on the trough; its across direction is the radius.
+        let (xp, s) = m.coords(plane.origin);
+        assert!(xp.abs() < 0.01, "origin {xp} m off the trough");
+        let t = plane.origin;
+        let meas = ((*d - t).dot(m.radial(s)), d.z - t.z);
+        let pred = predicted_depth(r.ends.first.point.z - t.z, r.ends.last.point.z - t.z);
+        let dev = (meas.0 - pred.0).hypot(meas.1 - pred.1);
+        eprintln!(
+            "plane at {:.0} m: depth point {meas:.1?} from the trough, closed form {pred:.1?}",
+            plane.position
+        );
+        worst = worst.max(dev);
+    }
+    eprintln!("estimated depth points along the curve: worst {worst:.2} m from the closed form");
+    assert!(worst < 15.0, "{worst}");
+    assert_eq!(measure(&m, &sk).facing_down, 0);
 }
