@@ -33,7 +33,9 @@
 //! weighted with the tricube kernel `(1 - (|Δs| / h)³)³` over a half-width
 //! `h = DEPTH_SMOOTHING_SPACINGS` (3) times the median spacing of the accepted
 //! planes (at least 1.5 times the distance to the nearest other plane), and the
-//! point is rebuilt in its own plane. A straight depth line (a cylindrical fold of
+//! point is rebuilt in its own plane (each point's coordinates are taken in its own
+//! plane's frame, so along a curved axis they are relative to the curve). A straight
+//! depth line (a cylindrical fold of
 //! constant plunge) is reproduced exactly, ends included; the scatter of the limbs' dips
 //! from plane to plane is averaged over about five planes. It remains an
 //! interpretation: it knows nothing but the dips at the surface.

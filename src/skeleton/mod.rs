@@ -2,28 +2,50 @@
 //!
 //! The flow ([`build_skeleton`]):
 //!
-//! 1. **Axis** ([`Axis`]): given as trend/plunge, or the π-axis of the traces' way-up
-//!    normals ([`estimate_axis`]).
-//! 2. **Slicing planes** ([`slicing_planes`]): profile planes normal to the axis,
-//!    spread along it across the traces; each [`cut`]s the traces.
+//! 1. **Axis** ([`AxisChoice`]): given as trend/plunge ([`Axis`]), the π-axis of the
+//!    traces' way-up normals ([`estimate_axis`]), or a curve along the fold's hinge or
+//!    trough for a non-cylindrical fold.
+//! 2. **Slicing planes** ([`slicing_planes`], [`slicing_planes_along`]): profile
+//!    planes normal to the axis, spread along it across the traces; or normal to the
+//!    curve's smoothed tangent at stations along its length. Each plane has its own
+//!    profile frame (below), and each [`cut`]s the traces.
 //! 3. **Depth line**: where the structure lies at depth in every plane, given as a
 //!    polyline, or estimated from the two limbs' dips (an interpretation: see the
 //!    depth section below).
 //! 4. **Ribs** ([`Rib`], [`RibKind`]): in each plane, a curve from the outermost cut on
 //!    one limb through the depth point to the outermost cut on the other.
 //! 5. **Skin** ([`Skin`]): the ribs lofted into triangles facing the ribbons' way-up.
-//! 6. **Checks** ([`SkeletonIssue`]): planes skipped and why, ribs folding against
-//!    their neighbours, ribs or triangles whose way-up disagrees with the ribbons.
+//! 6. **Checks** ([`SkeletonIssue`]): planes skipped and why, consecutive planes along
+//!    a curve that intersect within the ribs, ribs folding against their neighbours,
+//!    ribs or triangles whose way-up disagrees with the ribbons.
 //!
 //! The skeleton is made for *synforms*: a horizon below ground between two limbs that
 //! dip towards each other (a syncline, a basin's flank pair). In each plane the cuts
-//! are sorted across the axis (the horizontal direction perpendicular to it, to the
-//! right looking down the plunge); a cut belongs to the *left* limb when its down-dip
+//! are sorted across the plane's own axis, its normal (the horizontal direction
+//! perpendicular to it, to the right looking down the plunge, or along the curve); a cut belongs to the *left* limb when its down-dip
 //! direction points to the right, to the *right* limb when it points to the left. The
 //! rib runs from the outermost left-limb cut to the outermost right-limb cut
 //! ([`RibEnds`]). A plane with fewer than two cuts, with cuts of one limb only, or whose
 //! limbs dip away from each other (an antiform: no trough between them) carries no rib
 //! and is reported.
+//!
+//! # Slicing along a curve
+//! A straight axis suits a cylindrical fold. Where the fold's axis bends (a hinge
+//! curving in map view, a plunge that changes), planes normal to one straight axis cut
+//! it obliquely at its ends: the limbs' dips projected into them are no longer the
+//! profile's tangents, and the planes near the ends cut one limb only and are lost.
+//! [`AxisChoice::Curve`] takes the hinge or trough trace as a polyline and slices
+//! normal to its tangent: the planes' origins are curve points, their positions arc
+//! lengths along the curve, and the slice options place them strictly inside the
+//! curve's length (give the curve over the part of the fold to be sliced; the planes
+//! tilt with the plunge, so a plane through a trough point cuts limbs high above it
+//! further along). Everything downstream is done in each plane's own frame: the
+//! limbs' sides, the depth estimate, its smoothing (the points' coordinates within
+//! their own planes, fitted against arc length), the ribs and their way-up checks. A
+//! curve bending more tightly than the fold is wide makes consecutive planes
+//! intersect within the ribs: the skin between them would fold over, and the pair is
+//! reported ([`SkeletonIssue::PlanesIntersect`]). With a straight curve the planes are
+//! those of the straight axis.
 //!
 //! # The depth line
 //! A given depth line (the trough line from a cross-section or drill holes, say) is
@@ -391,7 +413,7 @@ pub struct Skeleton {
     pub axis: Axis,
     /// The π-axis estimate, when the axis was estimated.
     pub axis_estimate: Option<AxisEstimate>,
-    /// Every slicing plane, in order along the axis (including those skipped).
+    /// Every slicing plane, in order along the axis or curve (including those skipped).
     pub planes: Vec<SlicePlane>,
     /// One rib per usable plane, in order along the axis.
     pub ribs: Vec<Rib>,
@@ -477,7 +499,9 @@ fn check_traces(traces: &[SkeletonTrace]) -> Result<(), SkeletonError> {
 /// [`SkeletonError::InvalidTrace`] (no traces; fewer than 2 vertices; lengths not
 /// matching; non-finite vertex; non-unit normal or direction),
 /// [`SkeletonError::InvalidOption`] (`rib_samples` < 2 or > 100000, a bad Bézier
-/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices), the axis estimate's errors; and where no surface can be
+/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices, an
+/// axis curve of fewer than 2 distinct or non-finite vertices, or one doubling back
+/// within a station spacing), the axis estimate's errors; and where no surface can be
 /// made: [`SkeletonError::NoCuts`] (every plane misses the traces),
 /// [`SkeletonError::DepthLineAbove`] (a given depth line is above the surface points
 /// in every plane that cuts both limbs), [`SkeletonError::TooFewPlanes`] (fewer than

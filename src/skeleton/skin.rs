@@ -95,7 +95,7 @@ pub(crate) fn loft(ribs: &[Rib]) -> Loft {
 }
 
 /// Whether a rib's way-up agrees with its ribbons at both ends: its surface normal
-/// `T × axis` (`T` the rib's tangent, from first to last) against the traces' normals
+/// `T × axis` (`T` the rib's tangent, from first to last; `axis` its plane's normal) against the traces' normals
 /// at its ends must have the same sign at both ends. Opposite signs mean that one end's
 /// ribbon faces the other way from the surface the rib makes (an unmarked overturned
 /// limb, or a rib that leaves one limb against its dip).

@@ -52,17 +52,21 @@ impl SliceOptions {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SlicePlane {
     /// A point of the plane, on the axis line through the reference point (see
-    /// [`slicing_planes`]).
+    /// [`slicing_planes`]); along a curve, the curve's point at the station
+    /// ([`slicing_planes_along`]).
     pub origin: DVec3,
-    /// Unit normal: the axis direction (plunging downward).
+    /// Unit normal: the axis direction (plunging downward); along a curve, its smoothed
+    /// tangent (in the order of its vertices).
     pub normal: DVec3,
     /// Position of the plane along the axis, metres from the reference point (the
-    /// first vertex of the first trace), increasing down the plunge.
+    /// first vertex of the first trace), increasing down the plunge; along a curve,
+    /// the arc length from its first vertex.
     pub position: f64,
 }
 
 impl SlicePlane {
-    /// Signed distance of `p` from the plane, metres (positive down the plunge).
+    /// Signed distance of `p` from the plane, metres (positive down the plunge, or
+    /// along the curve).
     pub fn signed_distance(&self, p: DVec3) -> f64 {
         (p - self.origin).dot(self.normal)
     }
@@ -186,7 +190,8 @@ pub fn slicing_planes_along(
     }
     let s = crate::curve::polyline_arc_lengths(curve);
     let length = s.last().copied().unwrap_or(0.0);
-    if !(length > 0.0) {
+    // Finite vertices: the length is finite and >= 0.
+    if length <= 0.0 {
         let mut distinct = curve.to_vec();
         distinct.dedup();
         return Err(SkeletonError::InvalidOption {
@@ -218,7 +223,7 @@ pub fn slicing_planes_along(
         .map(|position| {
             let chord = at(position + half) - at(position - half);
             let len = chord.length();
-            if !(len > 1e-9 * step) {
+            if len <= 1e-9 * step {
                 return Err(SkeletonError::InvalidOption {
                     option: "axis curve",
                     value: format!("station at {position:.3} m, chord {len} m"),
