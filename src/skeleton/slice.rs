@@ -715,6 +715,57 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+        /// Along any polyline (random vertices, some repeated): the stations increase
+        /// strictly inside (0, L), each origin is the polyline's point at its arc
+        /// length (on the polyline), and each normal is unit.
+        #[test]
+        fn slicing_planes_along_stations_on_the_curve(
+            raw in proptest::collection::vec((-50i32..=50, -50i32..=50, -10i32..=10), 2..12),
+            count in 1usize..30,
+        ) {
+            let curve: Vec<DVec3> = raw
+                .iter()
+                .map(|(x, y, z)| DVec3::new(*x as f64 * 10.0, *y as f64 * 10.0, *z as f64))
+                .collect();
+            let s = crate::curve::polyline_arc_lengths(&curve);
+            let length = s[s.len() - 1];
+            let planes = match slicing_planes_along(&curve, &SliceOptions::default().with_count(count)) {
+                Ok(p) => p,
+                // A curve of one distinct point, or doubling back over a station: refused.
+                Err(e) => {
+                    let text = e.to_string();
+                    proptest::prop_assert!(
+                        length == 0.0 || text.contains("doubles back"),
+                        "{curve:?}: {text}"
+                    );
+                    return Ok(());
+                }
+            };
+            proptest::prop_assert_eq!(planes.len(), count);
+            for (k, p) in planes.iter().enumerate() {
+                proptest::prop_assert!(p.position > 0.0 && p.position < length);
+                if k > 0 {
+                    proptest::prop_assert!(p.position > planes[k - 1].position);
+                }
+                proptest::prop_assert!((p.normal.length() - 1.0).abs() < 1e-12);
+                // The origin lies on the segment holding its arc length.
+                let i = s.partition_point(|&v| v <= p.position) - 1;
+                let (a, b) = (curve[i], curve[i + 1]);
+                let t = (p.position - s[i]) / (s[i + 1] - s[i]);
+                proptest::prop_assert!(
+                    (a.lerp(b, t) - p.origin).length() < 1e-9,
+                    "{curve:?}: plane {k} at {} m: {} vs {}",
+                    p.position,
+                    p.origin,
+                    a.lerp(b, t)
+                );
+            }
+        }
+    }
+
     #[test]
     fn cut_interpolates_normal_and_direction() {
         let a = DVec3::new(0.0, 0.0, 1.0);
