@@ -172,6 +172,25 @@ pub fn slicing_planes(
 ///
 /// Repeated consecutive vertices are allowed (they add no length).
 ///
+/// ```
+/// use georibbon::skeleton::{slicing_planes_along, SliceOptions};
+/// use glam::DVec3;
+/// // A trough trace curving through a quarter circle of radius 5 km about the origin,
+/// // digitised every degree.
+/// let curve: Vec<DVec3> = (0..=90)
+///     .map(|d| {
+///         let a = (d as f64).to_radians();
+///         DVec3::new(5000.0 * a.cos(), 5000.0 * a.sin(), 0.0)
+///     })
+///     .collect();
+/// let planes = slicing_planes_along(&curve, &SliceOptions::default().with_count(5))?;
+/// for p in &planes {
+///     // Each plane contains the radius through its origin: its normal is the tangent.
+///     assert!(p.normal.dot(p.origin.normalize()).abs() < 1e-3);
+/// }
+/// # Ok::<_, georibbon::Error>(())
+/// ```
+///
 /// # Errors
 /// [`SkeletonError::InvalidOption`] (option `axis curve`) for a non-finite vertex
 /// (naming it), a curve with fewer than 2 distinct vertices, a station where the
