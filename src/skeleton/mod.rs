@@ -2,28 +2,50 @@
 //!
 //! The flow ([`build_skeleton`]):
 //!
-//! 1. **Axis** ([`Axis`]): given as trend/plunge, or the π-axis of the traces' way-up
-//!    normals ([`estimate_axis`]).
-//! 2. **Slicing planes** ([`slicing_planes`]): profile planes normal to the axis,
-//!    spread along it across the traces; each [`cut`]s the traces.
+//! 1. **Axis** ([`AxisChoice`]): given as trend/plunge ([`Axis`]), the π-axis of the
+//!    traces' way-up normals ([`estimate_axis`]), or a curve along the fold's hinge or
+//!    trough for a non-cylindrical fold.
+//! 2. **Slicing planes** ([`slicing_planes`], [`slicing_planes_along`]): profile
+//!    planes normal to the axis, spread along it across the traces; or normal to the
+//!    curve's smoothed tangent at stations along its length. Each plane has its own
+//!    profile frame (below), and each [`cut`]s the traces.
 //! 3. **Depth line**: where the structure lies at depth in every plane, given as a
 //!    polyline, or estimated from the two limbs' dips (an interpretation: see the
 //!    depth section below).
 //! 4. **Ribs** ([`Rib`], [`RibKind`]): in each plane, a curve from the outermost cut on
 //!    one limb through the depth point to the outermost cut on the other.
 //! 5. **Skin** ([`Skin`]): the ribs lofted into triangles facing the ribbons' way-up.
-//! 6. **Checks** ([`SkeletonIssue`]): planes skipped and why, ribs folding against
-//!    their neighbours, ribs or triangles whose way-up disagrees with the ribbons.
+//! 6. **Checks** ([`SkeletonIssue`]): planes skipped and why, consecutive planes along
+//!    a curve that intersect within the ribs, ribs folding against their neighbours,
+//!    ribs or triangles whose way-up disagrees with the ribbons.
 //!
 //! The skeleton is made for *synforms*: a horizon below ground between two limbs that
 //! dip towards each other (a syncline, a basin's flank pair). In each plane the cuts
-//! are sorted across the axis (the horizontal direction perpendicular to it, to the
-//! right looking down the plunge); a cut belongs to the *left* limb when its down-dip
+//! are sorted across the plane's own axis, its normal (the horizontal direction
+//! perpendicular to it, to the right looking down the plunge, or along the curve); a cut belongs to the *left* limb when its down-dip
 //! direction points to the right, to the *right* limb when it points to the left. The
 //! rib runs from the outermost left-limb cut to the outermost right-limb cut
 //! ([`RibEnds`]). A plane with fewer than two cuts, with cuts of one limb only, or whose
 //! limbs dip away from each other (an antiform: no trough between them) carries no rib
 //! and is reported.
+//!
+//! # Slicing along a curve
+//! A straight axis suits a cylindrical fold. Where the fold's axis bends (a hinge
+//! curving in map view, a plunge that changes), planes normal to one straight axis cut
+//! it obliquely at its ends: the limbs' dips projected into them are no longer the
+//! profile's tangents, and the planes near the ends cut one limb only and are lost.
+//! [`AxisChoice::Curve`] takes the hinge or trough trace as a polyline and slices
+//! normal to its tangent: the planes' origins are curve points, their positions arc
+//! lengths along the curve, and the slice options place them strictly inside the
+//! curve's length (give the curve over the part of the fold to be sliced; the planes
+//! tilt with the plunge, so a plane through a trough point cuts limbs high above it
+//! further along). Everything downstream is done in each plane's own frame: the
+//! limbs' sides, the depth estimate, its smoothing (the points' coordinates within
+//! their own planes, fitted against arc length), the ribs and their way-up checks. A
+//! curve bending more tightly than the fold is wide makes consecutive planes
+//! intersect within the ribs: the skin between them would fold over, and the pair is
+//! reported ([`SkeletonIssue::PlanesIntersect`]). With a straight curve the planes are
+//! those of the straight axis.
 //!
 //! # The depth line
 //! A given depth line (the trough line from a cross-section or drill holes, say) is
@@ -60,7 +82,8 @@ pub use depth::{RibEnds, DEPTH_SMOOTHING_SPACINGS};
 pub use rib::{Rib, RibKind, RIB_ACCURACY};
 pub use skin::Skin;
 pub use slice::{
-    cut, slicing_planes, Cut, SliceOptions, SlicePlane, DEFAULT_PLANE_COUNT, MAX_PLANES,
+    cut, slicing_planes, slicing_planes_along, Cut, SliceOptions, SlicePlane, DEFAULT_PLANE_COUNT,
+    MAX_PLANES,
 };
 
 use depth::{DepthProblem, LimbProblem};
@@ -82,8 +105,8 @@ pub struct SkeletonTrace {
     pub directions: Vec<DVec3>,
 }
 
-/// Where the axis comes from.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Where the slicing planes' normals come from: one straight axis, or a curve.
+#[derive(Debug, Clone, PartialEq, Default)]
 #[non_exhaustive]
 pub enum AxisChoice {
     /// The π-axis of all the traces' normals ([`estimate_axis`]; the default).
@@ -91,6 +114,16 @@ pub enum AxisChoice {
     Auto,
     /// This axis.
     Given(Axis),
+    /// A curved axis, for non-cylindrical folds: a polyline (metres, x east, y north,
+    /// z up) along the fold's hinge or trough, curving in map view or in plunge. The
+    /// planes are normal to its smoothed tangent at stations along its arc length
+    /// ([`slicing_planes_along`]): the slice options place them within the curve's
+    /// length (not the traces' extent), and each plane has its own profile frame, so
+    /// the limbs' left and right, the estimated depth points and the ribs follow the
+    /// local axis. At least 2 distinct, finite vertices. Consecutive planes that
+    /// intersect within the ribs (a curve bending more tightly than the fold is wide)
+    /// are reported ([`SkeletonIssue::PlanesIntersect`]).
+    Curve(Vec<DVec3>),
 }
 
 /// Options of [`build_skeleton`].
@@ -164,7 +197,7 @@ impl SkeletonOptions {
 
 /// Something [`build_skeleton`] noticed: a plane it skipped, or a part of the surface
 /// that disagrees with the data. Positions are the planes' [`SlicePlane::position`]s,
-/// metres along the axis.
+/// metres along the axis (or along the curve).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum SkeletonIssue {
@@ -240,6 +273,22 @@ pub enum SkeletonIssue {
         next_position: f64,
         /// Pairs of adjacent triangles facing opposite ways.
         folds: usize,
+    },
+    /// Two consecutive planes along a curved axis intersect within the ribs' extent (a
+    /// rib reaches the other plane): the curve bends more tightly than the fold is
+    /// wide, and the skin between the two ribs folds over. Slice along a smoother
+    /// curve, with fewer planes, or over a narrower part of the fold.
+    #[error(
+        "planes at {position:.3} m and {next_position:.3} m intersect {distance:.3} m from the curve, within the ribs: the curve bends more tightly than the fold is wide, the skin folds between them"
+    )]
+    PlanesIntersect {
+        /// Position of the first plane, metres along the curve.
+        position: f64,
+        /// Position of the next plane, metres along the curve.
+        next_position: f64,
+        /// Distance from the first plane's origin (the curve point) to the planes'
+        /// line of intersection, within the first plane, metres.
+        distance: f64,
     },
     /// Triangles between two consecutive ribs face away from the way-up side.
     #[error("{} triangles between the ribs at {position:.3} m and {next_position:.3} m face away from the way-up", triangles.len())]
@@ -359,11 +408,12 @@ pub enum SkeletonError {
 /// A skeleton and its skin.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Skeleton {
-    /// The axis used.
+    /// The axis used; along a curve, the mean of the planes' normals (as a line: a
+    /// summary only, each plane has its own normal).
     pub axis: Axis,
     /// The π-axis estimate, when the axis was estimated.
     pub axis_estimate: Option<AxisEstimate>,
-    /// Every slicing plane, in order along the axis (including those skipped).
+    /// Every slicing plane, in order along the axis or curve (including those skipped).
     pub planes: Vec<SlicePlane>,
     /// One rib per usable plane, in order along the axis.
     pub ribs: Vec<Rib>,
@@ -449,7 +499,9 @@ fn check_traces(traces: &[SkeletonTrace]) -> Result<(), SkeletonError> {
 /// [`SkeletonError::InvalidTrace`] (no traces; fewer than 2 vertices; lengths not
 /// matching; non-finite vertex; non-unit normal or direction),
 /// [`SkeletonError::InvalidOption`] (`rib_samples` < 2 or > 100000, a bad Bézier
-/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices), the axis estimate's errors; and where no surface can be
+/// weight, bad slice options, a depth line of fewer than 2 or non-finite vertices, an
+/// axis curve of fewer than 2 distinct or non-finite vertices, or one doubling back
+/// within a station spacing), the axis estimate's errors; and where no surface can be
 /// made: [`SkeletonError::NoCuts`] (every plane misses the traces),
 /// [`SkeletonError::DepthLineAbove`] (a given depth line is above the surface points
 /// in every plane that cuts both limbs), [`SkeletonError::TooFewPlanes`] (fewer than
@@ -489,17 +541,31 @@ pub fn build_skeleton(
             });
         }
     }
-    let (axis, axis_estimate) = match opts.axis {
-        AxisChoice::Given(a) => (a, None),
+    let (axis, axis_estimate, planes) = match &opts.axis {
+        AxisChoice::Given(a) => (
+            *a,
+            None,
+            slicing_planes(a.direction(), traces, &opts.slices)?,
+        ),
         AxisChoice::Auto => {
             let normals: Vec<DVec3> = traces.iter().flat_map(|t| t.normals.clone()).collect();
             let e = estimate_axis(&normals)?;
-            (e.axis, Some(e))
+            let planes = slicing_planes(e.axis.direction(), traces, &opts.slices)?;
+            (e.axis, Some(e), planes)
+        }
+        AxisChoice::Curve(curve) => {
+            let planes = slicing_planes_along(curve, &opts.slices)?;
+            let sum: DVec3 = planes.iter().map(|p| p.normal).sum();
+            let mean = if sum.length() > 1e-9 {
+                sum
+            } else {
+                planes[0].normal
+            };
+            (Axis::from_direction(mean)?, None, planes)
         }
     };
-    let d = axis.direction();
-    let planes = slicing_planes(d, traces, &opts.slices)?;
-    let frame = ProfileFrame::new(d);
+    // Each plane's own profile frame (all equal for a straight axis).
+    let frames: Vec<ProfileFrame> = planes.iter().map(|p| ProfileFrame::new(p.normal)).collect();
     let mut issues: Vec<(usize, SkeletonIssue)> = Vec::new();
 
     // Rib ends per plane.
@@ -509,7 +575,7 @@ pub fn build_skeleton(
         let cuts = cut(plane, traces);
         any_cut |= !cuts.is_empty();
         let position = plane.position;
-        match depth::select_limbs(&frame, plane, &cuts) {
+        match depth::select_limbs(&frames[k], plane, &cuts) {
             Ok(e) => with_ends.push((k, e)),
             Err(LimbProblem::TooFewCuts(n)) => {
                 issues.push((k, SkeletonIssue::TooFewCuts { position, cuts: n }))
@@ -579,14 +645,15 @@ pub fn build_skeleton(
         None => {
             let mut accepted = Vec::new();
             for (k, e) in &with_ends {
-                match depth::estimate_depth(&frame, e) {
+                match depth::estimate_depth(&frames[*k], e) {
                     Ok(est) => accepted.push((*k, *e, est.depth)),
                     Err(problem) => issues.push((*k, above(*k, problem, true))),
                 }
             }
             let acc_planes: Vec<SlicePlane> = accepted.iter().map(|a| planes[a.0]).collect();
             let raw: Vec<DVec3> = accepted.iter().map(|a| a.2).collect();
-            let smooth = depth::smooth_along_axis(&frame, &acc_planes, &raw);
+            let acc_frames: Vec<ProfileFrame> = accepted.iter().map(|a| frames[a.0]).collect();
+            let smooth = depth::smooth_along_axis(&acc_frames, &acc_planes, &raw);
             for ((k, e, _), p) in accepted.into_iter().zip(smooth) {
                 match depth::check_below(&e, p) {
                     Ok(()) => {
@@ -611,7 +678,7 @@ pub fn build_skeleton(
     for (k, e, p, middle) in usable {
         let rib = rib::build_rib(
             k,
-            &frame,
+            &frames[k],
             e,
             p,
             middle,
@@ -619,7 +686,7 @@ pub fn build_skeleton(
             opts.bezier_weight,
             opts.rib_samples,
         )?;
-        if !skin::rib_way_up_agrees(&rib, d) {
+        if !skin::rib_way_up_agrees(&rib, planes[k].normal) {
             issues.push((
                 k,
                 SkeletonIssue::RibWayUp {
@@ -629,6 +696,19 @@ pub fn build_skeleton(
         }
         ribs.push(rib);
         depth_points.push(p);
+    }
+    for w in ribs.windows(2) {
+        let (a, b) = (&planes[w[0].plane], &planes[w[1].plane]);
+        if let Some(distance) = slice::planes_cross_within(a, b, &w[0].points, &w[1].points) {
+            issues.push((
+                w[0].plane,
+                SkeletonIssue::PlanesIntersect {
+                    position: a.position,
+                    next_position: b.position,
+                    distance,
+                },
+            ));
+        }
     }
     let loft = skin::loft(&ribs);
     for (s, (away, folds)) in loft.facing_away.into_iter().zip(loft.folds).enumerate() {
@@ -897,6 +977,100 @@ mod tests {
             })
             .collect();
         assert_eq!(way_up, vec![250.0, 500.0, 750.0], "{:?}", sk.issues);
+    }
+
+    #[test]
+    fn build_skeleton_straight_curve_equals_given_axis() {
+        // A curve along the trough (x = 0, z = 400) over the traces' extent: the same
+        // planes, cuts, depth points, ribs and skin as the straight axis north.
+        let traces = limbs(200.0, 45.0);
+        let curve = vec![
+            DVec3::new(0.0, 0.0, 400.0),
+            DVec3::new(0.0, 370.0, 400.0),
+            DVec3::new(0.0, 1000.0, 400.0),
+        ];
+        for slices in [
+            SliceOptions::default().with_count(6),
+            SliceOptions::default().with_spacing(90.0),
+        ] {
+            let opts = SkeletonOptions::default().with_slices(slices);
+            let straight = build_skeleton(&traces, &opts.clone().with_axis(given_north())).unwrap();
+            let along =
+                build_skeleton(&traces, &opts.with_axis(AxisChoice::Curve(curve.clone()))).unwrap();
+            assert!(along.issues.is_empty(), "{:?}", along.issues);
+            assert!(
+                along.axis.angle_to_deg(&straight.axis) < 1e-9,
+                "{:?}",
+                along.axis
+            );
+            assert_eq!(along.ribs.len(), straight.ribs.len());
+            assert_eq!(along.skin.triangles, straight.skin.triangles);
+            for (a, b) in along.skin.points.iter().zip(&straight.skin.points) {
+                assert!((*a - *b).length() < 1e-9, "{slices:?}: {a} vs {b}");
+            }
+        }
+    }
+
+    #[test]
+    fn build_skeleton_reports_planes_intersecting_on_a_tight_curve() {
+        // The curve runs north along the trough for 500 m, then turns 90 degrees east:
+        // at the turn the planes (stations 100 m apart, tangents over +-50 m) swing by
+        // 45 degrees per station, and the planes at 400 and 500 m meet 100 m east of
+        // the curve, inside the 400 m wide fold. The planes beyond the turn miss the
+        // traces.
+        let traces = limbs(200.0, 45.0);
+        let curve = vec![
+            DVec3::new(0.0, 0.0, 400.0),
+            DVec3::new(0.0, 500.0, 400.0),
+            DVec3::new(500.0, 500.0, 400.0),
+        ];
+        let opts = SkeletonOptions::default()
+            .with_axis(AxisChoice::Curve(curve))
+            .with_slices(SliceOptions::default().with_count(9));
+        let sk = build_skeleton(&traces, &opts).unwrap();
+        let intersect: Vec<&SkeletonIssue> = sk
+            .issues
+            .iter()
+            .filter(|i| matches!(i, SkeletonIssue::PlanesIntersect { .. }))
+            .collect();
+        assert_eq!(intersect.len(), 1, "{:?}", sk.issues);
+        let SkeletonIssue::PlanesIntersect {
+            position,
+            next_position,
+            distance,
+        } = intersect[0]
+        else {
+            unreachable!()
+        };
+        assert_eq!((*position, *next_position), (400.0, 500.0));
+        assert!((distance - 100.0).abs() < 1e-6, "{distance}");
+        assert!(intersect[0]
+            .to_string()
+            .contains("100.000 m from the curve"));
+        // The straight part alone: nothing reported.
+        let straight = vec![DVec3::new(0.0, 0.0, 400.0), DVec3::new(0.0, 500.0, 400.0)];
+        let sk = build_skeleton(&traces, &opts.with_axis(AxisChoice::Curve(straight))).unwrap();
+        assert!(sk.issues.is_empty(), "{:?}", sk.issues);
+    }
+
+    #[test]
+    fn build_skeleton_refuses_bad_curves() {
+        let traces = limbs(200.0, 45.0);
+        for (curve, words) in [
+            (
+                vec![DVec3::new(0.0, 10.0, 400.0)],
+                "axis curve = 1 vertices (1 distinct)",
+            ),
+            (
+                vec![DVec3::ZERO, DVec3::new(0.0, f64::NAN, 0.0)],
+                "axis curve = vertex 1 = [0, NaN, 0]",
+            ),
+        ] {
+            let opts = SkeletonOptions::default().with_axis(AxisChoice::Curve(curve.clone()));
+            let e = build_skeleton(&traces, &opts).unwrap_err();
+            assert!(matches!(e, SkeletonError::InvalidOption { .. }), "{e}");
+            assert!(e.to_string().contains(words), "{curve:?}: {e}");
+        }
     }
 
     #[test]
