@@ -213,6 +213,42 @@ fn skeleton_of_a_plunging_syncline_from_the_command_line() {
     );
 }
 
+#[test]
+fn skeleton_sliced_along_the_trough_curve() {
+    // The trough line as the slicing curve (here straight: planes normal to it, as with
+    // the true axis); planes beyond the traces' ends are reported and skipped.
+    let dir = tempfile::tempdir().expect("tmp");
+    let p = write_map(dir.path(), 0.0);
+    let out = dir.path().join("curve.ts");
+    let mut args = base_args(&p, &out);
+    for a in [
+        "--horizon",
+        "S",
+        "--depth-line",
+        p[3].to_str().unwrap(),
+        "--slice-curve",
+        p[3].to_str().unwrap(),
+    ] {
+        args.push(a.to_string());
+    }
+    let (code, _, stderr) = run(&args);
+    assert_eq!(code, 0, "{stderr}");
+    let (pts, tris) = surface(&out);
+    let mut off: Vec<f64> = pts
+        .iter()
+        .map(|q| (q.z - horizon(q.x, q.y)).abs())
+        .collect();
+    off.sort_by(f64::total_cmp);
+    let p90 = common::percentile(&off, 0.9);
+    assert!(p90 < 15.0, "p90 vertical offset {p90} m");
+    assert!(tris.len() > 1000, "{} triangles", tris.len());
+    // A curve and an axis together are refused.
+    args.extend(["--axis".to_string(), "0/10".to_string()]);
+    let (code, _, stderr) = run(&args);
+    assert_eq!(code, 2, "{stderr}");
+    assert!(stderr.contains("axis or slice_curve"), "{stderr}");
+}
+
 fn fails(args: &[String], dir: &Path, wants: &[&str]) {
     let before = common::files_in(dir);
     let (code, _, stderr) = run(args);

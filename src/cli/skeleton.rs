@@ -36,6 +36,11 @@ pub struct SkeletonArgs {
     /// stations' and ribbons' normals).
     #[arg(long, value_name = "TREND/PLUNGE|auto", default_value = "auto")]
     pub axis: String,
+    /// Slice along this curve (the hinge or trough line of a non-cylindrical fold; CSV
+    /// with x,y,z columns or a GOCAD PLine): planes normal to its tangent, instead of a
+    /// straight axis.
+    #[arg(long, value_name = "LINE.(csv|pl)")]
+    pub slice_curve: Option<PathBuf>,
     /// Slicing planes every this many metres along the axis.
     #[arg(long, value_name = "METRES", conflicts_with = "slices")]
     pub slice_spacing: Option<f64>,
@@ -81,6 +86,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     let mut sk = SkeletonConfig::default();
     sk.horizon = a.horizon.clone();
     sk.axis = Some(a.axis.clone());
+    sk.slice_curve = a.slice_curve.clone();
     sk.slice_spacing = a.slice_spacing;
     sk.slices = a.slices;
     sk.depth_line = a.depth_line.clone();
@@ -95,9 +101,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
         anyhow::bail!("no skeleton was built");
     };
     let mut inputs = cfg.inputs.paths();
-    if let Some(d) = &a.depth_line {
-        inputs.push(d);
-    }
+    inputs.extend(a.depth_line.iter().chain(&a.slice_curve));
     let mut planned = vec![(a.output.clone(), vec![Object::TSurf(sk.surface)])];
     if let Some(p) = &a.ribs_out {
         planned.push((p.clone(), vec![Object::PLine(sk.ribs)]));

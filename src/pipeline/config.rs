@@ -254,6 +254,10 @@ pub struct SkeletonConfig {
     /// The structure's axis: `"auto"` (the π-axis of the ribbons' normals, the default)
     /// or `"TREND/PLUNGE"` in degrees.
     pub axis: Option<String>,
+    /// Slice along this curve instead of a straight axis (a non-cylindrical fold):
+    /// planes normal to its tangent at stations along it (CSV with x, y, z columns, or a
+    /// GOCAD PLine: the hinge or trough line).
+    pub slice_curve: Option<PathBuf>,
     /// Slicing planes every this many metres along the axis.
     pub slice_spacing: Option<f64>,
     /// Or this many slicing planes (default 20).
@@ -563,6 +567,13 @@ impl Config {
                 .filter(|a| !a.eq_ignore_ascii_case("auto"))
             {
                 Axis::parse(a).map_err(|e| msg(format!("skeleton.axis: {e}")))?;
+                if sk.slice_curve.is_some() {
+                    return Err(msg(
+                        "[skeleton] give axis or slice_curve, not both: a curve's planes follow \
+                         its own tangent"
+                            .into(),
+                    ));
+                }
             }
             match (sk.slice_spacing, sk.slices) {
                 (Some(_), Some(_)) => {
@@ -659,8 +670,13 @@ impl Config {
         }
         abs(&mut self.inputs.dem);
         abs(&mut self.output.dir);
-        if let Some(d) = self.skeleton.as_mut().and_then(|s| s.depth_line.as_mut()) {
-            abs(d);
+        if let Some(sk) = self.skeleton.as_mut() {
+            for d in [sk.depth_line.as_mut(), sk.slice_curve.as_mut()]
+                .into_iter()
+                .flatten()
+            {
+                abs(d);
+            }
         }
     }
 

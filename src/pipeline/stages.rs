@@ -443,13 +443,27 @@ fn skeleton_of(
             directions: r.ribbon.directions.clone(),
         })
         .collect();
-    let axis = match sk.axis.as_deref() {
-        None => AxisChoice::Auto,
-        Some(a) if a.eq_ignore_ascii_case("auto") => AxisChoice::Auto,
-        Some(a) => AxisChoice::Given(Axis::parse(a).map_err(|source| PipelineError::Skeleton {
-            what: what.clone(),
-            source,
-        })?),
+    let axis = match (&sk.slice_curve, sk.axis.as_deref()) {
+        (Some(p), _) => {
+            let curve = read_points(p)?;
+            if curve.len() < 2 {
+                return Err(PipelineError::Points {
+                    path: p.clone(),
+                    message: "1 point: a slicing curve needs at least 2".into(),
+                });
+            }
+            AxisChoice::Curve(curve)
+        }
+        (None, a) => match a {
+            None => AxisChoice::Auto,
+            Some(a) if a.eq_ignore_ascii_case("auto") => AxisChoice::Auto,
+            Some(a) => {
+                AxisChoice::Given(Axis::parse(a).map_err(|source| PipelineError::Skeleton {
+                    what: what.clone(),
+                    source,
+                })?)
+            }
+        },
     };
     let mut slices = SliceOptions::default();
     if let Some(d) = sk.slice_spacing {
