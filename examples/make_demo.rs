@@ -6,14 +6,17 @@
 //! ```
 //!
 //! Output: `dem.asc` + `dem.prj`, `dem.tif` (float32 GeoTIFF), `traces.shp/.shx/.dbf/.prj`
-//! (Polyline: two contacts and a fault), `stations.shp/.shx/.dbf/.prj` and
-//! `stations.csv` (+ `.prj`) with the same stations, and `map.svg`, a picture of the map.
+//! (Polyline: three contacts and a fault; fields `name`, `kind` and `horizon`, the
+//! horizon's name for every part of a contact, `fault` for the fault),
+//! `stations.shp/.shx/.dbf/.prj` and `stations.csv` (+ `.prj`) with the same stations,
+//! `depth_line.csv` (x, y, z: the true trough of `top_A`'s syncline, the skeleton's
+//! depth line), and `map.svg`, a picture of the map.
 //! Everything is deterministic (fixed seed).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use georibbon::demo::{DemoModel, DemoStation, DemoTrace, Grid};
+use georibbon::demo::{DemoModel, DemoStation, DemoTrace, Grid, HORIZON_NAMES};
 use georibbon::gis::{self, AttrValue, Dem, GeoTransform, Location, SourceRef, Station, Trace};
 
 /// WGS 84 / UTM zone 11N (EPSG:32611), ESRI-style WKT as GIS packages write in `.prj`.
@@ -50,6 +53,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             attrs: vec![
                 ("name".into(), AttrValue::Text(t.name.clone())),
                 ("kind".into(), AttrValue::Text(t.kind.clone())),
+                (
+                    "horizon".into(),
+                    AttrValue::Text(match t.horizon {
+                        Some(h) => HORIZON_NAMES[h].to_string(),
+                        None => "fault".to_string(),
+                    }),
+                ),
             ],
             line: geo::LineString::from(t.points.clone()),
             z: None,
@@ -79,6 +89,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     gis::write_stations_csv(&csv_path, &stations, Some(PRJ))?;
     gis::write_stations_shp(&out.join("stations.shp"), &stations, Some(PRJ))?;
+    // The skeleton's depth line: the true trough, a point every 250 m of northing.
+    let mut csv = String::from("x,y,z\n");
+    for p in model.depth_line(21) {
+        let _ = writeln!(csv, "{:.3},{:.3},{:.3}", p.x, p.y, p.z);
+    }
+    std::fs::write(out.join("depth_line.csv"), csv)?;
     std::fs::write(
         out.join("map.svg"),
         map_svg(&grid, &demo_traces, &demo_stations),
@@ -128,7 +144,8 @@ fn map_svg(g: &Grid, traces: &[DemoTrace], stations: &[DemoStation]) -> String {
         let col = match (t.kind.as_str(), t.horizon) {
             ("fault", _) => "#d62728",
             (_, Some(0)) => "#1f77b4",
-            _ => "#2ca02c",
+            (_, Some(1)) => "#2ca02c",
+            _ => "#9467bd",
         };
         let pts: Vec<String> = t
             .points

@@ -22,6 +22,16 @@
 //!
 //! The fault is a plane (no displacement: the demo's horizons are not offset by it).
 //!
+//! # The map sheets
+//! The fold's wavelength (5 km) puts its synclines near the edges of the original 6 km
+//! sheet, on which the anticline is mapped on both limbs but no syncline is. The DEM
+//! runs 2 km further east, and on the eastern sheet (east of the anticline's axis to the
+//! east edge) a third, younger horizon (`top_A`, index 2) is mapped: its eastern syncline
+//! crops out on both limbs from the south edge to its closure, for the skeleton (`[skeleton]` in `testdata/demo/pipeline.toml`), whose
+//! true depth line is [`FoldModel::trough`]. `top_B`, `top_C` and the fault are mapped
+//! on the original sheet only ([`DemoModel::sheet_cols`]), so their traces, stations and
+//! ribbons are what they were before the strip was added.
+//!
 //! Random numbers come from SplitMix64 (a few lines written here, so the data set is
 //! reproducible bit for bit forever, whatever a random-number crate does next).
 
@@ -124,6 +134,23 @@ impl FoldModel {
         }
         None
     }
+    /// The true trough line of horizon `h`'s syncline east of the centre (phase π, at
+    /// `x = xc + wavelength / 2` on the shear's reference elevation) at northing `y`:
+    /// the lowest point of the horizon across the fold, where `cos` is -1, so
+    /// `z = zref_h - A + p (y - yc)` and `x = xc + wavelength / 2 + c (z - zc)`. Metres.
+    pub fn trough(&self, h: usize, y: f64) -> DVec3 {
+        let z = self.zref[h] - self.amplitude + self.plunge_gradient * (y - self.yc);
+        let x = self.xc + self.wavelength / 2.0 + self.shear * (z - self.zc);
+        DVec3::new(x, y, z)
+    }
+    /// The fold axis: the unit direction along which every horizon is invariant
+    /// (perpendicular to every gradient `(s, -p, 1 - c s)`), pointing down the plunge:
+    /// `-(c p, 1, p)` normalised. The shear turns it off north: trend
+    /// `180° + atan(c p)`, plunge `atan(p / sqrt(1 + c² p²))`.
+    pub fn axis(&self) -> DVec3 {
+        let (c, p) = (self.shear, self.plunge_gradient);
+        -DVec3::new(c * p, 1.0, p).normalize()
+    }
 }
 
 /// A regular grid with the pixel-centre convention: `values[row * ncols + col]` is the
@@ -225,23 +252,33 @@ pub struct DemoModel {
     pub x0: f64,
     /// North edge.
     pub ytop: f64,
+    /// Columns of the original sheet (from the west edge) on which `top_B`, `top_C` and
+    /// the fault are mapped.
+    pub sheet_cols: usize,
+    /// First column of the eastern sheet, on which the skeleton horizon is mapped (to the
+    /// east edge): east of the anticline's axis, so only the eastern syncline's limbs.
+    pub east_col0: usize,
+    /// The horizon mapped on the whole grid for the skeleton (index into `zref`).
+    pub skeleton_horizon: usize,
     /// Random seed.
     pub seed: u64,
 }
 
 impl Default for DemoModel {
     fn default() -> Self {
-        let (ncols, nrows, cell) = (300, 250, 20.0);
+        let (ncols, nrows, cell) = (400, 250, 20.0);
+        let sheet_cols = 300;
         let x0 = 500_000.0;
         let ytop = 4_105_000.0;
-        let xc = x0 + ncols as f64 * cell / 2.0;
+        // The centre of the original sheet.
+        let xc = x0 + sheet_cols as f64 * cell / 2.0;
         let yc = ytop - nrows as f64 * cell / 2.0;
         Self {
             fold: FoldModel {
                 xc,
                 yc,
                 zc: 1100.0,
-                zref: vec![1150.0, 1000.0],
+                zref: vec![1150.0, 1000.0, 1500.0],
                 amplitude: 800.0,
                 wavelength: 5000.0,
                 shear: 1.1,
@@ -255,13 +292,16 @@ impl Default for DemoModel {
             cell,
             x0,
             ytop,
+            sheet_cols,
+            east_col0: sheet_cols / 2,
+            skeleton_horizon: 2,
             seed: 20_261_213,
         }
     }
 }
 
-/// Names of the demo's horizons, by index.
-pub const HORIZON_NAMES: [&str; 2] = ["top_B", "top_C"];
+/// Names of the demo's horizons, by index (`top_A`, the youngest, was added last).
+pub const HORIZON_NAMES: [&str; 3] = ["top_B", "top_C", "top_A"];
 
 impl DemoModel {
     /// The analytic topography before it is gridded (metres above datum).
@@ -307,25 +347,48 @@ impl DemoModel {
         g
     }
 
+    /// The columns `cols` of `dem` (clamped to the grid) as a grid of their own.
+    pub fn sheet(&self, dem: &Grid, cols: std::ops::Range<usize>) -> Grid {
+        let (c0, c1) = (cols.start.min(dem.ncols), cols.end.min(dem.ncols));
+        let c0 = c0.min(c1);
+        let mut values = Vec::with_capacity((c1 - c0) * dem.nrows);
+        for row in dem.values.chunks(dem.ncols) {
+            values.extend_from_slice(&row[c0..c1]);
+        }
+        Grid {
+            ncols: c1 - c0,
+            x0: dem.x0 + c0 as f64 * dem.cell,
+            values,
+            ..dem.clone()
+        }
+    }
+
     /// The map traces: each horizon's and the fault's intersection with the DEM, as
-    /// polylines (pieces shorter than 300 m dropped).
+    /// polylines (pieces shorter than 300 m dropped). `top_B`, `top_C` and the fault are
+    /// mapped on the original sheet, then the skeleton horizon on the eastern sheet (last,
+    /// so the other traces and their stations do not depend on it).
     pub fn traces(&self, dem: &Grid) -> Vec<DemoTrace> {
+        let sheet = self.sheet(dem, 0..self.sheet_cols);
+        let east = self.sheet(dem, self.east_col0..dem.ncols);
         let mut out = Vec::new();
-        for (h, hname) in HORIZON_NAMES.iter().enumerate() {
+        let contacts = |h: usize, grid: &Grid, out: &mut Vec<DemoTrace>| {
             let f = |x: f64, y: f64, z: f64| self.fold.scalar(h, DVec3::new(x, y, z));
-            for (i, line) in zero_contours(dem, f).into_iter().enumerate() {
+            for (i, line) in zero_contours(grid, f).into_iter().enumerate() {
                 out.push(DemoTrace {
-                    name: format!("{hname}.{}", i + 1),
+                    name: format!("{}.{}", HORIZON_NAMES[h], i + 1),
                     kind: "contact".into(),
                     horizon: Some(h),
                     points: line,
                 });
             }
+        };
+        for h in (0..HORIZON_NAMES.len()).filter(|&h| h != self.skeleton_horizon) {
+            contacts(h, &sheet, &mut out);
         }
         let n = self.fault.normal();
         let p0 = self.fault_point;
         let f = |x: f64, y: f64, z: f64| (DVec3::new(x, y, z) - p0).dot(n);
-        for (i, line) in zero_contours(dem, f).into_iter().enumerate() {
+        for (i, line) in zero_contours(&sheet, f).into_iter().enumerate() {
             out.push(DemoTrace {
                 name: format!("fault_F1.{}", i + 1),
                 kind: "fault".into(),
@@ -333,12 +396,27 @@ impl DemoModel {
                 points: line,
             });
         }
+        contacts(self.skeleton_horizon, &east, &mut out);
         out
+    }
+
+    /// The true trough line of the skeleton horizon's eastern syncline
+    /// ([`FoldModel::trough`]) at `count` northings evenly spaced from the grid's south
+    /// edge to its north edge (`count` >= 2).
+    pub fn depth_line(&self, count: usize) -> Vec<DVec3> {
+        let count = count.max(2);
+        let ybot = self.ytop - self.nrows as f64 * self.cell;
+        (0..count)
+            .map(|i| {
+                let y = ybot + (self.ytop - ybot) * i as f64 / (count - 1) as f64;
+                self.fold.trough(self.skeleton_horizon, y)
+            })
+            .collect()
     }
 
     /// Strike/dip stations: measured near the traces (within 60 m) every ~450 m, with
     /// noise (dip sd 2°, dip direction sd 3°), overturned where the truth is; plus a few
-    /// stray stations far (> 400 m) from every trace.
+    /// stray stations on the original sheet far (> 400 m) from every trace.
     pub fn stations(&self, dem: &Grid, traces: &[DemoTrace]) -> Vec<DemoStation> {
         let mut rng = SplitMix64::new(self.seed);
         let mut out = Vec::new();
@@ -378,7 +456,7 @@ impl DemoModel {
             tries += 1;
             let x = rng.range(
                 self.x0 + 200.0,
-                self.x0 + self.ncols as f64 * self.cell - 200.0,
+                self.x0 + self.sheet_cols.min(self.ncols) as f64 * self.cell - 200.0,
             );
             let y = rng.range(
                 self.ytop - self.nrows as f64 * self.cell + 200.0,

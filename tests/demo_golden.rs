@@ -18,7 +18,8 @@ fn demo_outputs_match_golden_and_read_back() {
         &mut NoProgress,
     )
     .unwrap();
-    assert_eq!(report.outputs.len(), 3, "{report:?}");
+    // stations, traces, ribbons, and the skeleton's surface, ribs, rib nodes, depth line.
+    assert_eq!(report.outputs.len(), 7, "{report:?}");
     assert!(report.ribbons >= 3, "{report:?}");
     assert!(
         report.untied >= 1,
@@ -38,8 +39,23 @@ fn demo_outputs_match_golden_and_read_back() {
     let tris: usize = ts.iter().map(|o| o.triangle_count()).sum();
     assert_eq!(tris, report.triangles);
 
+    let surface = gocad::read_path(&tmp.path().join("surface.ts")).unwrap();
+    assert_eq!(surface.len(), 1, "one skeleton surface");
+    assert!(surface[0].triangle_count() > 0);
+    let ribs = gocad::read_path(&tmp.path().join("ribs.pl")).unwrap();
+    assert_eq!(ribs.len(), 1);
+    assert!(ribs[0].part_count() >= 2, "{} ribs", ribs[0].part_count());
+
     let golden = common::root().join("testdata/golden/demo");
-    for name in ["stations.vs", "traces.pl", "ribbons.ts"] {
+    for name in [
+        "stations.vs",
+        "traces.pl",
+        "ribbons.ts",
+        "surface.ts",
+        "ribs.pl",
+        "rib_nodes.vs",
+        "depth_line.pl",
+    ] {
         let got = std::fs::read(tmp.path().join(name)).unwrap();
         let want = std::fs::read(golden.join(name)).unwrap_or_else(|e| {
             panic!("golden file {} missing ({e}); regenerate with `cargo run --release -- run testdata/demo/pipeline.toml --out-dir testdata/golden/demo`", golden.join(name).display())
