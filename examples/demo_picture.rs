@@ -6,9 +6,10 @@
 //! ```
 //!
 //! Ribbons are shaded by their facing (lighter where they face the viewer) and coloured
-//! by polarity: blue upright, orange overturned; the topography is translucent, so the
-//! ribbons show through it below the traces (black: contacts, red: the fault). A simple
-//! painter's algorithm (far quads first) is enough at this size.
+//! by polarity: blue upright, orange overturned; the skeleton surface of `top_A`'s
+//! syncline (`[skeleton]`) is green, its ribs dark green; the topography is translucent,
+//! so they show through it below the traces (black: contacts, red: the fault). A simple
+//! painter's algorithm (far polygons first) is enough at this size.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,8 +17,8 @@ use std::path::Path;
 use georibbon::pipeline::{self, NoProgress};
 use glam::DVec3;
 
-/// A quad to draw: depth towards the viewer, its corners on screen, its SVG fill.
-type Quad = (f64, [(f64, f64); 4], String);
+/// A polygon to draw: depth towards the viewer, its corners on screen, its SVG fill.
+type Quad = (f64, Vec<(f64, f64)>, String);
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -70,7 +71,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let depth = p.iter().map(|q| project(*q).2).sum::<f64>() / 4.0;
             quads.push((
                 depth,
-                pts,
+                pts.to_vec(),
                 format!("rgb({g},{g},{})' fill-opacity='0.45", g.saturating_sub(12)),
             ));
         }
@@ -99,7 +100,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 let depth = p.iter().map(|q| project(*q).2).sum::<f64>() / 4.0;
                 quads.push((
                     depth,
-                    pts,
+                    pts.to_vec(),
                     format!(
                         "rgb({},{},{})",
                         (r0 * f) as u8,
@@ -108,6 +109,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     ),
                 ));
             }
+        }
+    }
+    // The skeleton surface: its triangles, shaded by facing.
+    if let Some(sk) = &model.skeleton {
+        let mesh = &sk.surface;
+        for t in &mesh.triangles {
+            let p = t.map(|v| mesh.points[v]);
+            let n = (p[1] - p[0]).cross(p[2] - p[0]).normalize_or_zero();
+            let f = 0.55 + 0.45 * n.dot(toward_viewer).abs();
+            let pts: Vec<(f64, f64)> = p
+                .iter()
+                .map(|q| {
+                    let (x, y, _) = project(*q);
+                    (x, y)
+                })
+                .collect();
+            let depth = p.iter().map(|q| project(*q).2).sum::<f64>() / 3.0;
+            quads.push((
+                depth,
+                pts,
+                format!(
+                    "rgb({},{},{})",
+                    (60.0 * f) as u8,
+                    (170.0 * f) as u8,
+                    (90.0 * f) as u8
+                ),
+            ));
         }
     }
     // Far first. The DEM is translucent, so the ribbons show through it where they
@@ -147,6 +175,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         writeln!(
             s,
             "<polygon points='{}' fill='{fill}' stroke='{stroke}' stroke-width='2'/>",
+            p.join(" ")
+        )?;
+    }
+    // The skeleton's ribs, over the polygons.
+    for rib in model.skeleton.iter().flat_map(|sk| &sk.skeleton.ribs) {
+        let p: Vec<String> = rib
+            .points
+            .iter()
+            .map(|q| {
+                let (x, y, _) = project(*q);
+                format!("{x:.0},{y:.0}")
+            })
+            .collect();
+        writeln!(
+            s,
+            "<polyline points='{}' fill='none' stroke='#1b5e20' stroke-width='8'/>",
             p.join(" ")
         )?;
     }
