@@ -25,10 +25,11 @@ fn drape_writes_a_pline_with_one_line_per_trace() {
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert!(stdout.contains("3 traces draped"), "{stdout}");
+    // top_B.1, top_C.1, fault_F1.1 and top_A.1.
+    assert!(stdout.contains("4 traces draped"), "{stdout}");
     let objs = gocad::read_path(&out).unwrap();
     assert_eq!(objs.len(), 1);
-    assert_eq!(objs[0].part_count(), 3);
+    assert_eq!(objs[0].part_count(), 4);
     assert_eq!(
         objs[0].crs().map(|c| c.name.as_str()),
         Some("WGS_1984_UTM_Zone_11N")
@@ -155,7 +156,7 @@ fn info_describes_demo_outputs_and_inputs() {
     let shp = ok(&["info", d.join("traces.shp").to_str().unwrap()]);
     assert!(shp.to_lowercase().contains("polyline"), "{shp}");
     let dem = ok(&["info", d.join("dem.tif").to_str().unwrap()]);
-    assert!(dem.contains("300") && dem.contains("250"), "{dem}");
+    assert!(dem.contains("400") && dem.contains("250"), "{dem}");
     let bad = common::georibbon(&["info", d.join("pipeline.toml").to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
 }

@@ -95,6 +95,8 @@ fn write_one_trace(dir: &Path, pts: Vec<(f64, f64)>) {
         attrs: vec![
             ("name".into(), AttrValue::Text("bad_trace".into())),
             ("kind".into(), AttrValue::Text("contact".into())),
+            // The demo pipeline's [traces] horizon_field.
+            ("horizon".into(), AttrValue::Text("top_B".into())),
         ],
         line: geo::LineString::from(pts),
         z: None,
@@ -105,10 +107,10 @@ fn write_one_trace(dir: &Path, pts: Vec<(f64, f64)>) {
 #[test]
 fn trace_off_the_dem_is_named() {
     let tmp = demo_copy();
-    // The DEM covers x 500000..506000, y 4100000..4105000; this trace runs off its east edge.
+    // The DEM covers x 500000..508000, y 4100000..4105000; this trace runs off its east edge.
     write_one_trace(
         tmp.path(),
-        vec![(505_000.0, 4_102_000.0), (507_500.0, 4_102_100.0)],
+        vec![(507_000.0, 4_102_000.0), (509_500.0, 4_102_100.0)],
     );
     run_fails(
         tmp.path(),
@@ -159,7 +161,7 @@ fn output_over_an_input_is_refused() {
     let dem = gis::Dem::read_path(&tmp.path().join("dem.tif")).unwrap();
     assert_eq!(
         (dem.ncols, dem.nrows),
-        (300, 250),
+        (400, 250),
         "the input DEM was damaged"
     );
 }
