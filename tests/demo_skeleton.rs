@@ -58,7 +58,12 @@ fn horizon(name: &str) -> usize {
 fn distances(truth: &DemoModel, h: usize, points: &[DVec3]) -> Vec<f64> {
     points
         .iter()
-        .map(|p| truth.fold.distance_to_horizon(h, *p).unwrap_or(f64::INFINITY))
+        .map(|p| {
+            truth
+                .fold
+                .distance_to_horizon(h, *p)
+                .unwrap_or(f64::INFINITY)
+        })
         .collect()
 }
 
@@ -71,7 +76,10 @@ fn demo_skeleton_surface_lies_on_the_true_horizon() {
     let h = horizon("top_A");
     assert_eq!(h, truth.skeleton_horizon);
     let ribs = sk.skeleton.ribs.len();
-    assert!(ribs >= 15, "{ribs} ribs: the syncline should be ribbed along its length");
+    assert!(
+        ribs >= 15,
+        "{ribs} ribs: the syncline should be ribbed along its length"
+    );
 
     let d = distances(&truth, h, &sk.surface.points);
     let (med, p90, max) = (
@@ -98,7 +106,10 @@ fn demo_skeleton_surface_lies_on_the_true_horizon() {
         .fold(0.0, f64::max);
     // Where the worst vertex lies.
     let worst = (0..d.len()).max_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap();
-    eprintln!("deepest rib {depth:.0} m; worst vertex {:?}", sk.surface.points[worst]);
+    eprintln!(
+        "deepest rib {depth:.0} m; worst vertex {:?}",
+        sk.surface.points[worst]
+    );
     eprintln!(
         "top_A skeleton: {ribs} ribs, {} vertices, {} triangles; DSI surface median {med:.2} m, \
          p90 {p90:.2} m, max {max:.2} m; lofted skin median {raw_med:.2} m, p90 {raw_p90:.2} m, \
@@ -172,7 +183,11 @@ fn demo_skeleton_axis_estimate_matches_the_model_axis() {
         "model axis {true_axis:?}: expected 180 + atan(1.1 tan 25) = 207.15 / atan(tan 25 / \
          sqrt(1 + (1.1 tan 25)^2)) = 22.53"
     );
-    assert!(angle < ANGLE, "estimated axis {:?} is {angle} deg from the model's {true_axis:?}", est.axis);
+    assert!(
+        angle < ANGLE,
+        "estimated axis {:?} is {angle} deg from the model's {true_axis:?}",
+        est.axis
+    );
 }
 
 /// Median distance bound, metres (see the header).
