@@ -26,11 +26,12 @@
 //! The fold's wavelength (5 km) puts its synclines near the edges of the original 6 km
 //! sheet, on which the anticline is mapped on both limbs but no syncline is. The DEM
 //! runs 2 km further east, and on the eastern sheet (east of the anticline's axis to the
-//! east edge) a third, younger horizon (`top_A`, index 2) is mapped: its eastern syncline
-//! crops out on both limbs from the south edge to its closure, for the skeleton (`[skeleton]` in `testdata/demo/pipeline.toml`), whose
-//! true depth line is [`FoldModel::trough`]. `top_B`, `top_C` and the fault are mapped
-//! on the original sheet only ([`DemoModel::sheet_cols`]), so their traces, stations and
-//! ribbons are what they were before the strip was added.
+//! east edge) a third, younger horizon (`top_A`, index 2) is mapped: its eastern
+//! syncline crops out on both limbs from the south edge to its closure, for the skeleton
+//! (`[skeleton]` in `testdata/demo/pipeline.toml`), whose true depth line is
+//! [`FoldModel::trough`]. `top_B`, `top_C` and the fault are mapped on the original
+//! sheet only ([`DemoModel::sheet_cols`]), so their traces, stations and ribbons are
+//! what they were before the strip was added.
 //!
 //! Random numbers come from SplitMix64 (a few lines written here, so the data set is
 //! reproducible bit for bit forever, whatever a random-number crate does next).
@@ -258,7 +259,7 @@ pub struct DemoModel {
     /// First column of the eastern sheet, on which the skeleton horizon is mapped (to the
     /// east edge): east of the anticline's axis, so only the eastern syncline's limbs.
     pub east_col0: usize,
-    /// The horizon mapped on the whole grid for the skeleton (index into `zref`).
+    /// The horizon mapped on the eastern sheet for the skeleton (index into `zref`).
     pub skeleton_horizon: usize,
     /// Random seed.
     pub seed: u64,
@@ -375,7 +376,11 @@ impl DemoModel {
             let f = |x: f64, y: f64, z: f64| self.fold.scalar(h, DVec3::new(x, y, z));
             for (i, line) in zero_contours(grid, f).into_iter().enumerate() {
                 out.push(DemoTrace {
-                    name: format!("{}.{}", HORIZON_NAMES[h], i + 1),
+                    name: format!(
+                        "{}.{}",
+                        HORIZON_NAMES.get(h).copied().unwrap_or("horizon"),
+                        i + 1
+                    ),
                     kind: "contact".into(),
                     horizon: Some(h),
                     points: line,
@@ -402,7 +407,9 @@ impl DemoModel {
 
     /// The true trough line of the skeleton horizon's eastern syncline
     /// ([`FoldModel::trough`]) at `count` northings evenly spaced from the grid's south
-    /// edge to its north edge (`count` >= 2).
+    /// edge to its north edge (`count` >= 2). North of the syncline's closure the trough
+    /// is above ground (the horizon is eroded there); the skeleton's planes lie within
+    /// the traces' extent, so only the part below ground is used.
     pub fn depth_line(&self, count: usize) -> Vec<DVec3> {
         let count = count.max(2);
         let ybot = self.ytop - self.nrows as f64 * self.cell;
@@ -705,5 +712,56 @@ mod tests {
         assert!(st.len() >= 30 && st.len() <= 90, "{} stations", st.len());
         assert!(st.iter().any(|s| s.overturned), "no overturned station");
         assert!(st.iter().any(|s| s.near.is_empty()), "no stray station");
+    }
+    #[test]
+    fn fold_trough_is_the_lowest_point_across_the_fold() {
+        let m = DemoModel::default();
+        let h = m.skeleton_horizon;
+        for y in [m.fold.yc - 2000.0, m.fold.yc, m.fold.yc + 700.0] {
+            let t = m.fold.trough(h, y);
+            assert!(
+                m.fold.scalar(h, t).abs() < 1e-9,
+                "trough {t:?} at y {y} is off the horizon"
+            );
+            // Down from every point 1 m above the trough's level, across the syncline,
+            // the horizon is never crossed: nothing of it lies lower than the trough.
+            for k in -200..=200 {
+                let q = DVec3::new(t.x + 10.0 * k as f64, y, t.z - 1.0);
+                assert!(
+                    m.fold.scalar(h, q) < 0.0,
+                    "the horizon is below the trough {t:?} at x {} (y {y})",
+                    q.x
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn fold_axis_is_perpendicular_to_every_gradient() {
+        let m = DemoModel::default();
+        let a = m.fold.axis();
+        assert!((a.length() - 1.0).abs() < 1e-12 && a.z < 0.0, "axis {a:?}");
+        for i in 0..50 {
+            let p = DVec3::new(
+                m.fold.xc + 97.0 * i as f64 - 2400.0,
+                m.fold.yc + 31.0 * i as f64,
+                600.0 + 13.0 * i as f64,
+            );
+            let g = m.fold.gradient(p).normalize();
+            assert!(
+                g.dot(a).abs() < 1e-12,
+                "gradient {g:?} at {p:?} vs axis {a:?}"
+            );
+        }
+        // The trough line runs along the axis.
+        let (t0, t1) = (
+            m.fold.trough(0, m.fold.yc - 1000.0),
+            m.fold.trough(0, m.fold.yc + 1000.0),
+        );
+        let d = (t0 - t1).normalize();
+        assert!(
+            d.dot(a) > 1.0 - 1e-12,
+            "trough direction {d:?} vs axis {a:?}"
+        );
     }
 }
