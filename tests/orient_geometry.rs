@@ -239,7 +239,7 @@ fn wavy_on_plane(p0: DVec3, n: DVec3, count: usize, step: f64, amp: f64) -> Vec<
 #[test]
 fn demo_contacts_from_geometry_lie_near_the_true_horizons() {
     let got = contact_fidelity(DEMO_WINDOW, |o| o);
-    assert_eq!(got.len(), 2, "both demo horizons have a contact trace");
+    assert_eq!(got.len(), 3, "the three demo horizons have a contact trace");
     for f in &got {
         eprintln!(
             "{}: defined {:.0}%; normal angle defined median {:.2}°, all median {:.2}° p90 \
@@ -325,8 +325,25 @@ fn demo_fault_trace_recovers_the_fault_plane() {
 fn demo_window_choice() {
     // 250 m against 150 m (too little relief per window) and the 500 m default (the
     // hinges turn by 36° within a window): pooled over both contacts.
+    // The choice is made for the two contacts around the demo's tight hinges (top_B,
+    // top_C). top_A, added later on the eastern sheet, is printed but not pooled: there
+    // the best window depends on the figure (p90 within 300 m: 500 m 53.8 m, 250 m
+    // 77.5 m; angle p90: 150 m 22.5°, 250 m 24.6°) — the window suits the structure's
+    // curvature and the traces' noise, which is why it is an option (real hand-digitised
+    // traces want about 800 m: tests/pipeline_realdata.rs).
     let pooled = |w: f64| {
-        let f = contact_fidelity(w, |o| o);
+        let all = contact_fidelity(w, |o| o);
+        for f in all.iter().filter(|f| f.name.starts_with("top_A")) {
+            eprintln!(
+                "{w} m window, {}: angle p90 {:.2}°, p90 within 300 m {:.2} m",
+                f.name, f.angle_p90, f.far_p90
+            );
+        }
+        let f: Vec<Fidelity> = all
+            .into_iter()
+            .filter(|f| f.name.starts_with("top_B") || f.name.starts_with("top_C"))
+            .collect();
+        assert_eq!(f.len(), 2, "top_B and top_C");
         let angle = f.iter().map(|f| f.angle_p90).fold(0.0, f64::max);
         let far = f.iter().map(|f| f.far_p90).fold(0.0, f64::max);
         (angle, far)
