@@ -187,6 +187,13 @@ fn cli_convert_csv_to_vset_and_pline() {
         o[0].properties().iter().all(|p| p.name != "name"),
         "text column kept"
     );
+    // Points as VTK vertex cells: the legacy keyword is VERTICES (VTK's reader does not
+    // know VERTS and drops the points' cells).
+    let vtk = dir.path().join("st.vtk");
+    let (code, _, err) = run(&[Path::new("convert"), &vs, &vtk]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&vtk).unwrap();
+    assert!(text.contains("\nVERTICES 3 6\n") && !text.contains("VERTS"), "{text}");
 
     let pl = dir.path().join("tr.pl");
     let out = bin()

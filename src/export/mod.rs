@@ -53,7 +53,7 @@ pub enum Format {
     /// object; properties are not representable and are dropped.
     Obj,
     /// Legacy VTK (`# vtk DataFile Version 3.0`, ASCII, `DATASET POLYDATA`, double
-    /// points): `VERTS`, `LINES`, `POLYGONS`; point data for the properties shared by
+    /// points): `VERTICES`, `LINES`, `POLYGONS`; point data for the properties shared by
     /// all objects (`SCALARS` for element size 1, `VECTORS` for 3, `FIELD` otherwise)
     /// and cell data `object_index`.
     Vtk,
@@ -254,7 +254,7 @@ pub fn write_vtk<W: Write>(w: &mut W, objects: &[Object]) -> Result<(), ExportEr
     }
     let mut cell_objects = Vec::new();
     for (name, per, c) in [
-        ("VERTS", 2, &verts),
+        ("VERTICES", 2, &verts),
         ("LINES", 3, &lines),
         ("POLYGONS", 4, &polys),
     ] {
