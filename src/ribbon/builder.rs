@@ -46,9 +46,10 @@ pub enum Sweep {
     #[cfg_attr(feature = "cli", value(name = "dip"))]
     DipVector,
     /// Perpendicular to the trace's tangent (projected into the plane), towards depth
-    /// on balance (see [`extension_directions`](super::extension_directions)). It gives
-    /// a strip of constant width even where the trace runs down the dip, but folds on
-    /// the inside of any bend tighter than the ribbon is wide.
+    /// on balance. It gives a strip of constant width even where the trace runs down the
+    /// dip, but folds on the inside of any bend tighter than the ribbon is wide.
+    ///
+    /// See [`extension_directions`](super::extension_directions).
     AcrossTrace,
 }
 
