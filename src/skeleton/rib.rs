@@ -18,19 +18,23 @@ pub const RIB_ACCURACY: f64 = 1e-6;
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum RibKind {
+    /// A C2 spline through the depth point, leaving the ground the way the ribbons do
+    /// (the default).
+    ///
     /// The C2 cubic spline interpolating the first surface point, the depth point and
     /// the last surface point (chord-length knots), with clamped end tangents along the
-    /// down-dip directions projected into the plane (the default): the rib leaves the
-    /// ground the way the ribbons do and passes through the depth point. The end
-    /// tangents are unit vectors: with chord-length knots the parameter runs at about
+    /// down-dip directions projected into the plane. The end tangents are unit vectors: with chord-length knots the parameter runs at about
     /// unit speed (each span's knot interval is its chord), so a unit tangent is the
     /// chord length of the span per unit of knot interval, the scale at which the
     /// tangent neither flattens nor balloons the span.
     #[default]
     Spline,
-    /// de Kemp's original rib: the 3-point (quadratic) Bézier curve from the first
-    /// surface point to the last with the depth point as its middle **control** point
-    /// (optionally weighted: a rational Bézier). The curve does not reach that control
+    /// de Kemp's original rib: a 3-point Bézier with the depth point as its middle
+    /// control point.
+    ///
+    /// The quadratic Bézier curve from the first surface point to the last with the
+    /// depth point as its middle **control** point (optionally weighted: a rational
+    /// Bézier). The curve does not reach that control
     /// point: with weight 1 it passes, at `t = 1/2`, through the midpoint of the control
     /// point and the midpoint of the ends, `(A + 2D + B) / 4`. Its end tangents point
     /// at the control point, so it meets the limbs along their dips only where the
