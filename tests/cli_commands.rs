@@ -160,3 +160,30 @@ fn info_describes_demo_outputs_and_inputs() {
     let bad = common::georibbon(&["info", d.join("pipeline.toml").to_str().unwrap()]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn quiet_run_prints_nothing_even_with_warnings() {
+    // The demo warns (untied stations, fold-overs); --quiet prints nothing but errors.
+    let tmp = tempfile::tempdir().unwrap();
+    let loud = common::georibbon(&[
+        "run",
+        common::demo_dir().join("pipeline.toml").to_str().unwrap(),
+        "--out-dir",
+        tmp.path().join("a").to_str().unwrap(),
+    ]);
+    assert!(loud.status.success());
+    assert!(String::from_utf8_lossy(&loud.stderr).contains("warning:"));
+    let q = common::georibbon(&[
+        "-q",
+        "run",
+        common::demo_dir().join("pipeline.toml").to_str().unwrap(),
+        "--out-dir",
+        tmp.path().join("b").to_str().unwrap(),
+    ]);
+    assert!(q.status.success());
+    assert!(q.stdout.is_empty() && q.stderr.is_empty(), "{q:?}");
+    assert_eq!(
+        common::files_in(&tmp.path().join("a")),
+        common::files_in(&tmp.path().join("b"))
+    );
+}

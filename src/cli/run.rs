@@ -230,11 +230,12 @@ impl Drop for Bars {
 }
 
 pub(crate) fn print_report(r: &Report, quiet: bool) {
-    for w in &r.warnings {
-        eprintln!("warning: {w}");
-    }
+    // --quiet prints nothing but errors.
     if quiet {
         return;
+    }
+    for w in &r.warnings {
+        eprintln!("warning: {w}");
     }
     let stations = if r.tied + r.untied > 0 {
         format!(
