@@ -314,3 +314,23 @@ fn solid_fault_ribbons_are_closed_slabs() {
         }
     }
 }
+
+#[test]
+fn a_field_the_traces_lack_is_named_with_the_fields_they_have() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut cfg = fault_config(
+        dir.path(),
+        write_faults(dir.path(), ["90", "90"], ["45", "45"]),
+        200.0,
+    );
+    cfg.traces.dip_field = Some("Dip_Angle".into());
+    let e = run_err(&cfg);
+    for want in [
+        "faults.shp",
+        "feature 0",
+        "no field \"Dip_Angle\"",
+        "dip, dip_dir",
+    ] {
+        assert!(e.contains(want), "missing {want:?} in: {e}");
+    }
+}

@@ -134,6 +134,18 @@ pub enum PipelineError {
         /// What was expected.
         expected: String,
     },
+    /// A trace lacks a field the configuration names.
+    #[error("trace {trace:?} ({source_ref}) has no field \"{field}\"; its fields are: {}", available.join(", "))]
+    NoTraceField {
+        /// The trace id.
+        trace: String,
+        /// The file, feature and part.
+        source_ref: String,
+        /// The field asked for.
+        field: String,
+        /// The fields the trace has.
+        available: Vec<String>,
+    },
     /// `[tie] station_field` / `trace_field` name a field a record lacks.
     #[error("tying stations to traces: {0}")]
     Tie(String),

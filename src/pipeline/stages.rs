@@ -720,15 +720,12 @@ impl FieldReader<'_> {
     }
 
     fn missing(&self, field: &str) -> PipelineError {
-        let have: Vec<&str> = self.trace.attrs.iter().map(|(n, _)| n.as_str()).collect();
-        self.invalid(
-            field,
-            "",
-            &format!(
-                "a field of that name (the traces have: {})",
-                have.join(", ")
-            ),
-        )
+        PipelineError::NoTraceField {
+            trace: self.trace.id.clone(),
+            source_ref: self.at(),
+            field: field.to_string(),
+            available: self.trace.attrs.iter().map(|(n, _)| n.clone()).collect(),
+        }
     }
 
     /// The field's value as text; `None` when the trace has no such field.
