@@ -193,7 +193,10 @@ fn cli_convert_csv_to_vset_and_pline() {
     let (code, _, err) = run(&[Path::new("convert"), &vs, &vtk]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&vtk).unwrap();
-    assert!(text.contains("\nVERTICES 3 6\n") && !text.contains("VERTS"), "{text}");
+    assert!(
+        text.contains("\nVERTICES 3 6\n") && !text.contains("VERTS"),
+        "{text}"
+    );
 
     let pl = dir.path().join("tr.pl");
     let out = bin()
@@ -258,4 +261,19 @@ fn cli_errors_exit_2_with_line() {
         "{err}"
     );
     assert!(!dir.path().join("o.ts").exists());
+}
+
+#[test]
+fn cli_convert_keeps_regions_and_atom_region_indicators() {
+    // A gOcad fault export with REGION lines and the indicator block between the
+    // vertices and the triangles.
+    let src_text = "GOCAD TSurf 1\nHEADER {\nname:fault_1\n}\nTFACE\nVRTX 1 0 0 -100\nVRTX 2 100 0 -100\nVRTX 3 0 100 -150\nVRTX 4 100 100 -150\nREGION Region_1 0\nBEGIN_ATOM_REGION_INDICATORS\nARI 1 0\nARI 2 0\nARI 3 0\nARI 4 0\nEND_ATOM_REGION_INDICATORS\nTRGL 1 2 3\nTRGL 2 4 3\nBSTONE 1\nBORDER 5 1 2\nEND\n";
+    let dir = tempfile::tempdir().unwrap();
+    let src = dir.path().join("fault.ts");
+    std::fs::write(&src, src_text).unwrap();
+    let out = dir.path().join("out.ts");
+    let (code, _, err) = run(&[Path::new("convert"), &src, &out]);
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text, src_text, "convert changed the file");
 }

@@ -425,3 +425,118 @@ fn fuzz_regression_property_lines_without_properties_kept() {
         out.objects
     );
 }
+
+/// A gOcad fault export: `REGION` lines and an atom-region-indicator block between the
+/// vertices and the triangles, ids with gaps, an `ATOM`, `BSTONE`/`BORDER`.
+pub const FAULT_WITH_REGIONS: &str = "GOCAD TSurf 1\nHEADER {\nname:fault_1\n}\nGEOLOGICAL_TYPE fault\nPROPERTIES F\nESIZES 1\nTFACE\nPVRTX 10 0 0 -100 1\nPVRTX 20 100 0 -100 2\nPVRTX 30 0 100 -150 3\nPVRTX 40 100 100 -150 4\nATOM 41 20\nREGION Region_1 0\nREGION Region_2 1\nBEGIN_ATOM_REGION_INDICATORS\nARI 10 0\nARI 20 0\nARI 30 1\nARI 41 1\nEND_ATOM_REGION_INDICATORS\nTRGL 10 20 30\nTRGL 41 40 30\nBSTONE 10\nBORDER 50 10 20\nBORDER 51 20 40\nEND\n";
+
+#[test]
+fn quirk_region_lines_and_atom_region_indicators_kept_and_written_back() {
+    let src = FAULT_WITH_REGIONS;
+    let out = rd(src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+    let t = tsurf(&out.objects[0]);
+    assert_eq!(t.points.len(), 4, "{src}");
+    assert_eq!(t.parts[0].triangles, vec![[0, 1, 2], [1, 3, 2]], "{src}");
+    let r = t.regions.as_ref().expect("regions kept");
+    assert_eq!(r.part, 0);
+    let names: Vec<(&str, &str)> = r
+        .regions
+        .iter()
+        .map(|g| (g.name.as_str(), g.rest.as_str()))
+        .collect();
+    assert_eq!(names, vec![("Region_1", "0"), ("Region_2", "1")]);
+    // Ids mapped to vertex indices, the ATOM 41 to its vertex (20 -> index 1).
+    let ari: Vec<(usize, &str)> = r
+        .indicators
+        .as_ref()
+        .expect("indicator block kept")
+        .iter()
+        .map(|a| (a.vertex, a.rest.as_str()))
+        .collect();
+    assert_eq!(ari, vec![(0, "0"), (1, "0"), (2, "1"), (1, "1")]);
+    assert!(out.warnings.is_empty(), "{:?}", out.warnings);
+
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    let text = String::from_utf8(w.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    for l in [
+        "REGION Region_1 0",
+        "REGION Region_2 1",
+        "BEGIN_ATOM_REGION_INDICATORS",
+        "ARI 1 0",
+        "ARI 2 0",
+        "ARI 3 1",
+        "ARI 2 1",
+        "END_ATOM_REGION_INDICATORS",
+    ] {
+        assert!(lines.contains(&l), "output lacks {l:?}:\n{text}");
+    }
+    // Same place: after the last vertex, before the first triangle.
+    let pos = |p: &str| lines.iter().position(|l| l.starts_with(p)).unwrap();
+    assert!(
+        lines.iter().rposition(|l| l.starts_with("PVRTX")).unwrap() < pos("REGION")
+            && pos("END_ATOM_REGION_INDICATORS") < pos("TRGL"),
+        "regions not between vertices and triangles:\n{text}"
+    );
+    let back = gocad::read(&w[..], &ReadOptions::default()).unwrap();
+    let want: Vec<Object> = out
+        .objects
+        .iter()
+        .cloned()
+        .map(Object::with_gocad_defaults)
+        .collect();
+    assert_eq!(back.objects, want, "round trip changed it:\n{text}");
+}
+
+#[test]
+fn region_indicator_errors_name_the_line() {
+    // An ARI naming an unknown id, and a block without its END_.
+    let bad_id = FAULT_WITH_REGIONS.replace("ARI 30 1", "ARI 99 1");
+    expect_parse_error(&bad_id, 19, "ARI 99 1");
+    let open = FAULT_WITH_REGIONS.replace("END_ATOM_REGION_INDICATORS\n", "");
+    expect_parse_error(&open, 21, "TRGL 10 20 30");
+    // In a PLine the block is skipped with a warning, not refused.
+    let pl = "GOCAD PLine 1\nHEADER {\nname:p\n}\nILINE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nBEGIN_ATOM_REGION_INDICATORS\nARI 1 0\nEND_ATOM_REGION_INDICATORS\nSEG 1 2\nEND\n";
+    let out = rd(pl).unwrap_or_else(|e| panic!("{e}\n{pl}"));
+    assert_eq!(out.objects[0].segment_count(), 1, "{pl}");
+    assert_eq!(out.warnings.len(), 1, "{:?}", out.warnings);
+}
+
+#[test]
+fn separators_and_axis_quotes_kept_as_read_code_objects_unchanged() {
+    let src = "GOCAD TSurf 1\nHEADER {\nname: s\n*solid*color: 1 0 0 1\nmesh:on\n}\nGOCAD_ORIGINAL_COORDINATE_SYSTEM\nNAME Default\nAXIS_NAME \"X\" \"Y\" \"Z\"\nAXIS_UNIT m m m\nZPOSITIVE Elevation\nEND_ORIGINAL_COORDINATE_SYSTEM\nPROPERTY_CLASS_HEADER Z {\nkind: Z\nis_z:on\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nEND\n";
+    let out = rd(src).unwrap();
+    let mut w = Vec::new();
+    gocad::write(&mut w, &out.objects).unwrap();
+    let text = String::from_utf8(w.clone()).unwrap();
+    for l in src.lines() {
+        assert!(text.lines().any(|o| o == l), "{l:?} not kept in:\n{text}");
+    }
+    assert_eq!(
+        gocad::read(&w[..], &ReadOptions::default())
+            .unwrap()
+            .objects,
+        out.objects
+    );
+    // Built in code: today's spelling.
+    let mut t =
+        gocad::TSurf::from_triangles("c", vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]);
+    t.header.set("mesh", "on");
+    let mut c = gocad::PropertyClassHeader::new("Z");
+    c.entries.push(("is_z".into(), "on".into()));
+    t.meta.class_headers.push(c);
+    let t = t.with_crs(gocad::CoordinateSystem::default());
+    let mut w = Vec::new();
+    gocad::write(&mut w, &[t.into()]).unwrap();
+    let text = String::from_utf8(w).unwrap();
+    for l in [
+        "name:c",
+        "mesh:on",
+        "is_z: on",
+        "AXIS_NAME X Y Z",
+        "AXIS_UNIT m m m",
+    ] {
+        assert!(text.lines().any(|o| o == l), "{l:?} missing in:\n{text}");
+    }
+}

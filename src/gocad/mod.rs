@@ -33,9 +33,9 @@ mod write;
 
 pub use diff::{diff, Difference};
 pub use model::{
-    Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine, Property,
-    PropertyClassHeader, TFace, TSurf, VSet, ZPositive, DEFAULT_KIND, DEFAULT_NO_DATA,
-    DEFAULT_SUBCLASS, DEFAULT_UNIT,
+    AtomRegionIndicator, Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine,
+    Property, PropertyClassHeader, Region, Regions, TFace, TSurf, VSet, ZPositive, DEFAULT_KIND,
+    DEFAULT_NO_DATA, DEFAULT_SUBCLASS, DEFAULT_UNIT,
 };
 pub use read::{read, read_path, Reader};
 pub use write::{format_f64, write, write_path};

@@ -22,6 +22,10 @@ pub struct Header {
     /// Every other key and value (colours, display flags, ...), in file order, values
     /// trimmed.
     pub entries: Vec<(String, String)>,
+    /// How the file spelled the separator between a key (`name` included) and its
+    /// value, for keys whose spelling is not the writer's default `:` (for example
+    /// `": "` for `name: test`). Written back as read; empty for objects built in code.
+    pub separators: Vec<(String, String)>,
 }
 
 impl Header {
@@ -30,7 +34,13 @@ impl Header {
         Header {
             name: name.to_string(),
             entries: Vec::new(),
+            separators: Vec::new(),
         }
+    }
+
+    /// The separator written between `key` and its value: the one read for it, else `:`.
+    pub fn separator(&self, key: &str) -> &str {
+        separator_of(&self.separators, key, ":")
     }
 
     /// The value of `key` (other than `name`), if present.
@@ -91,6 +101,11 @@ pub struct CoordinateSystem {
     pub datum: Option<String>,
     /// Every other key of the block with the rest of its line, in file order.
     pub extra: Vec<(String, String)>,
+    /// `AXIS_NAME` was written with quoted names (`"X" "Y" "Z"`): written back quoted.
+    /// `false` for objects built in code (a name is quoted only when it needs it).
+    pub axis_name_quoted: bool,
+    /// `AXIS_UNIT` was written with quoted units (`"m" "m" "m"`): written back quoted.
+    pub axis_unit_quoted: bool,
 }
 
 impl CoordinateSystem {
@@ -105,6 +120,8 @@ impl CoordinateSystem {
             projection: None,
             datum: None,
             extra: Vec::new(),
+            axis_name_quoted: false,
+            axis_unit_quoted: false,
         }
     }
 
@@ -224,6 +241,10 @@ pub struct PropertyClassHeader {
     pub name: String,
     /// `key: value` lines, in file order, values trimmed.
     pub entries: Vec<(String, String)>,
+    /// How the file spelled the separator between a key and its value, for keys whose
+    /// spelling is not the writer's default `": "` (for example `":"` for `is_z:on`).
+    /// Written back as read; empty for blocks built in code.
+    pub separators: Vec<(String, String)>,
 }
 
 impl PropertyClassHeader {
@@ -232,8 +253,21 @@ impl PropertyClassHeader {
         PropertyClassHeader {
             name: name.to_string(),
             entries: Vec::new(),
+            separators: Vec::new(),
         }
     }
+
+    /// The separator written between `key` and its value: the one read for it, else
+    /// `": "`.
+    pub fn separator(&self, key: &str) -> &str {
+        separator_of(&self.separators, key, ": ")
+    }
+}
+
+fn separator_of<'a>(seps: &'a [(String, String)], key: &str, default: &'a str) -> &'a str {
+    seps.iter()
+        .find(|(k, _)| k == key)
+        .map_or(default, |(_, s)| s.as_str())
 }
 
 /// Object-level metadata that every kind can carry.
@@ -251,6 +285,61 @@ pub struct Metadata {
     /// Object-level lines before the geometry that this model does not interpret,
     /// kept verbatim (trimmed) and written back after the modelled keywords.
     pub extra_lines: Vec<String>,
+}
+
+/// A `REGION name rest` line of a [`TSurf`] (gOcad writes them between the vertices
+/// and the triangles of a fault export, for example `REGION Region_1 0`).
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Region {
+    /// The region name (first token).
+    pub name: String,
+    /// The rest of the line, verbatim (trimmed).
+    pub rest: String,
+}
+
+impl Region {
+    /// A region line `REGION name rest`.
+    pub fn new(name: &str, rest: &str) -> Self {
+        Region {
+            name: name.to_string(),
+            rest: rest.to_string(),
+        }
+    }
+}
+
+/// An `ARI vertex_id rest` line of a `BEGIN_ATOM_REGION_INDICATORS` block.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct AtomRegionIndicator {
+    /// The vertex (index into the object's `points`, mapped from the file's id).
+    pub vertex: usize,
+    /// The rest of the line after the id, verbatim (trimmed), for example `0`.
+    pub rest: String,
+}
+
+impl AtomRegionIndicator {
+    /// An indicator of vertex `vertex` with the text `rest`.
+    pub fn new(vertex: usize, rest: &str) -> Self {
+        AtomRegionIndicator {
+            vertex,
+            rest: rest.to_string(),
+        }
+    }
+}
+
+/// The `REGION` lines and the atom-region-indicator block of a [`TSurf`], and where
+/// they stand: after the vertices (and atoms) of part `part`, before its triangles.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Regions {
+    /// The part (index into `TSurf::parts`) after whose vertices they are written.
+    pub part: usize,
+    /// `REGION` lines, in file order.
+    pub regions: Vec<Region>,
+    /// The `BEGIN_ATOM_REGION_INDICATORS` ... `END_ATOM_REGION_INDICATORS` block's `ARI`
+    /// lines, in file order; `None` when the file had no such block.
+    pub indicators: Option<Vec<AtomRegionIndicator>>,
 }
 
 /// An `ILINE` part of a [`PLine`].
@@ -357,6 +446,8 @@ pub struct TSurf {
     pub bstones: Vec<usize>,
     /// `BORDER` records.
     pub borders: Vec<Border>,
+    /// `REGION` lines and the atom-region-indicator block, if the file had them.
+    pub regions: Option<Regions>,
     /// Geology keywords, property class headers, unmodelled lines.
     pub meta: Metadata,
 }
@@ -489,6 +580,7 @@ impl TSurf {
             parts: Vec::new(),
             bstones: Vec::new(),
             borders: Vec::new(),
+            regions: None,
             meta: Metadata::default(),
         }
     }

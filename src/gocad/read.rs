@@ -10,8 +10,8 @@ use glam::DVec3;
 
 use super::lex::{parse_f64, parse_u64, text_tokens, text_value, trim, Tokens};
 use super::model::{
-    Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine, Property,
-    PropertyClassHeader, TFace, TSurf, VSet, ZPositive,
+    AtomRegionIndicator, Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine,
+    Property, PropertyClassHeader, Region, Regions, TFace, TSurf, VSet, ZPositive,
 };
 use super::{GocadError, ReadOptions, ReadOutput, Warning};
 
@@ -174,6 +174,7 @@ struct Builder {
     implicit_part: bool,
     bstones: Vec<usize>,
     borders: Vec<Border>,
+    regions: Option<Regions>,
     elements: usize,
     warned_vrtx_props: bool,
 }
@@ -197,9 +198,19 @@ impl Builder {
             implicit_part: false,
             bstones: Vec::new(),
             borders: Vec::new(),
+            regions: None,
             elements: 0,
             warned_vrtx_props: false,
         }
+    }
+
+    /// The object's region record, created at the current part on first use.
+    fn regions_here(&mut self) -> &mut Regions {
+        let part = self.tfaces.len().saturating_sub(1);
+        self.regions.get_or_insert_with(|| Regions {
+            part,
+            ..Regions::default()
+        })
     }
 
     fn kind_name(&self) -> &'static str {
@@ -240,6 +251,7 @@ impl Builder {
                 parts: self.tfaces,
                 bstones: self.bstones,
                 borders: self.borders,
+                regions: self.regions,
                 meta: self.meta,
             }),
         }
@@ -671,9 +683,26 @@ fn is_comment_or_blank(line: &[u8]) -> bool {
     t.is_empty() || t[0] == b'#'
 }
 
-fn key_value(s: &str) -> Option<(String, String)> {
+/// `key`, the separator as spelled (the spaces around the colon) and the value.
+fn key_value_sep(s: &str) -> Option<(String, String, String)> {
     let (k, v) = s.split_once(':')?;
-    Some((k.trim().to_string(), v.trim().to_string()))
+    let key = k.trim();
+    let value = v.trim();
+    let before = &k[k.trim_end().len()..];
+    let after = &v[..v.len() - v.trim_start().len()];
+    let sep = if value.is_empty() {
+        format!("{before}:")
+    } else {
+        format!("{before}:{after}")
+    };
+    Some((key.to_string(), sep, value.to_string()))
+}
+
+/// Record `key`'s separator when it is not the writer's `default` (first spelling wins).
+fn note_separator(seps: &mut Vec<(String, String)>, key: &str, sep: String, default: &str) {
+    if sep != default && !seps.iter().any(|(k, _)| k == key) {
+        seps.push((key.to_string(), sep));
+    }
 }
 
 impl<R: BufRead> Reader<R> {
@@ -841,8 +870,8 @@ impl<R: BufRead> Reader<R> {
         })
     }
 
-    /// Read `{ key:value ... }` lines up to a line `}`.
-    fn read_block(&mut self, what: &str) -> Result<Vec<(String, String)>, GocadError> {
+    /// Read `{ key:value ... }` lines up to a line `}`: key, separator as spelled, value.
+    fn read_block(&mut self, what: &str) -> Result<Vec<(String, String, String)>, GocadError> {
         let start = self.lineno;
         let mut out = Vec::new();
         loop {
@@ -864,7 +893,7 @@ impl<R: BufRead> Reader<R> {
                 continue;
             }
             // Only a line `}` closes the block: values may end with a brace.
-            match key_value(&s) {
+            match key_value_sep(&s) {
                 Some(kv) => out.push(kv),
                 None => self.warn(format!("{what} line without `key:value` skipped: {s:?}")),
             }
@@ -903,10 +932,13 @@ impl<R: BufRead> Reader<R> {
                     let arr: [String; 3] = toks
                         .try_into()
                         .map_err(|_| self.err(format!("{key} needs three entries")))?;
+                    let quoted = rest.contains('"');
                     if key == "AXIS_NAME" {
                         crs.axis_name = arr;
+                        crs.axis_name_quoted = quoted;
                     } else {
                         crs.axis_unit = arr;
+                        crs.axis_unit_quoted = quoted;
                     }
                 }
                 "ZPOSITIVE" => crs.zpositive = self.zpositive(rest)?,
@@ -1145,6 +1177,53 @@ impl<R: BufRead> Reader<R> {
         Ok(true)
     }
 
+    /// The `ARI id rest` lines of a `BEGIN_ATOM_REGION_INDICATORS` block, up to
+    /// `END_ATOM_REGION_INDICATORS`; ids are mapped like other vertex references.
+    fn read_indicators(&mut self, b: &mut Builder) -> Result<(), GocadError> {
+        let start = self.lineno;
+        let opts = self.opts.clone();
+        let mut out = Vec::new();
+        loop {
+            if !self.next_line()? {
+                return Err(GocadError::Parse {
+                    path: None,
+                    line: self.lineno,
+                    message: format!(
+                        "missing END_ATOM_REGION_INDICATORS for the block opened at line {start}"
+                    ),
+                    text: String::new(),
+                });
+            }
+            if is_comment_or_blank(&self.line) {
+                continue;
+            }
+            match keyword(&self.line) {
+                b"END_ATOM_REGION_INDICATORS" => break,
+                b"ARI" => {
+                    let [v] = b.ids_n::<1>(&self.line, self.lineno, "ARI")?;
+                    b.element_limit(self.lineno, &opts)?;
+                    let mut t = Tokens::new(&self.line);
+                    t.next();
+                    t.next();
+                    let rest = String::from_utf8_lossy(trim(t.rest())).into_owned();
+                    out.push(AtomRegionIndicator::new(v, &rest));
+                }
+                _ => {
+                    return Err(self.err(format!(
+                        "unterminated block: BEGIN_ATOM_REGION_INDICATORS opened at line {start} \
+                         needs `ARI id ...` lines up to END_ATOM_REGION_INDICATORS"
+                    )))
+                }
+            }
+        }
+        let r = b.regions_here();
+        match &mut r.indicators {
+            Some(v) => v.extend(out),
+            None => r.indicators = Some(out),
+        }
+        Ok(())
+    }
+
     /// Keywords other than the geometry ones.
     fn object_keyword(&mut self, b: &mut Builder) -> Result<(), GocadError> {
         let s = self.text();
@@ -1157,18 +1236,19 @@ impl<R: BufRead> Reader<R> {
             let inline = after.strip_prefix('{').unwrap_or(after).trim();
             let entries = if let Some(one) = inline.strip_suffix('}') {
                 // HEADER {name:x} on one line.
-                one.split(';').filter_map(key_value).collect()
+                one.split(';').filter_map(key_value_sep).collect()
             } else {
-                let mut e: Vec<(String, String)> = Vec::new();
+                let mut e: Vec<(String, String, String)> = Vec::new();
                 if !inline.starts_with('#') {
-                    if let Some(kv) = key_value(inline) {
+                    if let Some(kv) = key_value_sep(inline) {
                         e.push(kv);
                     }
                 }
                 e.extend(self.read_block("HEADER")?);
                 e
             };
-            for (k, v) in entries {
+            for (k, sep, v) in entries {
+                note_separator(&mut b.header.separators, &k, sep, ":");
                 if k == "name" && b.header.name.is_empty() {
                     b.header.name = v;
                 } else {
@@ -1182,19 +1262,43 @@ impl<R: BufRead> Reader<R> {
         }
         if key == "PROPERTY_CLASS_HEADER" {
             let name = rest.strip_suffix('{').unwrap_or(&rest).trim().to_string();
-            let entries = if rest.ends_with('{') {
+            let read = if rest.ends_with('{') {
                 self.read_block("PROPERTY_CLASS_HEADER")?
             } else {
                 Vec::new()
             };
-            b.meta
-                .class_headers
-                .push(PropertyClassHeader { name, entries });
+            let mut c = PropertyClassHeader::new(&name);
+            for (k, sep, v) in read {
+                note_separator(&mut c.separators, &k, sep, ": ");
+                c.entries.push((k, v));
+            }
+            b.meta.class_headers.push(c);
             return Ok(());
+        }
+        if b.body && b.kind == Kind::TSurf && key == "REGION" && !rest.is_empty() {
+            // `REGION Region_1 0`: kept, written back at the same place.
+            let (name, more) = match rest.find(|c: char| c.is_ascii_whitespace()) {
+                Some(i) => (&rest[..i], rest[i..].trim()),
+                None => (rest.as_str(), ""),
+            };
+            b.regions_here().regions.push(Region::new(name, more));
+            return Ok(());
+        }
+        if b.body && b.kind == Kind::TSurf && key == "BEGIN_ATOM_REGION_INDICATORS" {
+            return self.read_indicators(b);
         }
         if b.body {
             // Unmodelled keywords after the geometry started are skipped.
-            if rest.ends_with('{') {
+            if let Some(inner) = key
+                .strip_prefix("BEGIN_")
+                .filter(|k| k.ends_with("REGION_INDICATORS"))
+            {
+                self.warn(format!("block {key} skipped"));
+                let end = format!("END_{inner}");
+                if self.skip_until(end.as_bytes())? {
+                    return Err(self.err("unterminated block"));
+                }
+            } else if rest.ends_with('{') {
                 self.warn(format!("block {key} skipped"));
                 self.read_block(&key)?;
             } else if key.ends_with("REGION_INDICATORS") || key == "REGION" && rest.is_empty() {

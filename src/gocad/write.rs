@@ -9,8 +9,8 @@ use glam::DVec3;
 
 use super::lex::{quote_rest, quote_token, quote_value};
 use super::model::{
-    CoordinateSystem, Metadata, Object, Property, ZPositive, DEFAULT_KIND, DEFAULT_NO_DATA,
-    DEFAULT_SUBCLASS, DEFAULT_UNIT,
+    CoordinateSystem, Metadata, Object, Property, Regions, TFace, ZPositive, DEFAULT_KIND,
+    DEFAULT_NO_DATA, DEFAULT_SUBCLASS, DEFAULT_UNIT,
 };
 use super::GocadError;
 
@@ -150,6 +150,20 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" || k.starts_with('#')
         {
             return Err(invalid(o, format!("header key {k:?} cannot be written")));
+        }
+    }
+    let seps = h.separators.iter().chain(
+        o.meta()
+            .class_headers
+            .iter()
+            .flat_map(|c| c.separators.iter()),
+    );
+    for (k, sep) in seps {
+        if sep.trim() != ":" || sep.contains(['\n', '\r']) {
+            return Err(invalid(
+                o,
+                format!("separator {sep:?} of key {k:?} is not a colon with spaces"),
+            ));
         }
     }
     if let Some(c) = o.crs() {
@@ -298,6 +312,9 @@ fn validate(o: &Object) -> Result<(), GocadError> {
                     }
                 }
             }
+            if let Some(r) = &t.regions {
+                validate_regions(o, r, &t.parts)?;
+            }
             if let Some(&i) = t.bstones.iter().find(|&&i| i >= n) {
                 return Err(bad("a BSTONE", i));
             }
@@ -306,6 +323,45 @@ fn validate(o: &Object) -> Result<(), GocadError> {
                     return Err(bad("a BORDER", b.from.max(b.to)));
                 }
             }
+        }
+    }
+    Ok(())
+}
+
+fn validate_regions(o: &Object, r: &Regions, parts: &[TFace]) -> Result<(), GocadError> {
+    let Some(part) = parts.get(r.part) else {
+        return Err(invalid(
+            o,
+            format!(
+                "regions stand after part {} of {}; there is no such part",
+                r.part,
+                parts.len()
+            ),
+        ));
+    };
+    for g in &r.regions {
+        check_text(o, "region name", &g.name, false)?;
+        check_text(o, "region text", &g.rest, false)?;
+        if g.name.is_empty() || g.name.contains(char::is_whitespace) || g.rest.trim() != g.rest {
+            return Err(invalid(o, format!("region {:?} cannot be written", g.name)));
+        }
+    }
+    for a in r.indicators.iter().flatten() {
+        check_text(o, "region indicator", &a.rest, false)?;
+        if a.rest.trim() != a.rest {
+            return Err(invalid(
+                o,
+                format!("region indicator text {:?} cannot be written", a.rest),
+            ));
+        }
+        if a.vertex >= part.vertices.end {
+            return Err(invalid(
+                o,
+                format!(
+                    "a region indicator refers to vertex {}, not declared before the regions (after part {}, vertices below {})",
+                    a.vertex, r.part, part.vertices.end
+                ),
+            ));
         }
     }
     Ok(())
@@ -320,14 +376,27 @@ fn write_crs<W: Write>(out: &mut Out<'_, W>, c: &CoordinateSystem) -> Result<(),
     if let Some(d) = &c.datum {
         out.text(&format!("DATUM {}", quote_value(d)))?;
     }
-    let three = |a: &[String; 3]| {
+    // Quoted as read (`"X" "Y" "Z"`), else only where a name needs it.
+    let three = |a: &[String; 3], quoted: bool| {
         a.iter()
-            .map(|s| quote_token(s))
+            .map(|s| {
+                if quoted {
+                    format!("\"{s}\"")
+                } else {
+                    quote_token(s)
+                }
+            })
             .collect::<Vec<_>>()
             .join(" ")
     };
-    out.text(&format!("AXIS_NAME {}", three(&c.axis_name)))?;
-    out.text(&format!("AXIS_UNIT {}", three(&c.axis_unit)))?;
+    out.text(&format!(
+        "AXIS_NAME {}",
+        three(&c.axis_name, c.axis_name_quoted)
+    ))?;
+    out.text(&format!(
+        "AXIS_UNIT {}",
+        three(&c.axis_unit, c.axis_unit_quoted)
+    ))?;
     out.text(&format!("ZPOSITIVE {}", c.zpositive.as_str()))?;
     for (k, v) in &c.extra {
         if v.is_empty() {
@@ -421,9 +490,38 @@ fn write_class_headers<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(
     for c in &m.class_headers {
         out.text(&format!("PROPERTY_CLASS_HEADER {} {{", c.name))?;
         for (k, v) in &c.entries {
-            out.text(&format!("{k}: {v}"))?;
+            out.text(&format!("{k}{}{v}", c.separator(k)))?;
         }
         out.text("}")?;
+    }
+    Ok(())
+}
+
+fn write_regions<W: Write>(
+    out: &mut Out<'_, W>,
+    r: &Regions,
+    ids: &[u64],
+) -> Result<(), GocadError> {
+    for g in &r.regions {
+        if g.rest.is_empty() {
+            out.text(&format!("REGION {}", g.name))?;
+        } else {
+            out.text(&format!("REGION {} {}", g.name, g.rest))?;
+        }
+    }
+    if let Some(ind) = &r.indicators {
+        out.text("BEGIN_ATOM_REGION_INDICATORS")?;
+        for a in ind {
+            let b = &mut out.buf;
+            b.extend_from_slice(b"ARI ");
+            push_u64(ids[a.vertex], b);
+            if !a.rest.is_empty() {
+                b.push(b' ');
+                b.extend_from_slice(a.rest.as_bytes());
+            }
+            out.line_done()?;
+        }
+        out.text("END_ATOM_REGION_INDICATORS")?;
     }
     Ok(())
 }
@@ -504,9 +602,9 @@ fn write_object<W: Write>(out: &mut Out<'_, W>, o: &Object) -> Result<(), GocadE
     out.text(&format!("GOCAD {} 1", o.kind()))?;
     out.text("HEADER {")?;
     let h = o.header();
-    out.text(&format!("name:{}", h.name))?;
+    out.text(&format!("name{}{}", h.separator("name"), h.name))?;
     for (k, v) in &h.entries {
-        out.text(&format!("{k}:{v}"))?;
+        out.text(&format!("{k}{}{v}", h.separator(k)))?;
     }
     out.text("}")?;
     if let Some(c) = o.crs() {
@@ -549,7 +647,7 @@ fn write_object<W: Write>(out: &mut Out<'_, W>, o: &Object) -> Result<(), GocadE
             }
         }
         Object::TSurf(t) => {
-            for part in &t.parts {
+            for (k, part) in t.parts.iter().enumerate() {
                 out.text("TFACE")?;
                 body.vertices(out, part.vertices.clone())?;
                 let foreign = body.atoms(
@@ -557,6 +655,9 @@ fn write_object<W: Write>(out: &mut Out<'_, W>, o: &Object) -> Result<(), GocadE
                     &part.vertices,
                     part.triangles.iter().flat_map(|s| s.iter().copied()),
                 )?;
+                if let Some(r) = t.regions.as_ref().filter(|r| r.part == k) {
+                    write_regions(out, r, &body.ids)?;
+                }
                 for tr in &part.triangles {
                     let b = &mut out.buf;
                     b.extend_from_slice(b"TRGL");
