@@ -184,3 +184,71 @@ fn realdata_ga_files() {
     );
     assert_eq!(vs[0].points()[0].z, -2040.474853515625);
 }
+
+/// Property declaration lines: regenerated from the properties, token spacing
+/// normalised (`ESIZES 1  1` is written `ESIZES 1 1`).
+const DECLARATIONS: [&str; 8] = [
+    "PROPERTIES",
+    "PROP_LEGAL_RANGES",
+    "NO_DATA_VALUES",
+    "PROPERTY_CLASSES",
+    "PROPERTY_KINDS",
+    "PROPERTY_SUBCLASSES",
+    "ESIZES",
+    "UNITS",
+];
+
+/// Every line of every real file outside the geometry appears in `gocad::write` of the
+/// read objects (after trimming trailing whitespace and CR), so `convert` rewrites no
+/// line it does not own. Allowed exceptions, each with its reason:
+/// - blank lines and `#` comment lines: not kept (they carry no data);
+/// - property declaration lines ([`DECLARATIONS`]): compared with runs of spaces
+///   collapsed, since they are regenerated from the modelled properties.
+#[test]
+fn realdata_non_geometry_lines_kept_by_convert() {
+    let dir = realdata()
+        .expect("../shared/realdata/gocad not found (set GEORIBBON_REALDATA): this test needs it");
+    let files = gocad_files(&dir.join("gocad"));
+    assert!(
+        files.len() >= 5,
+        "expected at least 5 GOCAD files, found {files:?}"
+    );
+    const GEOMETRY: [&str; 11] = [
+        "VRTX", "PVRTX", "ATOM", "PATOM", "TRGL", "SEG", "BSTONE", "BORDER", "ILINE", "TFACE",
+        "END",
+    ];
+    let collapse = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    for f in files {
+        let bytes = std::fs::read(&f).unwrap();
+        let out = gocad::read(&bytes[..], &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{}: {e}", f.display()));
+        let mut written = Vec::new();
+        gocad::write(&mut written, &out.objects).unwrap();
+        let written = String::from_utf8(written).unwrap();
+        let lines: Vec<&str> = written.lines().collect();
+        let collapsed: Vec<String> = lines.iter().map(|l| collapse(l)).collect();
+        let input = String::from_utf8_lossy(&bytes);
+        let mut missing = Vec::new();
+        for (no, raw) in input.lines().enumerate() {
+            let l = raw.trim_end_matches(['\r', ' ', '\t']);
+            let kw = l.split_whitespace().next().unwrap_or("");
+            if GEOMETRY.contains(&kw) || l.trim().is_empty() || l.trim_start().starts_with('#') {
+                continue;
+            }
+            let found = if DECLARATIONS.contains(&kw) {
+                collapsed.contains(&collapse(l))
+            } else {
+                lines.contains(&l)
+            };
+            if !found {
+                missing.push(format!("line {}: {l:?}", no + 1));
+            }
+        }
+        assert!(
+            missing.is_empty(),
+            "{}: lines not in the converted output:\n{}\n--- output:\n{written}",
+            f.display(),
+            missing.join("\n")
+        );
+    }
+}
