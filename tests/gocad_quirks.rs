@@ -540,3 +540,42 @@ fn separators_and_axis_quotes_kept_as_read_code_objects_unchanged() {
         assert!(text.lines().any(|o| o == l), "{l:?} missing in:\n{text}");
     }
 }
+
+#[test]
+fn recorded_spellings_round_trip_to_with_gocad_defaults() {
+    let mut t =
+        gocad::TSurf::from_triangles("s", vec![DVec3::ZERO, DVec3::X, DVec3::Y], vec![[0, 1, 2]]);
+    t.header.set("mesh", "on");
+    t.header.set("empty", "");
+    for (k, sep) in [
+        ("name", ":"),
+        ("mesh", " :  "),
+        ("empty", ": "),
+        ("absent", ": "),
+    ] {
+        t.header.separators.push((k.into(), sep.into()));
+    }
+    let mut c = gocad::PropertyClassHeader::new("Z");
+    c.entries.push(("is_z".into(), "on".into()));
+    c.entries.push(("kind".into(), "Z".into()));
+    c.separators.push(("is_z".into(), ":".into()));
+    c.separators.push(("kind".into(), ": ".into()));
+    t.meta.class_headers.push(c);
+    t.regions = Some(gocad::Regions::default());
+    let x = Object::TSurf(t);
+    let mut w = Vec::new();
+    gocad::write(&mut w, std::slice::from_ref(&x)).unwrap();
+    let text = String::from_utf8(w.clone()).unwrap();
+    assert!(
+        text.contains("\nmesh :  on\n") && text.contains("\nis_z:on\n"),
+        "{text}"
+    );
+    let back = gocad::read(&w[..], &ReadOptions::default())
+        .unwrap()
+        .objects;
+    assert_eq!(back, vec![x.with_gocad_defaults()], "{text}");
+    // A separator that is not a colon with spaces is refused, not written.
+    let mut bad = gocad::TSurf::new("b");
+    bad.header.separators.push(("name".into(), "=".into()));
+    assert!(gocad::write(&mut Vec::new(), &[bad.into()]).is_err());
+}

@@ -608,7 +608,10 @@ pub enum Object {
 
 impl Object {
     /// The object with gOcad's defaults filled into every property
-    /// ([`Property::with_gocad_defaults`]): what reading its written file gives back.
+    /// ([`Property::with_gocad_defaults`]), its recorded separator spellings reduced
+    /// to the ones a file keeps (defaults, unused keys and trailing spaces before an
+    /// empty value dropped), and an empty `TSurf::regions` made `None`: what reading
+    /// its written file gives back.
     pub fn with_gocad_defaults(mut self) -> Self {
         let props = match &mut self {
             Object::VSet(o) => &mut o.properties,
@@ -618,8 +621,55 @@ impl Object {
         for p in props.iter_mut() {
             *p = p.clone().with_gocad_defaults();
         }
+        let (header, meta) = match &mut self {
+            Object::VSet(o) => (&mut o.header, &mut o.meta),
+            Object::PLine(o) => (&mut o.header, &mut o.meta),
+            Object::TSurf(o) => (&mut o.header, &mut o.meta),
+        };
+        let name = header.name.clone();
+        let values: Vec<(String, String)> = std::iter::once(("name".to_string(), name))
+            .chain(header.entries.iter().cloned())
+            .collect();
+        normalise_separators(&mut header.separators, &values, ":");
+        for c in &mut meta.class_headers {
+            let values = c.entries.clone();
+            normalise_separators(&mut c.separators, &values, ": ");
+        }
+        if let Object::TSurf(t) = &mut self {
+            if t.regions
+                .as_ref()
+                .is_some_and(|r| r.regions.is_empty() && r.indicators.is_none())
+            {
+                t.regions = None;
+            }
+        }
         self
     }
+}
+
+/// The separators a written file reads back as: the default and unused keys dropped,
+/// trailing spaces dropped where the value is empty (the line is trimmed on read), the
+/// first of a key given twice.
+fn normalise_separators(
+    seps: &mut Vec<(String, String)>,
+    values: &[(String, String)],
+    default: &str,
+) {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (k, sep) in seps.iter() {
+        let Some((_, v)) = values.iter().find(|(key, _)| key == k) else {
+            continue;
+        };
+        let sep = if v.is_empty() {
+            sep.trim_end().to_string()
+        } else {
+            sep.clone()
+        };
+        if sep != default && !out.iter().any(|(key, _)| key == k) {
+            out.push((k.clone(), sep));
+        }
+    }
+    *seps = out;
 }
 
 impl From<VSet> for Object {

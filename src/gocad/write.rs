@@ -312,7 +312,11 @@ fn validate(o: &Object) -> Result<(), GocadError> {
                     }
                 }
             }
-            if let Some(r) = &t.regions {
+            if let Some(r) = t
+                .regions
+                .as_ref()
+                .filter(|r| !r.regions.is_empty() || r.indicators.is_some())
+            {
                 validate_regions(o, r, &t.parts)?;
             }
             if let Some(&i) = t.bstones.iter().find(|&&i| i >= n) {
