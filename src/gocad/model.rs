@@ -22,6 +22,10 @@ pub struct Header {
     /// Every other key and value (colours, display flags, ...), in file order, values
     /// trimmed.
     pub entries: Vec<(String, String)>,
+    /// How the file spelled the separator between a key (`name` included) and its
+    /// value, for keys whose spelling is not the writer's default `:` (for example
+    /// `": "` for `name: test`). Written back as read; empty for objects built in code.
+    pub separators: Vec<(String, String)>,
 }
 
 impl Header {
@@ -30,7 +34,13 @@ impl Header {
         Header {
             name: name.to_string(),
             entries: Vec::new(),
+            separators: Vec::new(),
         }
+    }
+
+    /// The separator written between `key` and its value: the one read for it, else `:`.
+    pub fn separator(&self, key: &str) -> &str {
+        separator_of(&self.separators, key, ":")
     }
 
     /// The value of `key` (other than `name`), if present.
@@ -91,6 +101,11 @@ pub struct CoordinateSystem {
     pub datum: Option<String>,
     /// Every other key of the block with the rest of its line, in file order.
     pub extra: Vec<(String, String)>,
+    /// `AXIS_NAME` was written with quoted names (`"X" "Y" "Z"`): written back quoted.
+    /// `false` for objects built in code (a name is quoted only when it needs it).
+    pub axis_name_quoted: bool,
+    /// `AXIS_UNIT` was written with quoted units (`"m" "m" "m"`): written back quoted.
+    pub axis_unit_quoted: bool,
 }
 
 impl CoordinateSystem {
@@ -105,6 +120,8 @@ impl CoordinateSystem {
             projection: None,
             datum: None,
             extra: Vec::new(),
+            axis_name_quoted: false,
+            axis_unit_quoted: false,
         }
     }
 
@@ -224,6 +241,10 @@ pub struct PropertyClassHeader {
     pub name: String,
     /// `key: value` lines, in file order, values trimmed.
     pub entries: Vec<(String, String)>,
+    /// How the file spelled the separator between a key and its value, for keys whose
+    /// spelling is not the writer's default `": "` (for example `":"` for `is_z:on`).
+    /// Written back as read; empty for blocks built in code.
+    pub separators: Vec<(String, String)>,
 }
 
 impl PropertyClassHeader {
@@ -232,8 +253,21 @@ impl PropertyClassHeader {
         PropertyClassHeader {
             name: name.to_string(),
             entries: Vec::new(),
+            separators: Vec::new(),
         }
     }
+
+    /// The separator written between `key` and its value: the one read for it, else
+    /// `": "`.
+    pub fn separator(&self, key: &str) -> &str {
+        separator_of(&self.separators, key, ": ")
+    }
+}
+
+fn separator_of<'a>(seps: &'a [(String, String)], key: &str, default: &'a str) -> &'a str {
+    seps.iter()
+        .find(|(k, _)| k == key)
+        .map_or(default, |(_, s)| s.as_str())
 }
 
 /// Object-level metadata that every kind can carry.
@@ -251,6 +285,61 @@ pub struct Metadata {
     /// Object-level lines before the geometry that this model does not interpret,
     /// kept verbatim (trimmed) and written back after the modelled keywords.
     pub extra_lines: Vec<String>,
+}
+
+/// A `REGION name rest` line of a [`TSurf`] (gOcad writes them between the vertices
+/// and the triangles of a fault export, for example `REGION Region_1 0`).
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Region {
+    /// The region name (first token).
+    pub name: String,
+    /// The rest of the line, verbatim (trimmed).
+    pub rest: String,
+}
+
+impl Region {
+    /// A region line `REGION name rest`.
+    pub fn new(name: &str, rest: &str) -> Self {
+        Region {
+            name: name.to_string(),
+            rest: rest.to_string(),
+        }
+    }
+}
+
+/// An `ARI vertex_id rest` line of a `BEGIN_ATOM_REGION_INDICATORS` block.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct AtomRegionIndicator {
+    /// The vertex (index into the object's `points`, mapped from the file's id).
+    pub vertex: usize,
+    /// The rest of the line after the id, verbatim (trimmed), for example `0`.
+    pub rest: String,
+}
+
+impl AtomRegionIndicator {
+    /// An indicator of vertex `vertex` with the text `rest`.
+    pub fn new(vertex: usize, rest: &str) -> Self {
+        AtomRegionIndicator {
+            vertex,
+            rest: rest.to_string(),
+        }
+    }
+}
+
+/// The `REGION` lines and the atom-region-indicator block of a [`TSurf`], and where
+/// they stand: after the vertices (and atoms) of part `part`, before its triangles.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Regions {
+    /// The part (index into `TSurf::parts`) after whose vertices they are written.
+    pub part: usize,
+    /// `REGION` lines, in file order.
+    pub regions: Vec<Region>,
+    /// The `BEGIN_ATOM_REGION_INDICATORS` ... `END_ATOM_REGION_INDICATORS` block's `ARI`
+    /// lines, in file order; `None` when the file had no such block.
+    pub indicators: Option<Vec<AtomRegionIndicator>>,
 }
 
 /// An `ILINE` part of a [`PLine`].
@@ -357,6 +446,8 @@ pub struct TSurf {
     pub bstones: Vec<usize>,
     /// `BORDER` records.
     pub borders: Vec<Border>,
+    /// `REGION` lines and the atom-region-indicator block, if the file had them.
+    pub regions: Option<Regions>,
     /// Geology keywords, property class headers, unmodelled lines.
     pub meta: Metadata,
 }
@@ -489,6 +580,7 @@ impl TSurf {
             parts: Vec::new(),
             bstones: Vec::new(),
             borders: Vec::new(),
+            regions: None,
             meta: Metadata::default(),
         }
     }
@@ -516,7 +608,10 @@ pub enum Object {
 
 impl Object {
     /// The object with gOcad's defaults filled into every property
-    /// ([`Property::with_gocad_defaults`]): what reading its written file gives back.
+    /// ([`Property::with_gocad_defaults`]), its recorded separator spellings reduced
+    /// to the ones a file keeps (defaults, unused keys and trailing spaces before an
+    /// empty value dropped), and an empty `TSurf::regions` made `None`: what reading
+    /// its written file gives back.
     pub fn with_gocad_defaults(mut self) -> Self {
         let props = match &mut self {
             Object::VSet(o) => &mut o.properties,
@@ -526,8 +621,55 @@ impl Object {
         for p in props.iter_mut() {
             *p = p.clone().with_gocad_defaults();
         }
+        let (header, meta) = match &mut self {
+            Object::VSet(o) => (&mut o.header, &mut o.meta),
+            Object::PLine(o) => (&mut o.header, &mut o.meta),
+            Object::TSurf(o) => (&mut o.header, &mut o.meta),
+        };
+        let name = header.name.clone();
+        let values: Vec<(String, String)> = std::iter::once(("name".to_string(), name))
+            .chain(header.entries.iter().cloned())
+            .collect();
+        normalise_separators(&mut header.separators, &values, ":");
+        for c in &mut meta.class_headers {
+            let values = c.entries.clone();
+            normalise_separators(&mut c.separators, &values, ": ");
+        }
+        if let Object::TSurf(t) = &mut self {
+            if t.regions
+                .as_ref()
+                .is_some_and(|r| r.regions.is_empty() && r.indicators.is_none())
+            {
+                t.regions = None;
+            }
+        }
         self
     }
+}
+
+/// The separators a written file reads back as: the default and unused keys dropped,
+/// trailing spaces dropped where the value is empty (the line is trimmed on read), the
+/// first of a key given twice.
+fn normalise_separators(
+    seps: &mut Vec<(String, String)>,
+    values: &[(String, String)],
+    default: &str,
+) {
+    let mut out: Vec<(String, String)> = Vec::new();
+    for (k, sep) in seps.iter() {
+        let Some((_, v)) = values.iter().find(|(key, _)| key == k) else {
+            continue;
+        };
+        let sep = if v.is_empty() {
+            sep.trim_end().to_string()
+        } else {
+            sep.clone()
+        };
+        if sep != default && !out.iter().any(|(key, _)| key == k) {
+            out.push((k.clone(), sep));
+        }
+    }
+    *seps = out;
 }
 
 impl From<VSet> for Object {
