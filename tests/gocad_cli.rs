@@ -193,7 +193,10 @@ fn cli_convert_csv_to_vset_and_pline() {
     let (code, _, err) = run(&[Path::new("convert"), &vs, &vtk]);
     assert_eq!(code, 0, "{err}");
     let text = std::fs::read_to_string(&vtk).unwrap();
-    assert!(text.contains("\nVERTICES 3 6\n") && !text.contains("VERTS"), "{text}");
+    assert!(
+        text.contains("\nVERTICES 3 6\n") && !text.contains("VERTS"),
+        "{text}"
+    );
 
     let pl = dir.path().join("tr.pl");
     let out = bin()

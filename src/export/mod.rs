@@ -1,5 +1,5 @@
-//! Other 3D formats for GOCAD objects: Wavefront OBJ, legacy VTK PolyData (ParaView),
-//! and CSV vertex tables. Coordinates keep full precision (shortest round-trip
+//! Other 3D formats for GOCAD objects: Wavefront OBJ, legacy VTK PolyData and VTK XML
+//! PolyData (ParaView), PLY, DXF R12 and CSV vertex tables. Coordinates keep full precision (shortest round-trip
 //! decimal, as in the GOCAD writer) and stay x = east, y = north, z = up.
 //!
 //! ```
@@ -16,6 +16,14 @@
 
 use std::io::Write;
 use std::path::Path;
+
+mod dxf;
+mod ply;
+mod vtp;
+
+pub use dxf::write_dxf;
+pub use ply::write_ply;
+pub use vtp::write_vtp;
 
 use crate::gocad::{format_f64, Object};
 
@@ -38,7 +46,7 @@ pub enum ExportError {
         message: String,
     },
     /// The output format could not be told from the file name.
-    #[error("{path}: unknown output format (use .obj, .vtk or .csv)")]
+    #[error("{path}: unknown output format (use .obj, .vtk, .vtp, .ply, .dxf or .csv)")]
     UnknownFormat {
         /// The path given.
         path: String,
@@ -61,16 +69,31 @@ pub enum Format {
     /// property component (`name` or `name_0`, `name_1`, ...); empty where an object
     /// lacks the property.
     Csv,
+    /// VTK XML PolyData (`.vtp`, ParaView's own), ASCII: Float64 points, `Verts`,
+    /// `Lines`, `Polys`; every property as Float64 point data (NaN where an object
+    /// lacks it); cell data `object_index`. See `formats/exports.md`.
+    Vtp,
+    /// PLY, binary little-endian: vertex `x y z` (double) and every property (double,
+    /// `name_0`, `name_1`, ... for element size > 1, names made PLY-safe), `face`
+    /// (triangles), `edge` (PLine segments). See `formats/exports.md`.
+    Ply,
+    /// DXF, ASCII R12 (AC1009): `3DFACE` per triangle, 3D `POLYLINE` per PLine chain,
+    /// `POINT` per VSet point, one layer per object. See `formats/exports.md`.
+    Dxf,
 }
 
 impl Format {
-    /// The format named by a path's extension (`obj`, `vtk`, `csv`, any case).
+    /// The format named by a path's extension (`obj`, `vtk`, `vtp`, `ply`, `dxf`, `csv`,
+    /// any case).
     pub fn from_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
             "obj" => Some(Format::Obj),
             "vtk" => Some(Format::Vtk),
             "csv" => Some(Format::Csv),
+            "vtp" => Some(Format::Vtp),
+            "ply" => Some(Format::Ply),
+            "dxf" => Some(Format::Dxf),
             _ => None,
         }
     }
@@ -82,6 +105,9 @@ pub fn write<W: Write>(w: &mut W, objects: &[Object], format: Format) -> Result<
         Format::Obj => write_obj(w, objects),
         Format::Vtk => write_vtk(w, objects),
         Format::Csv => write_csv(w, objects),
+        Format::Vtp => write_vtp(w, objects),
+        Format::Ply => write_ply(w, objects),
+        Format::Dxf => write_dxf(w, objects),
     }
 }
 
@@ -423,6 +449,38 @@ pub fn write_csv<W: Write>(w: &mut W, objects: &[Object]) -> Result<(), ExportEr
     }
     wr.flush()?;
     Ok(())
+}
+
+/// Every property (name, element size) of the objects, in first-appearance order.
+fn all_properties(objects: &[Object]) -> Vec<(String, usize)> {
+    let mut cols: Vec<(String, usize)> = Vec::new();
+    for o in objects {
+        for p in o.properties() {
+            if !cols.iter().any(|(n, e)| *n == p.name && *e == p.esize) {
+                cols.push((p.name.clone(), p.esize));
+            }
+        }
+    }
+    cols
+}
+
+/// The values of property (`name`, `esize`) over all objects' vertices, `esize` per
+/// vertex; NaN where an object lacks it (or has too few values).
+fn property_column(objects: &[Object], name: &str, esize: usize) -> Vec<f64> {
+    let mut out = Vec::new();
+    for o in objects {
+        let p = o
+            .properties()
+            .iter()
+            .find(|p| p.name == name && p.esize == esize);
+        for i in 0..o.vertex_count() {
+            match p.and_then(|p| p.get(i)) {
+                Some(v) if v.len() == esize => out.extend_from_slice(v),
+                _ => out.extend(std::iter::repeat_n(f64::NAN, esize)),
+            }
+        }
+    }
+    out
 }
 
 fn part_index(n: usize, ranges: impl Iterator<Item = std::ops::Range<usize>>) -> Vec<usize> {
