@@ -128,3 +128,91 @@ fn vtp_of_the_demo_has_every_cell_point_and_array() {
     assert_eq!(conn.len(), 3 * tris);
     assert_eq!(conn[..3], t0.parts[0].triangles[0]);
 }
+
+#[test]
+fn ply_of_the_demo_has_vertices_faces_and_edges() {
+    let objects = demo();
+    let (n, _, segs, tris) = totals(&objects);
+    let dir = tempfile::tempdir().unwrap();
+    let bytes = std::fs::read(export_to(&objects, dir.path(), "ply")).unwrap();
+    let end = b"end_header\n";
+    let at = bytes
+        .windows(end.len())
+        .position(|w| w == end)
+        .expect("end_header")
+        + end.len();
+    let header = std::str::from_utf8(&bytes[..at]).unwrap();
+    let lines: Vec<&str> = header.lines().collect();
+    assert_eq!(lines[..2], ["ply", "format binary_little_endian 1.0"]);
+    assert!(
+        header.contains(&format!("element vertex {n}\n")),
+        "{header}"
+    );
+    assert!(header.contains(&format!(
+        "element face {tris}\nproperty list uchar int vertex_indices\n"
+    )));
+    assert!(header.contains(&format!(
+        "element edge {segs}\nproperty int vertex1\nproperty int vertex2\n"
+    )));
+    let vprops: Vec<&str> = lines
+        .iter()
+        .skip_while(|l| !l.starts_with("element vertex"))
+        .skip(1)
+        .take_while(|l| l.starts_with("property"))
+        .map(|l| l.rsplit(' ').next().unwrap())
+        .collect();
+    assert_eq!(
+        vprops,
+        [
+            "x",
+            "y",
+            "z",
+            "dip",
+            "dip_azimuth",
+            "polarity",
+            "down_dip",
+            "control_distance",
+            "source",
+            "quality",
+            "offset"
+        ]
+    );
+    let stride = 8 * vprops.len();
+    let f64_at = |o: usize| f64::from_le_bytes(bytes[o..o + 8].try_into().unwrap());
+    let i32_at = |o: usize| i32::from_le_bytes(bytes[o..o + 4].try_into().unwrap());
+    let all: Vec<glam::DVec3> = objects.iter().flat_map(|o| o.points().to_vec()).collect();
+    for i in [0, 7, 20000, n - 1] {
+        let o = at + i * stride;
+        assert_eq!(
+            [f64_at(o), f64_at(o + 8), f64_at(o + 16)],
+            all[i].to_array(),
+            "vertex {i}"
+        );
+    }
+    // The last station's offset (last column of the last vertex) and a ribbon's NaN.
+    let st = objects.last().unwrap();
+    let off = st.properties().iter().find(|p| p.name == "offset").unwrap();
+    assert_eq!(f64_at(at + n * stride - 8), *off.values.last().unwrap());
+    assert!(f64_at(at + stride - 8).is_nan());
+    let faces = at + n * stride;
+    let Object::TSurf(t0) = &objects[0] else {
+        panic!("first is a TSurf")
+    };
+    assert_eq!(bytes[faces], 3);
+    let tri0 = t0.parts[0].triangles[0];
+    assert_eq!(
+        [i32_at(faces + 1), i32_at(faces + 5), i32_at(faces + 9)],
+        tri0.map(|k| k as i32)
+    );
+    let edges = faces + 13 * tris;
+    assert_eq!(bytes.len(), edges + 8 * segs, "file size");
+    let Object::PLine(l) = &objects[4] else {
+        panic!("fifth is the traces PLine")
+    };
+    let base: usize = objects[..4].iter().map(Object::vertex_count).sum();
+    let s0 = l.parts[0].segments[0];
+    assert_eq!(
+        [i32_at(edges), i32_at(edges + 4)],
+        [(s0[0] + base) as i32, (s0[1] + base) as i32]
+    );
+}
