@@ -216,3 +216,96 @@ fn ply_of_the_demo_has_vertices_faces_and_edges() {
         [(s0[0] + base) as i32, (s0[1] + base) as i32]
     );
 }
+
+/// A DXF entity: type, layer, its other group pairs.
+type Entity<'a> = (&'a str, &'a str, Vec<(u16, &'a str)>);
+
+#[test]
+fn dxf_of_the_demo_has_one_layer_per_object_and_exact_coordinates() {
+    let objects = demo();
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(export_to(&objects, dir.path(), "dxf")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len() % 2, 0, "group code/value pairs");
+    let pairs: Vec<(u16, &str)> = lines
+        .chunks(2)
+        .map(|c| (c[0].trim().parse().unwrap(), c[1]))
+        .collect();
+    assert!(pairs
+        .windows(2)
+        .any(|w| w == [(9, "$ACADVER"), (1, "AC1009")]));
+    assert_eq!(pairs.last(), Some(&(0, "EOF")));
+    let layers: Vec<&str> = pairs
+        .windows(2)
+        .filter(|w| w[0] == (0, "LAYER") && w[1].0 == 2)
+        .map(|w| w[1].1)
+        .collect();
+    assert_eq!(
+        layers,
+        [
+            "0",
+            "top_B_1_ribbon",
+            "top_C_1_ribbon",
+            "fault_F1_1_ribbon",
+            "top_A_1_ribbon",
+            "demo_traces",
+            "demo_stations"
+        ]
+    );
+    // Entities: (type, layer, group pairs up to the next entity).
+    let ents_at = pairs
+        .windows(2)
+        .position(|w| w == [(0, "SECTION"), (2, "ENTITIES")])
+        .unwrap()
+        + 2;
+    let mut ents: Vec<Entity> = Vec::new();
+    for &(c, v) in &pairs[ents_at..] {
+        if c == 0 {
+            ents.push((v, "", Vec::new()));
+        } else if let Some(e) = ents.last_mut() {
+            if c == 8 {
+                e.1 = v;
+            } else {
+                e.2.push((c, v));
+            }
+        }
+    }
+    let count = |t: &str, l: &str| ents.iter().filter(|e| e.0 == t && e.1 == l).count();
+    for (o, l) in objects.iter().zip(&layers[1..]) {
+        match o {
+            Object::TSurf(_) => assert_eq!(count("3DFACE", l), o.triangle_count(), "{l}"),
+            Object::PLine(_) => {
+                // Segments = VERTEX count minus one per open POLYLINE.
+                let v = count("VERTEX", l);
+                let p = count("POLYLINE", l);
+                assert_eq!(count("SEQEND", l), p, "{l}");
+                assert_eq!(v - p, o.segment_count(), "{l}: {v} vertices, {p} polylines");
+            }
+            Object::VSet(_) => assert_eq!(count("POINT", l), o.vertex_count(), "{l}"),
+        }
+    }
+    let xyz = |g: &[(u16, &str)], k: u16| -> [f64; 3] {
+        let get = |c: u16| g.iter().find(|p| p.0 == c).unwrap().1.parse().unwrap();
+        [get(10 + k), get(20 + k), get(30 + k)]
+    };
+    // First 3DFACE = first triangle of the first ribbon, fourth corner repeats the third.
+    let Object::TSurf(t0) = &objects[0] else {
+        panic!("first is a TSurf")
+    };
+    let f = ents.iter().find(|e| e.0 == "3DFACE").unwrap();
+    let tri = t0.parts[0].triangles[0];
+    for (k, &i) in tri.iter().enumerate() {
+        assert_eq!(xyz(&f.2, k as u16), t0.points[i].to_array(), "corner {k}");
+    }
+    assert_eq!(xyz(&f.2, 3), t0.points[tri[2]].to_array());
+    // First traces VERTEX = the PLine's first segment start; polyline flag 8 (3D).
+    let Object::PLine(l) = &objects[4] else {
+        panic!("fifth is the traces PLine")
+    };
+    let pl = ents.iter().find(|e| e.0 == "POLYLINE").unwrap();
+    assert!(pl.2.contains(&(70, "8")) || pl.2.contains(&(70, "9")));
+    let v = ents.iter().find(|e| e.0 == "VERTEX").unwrap();
+    assert_eq!(xyz(&v.2, 0), l.points[l.parts[0].segments[0][0]].to_array());
+    let p = ents.iter().rfind(|e| e.0 == "POINT").unwrap();
+    assert_eq!(xyz(&p.2, 0), objects[5].points().last().unwrap().to_array());
+}

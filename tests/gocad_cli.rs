@@ -147,15 +147,18 @@ fn cli_convert_gocad_to_each_format() {
     let dir = tempfile::tempdir().unwrap();
     let src = dir.path().join("in.ts");
     gocad::write_path(&src, &[surface().into()]).unwrap();
-    for ext in ["ts", "obj", "vtk", "csv"] {
+    for ext in ["ts", "obj", "vtk", "csv", "vtp", "ply", "dxf"] {
         let out = dir.path().join(format!("out.{ext}"));
         let (code, _, err) = run(&[Path::new("convert"), &src, &out]);
         assert_eq!(code, 0, "{ext}: {err}");
-        let text = std::fs::read_to_string(&out).unwrap();
+        let text = String::from_utf8_lossy(&std::fs::read(&out).unwrap()).into_owned();
         let must = match ext {
             "ts" => "PVRTX 3 500010 6500010 12 30",
             "obj" => "f 1 3 4",
             "vtk" => "POLYGONS 2 8",
+            "vtp" => "NumberOfPolys=\"2\"",
+            "ply" => "element face 2\n",
+            "dxf" => "3DFACE\n  8\ns\n",
             _ => "s,TSurf,0,2,500010,6500010,12,30",
         };
         assert!(text.contains(must), "{ext} lacks {must:?}:\n{text}");

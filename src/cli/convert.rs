@@ -4,7 +4,8 @@
 //! (`.ts`, `.pl`, `.vs`, `.gp`, `.gocad`, or anything else that starts like GOCAD),
 //! CSV (`.csv`: points to a VSet, or lines to a PLine with `--line-field`), Shapefile
 //! (`.shp`: points to a VSet, polylines and polygon rings to a PLine). Outputs: GOCAD
-//! (normalised: 1-based ids, full precision), `.obj`, `.vtk` (legacy PolyData), `.csv`.
+//! (normalised: 1-based ids, full precision), `.obj`, `.vtk` (legacy PolyData), `.vtp`
+//! (VTK XML PolyData), `.ply` (binary), `.dxf` (R12), `.csv` (see `formats/exports.md`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -29,7 +30,9 @@ pub enum InputKind {
 pub struct ConvertArgs {
     /// Input file: GOCAD (.ts .pl .vs .gp), CSV (.csv) or Shapefile (.shp).
     pub input: PathBuf,
-    /// Output file: GOCAD (.ts .pl .vs .gp), .obj, .vtk (legacy PolyData) or .csv.
+    /// Output file: GOCAD (.ts .pl .vs .gp), .obj, .vtk (legacy VTK PolyData), .vtp (VTK
+    /// XML PolyData, ParaView), .ply (binary PLY: faces, edges, vertex properties), .dxf
+    /// (DXF R12: 3DFACE, 3D POLYLINE, POINT; a layer per object) or .csv.
     pub output: PathBuf,
     /// Object name for CSV/Shapefile input (default: the input file's stem).
     #[arg(long)]
@@ -127,7 +130,7 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             .with_context(|| format!("writing {}", args.output.display()))?;
     } else {
         bail!(
-            "{}: unknown output format '.{out_ext}' (use .ts .pl .vs .gp, .obj, .vtk or .csv)",
+            "{}: unknown output format '.{out_ext}' (use .ts .pl .vs .gp, .obj, .vtk, .vtp, .ply, .dxf or .csv)",
             args.output.display()
         );
     }

@@ -41,7 +41,8 @@ pub enum Command {
     Info(info::InfoArgs),
     /// Fit, shape and sample a Bezier or B-spline curve through nodes from a CSV file.
     Curve(curve::CurveArgs),
-    /// Convert between GOCAD ASCII and other formats (CSV, OBJ, VTK, Shapefile -> GOCAD).
+    /// Convert between GOCAD ASCII and other formats (CSV, OBJ, VTK, VTP, PLY, DXF;
+    /// CSV and Shapefile -> GOCAD).
     Convert(convert::ConvertArgs),
     /// Compare two GOCAD files semantically; exit 1 when they differ.
     Diff(convert::DiffArgs),
