@@ -309,3 +309,102 @@ fn dxf_of_the_demo_has_one_layer_per_object_and_exact_coordinates() {
     let p = ents.iter().rfind(|e| e.0 == "POINT").unwrap();
     assert_eq!(xyz(&p.2, 0), objects[5].points().last().unwrap().to_array());
 }
+
+/// A closed ring plus a branching part, a 3-component property and awkward names.
+fn odd() -> Vec<Object> {
+    use georibbon::gocad::{PLine, TSurf};
+    use glam::DVec3;
+    let mut l = PLine::from_polylines(
+        "a&b <\"x\">",
+        &[vec![
+            DVec3::new(0.0, 0.0, 0.0),
+            DVec3::new(1.0, 0.0, 0.0),
+            DVec3::new(1.0, 1.0, 0.1),
+        ]],
+    );
+    l.parts[0].segments.push([2, 0]);
+    l.add_property("n", 3, vec![0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0])
+        .unwrap();
+    l.add_property("3d-val", 1, vec![5.0, 6.0, 7.0]).unwrap();
+    let t = TSurf::from_triangles(
+        "a&b <\"x\">",
+        vec![
+            DVec3::new(0.1, 0.2, 0.30000000000000004),
+            DVec3::new(1e-7, 2.0, 3.0),
+            DVec3::new(123456789.123, 2.0, 3.0),
+        ],
+        vec![[0, 1, 2]],
+    );
+    vec![l.into(), t.into()]
+}
+
+#[test]
+fn odd_names_vectors_and_rings_in_each_format() {
+    let objects = odd();
+    let dir = tempfile::tempdir().unwrap();
+    let xml = std::fs::read_to_string(export_to(&objects, dir.path(), "vtp")).unwrap();
+    assert!(
+        xml.contains("Name=\"n\" NumberOfComponents=\"3\""),
+        "esize 3:\n{xml}"
+    );
+    assert!(!xml.contains("<\"x\">"), "names escaped in XML:\n{xml}");
+    let v: Vec<f64> = data_array(&xml, "Name=\"n\"")
+        .split_whitespace()
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(v.len(), 3 * 6);
+    assert_eq!(v[..3], [0.0, 0.0, 1.0]);
+    assert!(v[9..].iter().all(|x| x.is_nan()), "TSurf lacks n: {v:?}");
+
+    let ply = std::fs::read(export_to(&objects, dir.path(), "ply")).unwrap();
+    let head = String::from_utf8_lossy(&ply[..400]);
+    for p in ["n_0", "n_1", "n_2", "_3d_val"] {
+        assert!(
+            head.contains(&format!("property double {p}\n")),
+            "{p}:\n{head}"
+        );
+    }
+
+    let dxf = std::fs::read_to_string(export_to(&objects, dir.path(), "dxf")).unwrap();
+    assert!(
+        dxf.contains("  2\na_b___x__\n") && dxf.contains("  2\na_b___x___1\n"),
+        "distinct layers:\n{dxf}"
+    );
+    assert!(dxf.contains("POLYLINE\n  8\na_b___x__\n 66\n1\n"));
+    assert!(dxf.contains(" 70\n9\n"), "closed 3D polyline:\n{dxf}");
+    assert_eq!(
+        dxf.matches("VERTEX\n").count(),
+        3,
+        "ring start not repeated"
+    );
+    assert!(dxf.contains(" 11\n1e-7\n"), "full precision:\n{dxf}");
+    assert!(dxf.contains(" 30\n0.30000000000000004\n"));
+}
+
+#[test]
+fn a_dangling_index_is_an_error_not_a_panic() {
+    use georibbon::gocad::TSurf;
+    let t = TSurf::from_triangles("bad", vec![glam::DVec3::ZERO], vec![[0, 1, 2]]);
+    let objects: Vec<Object> = vec![t.into()];
+    let dir = tempfile::tempdir().unwrap();
+    for ext in ["vtp", "ply", "dxf"] {
+        let p = dir.path().join(format!("bad.{ext}"));
+        let e = export::write_path(&p, &objects).unwrap_err();
+        assert!(e.to_string().contains("'bad'"), "{ext}: {e}");
+        assert!(!p.exists(), "{ext}: nothing written");
+    }
+}
+
+#[test]
+fn no_objects_give_valid_empty_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = std::fs::read_to_string(export_to(&[], dir.path(), "vtp")).unwrap();
+    assert!(xml.contains("NumberOfPoints=\"0\"") && xml.ends_with("</VTKFile>\n"));
+    let ply = std::fs::read_to_string(export_to(&[], dir.path(), "ply")).unwrap();
+    assert!(
+        ply.contains("element vertex 0\n") && ply.ends_with("end_header\n"),
+        "{ply}"
+    );
+    let dxf = std::fs::read_to_string(export_to(&[], dir.path(), "dxf")).unwrap();
+    assert!(dxf.ends_with("  0\nEOF\n"));
+}

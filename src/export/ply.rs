@@ -149,6 +149,8 @@ pub fn write_ply<W: Write>(w: &mut W, objects: &[Object]) -> Result<(), ExportEr
         w.write_all(&b)?;
         b.clear();
     }
+    // The header alone when there are no objects.
+    w.write_all(&b)?;
     Ok(())
 }
 
