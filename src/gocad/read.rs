@@ -732,6 +732,20 @@ impl<R: BufRead> Reader<R> {
 
     /// Read the next line into `self.line` (without its ending). `false` at end of input.
     /// LF, CRLF and lone CR all end a line.
+    /// The next line inside a block opened at line `start` and closed by `end`: an error
+    /// at the end of the input; `false` for a comment or blank line (to be skipped).
+    fn next_block_line(&mut self, start: usize, end: &str) -> Result<bool, GocadError> {
+        if !self.next_line()? {
+            return Err(GocadError::Parse {
+                path: None,
+                line: self.lineno,
+                message: format!("missing {end} for the block opened at line {start}"),
+                text: String::new(),
+            });
+        }
+        Ok(!is_comment_or_blank(&self.line))
+    }
+
     fn next_line(&mut self) -> Result<bool, GocadError> {
         self.line.clear();
         let max = self.opts.limits.max_line_length;
@@ -904,17 +918,7 @@ impl<R: BufRead> Reader<R> {
         let start = self.lineno;
         let mut crs = CoordinateSystem::new("");
         loop {
-            if !self.next_line()? {
-                return Err(GocadError::Parse {
-                    path: None,
-                    line: self.lineno,
-                    message: format!(
-                        "missing END_ORIGINAL_COORDINATE_SYSTEM for the block opened at line {start}"
-                    ),
-                    text: String::new(),
-                });
-            }
-            if is_comment_or_blank(&self.line) {
+            if !self.next_block_line(start, "END_ORIGINAL_COORDINATE_SYSTEM")? {
                 continue;
             }
             let s = self.text();
@@ -1184,17 +1188,7 @@ impl<R: BufRead> Reader<R> {
         let opts = self.opts.clone();
         let mut out = Vec::new();
         loop {
-            if !self.next_line()? {
-                return Err(GocadError::Parse {
-                    path: None,
-                    line: self.lineno,
-                    message: format!(
-                        "missing END_ATOM_REGION_INDICATORS for the block opened at line {start}"
-                    ),
-                    text: String::new(),
-                });
-            }
-            if is_comment_or_blank(&self.line) {
+            if !self.next_block_line(start, "END_ATOM_REGION_INDICATORS")? {
                 continue;
             }
             match keyword(&self.line) {
