@@ -101,6 +101,9 @@
 //!
 //! The numbers are printed (`cargo test --test skeleton_curved_syncline -- --nocapture`).
 
+mod common;
+
+use common::syncline::{check, measure, Stats, SynclineModel};
 use georibbon::curve::polyline_arc_lengths;
 use georibbon::demo::SplitMix64;
 use georibbon::orient::{interpolate_along, AlongOptions, Orientation, OrientedSample};
@@ -125,6 +128,18 @@ struct Model {
     along: DVec3,
     /// Horizontal, across (to the right looking along the trend) at the map centre.
     across: DVec3,
+}
+
+impl SynclineModel for Model {
+    fn distance(&self, p: DVec3) -> f64 {
+        Model::distance(self, p)
+    }
+    fn outcrop(&self, s: f64, a: f64, b: f64) -> f64 {
+        Model::outcrop(self, s, a, b)
+    }
+    fn map(&self, xp: f64, s: f64) -> DVec3 {
+        Model::map(self, xp, s)
+    }
 }
 
 impl Model {
@@ -310,63 +325,6 @@ fn traces(m: &Model, noise_deg: f64, seed: u64) -> Vec<SkeletonTrace> {
     out
 }
 
-#[derive(Debug)]
-struct Stats {
-    median: f64,
-    p90: f64,
-    max: f64,
-    coverage: f64,
-    facing_down: usize,
-}
-
-fn point_in_triangle(p: (f64, f64), a: DVec3, b: DVec3, c: DVec3) -> bool {
-    let cross = |o: DVec3, u: DVec3| (u.x - o.x) * (p.1 - o.y) - (u.y - o.y) * (p.0 - o.x);
-    let (d1, d2, d3) = (cross(a, b), cross(b, c), cross(c, a));
-    let neg = d1 < 0.0 || d2 < 0.0 || d3 < 0.0;
-    let pos = d1 > 0.0 || d2 > 0.0 || d3 > 0.0;
-    !(neg && pos)
-}
-
-fn measure(m: &Model, sk: &Skeleton) -> Stats {
-    let mut d: Vec<f64> = sk.skin.points.iter().map(|p| m.distance(*p)).collect();
-    d.sort_by(f64::total_cmp);
-    let n = d.len();
-    let pts = &sk.skin.points;
-    let facing_down = sk
-        .skin
-        .triangles
-        .iter()
-        .filter(|t| (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).z <= 0.0)
-        .count();
-    let (mut inside, mut covered) = (0usize, 0usize);
-    let mut s = -1000.0;
-    while s <= 1000.0 {
-        let (l, r) = (m.outcrop(s, -1500.0, 0.0), m.outcrop(s, 0.0, 1500.0));
-        let mut xp = l + 12.5;
-        while xp < r {
-            inside += 1;
-            let q = m.map(xp, s);
-            if sk
-                .skin
-                .triangles
-                .iter()
-                .any(|t| point_in_triangle((q.x, q.y), pts[t[0]], pts[t[1]], pts[t[2]]))
-            {
-                covered += 1;
-            }
-            xp += 25.0;
-        }
-        s += 25.0;
-    }
-    Stats {
-        median: d[n / 2],
-        p90: d[(0.9 * n as f64) as usize],
-        max: d[n - 1],
-        coverage: covered as f64 / inside as f64,
-        facing_down,
-    }
-}
-
 fn report(label: &str, sk: &Skeleton, s: &Stats) {
     eprintln!(
         "{label}: {} ribs, {} issues; distance to horizon median {:.2} m, p90 {:.2} m, max {:.2} m; coverage {:.3}; triangles facing down {}",
@@ -378,22 +336,6 @@ fn report(label: &str, sk: &Skeleton, s: &Stats) {
         s.coverage,
         s.facing_down
     );
-}
-
-fn check(label: &str, s: &Stats, bounds: [f64; 3], min_coverage: f64) {
-    assert!(
-        s.median < bounds[0] && s.p90 < bounds[1] && s.max < bounds[2],
-        "{label}: median {} p90 {} max {}, wanted below {bounds:?}",
-        s.median,
-        s.p90,
-        s.max
-    );
-    assert!(
-        s.coverage >= min_coverage,
-        "{label}: coverage {} below {min_coverage}",
-        s.coverage
-    );
-    assert_eq!(s.facing_down, 0, "{label}: triangles facing down");
 }
 
 /// The straight axis through the trough's ends.
