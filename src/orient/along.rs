@@ -320,6 +320,18 @@ impl Ends {
             None => self.last,
         }
     }
+
+    /// The extrapolated normal at `s` when it lies at or beyond an end control; `None`
+    /// strictly between the first and last control, where the interpolation applies.
+    fn outside(&self, s: f64) -> Option<DVec3> {
+        if s <= self.s0 {
+            Some(self.before(s))
+        } else if s >= self.s1 {
+            Some(self.after(s))
+        } else {
+            None
+        }
+    }
 }
 
 /// From `end` towards `mean`, a fraction `u` (0 at the end, 1 and beyond at the mean) of
@@ -362,13 +374,7 @@ fn c2_along(
     let spline = C2Spline::interpolate(&knots, normals, EndCondition::Natural)?;
     let mut out = Vec::with_capacity(at.len());
     for &s in at {
-        let v = if s <= ends.s0 {
-            ends.before(s)
-        } else if s >= ends.s1 {
-            ends.after(s)
-        } else {
-            spline.eval(param(s))
-        };
+        let v = ends.outside(s).unwrap_or_else(|| spline.eval(param(s)));
         if v.length() < 1e-6 {
             return Err(OrientError::Interpolation(format!(
                 "the orientations on either side of s = {s:.3} m are opposite (a polarity \
@@ -420,10 +426,8 @@ fn spherical_along(
     let mut j = 0usize;
     let mut out = Vec::with_capacity(at.len());
     for &s in at {
-        let v = if s <= ends.s0 {
-            ends.before(s)
-        } else if s >= ends.s1 {
-            ends.after(s)
+        let v = if let Some(v) = ends.outside(s) {
+            v
         } else {
             // knots_s[j] <= s < knots_s[j + 1] with 0 <= j < last.
             if !(knots_s[j] <= s && s < knots_s[j + 1]) {
