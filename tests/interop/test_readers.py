@@ -1,0 +1,236 @@
+"""Open every file georibbon writes in independent readers and compare their counts
+with the counts our own reader saw (the manifest written by tests/interop_outputs.rs).
+
+Run (from the repository root):
+
+    GEORIBBON_INTEROP_OUT=target/interop cargo test --test interop_outputs
+    target/interop-venv/bin/python -m pytest tests/interop -q
+
+`.ci/run` does both, in a virtual environment made from tests/interop/requirements.txt.
+"""
+
+import json
+import os
+import pathlib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+OUT = pathlib.Path(os.environ.get("GEORIBBON_INTEROP_OUT", ROOT / "target" / "interop"))
+if not OUT.is_absolute():
+    OUT = ROOT / OUT
+
+
+def _manifest():
+    path = OUT / "manifest.json"
+    if not path.is_file():
+        raise RuntimeError(
+            f"{path} is missing: run `GEORIBBON_INTEROP_OUT={OUT} cargo test --test "
+            "interop_outputs` first"
+        )
+    return json.loads(path.read_text())["files"]
+
+
+FILES = _manifest()
+
+
+def _ids(fmt):
+    return [f for f in FILES if f["format"] == fmt]
+
+
+def test_manifest_covers_every_format():
+    formats = {f["format"] for f in FILES}
+    assert formats >= {"gocad", "obj", "vtk", "vtp", "ply", "dxf", "shp"}, formats
+    kinds = {f["kind"] for f in FILES if f["format"] == "gocad"}
+    assert kinds >= {"vset", "pline", "tsurf"}, kinds
+    assert any(f["depth"] for f in FILES if f["format"] == "gocad"), "a ZPOSITIVE Depth file"
+    assert any(f["properties"] for f in FILES if f["format"] == "gocad"), "files with properties"
+    assert any(
+        not f["properties"] for f in FILES if f["format"] == "gocad"
+    ), "files without properties"
+
+
+# --- GOCAD in OpenGeode-GeosciencesIO -------------------------------------------------
+
+_og = None
+
+
+def opengeode():
+    global _og
+    if _og is None:
+        import opengeode
+        import opengeode_geosciencesio
+
+        opengeode_geosciencesio.OpenGeodeGeosciencesIOMeshLibrary.initialize()
+        _og = opengeode
+    return _og
+
+
+@pytest.mark.parametrize("f", _ids("gocad"), ids=lambda f: f["path"])
+def test_gocad_opens_in_opengeode(f):
+    og = opengeode()
+    path = str(OUT / f["path"])
+    if f["kind"] == "tsurf":
+        s = og.load_triangulated_surface3D(path)
+        assert (s.nb_vertices(), s.nb_polygons()) == (f["points"], f["triangles"]), f
+    elif f["kind"] == "pline":
+        c = og.load_edged_curve3D(path)
+        assert (c.nb_vertices(), c.nb_edges()) == (f["points"], f["segments"]), f
+    elif f["kind"] == "vset":
+        p = og.load_point_set3D(path)
+        assert p.nb_vertices() == f["points"], f
+    else:
+        pytest.fail(f"no OpenGeode loader for kind {f['kind']}: {f}")
+
+
+# --- legacy VTK and VTK XML in VTK itself, and meshio --------------------------------
+
+
+def _vtk_counts(data):
+    """points, vertex ids in VERTS, segments in LINES, POLYS (all triangles)."""
+    verts = data.GetVerts()
+    lines = data.GetLines()
+    polys = data.GetPolys()
+
+    def cell_sizes(cells):
+        offsets = [cells.GetOffsetsArray().GetValue(i) for i in range(cells.GetNumberOfOffsets())]
+        return [b - a for a, b in zip(offsets, offsets[1:])]
+
+    vert_ids = sum(cell_sizes(verts))
+    segments = sum(n - 1 for n in cell_sizes(lines))
+    tri_sizes = cell_sizes(polys)
+    assert all(n == 3 for n in tri_sizes), "every polygon a triangle"
+    return data.GetNumberOfPoints(), vert_ids, segments, len(tri_sizes)
+
+
+def _expected_vtk(f):
+    return f["points"], f["vset_points"], f["segments"], f["triangles"]
+
+
+@pytest.mark.parametrize("f", _ids("vtk"), ids=lambda f: f["path"])
+def test_vtk_legacy_opens_in_vtk(f):
+    import vtk
+
+    r = vtk.vtkPolyDataReader()
+    r.SetFileName(str(OUT / f["path"]))
+    r.Update()
+    assert r.GetErrorCode() == 0, f
+    assert _vtk_counts(r.GetOutput()) == _expected_vtk(f), f
+
+
+@pytest.mark.parametrize("f", _ids("vtp"), ids=lambda f: f["path"])
+def test_vtp_opens_in_vtk(f):
+    import vtk
+
+    r = vtk.vtkXMLPolyDataReader()
+    r.SetFileName(str(OUT / f["path"]))
+    r.Update()
+    assert r.GetErrorCode() == 0, f
+    assert _vtk_counts(r.GetOutput()) == _expected_vtk(f), f
+    data = r.GetOutput().GetPointData()
+    names = {data.GetArrayName(i) for i in range(data.GetNumberOfArrays())}
+    assert set(f["properties"]) <= names, (names, f)
+
+
+# meshio reads OBJ and PLY meshes; it reads neither legacy-VTK POLYDATA nor .vtp, and
+# refuses PLY `edge` elements (its own limits), so it checks the files it can read.
+@pytest.mark.parametrize(
+    "f",
+    _ids("obj")
+    + [f for f in _ids("ply") if f["triangles"] and not f["segments"]],
+    ids=lambda f: f["path"],
+)
+def test_meshes_open_in_meshio(f):
+    import meshio
+
+    m = meshio.read(str(OUT / f["path"]))
+    cells = {}
+    for block in m.cells:
+        cells[block.type] = cells.get(block.type, 0) + len(block.data)
+    assert len(m.points) == f["points"], f
+    assert cells.get("triangle", 0) == f["triangles"], (cells, f)
+
+
+# --- OBJ in trimesh and meshio --------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("obj"), ids=lambda f: f["path"])
+def test_obj_opens_in_trimesh(f):
+    import trimesh
+
+    path = str(OUT / f["path"])
+    if f["triangles"] == 0:
+        # Without faces trimesh loads an OBJ's vertices as a point cloud.
+        cloud = trimesh.load(path, process=False)
+        assert len(cloud.vertices) == f["points"], f
+        return
+    mesh = trimesh.load(path, force="mesh", process=False)
+    assert len(mesh.faces) == f["triangles"], f
+    assert len(mesh.vertices) <= f["points"], f
+
+
+# --- PLY in plyfile and trimesh -------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("ply"), ids=lambda f: f["path"])
+def test_ply_opens_in_plyfile(f):
+    from plyfile import PlyData
+
+    ply = PlyData.read(str(OUT / f["path"]))
+    elements = {e.name: e.count for e in ply.elements}
+    assert elements.get("vertex", 0) == f["points"], (elements, f)
+    assert elements.get("face", 0) == f["triangles"], (elements, f)
+    assert elements.get("edge", 0) == f["segments"], (elements, f)
+    if f["triangles"]:
+        faces = ply["face"].data
+        name = faces.dtype.names[0]
+        assert all(len(c) == 3 for c in faces[name]), f
+
+
+@pytest.mark.parametrize(
+    "f", [f for f in _ids("ply") if f["triangles"]], ids=lambda f: f["path"]
+)
+def test_ply_opens_in_trimesh(f):
+    import trimesh
+
+    mesh = trimesh.load(str(OUT / f["path"]), process=False)
+    assert len(mesh.faces) == f["triangles"], f
+    assert len(mesh.vertices) == f["points"], f
+
+
+# --- DXF in ezdxf ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("dxf"), ids=lambda f: f["path"])
+def test_dxf_opens_in_ezdxf(f):
+    import ezdxf
+
+    doc = ezdxf.readfile(str(OUT / f["path"]))
+    auditor = doc.audit()
+    assert len(auditor.errors) == 0, [str(e) for e in auditor.errors]
+    msp = doc.modelspace()
+    faces = len(msp.query("3DFACE"))
+    points = len(msp.query("POINT"))
+    segments = 0
+    line_points = 0
+    for pl in msp.query("POLYLINE"):
+        n = len(pl.vertices)
+        line_points += n
+        segments += n if pl.is_closed else n - 1
+    assert faces == f["triangles"], f
+    assert points == f["vset_points"], f
+    assert segments == f["segments"], f
+
+
+# --- Shapefiles in pyshp --------------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("shp"), ids=lambda f: f["path"])
+def test_shapefile_opens_in_pyshp(f):
+    import shapefile
+
+    with shapefile.Reader(str(OUT / f["path"])) as r:
+        assert len(r) == f["records"], f
+        shapes = r.shapes()
+        assert sum(len(s.points) for s in shapes) == f["points"], f
+        assert len(r.records()) == f["records"], f

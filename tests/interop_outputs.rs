@@ -1,0 +1,243 @@
+//! Writes every kind of file georibbon produces — the demo's GOCAD outputs, converted
+//! copies of the real third-party GOCAD files, and each of those in every export format —
+//! into one folder with a `manifest.json` of the counts our own reader sees.
+//!
+//! `tests/interop/test_readers.py` then opens each file in independent readers
+//! (OpenGeode-GeosciencesIO, VTK, meshio, trimesh, plyfile, ezdxf, pyshp) and compares
+//! their counts with the manifest. `.ci/run` runs both; by hand:
+//!
+//! ```text
+//! GEORIBBON_INTEROP_OUT=target/interop cargo test --test interop_outputs
+//! target/interop-venv/bin/python -m pytest tests/interop -q
+//! ```
+//!
+//! Without `GEORIBBON_INTEROP_OUT` the files go to a temporary folder and only our own
+//! checks run (every file written reads back with the manifest's counts).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use georibbon::export;
+use georibbon::gis;
+use georibbon::gocad::{self, Object};
+use georibbon::pipeline::{self, NoProgress};
+use serde_json::{json, Value};
+
+/// Counts of a list of GOCAD objects, the way the independent readers count them.
+#[derive(Default, Debug, Clone, Copy, PartialEq)]
+struct Counts {
+    /// Vertices of all objects.
+    points: usize,
+    /// Vertices of VSets.
+    vset_points: usize,
+    /// Vertices of PLines.
+    line_points: usize,
+    /// Vertices of TSurfs.
+    surface_points: usize,
+    /// Segments of all PLines.
+    segments: usize,
+    /// Triangles of all TSurfs.
+    triangles: usize,
+}
+
+fn counts(objects: &[Object]) -> Counts {
+    let mut c = Counts::default();
+    for o in objects {
+        match o {
+            Object::VSet(v) => c.vset_points += v.points.len(),
+            Object::PLine(p) => {
+                c.line_points += p.points.len();
+                c.segments += p.parts.iter().map(|k| k.segments.len()).sum::<usize>();
+            }
+            Object::TSurf(t) => {
+                c.surface_points += t.points.len();
+                c.triangles += t.parts.iter().map(|k| k.triangles.len()).sum::<usize>();
+            }
+        }
+    }
+    c.points = c.vset_points + c.line_points + c.surface_points;
+    c
+}
+
+fn kind(objects: &[Object]) -> &'static str {
+    let first = match objects.first() {
+        Some(Object::VSet(_)) => "vset",
+        Some(Object::PLine(_)) => "pline",
+        Some(Object::TSurf(_)) => "tsurf",
+        None => "empty",
+    };
+    let same = objects
+        .iter()
+        .all(|o| std::mem::discriminant(o) == std::mem::discriminant(&objects[0]));
+    if same {
+        first
+    } else {
+        "mixed"
+    }
+}
+
+fn entry(out: &Path, file: &Path, format: &str, objects: &[Object]) -> Value {
+    let c = counts(objects);
+    let properties: Vec<String> = objects
+        .iter()
+        .flat_map(|o| {
+            let props = match o {
+                Object::VSet(v) => &v.properties,
+                Object::PLine(p) => &p.properties,
+                Object::TSurf(t) => &t.properties,
+            };
+            props.iter().map(|p| p.name.clone()).collect::<Vec<_>>()
+        })
+        .collect();
+    json!({
+        "path": file.strip_prefix(out).unwrap_or(file).to_string_lossy(),
+        "format": format,
+        "kind": kind(objects),
+        "objects": objects.len(),
+        "points": c.points,
+        "vset_points": c.vset_points,
+        "line_points": c.line_points,
+        "surface_points": c.surface_points,
+        "segments": c.segments,
+        "triangles": c.triangles,
+        "properties": properties,
+        "depth": objects.iter().any(|o| o.header_z_depth()),
+    })
+}
+
+/// The header of an object says `ZPOSITIVE Depth`.
+trait ZDepth {
+    fn header_z_depth(&self) -> bool;
+}
+
+impl ZDepth for Object {
+    fn header_z_depth(&self) -> bool {
+        let crs = match self {
+            Object::VSet(v) => &v.crs,
+            Object::PLine(p) => &p.crs,
+            Object::TSurf(t) => &t.crs,
+        };
+        crs.as_ref()
+            .is_some_and(|c| c.zpositive == gocad::ZPositive::Depth)
+    }
+}
+
+fn out_dir() -> (PathBuf, Option<tempfile::TempDir>) {
+    match std::env::var_os("GEORIBBON_INTEROP_OUT") {
+        Some(d) => {
+            let d = PathBuf::from(d);
+            if d.exists() {
+                std::fs::remove_dir_all(&d).unwrap_or_else(|e| panic!("clearing {d:?}: {e}"));
+            }
+            std::fs::create_dir_all(&d).unwrap_or_else(|e| panic!("creating {d:?}: {e}"));
+            (d, None)
+        }
+        None => {
+            let t = tempfile::tempdir().unwrap();
+            (t.path().to_path_buf(), Some(t))
+        }
+    }
+}
+
+/// The GOCAD files to check: the demo's outputs and the real third-party files.
+fn gocad_sources(out: &Path) -> Vec<(PathBuf, String)> {
+    let demo = out.join("demo");
+    let report = pipeline::run(
+        &common::demo_dir().join("pipeline.toml"),
+        Some(&demo),
+        &mut NoProgress,
+    )
+    .expect("demo pipeline");
+    let mut files: Vec<(PathBuf, String)> = report
+        .outputs
+        .iter()
+        .map(|p| {
+            let name = format!("demo_{}", p.file_name().unwrap().to_string_lossy());
+            (p.clone(), name)
+        })
+        .collect();
+    let real = common::realdata()
+        .expect("../shared/realdata is missing: the interop test needs its GOCAD files")
+        .join("gocad");
+    for sub in ["opengeode_geosciencesio", "ga_earthsci"] {
+        let mut names: Vec<PathBuf> = std::fs::read_dir(real.join(sub))
+            .unwrap_or_else(|e| panic!("reading {:?}: {e}", real.join(sub)))
+            .map(|e| e.unwrap().path())
+            .filter(|p| {
+                matches!(
+                    p.extension().and_then(|e| e.to_str()),
+                    Some("ts" | "pl" | "vs")
+                )
+            })
+            .collect();
+        names.sort();
+        for p in names {
+            let name = format!("{sub}_{}", p.file_name().unwrap().to_string_lossy());
+            files.push((p, name));
+        }
+    }
+    files
+}
+
+#[test]
+fn every_output_kind_written_with_its_manifest() {
+    let (out, _keep) = out_dir();
+    let sources = gocad_sources(&out);
+    assert!(
+        sources.len() >= 12,
+        "7 demo outputs and 5 real files expected, found {sources:?}"
+    );
+    let gocad_dir = out.join("gocad");
+    let export_dir = out.join("exports");
+    std::fs::create_dir_all(&gocad_dir).unwrap();
+    std::fs::create_dir_all(&export_dir).unwrap();
+    let mut manifest = Vec::new();
+    for (src, name) in &sources {
+        let objects = gocad::read_path(src).unwrap_or_else(|e| panic!("reading {src:?}: {e}"));
+        // The GOCAD copy as `convert` writes it.
+        let copy = gocad_dir.join(name);
+        gocad::write_path(&copy, &objects).unwrap_or_else(|e| panic!("writing {copy:?}: {e}"));
+        let back = gocad::read_path(&copy).unwrap_or_else(|e| panic!("reading {copy:?}: {e}"));
+        assert_eq!(counts(&back), counts(&objects), "{copy:?} read back");
+        manifest.push(entry(&out, &copy, "gocad", &objects));
+        // Every export.
+        let stem = Path::new(name)
+            .file_stem()
+            .unwrap()
+            .to_string_lossy()
+            .to_string();
+        for ext in ["obj", "vtk", "vtp", "ply", "dxf"] {
+            let p = export_dir.join(format!("{stem}.{ext}"));
+            export::write_path(&p, &objects).unwrap_or_else(|e| panic!("writing {p:?}: {e}"));
+            assert!(p.is_file(), "{p:?} written");
+            manifest.push(entry(&out, &p, ext, &objects));
+        }
+    }
+    // The demo's map traces and stations as GIS files (Shapefile).
+    let demo = common::demo_dir();
+    let traces =
+        gis::read_traces(&demo.join("traces.shp"), &gis::TraceOptions::new()).expect("demo traces");
+    let shp = out.join("gis").join("traces.shp");
+    std::fs::create_dir_all(shp.parent().unwrap()).unwrap();
+    let prj = std::fs::read_to_string(demo.join("traces.prj")).ok();
+    gis::write_traces(&shp, &traces, prj.as_deref()).expect("write traces.shp");
+    let vertices: usize = traces.iter().map(|t| t.line.0.len()).sum();
+    manifest.push(json!({
+        "path": shp.strip_prefix(&out).unwrap().to_string_lossy(),
+        "format": "shp",
+        "kind": "polyline",
+        "records": traces.len(),
+        "points": vertices,
+    }));
+
+    let text = serde_json::to_string_pretty(&json!({ "files": manifest })).unwrap();
+    std::fs::write(out.join("manifest.json"), text).unwrap();
+    // The manifest lists every file once, and each exists.
+    let mut seen = std::collections::BTreeSet::new();
+    for e in &manifest {
+        let rel = e["path"].as_str().unwrap();
+        assert!(seen.insert(rel.to_string()), "{rel} listed twice");
+        assert!(out.join(rel).is_file(), "{rel} missing");
+    }
+}
