@@ -1,4 +1,4 @@
-//! VTP, PLY and DXF exports of the demo's golden ribbons, traces and stations, parsed
+//! VTP, PLY, DXF and glTF exports of the demo's golden ribbons, traces and stations, parsed
 //! back in Rust: counts, header fields and exact coordinates.
 
 use std::path::{Path, PathBuf};
@@ -387,7 +387,7 @@ fn a_dangling_index_is_an_error_not_a_panic() {
     let t = TSurf::from_triangles("bad", vec![glam::DVec3::ZERO], vec![[0, 1, 2]]);
     let objects: Vec<Object> = vec![t.into()];
     let dir = tempfile::tempdir().unwrap();
-    for ext in ["vtp", "ply", "dxf"] {
+    for ext in ["vtp", "ply", "dxf", "glb"] {
         let p = dir.path().join(format!("bad.{ext}"));
         let e = export::write_path(&p, &objects).unwrap_err();
         assert!(e.to_string().contains("'bad'"), "{ext}: {e}");
@@ -407,4 +407,179 @@ fn no_objects_give_valid_empty_files() {
     );
     let dxf = std::fs::read_to_string(export_to(&[], dir.path(), "dxf")).unwrap();
     assert!(dxf.ends_with("  0\nEOF\n"));
+}
+
+/// A parsed `.glb`: the JSON document and the binary chunk.
+fn read_glb(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().unwrap()) as usize;
+    assert_eq!(&bytes[0..4], b"glTF", "magic");
+    assert_eq!(u32_at(4), 2, "version");
+    assert_eq!(u32_at(8), bytes.len(), "total length");
+    let json_len = u32_at(12);
+    assert_eq!(&bytes[16..20], b"JSON");
+    assert_eq!(json_len % 4, 0, "JSON chunk padded to 4 bytes");
+    let doc: serde_json::Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
+    let at = 20 + json_len;
+    if at == bytes.len() {
+        return (doc, Vec::new());
+    }
+    let bin_len = u32_at(at);
+    assert_eq!(&bytes[at + 4..at + 8], b"BIN\0");
+    assert_eq!(at + 8 + bin_len, bytes.len(), "BIN chunk ends the file");
+    (doc, bytes[at + 8..].to_vec())
+}
+
+/// The f32 (or u32) values of accessor `i`.
+fn accessor<T: Copy>(doc: &serde_json::Value, bin: &[u8], i: usize, f: fn([u8; 4]) -> T) -> Vec<T> {
+    let acc = &doc["accessors"][i];
+    let view = &doc["bufferViews"][acc["bufferView"].as_u64().unwrap() as usize];
+    let width = match acc["type"].as_str().unwrap() {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" => 4,
+        t => panic!("type {t}"),
+    };
+    let n = acc["count"].as_u64().unwrap() as usize * width;
+    let off = view["byteOffset"].as_u64().unwrap() as usize;
+    assert_eq!(view["byteLength"].as_u64().unwrap() as usize, n * 4);
+    (0..n)
+        .map(|k| f(bin[off + 4 * k..off + 4 * k + 4].try_into().unwrap()))
+        .collect()
+}
+
+#[test]
+fn glb_of_the_demo_keeps_every_vertex_to_float32_about_the_origin() {
+    let objects = demo();
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("demo.glb");
+    let opts = export::GlbOptions::default().with_color_by("dip");
+    georibbon::fsutil::write_atomic_streamed(&p, |w| export::write_glb(w, &objects, &opts))
+        .unwrap();
+    let (doc, bin) = read_glb(&std::fs::read(&p).unwrap());
+    assert_eq!(doc["asset"]["version"], "2.0");
+    let root = &doc["nodes"][0];
+    let o = root["extras"]["georibbon_origin"].as_array().unwrap();
+    let origin = glam::DVec3::new(
+        o[0].as_f64().unwrap(),
+        o[1].as_f64().unwrap(),
+        o[2].as_f64().unwrap(),
+    );
+    let t: Vec<f64> = root["translation"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert_eq!(
+        t,
+        vec![origin.x, origin.z, -origin.y],
+        "translation = origin in y-up axes"
+    );
+    assert_eq!(origin, origin.round(), "origin in whole metres");
+    let children = root["children"].as_array().unwrap();
+    assert_eq!(children.len(), objects.len());
+    for (k, o) in objects.iter().enumerate() {
+        let node = &doc["nodes"][children[k].as_u64().unwrap() as usize];
+        assert_eq!(node["name"], o.name());
+        let mesh = &doc["meshes"][node["mesh"].as_u64().unwrap() as usize];
+        let prim = &mesh["primitives"][0];
+        let pos = accessor(
+            &doc,
+            &bin,
+            prim["attributes"]["POSITION"].as_u64().unwrap() as usize,
+            f32::from_le_bytes,
+        );
+        assert_eq!(pos.len(), 3 * o.vertex_count(), "{}", o.name());
+        for (i, p) in o.points().iter().enumerate() {
+            let back = origin
+                + glam::DVec3::new(
+                    pos[3 * i] as f64,
+                    -(pos[3 * i + 2] as f64),
+                    pos[3 * i + 1] as f64,
+                );
+            let d = *p - origin;
+            // float32 keeps 24 bits of each offset from the origin.
+            let tol = d.abs().max_element() * 2f64.powi(-24) + 1e-9;
+            assert!(
+                (back - *p).abs().max_element() <= tol,
+                "{} vertex {i}: {p} -> {back} (tol {tol})",
+                o.name()
+            );
+        }
+        let (mode, want): (u64, Vec<u32>) = match o {
+            Object::TSurf(t) => (
+                4,
+                t.parts
+                    .iter()
+                    .flat_map(|k| &k.triangles)
+                    .flatten()
+                    .map(|&i| i as u32)
+                    .collect(),
+            ),
+            Object::PLine(l) => (
+                1,
+                l.parts
+                    .iter()
+                    .flat_map(|k| &k.segments)
+                    .flatten()
+                    .map(|&i| i as u32)
+                    .collect(),
+            ),
+            Object::VSet(_) => (0, Vec::new()),
+        };
+        assert_eq!(prim["mode"].as_u64(), Some(mode), "{}", o.name());
+        if mode != 0 {
+            let idx = accessor(
+                &doc,
+                &bin,
+                prim["indices"].as_u64().unwrap() as usize,
+                u32::from_le_bytes,
+            );
+            assert_eq!(idx, want, "{} indices", o.name());
+        }
+        let has_dip = o.properties().iter().any(|p| p.name == "dip");
+        assert_eq!(
+            prim["attributes"].get("COLOR_0").is_some(),
+            has_dip,
+            "{}",
+            o.name()
+        );
+        if has_dip {
+            let dip = accessor(
+                &doc,
+                &bin,
+                prim["attributes"]["_DIP"].as_u64().unwrap() as usize,
+                f32::from_le_bytes,
+            );
+            let given = &o
+                .properties()
+                .iter()
+                .find(|p| p.name == "dip")
+                .unwrap()
+                .values;
+            for (a, b) in dip.iter().zip(given) {
+                assert_eq!(*a, *b as f32, "{} dip", o.name());
+            }
+            let col = accessor(
+                &doc,
+                &bin,
+                prim["attributes"]["COLOR_0"].as_u64().unwrap() as usize,
+                f32::from_le_bytes,
+            );
+            assert!(
+                col.iter().all(|c| (0.0..=1.0).contains(c)),
+                "colours in 0..1"
+            );
+        }
+    }
+}
+
+#[test]
+fn glb_without_objects_is_a_valid_empty_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let (doc, bin) = read_glb(&std::fs::read(export_to(&[], dir.path(), "glb")).unwrap());
+    assert!(bin.is_empty());
+    assert_eq!(doc["scenes"][0]["nodes"][0], 0);
+    assert!(doc.get("meshes").is_none());
 }

@@ -3,7 +3,8 @@
 //! into one folder with a `manifest.json` of the counts our own reader sees.
 //!
 //! `tests/interop/test_readers.py` then opens each file in independent readers
-//! (OpenGeode-GeosciencesIO, VTK, meshio, trimesh, plyfile, ezdxf, pyshp) and compares
+//! (OpenGeode-GeosciencesIO, VTK, meshio, trimesh, plyfile, ezdxf, pyshp, and the
+//! Khronos glTF validator) and compares
 //! their counts with the manifest. `.ci/run` runs both; by hand:
 //!
 //! ```text
@@ -90,9 +91,18 @@ fn entry(out: &Path, file: &Path, format: &str, objects: &[Object]) -> Value {
             props.iter().map(|p| p.name.clone()).collect::<Vec<_>>()
         })
         .collect();
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in objects.iter().flat_map(|o| o.points()) {
+        for (k, v) in p.to_array().into_iter().enumerate() {
+            lo[k] = lo[k].min(v);
+            hi[k] = hi[k].max(v);
+        }
+    }
     json!({
         "path": file.strip_prefix(out).unwrap_or(file).to_string_lossy(),
         "format": format,
+        "extent": [lo, hi],
         "kind": kind(objects),
         "objects": objects.len(),
         "points": c.points,
@@ -207,7 +217,7 @@ fn every_output_kind_written_with_its_manifest() {
             .unwrap()
             .to_string_lossy()
             .to_string();
-        for ext in ["obj", "vtk", "vtp", "ply", "dxf"] {
+        for ext in ["obj", "vtk", "vtp", "ply", "dxf", "glb"] {
             let p = export_dir.join(format!("{stem}.{ext}"));
             export::write_path(&p, &objects).unwrap_or_else(|e| panic!("writing {p:?}: {e}"));
             assert!(p.is_file(), "{p:?} written");

@@ -5,7 +5,8 @@
 //! CSV (`.csv`: points to a VSet, or lines to a PLine with `--line-field`), Shapefile
 //! (`.shp`: points to a VSet, polylines and polygon rings to a PLine). Outputs: GOCAD
 //! (normalised: 1-based ids, full precision), `.obj`, `.vtk` (legacy PolyData), `.vtp`
-//! (VTK XML PolyData), `.ply` (binary), `.dxf` (R12), `.csv` (see `formats/exports.md`).
+//! (VTK XML PolyData), `.ply` (binary), `.dxf` (R12), `.glb` (binary glTF 2.0), `.csv`
+//! (see `formats/exports.md`).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -32,8 +33,12 @@ pub struct ConvertArgs {
     pub input: PathBuf,
     /// Output file: GOCAD (.ts .pl .vs .gp), .obj, .vtk (legacy VTK PolyData), .vtp (VTK
     /// XML PolyData, ParaView), .ply (binary PLY: faces, edges, vertex properties), .dxf
-    /// (DXF R12: 3DFACE, 3D POLYLINE, POINT; a layer per object) or .csv.
+    /// (DXF R12: 3DFACE, 3D POLYLINE, POINT; a layer per object), .glb (binary glTF 2.0,
+    /// float32 positions about a local origin) or .csv.
     pub output: PathBuf,
+    /// .glb output: colour the vertices by this property (viridis over its range).
+    #[arg(long, value_name = "PROPERTY")]
+    pub color_by: Option<String>,
     /// Object name for CSV/Shapefile input (default: the input file's stem).
     #[arg(long)]
     pub name: Option<String>,
@@ -125,12 +130,37 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
     if is_gocad_ext(&out_ext) {
         gocad::write_path(&args.output, &objects)
             .with_context(|| format!("writing {}", args.output.display()))?;
+    } else if out_ext == "glb" {
+        if let Some(name) = &args.color_by {
+            let known = objects.iter().any(|o| {
+                o.properties()
+                    .iter()
+                    .any(|p| &p.name == name && p.esize == 1)
+            });
+            if !known {
+                bail!(
+                    "--color-by {name:?}: no object of {} has a property of that name with one value per vertex",
+                    args.input.display()
+                );
+            }
+        }
+        let opts = export::GlbOptions {
+            color_by: args.color_by.clone(),
+            ..Default::default()
+        };
+        georibbon::fsutil::write_atomic_streamed(&args.output, |w| {
+            export::write_glb(w, &objects, &opts)
+        })
+        .with_context(|| format!("writing {}", args.output.display()))?;
     } else if export::Format::from_path(&args.output).is_some() {
+        if args.color_by.is_some() {
+            bail!("--color-by applies to .glb output only");
+        }
         export::write_path(&args.output, &objects)
             .with_context(|| format!("writing {}", args.output.display()))?;
     } else {
         bail!(
-            "{}: unknown output format '.{out_ext}' (use .ts .pl .vs .gp, .obj, .vtk, .vtp, .ply, .dxf or .csv)",
+            "{}: unknown output format '.{out_ext}' (use .ts .pl .vs .gp, .obj, .vtk, .vtp, .ply, .dxf, .glb or .csv)",
             args.output.display()
         );
     }

@@ -1,5 +1,5 @@
 //! Other 3D formats for GOCAD objects: Wavefront OBJ, legacy VTK PolyData and VTK XML
-//! PolyData (ParaView), PLY, DXF R12 and CSV vertex tables. Coordinates keep full precision (shortest round-trip
+//! PolyData (ParaView), PLY, DXF R12, binary glTF 2.0 and CSV vertex tables. Coordinates keep full precision (shortest round-trip
 //! decimal, as in the GOCAD writer) and stay x = east, y = north, z = up.
 //!
 //! ```
@@ -18,10 +18,12 @@ use std::io::Write;
 use std::path::Path;
 
 mod dxf;
+mod gltf;
 mod ply;
 mod vtp;
 
 pub use dxf::write_dxf;
+pub use gltf::{write_glb, GlbOptions};
 pub use ply::write_ply;
 pub use vtp::write_vtp;
 
@@ -46,7 +48,7 @@ pub enum ExportError {
         message: String,
     },
     /// The output format could not be told from the file name.
-    #[error("{path}: unknown output format (use .obj, .vtk, .vtp, .ply, .dxf or .csv)")]
+    #[error("{path}: unknown output format (use .obj, .vtk, .vtp, .ply, .dxf, .glb or .csv)")]
     UnknownFormat {
         /// The path given.
         path: String,
@@ -80,10 +82,14 @@ pub enum Format {
     /// DXF, ASCII R12 (AC1009): `3DFACE` per triangle, 3D `POLYLINE` per PLine chain,
     /// `POINT` per VSet point, one layer per object. See `formats/exports.md`.
     Dxf,
+    /// glTF 2.0 binary (`.glb`): a mesh per object (triangles, lines or points),
+    /// float32 positions relative to a local origin kept in the root node's
+    /// translation and `extras`, y-up. See [`write_glb`] and `formats/exports.md`.
+    Glb,
 }
 
 impl Format {
-    /// The format named by a path's extension (`obj`, `vtk`, `vtp`, `ply`, `dxf`, `csv`,
+    /// The format named by a path's extension (`obj`, `vtk`, `vtp`, `ply`, `dxf`, `glb`, `csv`,
     /// any case).
     pub fn from_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
@@ -94,6 +100,7 @@ impl Format {
             "vtp" => Some(Format::Vtp),
             "ply" => Some(Format::Ply),
             "dxf" => Some(Format::Dxf),
+            "glb" => Some(Format::Glb),
             _ => None,
         }
     }
@@ -108,6 +115,7 @@ pub fn write<W: Write>(w: &mut W, objects: &[Object], format: Format) -> Result<
         Format::Vtp => write_vtp(w, objects),
         Format::Ply => write_ply(w, objects),
         Format::Dxf => write_dxf(w, objects),
+        Format::Glb => write_glb(w, objects, &GlbOptions::default()),
     }
 }
 

@@ -12,6 +12,7 @@ Run (from the repository root):
 import json
 import os
 import pathlib
+import subprocess
 
 import pytest
 
@@ -40,7 +41,7 @@ def _ids(fmt):
 
 def test_manifest_covers_every_format():
     formats = {f["format"] for f in FILES}
-    assert formats >= {"gocad", "obj", "vtk", "vtp", "ply", "dxf", "shp"}, formats
+    assert formats >= {"gocad", "obj", "vtk", "vtp", "ply", "dxf", "glb", "shp"}, formats
     kinds = {f["kind"] for f in FILES if f["format"] == "gocad"}
     assert kinds >= {"vset", "pline", "tsurf"}, kinds
     assert any(f["depth"] for f in FILES if f["format"] == "gocad"), "a ZPOSITIVE Depth file"
@@ -234,3 +235,56 @@ def test_shapefile_opens_in_pyshp(f):
         shapes = r.shapes()
         assert sum(len(s.points) for s in shapes) == f["points"], f
         assert len(r.records()) == f["records"], f
+
+
+# --- glTF in trimesh and the Khronos glTF validator -----------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("glb"), ids=lambda f: f["path"])
+def test_glb_opens_in_trimesh(f):
+    import numpy as np
+    import trimesh
+
+    scene = trimesh.load(str(OUT / f["path"]))
+    vertices = faces = 0
+    for name, geom in scene.geometry.items():
+        vertices += len(geom.vertices)
+        if hasattr(geom, "faces"):
+            faces += len(geom.faces)
+    assert vertices == f["points"], f
+    assert faces == f["triangles"], f
+    # Positions: float32 about the origin, in glTF's y-up axes; back in east, north, up
+    # they match the manifest's extent to float32 resolution.
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for node in scene.graph.nodes_geometry:
+        transform, gname = scene.graph[node]
+        pts = trimesh.transform_points(scene.geometry[gname].vertices, transform)
+        enu = np.column_stack([pts[:, 0], -pts[:, 2], pts[:, 1]])
+        lo = np.minimum(lo, enu.min(axis=0))
+        hi = np.maximum(hi, enu.max(axis=0))
+    span = max(np.max(np.abs(np.array(f["extent"][1]) - np.array(f["extent"][0]))), 1.0)
+    tol = span * 2.0**-22 + 1e-6
+    assert np.allclose(lo, f["extent"][0], atol=tol, rtol=0), (lo, f["extent"], tol)
+    assert np.allclose(hi, f["extent"][1], atol=tol, rtol=0), (hi, f["extent"], tol)
+
+
+NODE_VALIDATOR = pathlib.Path(
+    os.environ.get("GEORIBBON_GLTF_VALIDATOR", ROOT / "target" / "interop-node")
+)
+
+
+@pytest.mark.parametrize("f", _ids("glb"), ids=lambda f: f["path"])
+def test_glb_passes_the_khronos_validator(f):
+    script = pathlib.Path(__file__).with_name("validate_gltf.js")
+    env = dict(os.environ, NODE_PATH=str(NODE_VALIDATOR / "node_modules"))
+    r = subprocess.run(
+        ["node", str(script), str(OUT / f["path"])],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stdout + r.stderr
+    report = json.loads(r.stdout)
+    assert report["errors"] == 0 and report["warnings"] == 0, report
