@@ -11,6 +11,7 @@ mod dsi;
 mod gis_info;
 mod gocad_info;
 mod info;
+mod render;
 mod run;
 mod skeleton;
 
@@ -51,6 +52,9 @@ pub enum Command {
     /// Build one horizon's 3D surface: slicing planes along the axis, ribs through the
     /// depth line, skinned and smoothed by DSI.
     Skeleton(skeleton::SkeletonArgs),
+    /// Draw GOCAD objects as an SVG or PNG picture, in map view or in perspective,
+    /// optionally over a DEM's hillshade.
+    Render(render::RenderArgs),
 }
 
 /// Parse the command line, run it, and map the outcome to an exit code.
@@ -66,6 +70,7 @@ pub fn main() -> ExitCode {
         Command::Diff(a) => convert::run_diff(a, cli.quiet),
         Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Skeleton(a) => skeleton::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Render(a) => render::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,

@@ -60,7 +60,9 @@ const VIRIDIS: [[f32; 3]; 5] = [
 ];
 const NO_VALUE_GREY: [f32; 3] = [0.5, 0.5, 0.5];
 
-fn viridis(t: f64) -> [f32; 3] {
+/// The viridis colour map (sRGB components 0..1) at `t` in 0..1 (clamped), linear
+/// between five stops; used for `.glb` vertex colours and `georibbon render`.
+pub fn viridis(t: f64) -> [f32; 3] {
     let t = t.clamp(0.0, 1.0) * 4.0;
     let k = (t.floor() as usize).min(3);
     let f = (t - k as f64) as f32;
