@@ -112,8 +112,28 @@ fn entry(out: &Path, file: &Path, format: &str, objects: &[Object]) -> Value {
         "segments": c.segments,
         "triangles": c.triangles,
         "properties": properties,
+        "shared_properties": shared_properties(objects),
         "depth": objects.iter().any(|o| o.header_z_depth()),
     })
+}
+
+/// The names of the properties every object has (legacy VTK writes only those).
+fn shared_properties(objects: &[Object]) -> Vec<String> {
+    let Some(first) = objects.first() else {
+        return Vec::new();
+    };
+    first
+        .properties()
+        .iter()
+        .filter(|p| {
+            objects.iter().all(|o| {
+                o.properties()
+                    .iter()
+                    .any(|q| q.name == p.name && q.esize == p.esize)
+            })
+        })
+        .map(|p| p.name.clone())
+        .collect()
 }
 
 /// The header of an object says `ZPOSITIVE Depth`.

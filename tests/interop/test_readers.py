@@ -114,9 +114,18 @@ def test_vtk_legacy_opens_in_vtk(f):
 
     r = vtk.vtkPolyDataReader()
     r.SetFileName(str(OUT / f["path"]))
+    r.ReadAllScalarsOn()
+    r.ReadAllVectorsOn()
+    r.ReadAllFieldsOn()
     r.Update()
     assert r.GetErrorCode() == 0, f
     assert _vtk_counts(r.GetOutput()) == _expected_vtk(f), f
+    data = r.GetOutput().GetPointData()
+    names = {data.GetArrayName(i) for i in range(data.GetNumberOfArrays())}
+    for name in f["shared_properties"]:
+        array = data.GetArray(name.strip().replace(" ", "_"))
+        assert array is not None, (name, names, f)
+        assert array.GetNumberOfTuples() == f["points"], (name, f)
 
 
 @pytest.mark.parametrize("f", _ids("vtp"), ids=lambda f: f["path"])
