@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod completions;
 mod convert;
 mod curve;
 mod dsi;
@@ -55,6 +56,10 @@ pub enum Command {
     /// Draw GOCAD objects as an SVG or PNG picture, in map view or in perspective,
     /// optionally over a DEM's hillshade.
     Render(render::RenderArgs),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
+    Completions(completions::CompletionsArgs),
+    /// Write man pages (georibbon.1 and one per subcommand) into a folder.
+    Man(completions::ManArgs),
 }
 
 /// Parse the command line, run it, and map the outcome to an exit code.
@@ -71,6 +76,8 @@ pub fn main() -> ExitCode {
         Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Skeleton(a) => skeleton::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Render(a) => render::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Completions(a) => completions::completions(a).map(|()| ExitCode::SUCCESS),
+        Command::Man(a) => completions::man(a, cli.quiet).map(|()| ExitCode::SUCCESS),
     };
     match result {
         Ok(code) => code,
