@@ -6,6 +6,8 @@ use std::path::Path;
 use anyhow::Context as _;
 use georibbon::gis::{shapefile_summary, Crs, Dem};
 
+use super::numfmt::num;
+
 fn crs_line(crs: Option<&Crs>, epsg: Option<u32>) -> String {
     match (crs, epsg) {
         (Some(c), _) => {
@@ -40,9 +42,16 @@ pub fn describe(path: &Path) -> anyhow::Result<String> {
                 i.features, i.parts, i.vertices
             );
             let [x0, y0, x1, y1] = i.extent;
-            let _ = writeln!(s, "  extent:   x {x0} .. {x1}, y {y0} .. {y1}");
+            let _ = writeln!(
+                s,
+                "  extent:   x {} .. {}, y {} .. {}",
+                num(x0, 3),
+                num(x1, 3),
+                num(y0, 3),
+                num(y1, 3)
+            );
             if let Some([z0, z1]) = i.z_range {
-                let _ = writeln!(s, "  z range:  {z0} .. {z1}");
+                let _ = writeln!(s, "  z range:  {} .. {}", num(z0, 3), num(z1, 3));
             }
             let _ = writeln!(s, "  CRS:      {}", crs_line(i.crs.as_ref(), None));
             let _ = writeln!(s, "  fields ({}):", i.fields.len());
@@ -60,18 +69,22 @@ pub fn describe(path: &Path) -> anyhow::Result<String> {
             let _ = writeln!(s, "{}: DEM ({kind})", path.display());
             let _ = writeln!(s, "  size:      {} columns x {} rows", d.ncols, d.nrows);
             let (dx, dy) = d.cell_size();
-            let _ = writeln!(s, "  cell size: {dx} x {dy}");
+            let _ = writeln!(s, "  cell size: {} x {}", num(dx, 6), num(dy, 6));
             let e = d.extent();
             let _ = writeln!(
                 s,
                 "  extent:    x {} .. {}, y {} .. {}",
-                e.xmin, e.xmax, e.ymin, e.ymax
+                num(e.xmin, 3),
+                num(e.xmax, 3),
+                num(e.ymin, 3),
+                num(e.ymax, 3)
             );
             match d.nodata {
                 Some(nd) => {
                     let _ = writeln!(
                         s,
-                        "  nodata:    {nd} ({} of {} cells)",
+                        "  nodata:    {} ({} of {} cells)",
+                        num(nd, 3),
                         d.nodata_count(),
                         d.data.len()
                     );
@@ -82,7 +95,7 @@ pub fn describe(path: &Path) -> anyhow::Result<String> {
             }
             match d.z_range() {
                 Some((lo, hi)) => {
-                    let _ = writeln!(s, "  z range:   {lo} .. {hi}");
+                    let _ = writeln!(s, "  z range:   {} .. {}", num(lo, 3), num(hi, 3));
                 }
                 None => {
                     let _ = writeln!(s, "  z range:   none (every cell is nodata)");

@@ -7,6 +7,8 @@ use std::path::Path;
 use anyhow::Context;
 use georibbon::gocad::{self, Object, ReadOptions, ReadOutput};
 
+use super::numfmt::num;
+
 /// Read the GOCAD file at `path` (objects and warnings), errors naming the file.
 pub(crate) fn read_file(path: &Path) -> anyhow::Result<ReadOutput> {
     let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
@@ -76,7 +78,12 @@ fn describe_object(s: &mut String, k: usize, o: &Object) {
         let _ = writeln!(
             s,
             "    extent x [{}, {}] y [{}, {}] z [{}, {}] (z up)",
-            lo.x, hi.x, lo.y, hi.y, lo.z, hi.z
+            num(lo.x, 3),
+            num(hi.x, 3),
+            num(lo.y, 3),
+            num(hi.y, 3),
+            num(lo.z, 3),
+            num(hi.z, 3)
         );
     }
     match o.crs() {
@@ -133,7 +140,7 @@ fn describe_object(s: &mut String, k: usize, o: &Object) {
                 valid.iter().copied().reduce(f64::min),
                 valid.iter().copied().reduce(f64::max),
             ) {
-                let _ = write!(line, ", range [{lo}, {hi}]");
+                let _ = write!(line, ", range [{}, {}]", num(lo, 6), num(hi, 6));
             }
             let _ = writeln!(s, "{line}");
         }

@@ -12,6 +12,7 @@ mod dsi;
 mod gis_info;
 mod gocad_info;
 mod info;
+mod numfmt;
 mod render;
 mod run;
 mod skeleton;
