@@ -56,9 +56,12 @@ pub enum ExportError {
 }
 
 /// An output format.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 #[non_exhaustive]
 pub enum Format {
+    /// GOCAD ASCII (`.ts`, `.pl`, `.vs`, `.gp`, `.gocad`), through [`crate::gocad::write`].
+    Gocad,
     /// Wavefront OBJ: `v`, `f` (triangles), `l` (segments), `p` (points); one `o` per
     /// object; properties are not representable and are dropped.
     Obj,
@@ -89,11 +92,39 @@ pub enum Format {
 }
 
 impl Format {
-    /// The format named by a path's extension (`obj`, `vtk`, `vtp`, `ply`, `dxf`, `glb`, `csv`,
+    /// The file extension this format is written with (`ts`, `pl` or `vs` for GOCAD,
+    /// by the kind of the first object; `gp` for a mix of kinds).
+    pub fn extension(self, objects: &[Object]) -> &'static str {
+        match self {
+            Format::Gocad => {
+                let kind = |o: &Object| match o {
+                    Object::VSet(_) => "vs",
+                    Object::PLine(_) => "pl",
+                    Object::TSurf(_) => "ts",
+                };
+                match objects.first().map(kind) {
+                    Some(k) if objects.iter().all(|o| kind(o) == k) => k,
+                    Some(_) => "gp",
+                    None => "gocad",
+                }
+            }
+            Format::Obj => "obj",
+            Format::Vtk => "vtk",
+            Format::Csv => "csv",
+            Format::Vtp => "vtp",
+            Format::Ply => "ply",
+            Format::Dxf => "dxf",
+            Format::Glb => "glb",
+        }
+    }
+
+    /// The format named by a path's extension (`ts`/`pl`/`vs`/`gp`/`gocad`, `obj`, `vtk`,
+    /// `vtp`, `ply`, `dxf`, `glb`, `csv`,
     /// any case).
     pub fn from_path(path: &Path) -> Option<Format> {
         let ext = path.extension()?.to_str()?.to_ascii_lowercase();
         match ext.as_str() {
+            "ts" | "pl" | "vs" | "gp" | "gocad" => Some(Format::Gocad),
             "obj" => Some(Format::Obj),
             "vtk" => Some(Format::Vtk),
             "csv" => Some(Format::Csv),
@@ -109,6 +140,13 @@ impl Format {
 /// Write `objects` in `format`.
 pub fn write<W: Write>(w: &mut W, objects: &[Object], format: Format) -> Result<(), ExportError> {
     match format {
+        Format::Gocad => crate::gocad::write(w, objects).map_err(|e| match e {
+            crate::gocad::GocadError::Io(io) => ExportError::Io(io),
+            other => ExportError::Invalid {
+                object: "(GOCAD)".into(),
+                message: other.to_string(),
+            },
+        }),
         Format::Obj => write_obj(w, objects),
         Format::Vtk => write_vtk(w, objects),
         Format::Csv => write_csv(w, objects),

@@ -362,6 +362,15 @@ pub struct OutputConfig {
     /// PLine of the depth line (its points in the slicing planes).
     #[serde(default = "default_depth_line")]
     pub depth_line: String,
+    /// The formats every output is written in: `gocad` (the names above) and any of
+    /// `obj`, `vtk`, `vtp`, `ply`, `dxf`, `glb`, `csv` (the same names with that
+    /// extension). Default `["gocad"]`.
+    #[serde(default = "default_formats")]
+    pub formats: Vec<crate::export::Format>,
+}
+
+fn default_formats() -> Vec<crate::export::Format> {
+    vec![crate::export::Format::Gocad]
 }
 
 fn default_out_dir() -> PathBuf {
@@ -404,6 +413,7 @@ impl Default for OutputConfig {
             ribs: default_ribs(),
             rib_nodes: default_rib_nodes(),
             depth_line: default_depth_line(),
+            formats: default_formats(),
         }
     }
 }

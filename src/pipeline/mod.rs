@@ -27,7 +27,7 @@ pub use config::{
     OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
 pub use output::{
-    check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
+    check_not_input, in_formats, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
     SkeletonObjects,
 };
 pub use stages::{
@@ -217,6 +217,14 @@ pub enum PipelineError {
         path: PathBuf,
         /// What went wrong.
         source: gocad::GocadError,
+    },
+    /// Writing an output file in an export format failed.
+    #[error("writing {}: {source}", path.display())]
+    Export {
+        /// The output file.
+        path: PathBuf,
+        /// What went wrong.
+        source: crate::export::ExportError,
     },
     /// An I/O error on a named file.
     #[error("{}: {source}", path.display())]

@@ -249,6 +249,12 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             }
         }
     }
+    if out.formats.is_empty() {
+        return Err(PipelineError::Options {
+            message: "output.formats is empty: name at least one format (e.g. [\"gocad\"])".into(),
+        });
+    }
+    let planned = in_formats(planned, &out.formats);
     let outputs = write_outputs(planned, &inputs, progress)?;
     Ok(Report::new(&model, outputs))
 }
@@ -280,7 +286,30 @@ impl Report {
     }
 }
 
-/// Write the planned GOCAD files (path, objects) after checking that none of them is one
+/// Each planned GOCAD output in every format: GOCAD under its own name, the others
+/// under the same name with their extension (`ribbons.ts` -> `ribbons.vtp`).
+pub fn in_formats(
+    planned: Vec<(PathBuf, Vec<Object>)>,
+    formats: &[crate::export::Format],
+) -> Vec<(PathBuf, Vec<Object>)> {
+    let mut out = Vec::new();
+    for (p, objs) in planned {
+        for &f in formats {
+            let path = if f == crate::export::Format::Gocad {
+                p.clone()
+            } else {
+                p.with_extension(f.extension(&objs))
+            };
+            if !out.iter().any(|(q, _): &(PathBuf, _)| *q == path) {
+                out.push((path, objs.clone()));
+            }
+        }
+    }
+    out
+}
+
+/// Write the planned files (path, objects) — GOCAD, or the export format their
+/// extension names — after checking that none of them is one
 /// of the `inputs`, creating missing folders. All of them are staged in temporary files
 /// first and renamed into place together, so a failure leaves no output changed.
 /// Returns the paths written.
@@ -307,12 +336,20 @@ pub fn write_outputs(
                 source,
             })?;
         }
-        staged
-            .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
-            .map_err(|source| PipelineError::Write {
-                path: p.clone(),
-                source,
-            })?;
+        match crate::export::Format::from_path(p) {
+            Some(f) if f != crate::export::Format::Gocad => staged
+                .stage::<crate::export::ExportError, _>(p, |w| crate::export::write(w, objs, f))
+                .map_err(|source| PipelineError::Export {
+                    path: p.clone(),
+                    source,
+                })?,
+            _ => staged
+                .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+                .map_err(|source| PipelineError::Write {
+                    path: p.clone(),
+                    source,
+                })?,
+        }
         progress.advance(1);
     }
     staged.commit().map_err(|source| PipelineError::Io {
