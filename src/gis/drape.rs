@@ -1,5 +1,6 @@
 //! Draping (elevation correction): densify a map line to the DEM's resolution and give
-//! every point the DEM's bilinear elevation.
+//! every point the DEM's bilinear (or bicubic) elevation, with a policy for points where
+//! the DEM has no value.
 
 use std::fmt;
 
@@ -20,29 +21,62 @@ pub enum Spacing {
     None,
 }
 
-/// What to do with a point that is off the DEM or on nodata.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+/// What to do with a point where the DEM has no value: outside its extent or on a
+/// nodata cell (`--outside`, `[drape] outside`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
-pub enum InvalidPointPolicy {
-    /// Fail with a [`DrapeError`] naming the point (the default).
+pub enum Outside {
+    /// Fail with a [`DrapeError`] naming the input vertex or segment (the default).
     #[default]
     Error,
-    /// Leave the point out of the draped line.
-    Skip,
+    /// Keep the pieces of the line that lie on valid cells, each its own draped line.
+    ///
+    /// A piece ends where the line leaves the valid area and the next starts where it
+    /// comes back: the crossing between a valid and an invalid densified point is found
+    /// by bisection to the last bit of the coordinates, so a piece ends on the edge of
+    /// the extent or of the nodata hole. The line is tested at its densified points
+    /// only: an invalid stretch shorter than the spacing that falls between two valid
+    /// points (clipping the corner of a hole) is not seen, as with `error`. Pieces of
+    /// fewer than 2 points are dropped and counted.
+    Split,
+    /// Give the point the value of the nearest valid cell (by the distance from the
+    /// point to the cell's centre; see [`Dem::nearest_valid_cell`]), keeping its x, y.
+    Nearest,
 }
 
-/// Options for [`drape`].
+/// How the DEM is interpolated (`--sampling`, `[drape] sampling`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[non_exhaustive]
+pub enum Sampling {
+    /// Bilinear between the 4 surrounding cell centres ([`Dem::sample_bilinear`]).
+    #[default]
+    Bilinear,
+    /// Cubic convolution (Keys, a = -0.5) over 4 x 4 centres, bilinear near nodata and
+    /// the edges ([`Dem::sample_bicubic`]).
+    Bicubic,
+}
+
+/// Options for [`drape`] and [`drape_parts`].
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[non_exhaustive]
 pub struct DrapeOptions {
     /// Densification spacing.
     pub spacing: Spacing,
-    /// Off-DEM / nodata policy.
-    pub invalid: InvalidPointPolicy,
+    /// What to do where the DEM has no value.
+    pub outside: Outside,
+    /// Bilinear or bicubic.
+    pub sampling: Sampling,
+    /// Added to every sampled elevation, metres (default 0).
+    pub z_offset: f64,
 }
 
 impl DrapeOptions {
-    /// Default options: spacing = cell size, errors on invalid points.
+    /// Default options: spacing = cell size, errors where the DEM has no value,
+    /// bilinear, no z offset.
     pub fn new() -> Self {
         Self::default()
     }
@@ -51,10 +85,31 @@ impl DrapeOptions {
         self.spacing = spacing;
         self
     }
-    /// Set the invalid-point policy.
-    pub fn with_invalid(mut self, policy: InvalidPointPolicy) -> Self {
-        self.invalid = policy;
+    /// Set what happens where the DEM has no value.
+    pub fn with_outside(mut self, outside: Outside) -> Self {
+        self.outside = outside;
         self
+    }
+    /// Set the interpolation.
+    pub fn with_sampling(mut self, sampling: Sampling) -> Self {
+        self.sampling = sampling;
+        self
+    }
+    /// Set the z offset (metres, added to every elevation).
+    pub fn with_z_offset(mut self, z_offset: f64) -> Self {
+        self.z_offset = z_offset;
+        self
+    }
+
+    /// The elevation at `(x, y)` with this interpolation and z offset, or why the DEM
+    /// has no value there (this ignores [`DrapeOptions::outside`]).
+    #[inline]
+    pub fn sample(&self, dem: &Dem, x: f64, y: f64) -> Result<f64, SampleError> {
+        let z = match self.sampling {
+            Sampling::Bilinear => dem.sample_bilinear(x, y)?,
+            Sampling::Bicubic => dem.sample_bicubic(x, y)?,
+        };
+        Ok(z + self.z_offset)
     }
 }
 
@@ -76,11 +131,11 @@ impl fmt::Display for LinePosition {
     }
 }
 
-/// Errors of [`drape`].
+/// Errors of [`drape`] and [`drape_parts`].
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum DrapeError {
-    /// A point could not be sampled (off the DEM, or nodata) under [`InvalidPointPolicy::Error`].
+    /// A point could not be sampled (off the DEM, or nodata) under [`Outside::Error`].
     #[error("{at}: {cause}")]
     Sample {
         /// Where on the input line.
@@ -92,12 +147,21 @@ pub enum DrapeError {
     /// The line has no vertices.
     #[error("the line has no vertices")]
     EmptyLine,
-    /// Every point was skipped (the whole line is off the DEM or on nodata).
-    #[error("no point of the line is on valid DEM cells ({n} points tried)")]
-    AllSkipped {
-        /// The number of points tried.
-        n: usize,
+    /// [`drape`] under [`Outside::Split`] on a line that leaves the valid area: it
+    /// has more than one draped line to give (use [`drape_parts`]).
+    #[error(
+        "the line leaves the DEM's valid cells ({pieces} piece(s) kept, {dropped} of fewer \
+         than 2 points dropped); drape it with drape_parts to get its pieces"
+    )]
+    Split {
+        /// The pieces kept.
+        pieces: usize,
+        /// The pieces dropped.
+        dropped: usize,
     },
+    /// Every cell of the DEM is nodata: there is no nearest valid cell.
+    #[error("every cell of the DEM is nodata: there is no valid cell to take a value from")]
+    NoValidCell,
     /// The spacing is not a positive finite number, or would insert too many points.
     #[error("invalid densification spacing {spacing}: {why}")]
     InvalidSpacing {
@@ -106,6 +170,28 @@ pub enum DrapeError {
         /// Why it is rejected.
         why: &'static str,
     },
+    /// The z offset is not a finite number.
+    #[error("invalid z offset {z_offset}: must be a finite number of metres")]
+    InvalidZOffset {
+        /// The z offset.
+        z_offset: f64,
+    },
+}
+
+/// A line draped under any [`Outside`] policy, with what was done to it.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct DrapedLine {
+    /// The draped lines: one, or under [`Outside::Split`] one per piece on valid cells
+    /// in the order along the line (none when the whole line is off the valid area).
+    pub parts: Vec<Vec<DVec3>>,
+    /// Under [`Outside::Split`], the pieces of fewer than 2 points that were dropped.
+    pub dropped: usize,
+    /// Under [`Outside::Split`], how many times the line left the valid area or came
+    /// back (0 when it stays on valid cells).
+    pub cuts: usize,
+    /// Under [`Outside::Nearest`], the points given the nearest valid cell's value.
+    pub nearest: usize,
 }
 
 /// At most this many points are inserted into one segment.
@@ -116,24 +202,36 @@ pub fn drape_point(dem: &Dem, x: f64, y: f64) -> Result<DVec3, SampleError> {
     dem.sample_bilinear(x, y).map(|z| DVec3::new(x, y, z))
 }
 
-/// Drape a map line on a DEM.
-///
-/// The line is densified: every input vertex is kept, and each segment of map length `L`
-/// gets `ceil(L / spacing) - 1` points inserted at equal steps, so consecutive points are
-/// at most `spacing` apart. Every returned point's z is exactly
-/// `dem.sample_bilinear(x, y)` (pixel-centre bilinear, see [`Dem`]). Points off the DEM
-/// or on nodata fail with an error naming the input vertex or segment, or are skipped,
-/// as [`DrapeOptions::invalid`] says.
-pub fn drape(
+/// Elevation of one map point with the interpolation and z offset of `opts`; where the
+/// DEM has no value, [`Outside::Nearest`] takes the nearest valid cell's value (plus the
+/// offset) and the other policies give the [`SampleError`] (a point cannot be split).
+pub fn drape_point_with(
+    dem: &Dem,
+    x: f64,
+    y: f64,
+    opts: &DrapeOptions,
+) -> Result<DVec3, SampleError> {
+    match opts.sample(dem, x, y) {
+        Ok(z) => Ok(DVec3::new(x, y, z)),
+        Err(e) if opts.outside == Outside::Nearest => match dem.nearest_valid_cell(x, y) {
+            Some((r, c)) => Ok(DVec3::new(x, y, dem.data[r * dem.ncols + c] + opts.z_offset)),
+            None => Err(e),
+        },
+        Err(e) => Err(e),
+    }
+}
+
+/// The densified map points of a line, each with where it lies on the input line.
+fn densify(
     dem: &Dem,
     line: &geo::LineString<f64>,
-    opts: &DrapeOptions,
-) -> Result<Vec<DVec3>, DrapeError> {
+    spacing: Spacing,
+) -> Result<Vec<(f64, f64, LinePosition)>, DrapeError> {
     let pts = &line.0;
     if pts.is_empty() {
         return Err(DrapeError::EmptyLine);
     }
-    let spacing = match opts.spacing {
+    let spacing = match spacing {
         Spacing::CellSize => {
             let (dx, dy) = dem.cell_size();
             Some(dx.min(dy))
@@ -150,22 +248,7 @@ pub fn drape(
         Spacing::None => None,
     };
     let mut out = Vec::with_capacity(pts.len());
-    let mut tried = 0usize;
-    let mut push =
-        |x: f64, y: f64, at: LinePosition, out: &mut Vec<DVec3>| -> Result<(), DrapeError> {
-            tried += 1;
-            match drape_point(dem, x, y) {
-                Ok(p) => {
-                    out.push(p);
-                    Ok(())
-                }
-                Err(cause) => match opts.invalid {
-                    InvalidPointPolicy::Error => Err(DrapeError::Sample { at, cause }),
-                    InvalidPointPolicy::Skip => Ok(()),
-                },
-            }
-        };
-    push(pts[0].x, pts[0].y, LinePosition::Vertex(0), &mut out)?;
+    out.push((pts[0].x, pts[0].y, LinePosition::Vertex(0)));
     for i in 1..pts.len() {
         let (a, b) = (pts[i - 1], pts[i]);
         if let Some(s) = spacing {
@@ -181,15 +264,142 @@ pub fn drape(
             for k in 1..n {
                 let t = k as f64 / n as f64;
                 let (x, y) = (a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
-                push(x, y, LinePosition::Segment(i - 1), &mut out)?;
+                out.push((x, y, LinePosition::Segment(i - 1)));
             }
         }
-        push(b.x, b.y, LinePosition::Vertex(i), &mut out)?;
-    }
-    if out.is_empty() {
-        return Err(DrapeError::AllSkipped { n: tried });
+        out.push((b.x, b.y, LinePosition::Vertex(i)));
     }
     Ok(out)
+}
+
+/// The point of segment `valid -> invalid` nearest to `invalid` where the DEM still has
+/// a value, by bisection until the midpoint is one of the ends (to the last bit).
+fn crossing(dem: &Dem, opts: &DrapeOptions, valid: (f64, f64), invalid: (f64, f64)) -> DVec3 {
+    let (mut lo, mut hi) = (valid, invalid);
+    let mut z_lo = opts.sample(dem, lo.0, lo.1).unwrap_or(f64::NAN);
+    for _ in 0..200 {
+        let mid = (0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1));
+        if mid == lo || mid == hi {
+            break;
+        }
+        match opts.sample(dem, mid.0, mid.1) {
+            Ok(z) => {
+                lo = mid;
+                z_lo = z;
+            }
+            Err(_) => hi = mid,
+        }
+    }
+    DVec3::new(lo.0, lo.1, z_lo)
+}
+
+/// Drape a map line on a DEM, under any [`Outside`] policy.
+///
+/// The line is densified: every input vertex is kept, and each segment of map length `L`
+/// gets `ceil(L / spacing) - 1` points inserted at equal steps, so consecutive points are
+/// at most `spacing` apart. Every returned point's z is [`DrapeOptions::sample`] at its
+/// x, y (the DEM's bilinear or bicubic value plus the z offset); where the DEM has no
+/// value, `opts.outside` says what happens (see [`Outside`]).
+pub fn drape_parts(
+    dem: &Dem,
+    line: &geo::LineString<f64>,
+    opts: &DrapeOptions,
+) -> Result<DrapedLine, DrapeError> {
+    if !opts.z_offset.is_finite() {
+        return Err(DrapeError::InvalidZOffset {
+            z_offset: opts.z_offset,
+        });
+    }
+    let pts = densify(dem, line, opts.spacing)?;
+    let mut out = DrapedLine::default();
+    match opts.outside {
+        Outside::Error => {
+            let mut l = Vec::with_capacity(pts.len());
+            for &(x, y, at) in &pts {
+                let z = opts
+                    .sample(dem, x, y)
+                    .map_err(|cause| DrapeError::Sample { at, cause })?;
+                l.push(DVec3::new(x, y, z));
+            }
+            out.parts.push(l);
+        }
+        Outside::Nearest => {
+            let mut l = Vec::with_capacity(pts.len());
+            for &(x, y, _) in &pts {
+                let z = match opts.sample(dem, x, y) {
+                    Ok(z) => z,
+                    Err(_) => {
+                        let (r, c) = dem
+                            .nearest_valid_cell(x, y)
+                            .ok_or(DrapeError::NoValidCell)?;
+                        out.nearest += 1;
+                        dem.data[r * dem.ncols + c] + opts.z_offset
+                    }
+                };
+                l.push(DVec3::new(x, y, z));
+            }
+            out.parts.push(l);
+        }
+        Outside::Split => {
+            let mut piece: Vec<DVec3> = Vec::new();
+            let mut prev: Option<((f64, f64), bool)> = None;
+            let close = |piece: &mut Vec<DVec3>, out: &mut DrapedLine| {
+                let p = std::mem::take(piece);
+                if p.len() >= 2 {
+                    out.parts.push(p);
+                } else if !p.is_empty() {
+                    out.dropped += 1;
+                }
+            };
+            let push = |piece: &mut Vec<DVec3>, p: DVec3| {
+                if piece.last().is_none_or(|q| q.x != p.x || q.y != p.y) {
+                    piece.push(p);
+                }
+            };
+            for &(x, y, _) in &pts {
+                let here = opts.sample(dem, x, y);
+                match (prev, &here) {
+                    (Some((q, true)), Err(_)) => {
+                        push(&mut piece, crossing(dem, opts, q, (x, y)));
+                        close(&mut piece, &mut out);
+                        out.cuts += 1;
+                    }
+                    (Some((q, false)), Ok(_)) => {
+                        push(&mut piece, crossing(dem, opts, (x, y), q));
+                        out.cuts += 1;
+                    }
+                    _ => {}
+                }
+                if let Ok(z) = here {
+                    push(&mut piece, DVec3::new(x, y, z));
+                }
+                prev = Some(((x, y), here.is_ok()));
+            }
+            close(&mut piece, &mut out);
+        }
+    }
+    Ok(out)
+}
+
+/// Drape a map line on a DEM into one draped line (see [`drape_parts`] for the
+/// densification and sampling).
+///
+/// Under [`Outside::Split`] a line that leaves the valid area is
+/// [`DrapeError::Split`] (it has several pieces: use [`drape_parts`]); a line that stays
+/// on valid cells is returned whole.
+pub fn drape(
+    dem: &Dem,
+    line: &geo::LineString<f64>,
+    opts: &DrapeOptions,
+) -> Result<Vec<DVec3>, DrapeError> {
+    let mut d = drape_parts(dem, line, opts)?;
+    if d.cuts > 0 || d.dropped > 0 || d.parts.len() != 1 {
+        return Err(DrapeError::Split {
+            pieces: d.parts.len(),
+            dropped: d.dropped,
+        });
+    }
+    Ok(d.parts.remove(0))
 }
 
 #[cfg(test)]
@@ -265,13 +475,10 @@ mod tests {
             "{e}"
         );
         assert!(e.to_string().contains("input vertex 2"), "{e}");
-        let ok = drape(
-            &d,
-            &line,
-            &DrapeOptions::new().with_invalid(InvalidPointPolicy::Skip),
-        )
-        .unwrap();
-        assert!(ok.iter().all(|p| p.x <= 100.0), "{ok:?}");
+        let ok = drape_parts(&d, &line, &DrapeOptions::new().with_outside(Outside::Split)).unwrap();
+        assert_eq!((ok.parts.len(), ok.cuts, ok.dropped), (1, 1, 0), "{ok:?}");
+        let last = ok.parts[0].last().unwrap();
+        assert_eq!((last.x, last.y), (100.0, 50.0), "the piece ends on the east edge: {ok:?}");
     }
 
     #[test]

@@ -24,7 +24,8 @@ pub use crs::Crs;
 pub use csv::{read_points_csv, read_stations_csv, write_stations_csv};
 pub use dem::{Dem, GeoTransform, SampleError};
 pub use drape::{
-    drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,
+    drape, drape_parts, drape_point, drape_point_with, DrapeError, DrapeOptions, DrapedLine,
+    LinePosition, Outside, Sampling, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{

@@ -330,6 +330,111 @@ impl Dem {
         let bot = (1.0 - a) * z10 + a * z11;
         Ok((1.0 - b) * top + b * bot)
     }
+
+    /// Bicubic elevation at map position `(x, y)`: cubic convolution (Keys, `a = -0.5`,
+    /// the Catmull-Rom spline) over the 4 x 4 cell centres around the point.
+    ///
+    /// It interpolates the cell values, is C1, and reproduces every polynomial of
+    /// degree <= 2 in each coordinate (so planes and paraboloids exactly); a cubic term
+    /// `c u^3` (u in cells) is off by `c t (2t - 1)(t - 1)` at fraction `t` between
+    /// centres. Where the 4 x 4 stencil leaves the grid (the outer 1.5 cells) or holds
+    /// a nodata cell, the sample falls back to [`Dem::sample_bilinear`] (with its
+    /// clamping and its errors), so bicubic never reads nodata and is defined wherever
+    /// bilinear is.
+    pub fn sample_bicubic(&self, x: f64, y: f64) -> Result<f64, SampleError> {
+        let t = &self.transform;
+        let (nc, nr) = (self.ncols, self.nrows);
+        let fu = (x - t.x0) / t.dx - 0.5;
+        let fv = (y - t.y0) / t.dy - 0.5;
+        // Written so that NaN falls back.
+        if !(fu >= 1.0 && fv >= 1.0 && fu < (nc as f64 - 2.0) && fv < (nr as f64 - 2.0)) {
+            return self.sample_bilinear(x, y);
+        }
+        let (c0, r0) = (fu.floor() as usize, fv.floor() as usize);
+        let wu = keys_weights(fu - c0 as f64);
+        let wv = keys_weights(fv - r0 as f64);
+        let mut z = 0.0;
+        for (i, wr) in wv.iter().enumerate() {
+            let row = &self.data[(r0 + i - 1) * nc + c0 - 1..(r0 + i - 1) * nc + c0 + 3];
+            let mut zr = 0.0;
+            for (v, w) in row.iter().zip(&wu) {
+                if self.is_nodata(*v) {
+                    return self.sample_bilinear(x, y);
+                }
+                zr += w * v;
+            }
+            z += wr * zr;
+        }
+        Ok(z)
+    }
+
+    /// The valid cell whose centre is nearest to `(x, y)` (inside the DEM or off it),
+    /// `None` when every cell is nodata or the point is not finite. Ties go to the lowest
+    /// row, then the lowest column. Searches rings of cells outward from the cell under
+    /// the point (or the nearest edge cell), so the cost grows with the distance to the
+    /// nearest valid cell, not with the size of the grid.
+    pub fn nearest_valid_cell(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        if !(x.is_finite() && y.is_finite()) {
+            return None;
+        }
+        let t = &self.transform;
+        let (nc, nr) = (self.ncols as i64, self.nrows as i64);
+        let cell = |f: f64, n: i64| (f.floor() as i64).clamp(0, n - 1);
+        let c0 = cell((x - t.x0) / t.dx, nc);
+        let r0 = cell((y - t.y0) / t.dy, nr);
+        let step = t.dx.min(-t.dy);
+        let mut best: Option<(f64, usize, usize)> = None;
+        let consider = |r: i64, c: i64, best: &mut Option<(f64, usize, usize)>| {
+            if r < 0 || c < 0 || r >= nr || c >= nc {
+                return;
+            }
+            let (r, c) = (r as usize, c as usize);
+            if self.is_nodata(self.data[r * self.ncols + c]) {
+                return;
+            }
+            let (cx, cy) = t.cell_centre(r, c);
+            let d2 = (cx - x).powi(2) + (cy - y).powi(2);
+            if best.is_none_or(|(b, br, bc)| (d2, r, c) < (b, br, bc)) {
+                *best = Some((d2, r, c));
+            }
+        };
+        for k in 0..=nr.max(nc) {
+            // Every cell at ring k+1 or beyond has its centre at least (k + 0.5) cells
+            // from the point (the point's projection onto the grid is in the start cell).
+            if let Some((b, _, _)) = best {
+                let bound = (k as f64 - 0.5) * step;
+                if bound > 0.0 && b < bound * bound {
+                    break;
+                }
+            }
+            if k == 0 {
+                consider(r0, c0, &mut best);
+                continue;
+            }
+            for c in c0 - k..=c0 + k {
+                consider(r0 - k, c, &mut best);
+                consider(r0 + k, c, &mut best);
+            }
+            for r in r0 - k + 1..=r0 + k - 1 {
+                consider(r, c0 - k, &mut best);
+                consider(r, c0 + k, &mut best);
+            }
+        }
+        best.map(|(_, r, c)| (r, c))
+    }
+}
+
+/// The cubic convolution weights (Keys, `a = -0.5`) of the centres at offsets
+/// -1, 0, 1, 2 for a point at fraction `t` in [0, 1) past centre 0.
+#[inline]
+fn keys_weights(t: f64) -> [f64; 4] {
+    let (t2, t3) = (t * t, t * t * t);
+    [
+        0.5 * (-t3 + 2.0 * t2 - t),
+        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
+        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
+        0.5 * (t3 - t2),
+    ]
 }
 
 #[cfg(test)]
