@@ -13,6 +13,7 @@ mod gocad_info;
 mod info;
 mod run;
 mod skeleton;
+mod tie;
 
 /// georibbon: a field geologist's 2D map to 3D structural objects (GOCAD ASCII).
 #[derive(Debug, Parser)]
@@ -37,6 +38,8 @@ pub enum Command {
     Drape(run::DrapeArgs),
     /// Build structural ribbons from traces, stations and a DEM; write a GOCAD TSurf.
     Ribbon(run::RibbonArgs),
+    /// Tie strike/dip stations to the traces within a buffer; write one CSV row per tie.
+    Tie(tie::TieArgs),
     /// Describe a GOCAD, Shapefile or DEM file: kind, counts, extent, CRS, properties.
     Info(info::InfoArgs),
     /// Fit, shape and sample a Bezier or B-spline curve through nodes from a CSV file.
@@ -60,6 +63,7 @@ pub fn main() -> ExitCode {
         Command::Run(a) => run::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Drape(a) => run::drape(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Ribbon(a) => run::ribbon(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Tie(a) => tie::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
         Command::Curve(a) => curve::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
-use georibbon::gis::TraceOptions;
+use georibbon::gis::{InvalidStations, Outside, Sampling, StationOptions, TraceOptions};
 use georibbon::gocad::{self, Object, PLine};
 use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
 use georibbon::pipeline::{self, Config, OrientationPriority, Progress, Report};
@@ -38,6 +38,40 @@ pub struct DrapeArgs {
     /// The trace id field (detected when absent).
     #[arg(long, value_name = "NAME")]
     pub id_field: Option<String>,
+    /// How the DEM is sampled.
+    #[command(flatten)]
+    pub drape: DrapeFlags,
+}
+
+/// The draping options on the command line (`drape`, `ribbon`, `tie`).
+#[derive(Debug, clap::Args)]
+pub struct DrapeFlags {
+    /// Where the DEM has no value (off its extent, or nodata): fail naming the trace and
+    /// vertex, split the trace into the pieces on valid cells, or take the nearest
+    /// valid cell's value.
+    #[arg(long, value_enum, default_value_t = Outside::Error)]
+    pub outside: Outside,
+    /// DEM interpolation: bilinear, or bicubic (Catmull-Rom; bilinear near nodata and
+    /// the edges).
+    #[arg(long, value_enum, default_value_t = Sampling::Bilinear)]
+    pub sampling: Sampling,
+    /// Metres added to every draped elevation.
+    #[arg(
+        long,
+        value_name = "METRES",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
+    pub z_offset: f64,
+}
+
+impl DrapeFlags {
+    /// Put the options into a configuration.
+    pub fn apply(&self, cfg: &mut Config) {
+        cfg.drape.outside = self.outside;
+        cfg.drape.sampling = self.sampling;
+        cfg.drape.z_offset = self.z_offset;
+    }
 }
 
 /// Arguments of `georibbon ribbon`.
@@ -145,6 +179,9 @@ pub struct RibbonArgs {
     /// Also write the draped traces as a GOCAD PLine.
     #[arg(long, value_name = "OUT.pl")]
     pub traces_out: Option<PathBuf>,
+    /// How the DEM is sampled.
+    #[command(flatten)]
+    pub drape: DrapeFlags,
 }
 
 /// The stations' and traces' field names on the command line (`ribbon`, `skeleton`).
@@ -175,6 +212,10 @@ pub struct StationFields {
     /// Trace id field (detected when absent).
     #[arg(long, value_name = "NAME")]
     pub trace_id_field: Option<String>,
+    /// Station rows with unusable values (text in a dip field, a dip of 120, an azimuth
+    /// beyond [-360, 720)): fail naming the file, row and field, or skip them (reported).
+    #[arg(long, value_enum, default_value_t = InvalidStations::Error)]
+    pub invalid: InvalidStations,
 }
 
 impl StationFields {
@@ -187,7 +228,40 @@ impl StationFields {
         cfg.stations.id_field = self.station_id_field.clone();
         cfg.stations.orientation_field = self.orientation_field.clone();
         cfg.stations.notation = self.notation;
+        cfg.stations.invalid = self.invalid;
         cfg.traces.id_field = self.trace_id_field.clone();
+    }
+
+    /// The station reader's options.
+    pub fn station_options(&self) -> StationOptions {
+        let mut o = StationOptions::new().with_invalid(self.invalid);
+        if let Some(v) = &self.dip_field {
+            o = o.with_dip_field(v.clone());
+        }
+        if let Some(v) = &self.dip_direction_field {
+            o = o.with_dip_direction_field(v.clone());
+        }
+        if let Some(v) = &self.strike_field {
+            o = o.with_strike_field(v.clone());
+        }
+        if let Some(v) = &self.overturned_field {
+            o = o.with_overturned_field(v.clone());
+        }
+        if let Some(v) = &self.station_id_field {
+            o = o.with_id_field(v.clone());
+        }
+        if let Some(f) = &self.orientation_field {
+            o = o.with_orientation_field(f.clone(), self.notation);
+        }
+        o
+    }
+
+    /// The trace reader's options.
+    pub fn trace_options(&self) -> TraceOptions {
+        match &self.trace_id_field {
+            Some(f) => TraceOptions::new().with_id_field(f.clone()),
+            None => TraceOptions::new(),
+        }
     }
 }
 
@@ -284,7 +358,11 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         opts = opts.with_id_field(f.clone());
     }
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
-    let (dem, traces) = pipeline::drape_traces(&a.traces, &a.dem, &opts, a.spacing)?;
+    let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), 0.0);
+    cfg.drape.spacing = a.spacing;
+    a.drape.apply(&mut cfg);
+    let (dem, traces, report) =
+        pipeline::drape_traces(&a.traces, &a.dem, &opts, &cfg.drape_options())?;
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
     let name = a
         .traces
@@ -296,6 +374,9 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     gocad::write_path(&a.output, &[Object::PLine(pl)])
         .with_context(|| format!("writing {}", a.output.display()))?;
     if !quiet {
+        for w in report.messages() {
+            eprintln!("warning: {w}");
+        }
         let n: usize = lines.iter().map(Vec::len).sum();
         println!(
             "{} traces draped ({n} vertices); wrote {}",
@@ -319,6 +400,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.ribbon.trim_folds = a.trim_folds;
     cfg.ribbon.thickness = a.thickness;
     a.fields.apply(&mut cfg);
+    a.drape.apply(&mut cfg);
     cfg.traces.dip_field = a.trace_dip_field.clone();
     cfg.traces.dip_direction_field = a.trace_dip_direction_field.clone();
     cfg.traces.strike_field = a.trace_strike_field.clone();

@@ -9,7 +9,9 @@ use glam::DVec3;
 use super::attr::{find_attr, AttrValue};
 use super::error::{write_bytes_atomic, GisError, IoContext, SourceRef};
 use super::shp::reserved_names;
-use super::station::{build_station, extra_attrs, FieldMap, Station, StationOptions};
+use super::station::{
+    build_station, extra_attrs, FieldMap, Station, StationOptions, StationReport,
+};
 
 /// The delimiter of a CSV file: the most frequent of `,`, `;` and tab on the first line
 /// that is not empty or a `#` comment (`,` when none appears).
@@ -79,13 +81,24 @@ fn open_table<'t>(
 /// from the header), lines starting with `#` are comments, cells are trimmed. Every cell
 /// is kept as text in [`Station::attrs`] (empty cells as [`AttrValue::Null`]); numbers
 /// are parsed from the text, and `NaN`, `inf`, empty or non-numeric coordinates and
-/// angles are errors naming the file, line, field and value.
+/// angles are errors naming the file, line, field and value (or, under
+/// [`super::InvalidStations::Skip`], rows left out; [`super::read_stations`] gives the
+/// report of what was skipped and wrapped).
 pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
+    read_stations_csv_report(path, opts).map(|(s, _)| s)
+}
+
+/// [`read_stations_csv`] with its [`StationReport`].
+pub(crate) fn read_stations_csv_report(
+    path: &Path,
+    opts: &StationOptions,
+) -> Result<(Vec<Station>, StationReport), GisError> {
     let text = read_text(path)?;
     let csv_err = |line: Option<u64>| csv_error(path, line);
     let (names, mut rdr) = open_table(path, &text)?;
     let map = FieldMap::resolve(path, &names, opts, true)?;
     let mut out = Vec::new();
+    let mut report = StationReport::default();
     for (index, rec) in rdr.records().enumerate() {
         let rec = rec.map_err(|e| {
             let line = e.position().map(|p| p.line());
@@ -106,15 +119,16 @@ pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Stati
                 )
             })
             .collect();
-        out.push(build_station(
+        out.extend(build_station(
             &map,
             attrs,
             None,
             SourceRef::line(path, line),
             index,
+            &mut report,
         )?);
     }
-    Ok(out)
+    Ok((out, report))
 }
 
 /// Read 3D points (a depth line, constraint points) from a CSV file with a header row:

@@ -32,5 +32,7 @@ pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
     FieldSummary, ShapefileSummary, Trace, TraceOptions,
 };
-pub use station::{Station, StationOptions};
-pub use tie::{tie, Tie, TieOptions};
+pub use station::{
+    read_stations, InvalidStations, SkippedStation, Station, StationOptions, StationReport,
+};
+pub use tie::{strike_angle_deg, tie, ties_per_station, Side, Tie, TieOptions, TiePoint};

@@ -13,7 +13,9 @@ use shapefile::{Point, PointZ, Polyline, PolylineZ, Shape, ShapeReader, ShapeWri
 
 use super::attr::{find_attr, AttrValue};
 use super::error::{write_bytes_atomic, GisError, IoContext, SourceRef};
-use super::station::{build_station, extra_attrs, FieldMap, Station, StationOptions};
+use super::station::{
+    build_station, extra_attrs, FieldMap, Station, StationOptions, StationReport,
+};
 
 /// A map trace (contact, fault, fold axis): one part of a Shapefile feature.
 #[derive(Debug, Clone, PartialEq)]
@@ -381,11 +383,22 @@ pub fn read_traces(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, GisEr
 
 /// Read strike/dip stations from a Point / PointZ / PointM Shapefile; orientation, id and
 /// overturned fields come from the DBF as configured or detected (see [`StationOptions`]).
-/// A PointZ's z becomes [`Station::z`] unless a z field is named.
+/// A PointZ's z becomes [`Station::z`] unless a z field is named. Under
+/// [`super::InvalidStations::Skip`] rows with unusable field values are left out
+/// ([`super::read_stations`] gives the report).
 pub fn read_stations_shp(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
+    read_stations_shp_report(path, opts).map(|(s, _)| s)
+}
+
+/// [`read_stations_shp`] with its [`StationReport`].
+pub(crate) fn read_stations_shp_report(
+    path: &Path,
+    opts: &StationOptions,
+) -> Result<(Vec<Station>, StationReport), GisError> {
     let mut f = open_shapefile(path)?;
     let map = FieldMap::resolve(path, &f.fields, opts, false)?;
     let mut out = Vec::new();
+    let mut report = StationReport::default();
     for (feature, (shape, attrs)) in read_all(path, &mut f)?.into_iter().enumerate() {
         let (x, y, z) = match &shape {
             Shape::Point(p) => (p.x, p.y, None),
@@ -416,15 +429,16 @@ pub fn read_stations_shp(path: &Path, opts: &StationOptions) -> Result<Vec<Stati
                 reason: format!("has a non-finite coordinate ({x}, {y}, {z:?})"),
             });
         }
-        out.push(build_station(
+        out.extend(build_station(
             &map,
             attrs,
             Some((x, y, z)),
             SourceRef::feature(path, feature),
             feature,
+            &mut report,
         )?);
     }
-    Ok(out)
+    Ok((out, report))
 }
 
 // ---------------------------------------------------------------- writing

@@ -58,6 +58,79 @@ pub struct StationOptions {
     pub orientation_field: Option<String>,
     /// The notation of `orientation_field` (default dip-direction/dip).
     pub notation: Notation,
+    /// What to do with a row whose values are unusable (default: error).
+    pub invalid: InvalidStations,
+}
+
+/// What to do with a station row whose values are unusable: a dip or azimuth that is
+/// not a number or out of range, an unreadable orientation text or overturned flag, a
+/// CSV coordinate that is not a number (`--invalid`, `[stations] invalid`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[non_exhaustive]
+pub enum InvalidStations {
+    /// Fail with an error naming the file, feature or line, field and value (the default).
+    #[default]
+    Error,
+    /// Leave the row out and list it in [`StationReport::skipped`].
+    Skip,
+}
+
+/// A station row left out under [`InvalidStations::Skip`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SkippedStation {
+    /// The file and feature or line.
+    pub at: SourceRef,
+    /// The station id, when the row has one.
+    pub station: Option<String>,
+    /// Why (the error it would have been under [`InvalidStations::Error`]).
+    pub reason: String,
+}
+
+/// What reading a station file did besides giving the stations, reported once per file.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct StationReport {
+    /// The 0-based record number in the file of each station returned (the Shapefile
+    /// feature, or the CSV data row counting from 0), in the order returned.
+    pub records: Vec<usize>,
+    /// How many azimuths (dip direction or strike) outside [0, 360) were wrapped into it.
+    pub wrapped: usize,
+    /// The rows left out under [`InvalidStations::Skip`], in file order.
+    pub skipped: Vec<SkippedStation>,
+}
+
+impl StationReport {
+    /// One-line summaries for the user: the wrapped azimuths and the skipped rows (with
+    /// their ids or locations); empty when there is nothing to say.
+    pub fn messages(&self, path: &Path) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.wrapped > 0 {
+            out.push(format!(
+                "{}: {} azimuth(s) outside [0, 360) wrapped into it (e.g. 385 -> 25, -10 -> 350)",
+                path.display(),
+                self.wrapped
+            ));
+        }
+        if !self.skipped.is_empty() {
+            let which: Vec<String> = self
+                .skipped
+                .iter()
+                .map(|s| match &s.station {
+                    Some(id) => format!("{id} ({})", s.at.location),
+                    None => s.at.location.to_string(),
+                })
+                .collect();
+            out.push(format!(
+                "{}: {} station row(s) with unusable values skipped: {}",
+                path.display(),
+                self.skipped.len(),
+                which.join(", ")
+            ));
+        }
+        out
+    }
 }
 
 macro_rules! with_field {
@@ -102,6 +175,12 @@ impl StationOptions {
     /// Options with every field detected.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Set what happens to rows with unusable values.
+    pub fn with_invalid(mut self, invalid: InvalidStations) -> Self {
+        self.invalid = invalid;
+        self
     }
 
     /// Read the orientation from one text field written in `notation`.
@@ -152,6 +231,7 @@ pub(crate) struct FieldMap {
     pub x: Option<usize>,
     pub y: Option<usize>,
     pub z: Option<usize>,
+    pub invalid: InvalidStations,
 }
 
 fn find(names: &[String], wanted: &str) -> Option<usize> {
@@ -305,6 +385,7 @@ impl FieldMap {
             x,
             y,
             z,
+            invalid: opts.invalid,
         })
     }
 }
@@ -357,16 +438,26 @@ impl RecordCtx<'_> {
         Ok(v)
     }
 
-    fn azimuth(&self, field: &str, value: &AttrValue) -> Result<f64, GisError> {
+    /// An azimuth in [0, 360): values in [-360, 720) are wrapped into it (`wrapped` set),
+    /// others refused.
+    fn azimuth(
+        &self,
+        field: &str,
+        value: &AttrValue,
+        wrapped: &mut bool,
+    ) -> Result<f64, GisError> {
         let v = self.number(field, value)?;
-        if !(0.0..=360.0).contains(&v) {
+        if !(-360.0..720.0).contains(&v) {
             return Err(self.invalid(
                 field,
                 value,
-                "is out of range: an azimuth must be within [0, 360) degrees (360 is read as 0)",
+                "is out of range: an azimuth must be within [0, 360) degrees (values in \
+                 [-360, 720) are wrapped into it)",
             ));
         }
-        Ok(if v == 360.0 { 0.0 } else { v })
+        let w = wrap_azimuth(v);
+        *wrapped = w != v;
+        Ok(w)
     }
 
     fn flag(&self, field: &str, value: &AttrValue) -> Result<bool, GisError> {
@@ -388,6 +479,23 @@ impl RecordCtx<'_> {
 const FLAG_REASON: &str = "is not an overturned flag (accepted: 1/0, true/false, t/f, yes/no, \
                            y/n, O/overturned, U/upright, empty = upright)";
 
+/// An azimuth in [-360, 720) wrapped into [0, 360) (360 -> 0, 385 -> 25, -10 -> 350).
+pub(crate) fn wrap_azimuth(v: f64) -> f64 {
+    let w = if v < 0.0 {
+        v + 360.0
+    } else if v >= 360.0 {
+        v - 360.0
+    } else {
+        v
+    };
+    // -1e-20 + 360 rounds to 360.
+    if w >= 360.0 {
+        0.0
+    } else {
+        w
+    }
+}
+
 /// Dip direction from a right-hand-rule strike: strike + 90 modulo 360.
 pub(crate) fn strike_to_dip_direction(strike: f64) -> f64 {
     let d = (strike + 90.0) % 360.0;
@@ -398,13 +506,56 @@ pub(crate) fn strike_to_dip_direction(strike: f64) -> f64 {
     }
 }
 
-/// Build a station from one record.
+/// Build a station from one record (`index`: its 0-based record number) into `report`:
+/// `Some` station, `None` for a row skipped under [`InvalidStations::Skip`] (listed in
+/// the report), or the error.
 pub(crate) fn build_station(
     map: &FieldMap,
     attrs: Vec<(String, AttrValue)>,
     pos: Option<(f64, f64, Option<f64>)>,
     source: SourceRef,
     index: usize,
+    report: &mut StationReport,
+) -> Result<Option<Station>, GisError> {
+    let mut wrapped = 0;
+    match build_one(map, attrs, pos, source.clone(), index, &mut wrapped) {
+        Ok(s) => {
+            report.wrapped += wrapped;
+            report.records.push(index);
+            Ok(Some(s))
+        }
+        Err(e) if map.invalid == InvalidStations::Skip && skippable(&e) => {
+            let station = match &e {
+                GisError::InvalidValue { station, .. }
+                | GisError::InvalidOrientation { station, .. } => station.clone(),
+                _ => None,
+            };
+            report.skipped.push(SkippedStation {
+                at: source,
+                station,
+                reason: e.to_string(),
+            });
+            Ok(None)
+        }
+        Err(e) => Err(e),
+    }
+}
+
+/// Whether an error is about a row's values (skippable) rather than the file.
+fn skippable(e: &GisError) -> bool {
+    matches!(
+        e,
+        GisError::InvalidValue { .. } | GisError::InvalidOrientation { .. }
+    )
+}
+
+fn build_one(
+    map: &FieldMap,
+    attrs: Vec<(String, AttrValue)>,
+    pos: Option<(f64, f64, Option<f64>)>,
+    source: SourceRef,
+    index: usize,
+    wrapped: &mut usize,
 ) -> Result<Station, GisError> {
     let id = match map.id.map(|i| &attrs[i].1) {
         Some(v) if !v.is_empty() => v.to_string().trim().to_string(),
@@ -444,7 +595,9 @@ pub(crate) fn build_station(
     let (dip_deg, dip_direction_deg, written_overturned) = match map.orient {
         OrientCols::Angles { dip, azimuth, kind } => {
             let dip_deg = ctx.dip(name(dip), &attrs[dip].1)?;
-            let az = ctx.azimuth(name(azimuth), &attrs[azimuth].1)?;
+            let mut w = false;
+            let az = ctx.azimuth(name(azimuth), &attrs[azimuth].1, &mut w)?;
+            *wrapped += usize::from(w);
             let dd = match kind {
                 AzimuthKind::DipDirection => az,
                 AzimuthKind::Strike => strike_to_dip_direction(az),
@@ -483,6 +636,24 @@ pub(crate) fn build_station(
         attrs,
         source,
     })
+}
+
+/// Read stations from a Point Shapefile (`.shp`) or a CSV file (any other extension),
+/// with the report of the azimuths wrapped into [0, 360), the rows skipped under
+/// [`InvalidStations::Skip`] and each station's record number.
+pub fn read_stations(
+    path: &Path,
+    opts: &StationOptions,
+) -> Result<(Vec<Station>, StationReport), GisError> {
+    let shp = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("shp"));
+    if shp {
+        super::shp::read_stations_shp_report(path, opts)
+    } else {
+        super::csv::read_stations_csv_report(path, opts)
+    }
 }
 
 /// The fields the writers put first; the station's other attributes follow, without

@@ -1,33 +1,130 @@
 //! Tying stations to draped traces (spatial buffering) with an R-tree over segments.
 
+use std::collections::HashSet;
+use std::fmt;
+
 use glam::{DVec2, DVec3};
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
-/// Options for [`tie`].
+/// Options for [`tie`] and [`ties_per_station`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub struct TieOptions {
     /// The buffer distance (map units): a station farther than this from every trace
     /// (2D map distance) is not tied. Default 100.
     pub buffer: f64,
+    /// Keep a tie only when the station's strike is within this many degrees of the
+    /// trace direction at the foot point (strike is axial: 0 and 180 are one line), see
+    /// [`ties_per_station`]. `None` (the default) keeps every tie. Only
+    /// [`ties_per_station`] applies it ([`tie`] has no strikes).
+    pub max_angle: Option<f64>,
+    /// Tie a station to every trace within the buffer, not only the nearest (only
+    /// [`ties_per_station`]).
+    pub all: bool,
 }
 
 impl Default for TieOptions {
     fn default() -> Self {
-        TieOptions { buffer: 100.0 }
+        TieOptions {
+            buffer: 100.0,
+            max_angle: None,
+            all: false,
+        }
     }
 }
 
 impl TieOptions {
     /// Options with the given buffer distance.
     pub fn new(buffer: f64) -> Self {
-        TieOptions { buffer }
+        TieOptions {
+            buffer,
+            ..Self::default()
+        }
     }
     /// Set the buffer distance.
     pub fn with_buffer(mut self, buffer: f64) -> Self {
         self.buffer = buffer;
         self
     }
+    /// Keep only ties where the strike is within `deg` degrees of the trace direction.
+    pub fn with_max_angle(mut self, deg: Option<f64>) -> Self {
+        self.max_angle = deg;
+        self
+    }
+    /// Tie to every trace within the buffer (true) or to the nearest (false).
+    pub fn with_all(mut self, all: bool) -> Self {
+        self.all = all;
+        self
+    }
+}
+
+/// Which side of the trace (looking along its direction, in map view) a station lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Side {
+    /// To the left of the trace direction.
+    Left,
+    /// To the right of the trace direction.
+    Right,
+    /// Exactly on the trace's segment line.
+    On,
+}
+
+impl Side {
+    /// `left`, `right` or `on`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Side::Left => "left",
+            Side::Right => "right",
+            Side::On => "on",
+        }
+    }
+}
+
+impl fmt::Display for Side {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A station as [`ties_per_station`] sees it: its map position and, for
+/// [`TieOptions::max_angle`], its strike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TiePoint {
+    /// Easting.
+    pub x: f64,
+    /// Northing.
+    pub y: f64,
+    /// Strike azimuth in degrees (clockwise from north; axial). `None` (a horizontal
+    /// bed, whose strike is undefined) passes every angle test.
+    pub strike_deg: Option<f64>,
+}
+
+impl TiePoint {
+    /// A station at `(x, y)` without a strike.
+    pub fn new(x: f64, y: f64) -> Self {
+        TiePoint {
+            x,
+            y,
+            strike_deg: None,
+        }
+    }
+    /// Set the strike (degrees).
+    pub fn with_strike(mut self, strike_deg: Option<f64>) -> Self {
+        self.strike_deg = strike_deg;
+        self
+    }
+}
+
+/// The angle in [0, 90] degrees between a strike (axial) and the map direction of the
+/// segment `a -> b`; `None` for a segment of zero map length.
+pub fn strike_angle_deg(strike_deg: f64, a: DVec2, b: DVec2) -> Option<f64> {
+    let d = b - a;
+    if d == DVec2::ZERO {
+        return None;
+    }
+    let az = d.x.atan2(d.y).to_degrees();
+    let diff = (strike_deg - az).rem_euclid(180.0);
+    Some(diff.min(180.0 - diff))
 }
 
 /// Where a station is tied to a trace.
@@ -44,6 +141,11 @@ pub struct Tie {
     pub foot: DVec3,
     /// Index of the segment (`vertex segment .. segment + 1`) holding the foot point.
     pub segment: usize,
+    /// The station's side of the segment, looking along the trace.
+    pub side: Side,
+    /// With a strike ([`ties_per_station`]), the angle in degrees between it and the
+    /// trace direction at the foot (the smaller of the two segments' at a vertex).
+    pub angle_deg: Option<f64>,
 }
 
 /// One trace segment in the R-tree.
@@ -90,12 +192,47 @@ fn make_tie(lines: &[Vec<DVec3>], cum: &[Vec<f64>], trace: usize, segment: usize
     let (a, b) = (lines[trace][segment], lines[trace][segment + 1]);
     let t = foot_param(a.truncate(), b.truncate(), p);
     let foot = a + (b - a) * t;
+    let cross = (b - a).truncate().perp_dot(p - a.truncate());
+    let side = if cross > 0.0 {
+        Side::Left
+    } else if cross < 0.0 {
+        Side::Right
+    } else {
+        Side::On
+    };
     Tie {
         trace,
         s: cum[trace][segment] + (b - a).length() * t,
         offset: seg_distance_2(a.truncate(), b.truncate(), p).sqrt(),
         foot,
         segment,
+        side,
+        angle_deg: None,
+    }
+}
+
+/// The angle between `strike` and the trace direction at the foot of a tie: the
+/// segment's, or at a vertex shared by two segments (a foot clamped to a segment's end)
+/// the smaller of the two.
+fn foot_angle(line: &[DVec3], segment: usize, p: DVec2, strike: f64) -> Option<f64> {
+    let seg = |i: usize| strike_angle_deg(strike, line[i].truncate(), line[i + 1].truncate());
+    let n = line.len() - 1;
+    let t = foot_param(line[segment].truncate(), line[segment + 1].truncate(), p);
+    let closed = n >= 2 && line[0] == line[n];
+    let other = if t == 1.0 && segment + 1 < n {
+        Some(segment + 1)
+    } else if t == 1.0 && closed {
+        Some(0)
+    } else if t == 0.0 && segment > 0 {
+        Some(segment - 1)
+    } else if t == 0.0 && closed {
+        Some(n - 1)
+    } else {
+        None
+    };
+    match (seg(segment), other.and_then(seg)) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
     }
 }
 
@@ -125,19 +262,7 @@ fn cumulative(lines: &[Vec<DVec3>]) -> Vec<Vec<f64>> {
 /// ignored. Uses an R-tree (`rstar`) over all segments: O((n + m) log n).
 pub fn tie(lines: &[Vec<DVec3>], points: &[(f64, f64)], opts: &TieOptions) -> Vec<Option<Tie>> {
     let cum = cumulative(lines);
-    let segs: Vec<Seg> = lines
-        .iter()
-        .enumerate()
-        .flat_map(|(trace, l)| {
-            l.windows(2).enumerate().map(move |(segment, w)| Seg {
-                a: [w[0].x, w[0].y],
-                b: [w[1].x, w[1].y],
-                trace,
-                segment,
-            })
-        })
-        .collect();
-    let tree = RTree::bulk_load(segs);
+    let tree = segment_tree(lines);
     let buffer = opts.buffer;
     let max_d2 = if buffer >= 0.0 { buffer * buffer } else { -1.0 };
     points
@@ -167,6 +292,105 @@ pub fn tie(lines: &[Vec<DVec3>], points: &[(f64, f64)], opts: &TieOptions) -> Ve
             best.map(|(_, t, s)| make_tie(lines, &cum, t, s, DVec2::new(x, y)))
         })
         .collect()
+}
+
+/// Every tie of every station: for each station, the traces whose nearest point (in
+/// map view) is within `opts.buffer`, nearest first.
+///
+/// For each trace the foot is its point nearest to the station (equal distances: the
+/// lowest segment). With [`TieOptions::max_angle`] a trace is kept only when the
+/// station's strike is within that angle of the trace direction at that foot (at a
+/// vertex, of either segment meeting there); a station without a strike passes. The
+/// ties of a station are sorted by distance, then trace index; without
+/// [`TieOptions::all`] only the first is kept (so the nearest trace that passes the angle
+/// test, which is [`tie`]'s answer when there is no angle test). Stations with a
+/// non-finite position, or a negative or NaN buffer, get no tie.
+pub fn ties_per_station(
+    lines: &[Vec<DVec3>],
+    points: &[TiePoint],
+    opts: &TieOptions,
+) -> Vec<Vec<Tie>> {
+    let cum = cumulative(lines);
+    let tree = segment_tree(lines);
+    let buffer = opts.buffer;
+    let max_d2 = if buffer >= 0.0 { buffer * buffer } else { -1.0 };
+    points
+        .iter()
+        .map(|tp| {
+            if !(tp.x.is_finite() && tp.y.is_finite()) || max_d2 < 0.0 {
+                return Vec::new();
+            }
+            let p = DVec2::new(tp.x, tp.y);
+            let strike = tp.strike_deg.filter(|_| opts.max_angle.is_some());
+            let keep = |tie: &mut Tie| -> bool {
+                let Some(st) = strike else {
+                    if let Some(st) = tp.strike_deg {
+                        tie.angle_deg = foot_angle(&lines[tie.trace], tie.segment, p, st);
+                    }
+                    return true;
+                };
+                tie.angle_deg = foot_angle(&lines[tie.trace], tie.segment, p, st);
+                match (tie.angle_deg, opts.max_angle) {
+                    (Some(a), Some(m)) => a <= m,
+                    _ => false,
+                }
+            };
+            // Segments come nearest first; a trace's candidate is its first segment (the
+            // lowest among equal distances), decided once the distance grows.
+            let mut seen: HashSet<usize> = HashSet::new();
+            let mut pending: Vec<(usize, usize)> = Vec::new();
+            let mut group = f64::NEG_INFINITY;
+            let mut out: Vec<Tie> = Vec::new();
+            let finalize = |pending: &mut Vec<(usize, usize)>, out: &mut Vec<Tie>| {
+                pending.sort_unstable();
+                for &(trace, segment) in pending.iter() {
+                    let mut t = make_tie(lines, &cum, trace, segment, p);
+                    if keep(&mut t) {
+                        out.push(t);
+                    }
+                }
+                pending.clear();
+            };
+            for (seg, d2) in tree.nearest_neighbor_iter_with_distance_2(&[tp.x, tp.y]) {
+                if d2 > max_d2 {
+                    break;
+                }
+                if d2 > group {
+                    finalize(&mut pending, &mut out);
+                    if !opts.all && !out.is_empty() {
+                        break;
+                    }
+                    group = d2;
+                }
+                if let Some(e) = pending.iter_mut().find(|e| e.0 == seg.trace) {
+                    e.1 = e.1.min(seg.segment);
+                } else if seen.insert(seg.trace) {
+                    pending.push((seg.trace, seg.segment));
+                }
+            }
+            finalize(&mut pending, &mut out);
+            if !opts.all {
+                out.truncate(1);
+            }
+            out
+        })
+        .collect()
+}
+
+fn segment_tree(lines: &[Vec<DVec3>]) -> RTree<Seg> {
+    let segs: Vec<Seg> = lines
+        .iter()
+        .enumerate()
+        .flat_map(|(trace, l)| {
+            l.windows(2).enumerate().map(move |(segment, w)| Seg {
+                a: [w[0].x, w[0].y],
+                b: [w[1].x, w[1].y],
+                trace,
+                segment,
+            })
+        })
+        .collect();
+    RTree::bulk_load(segs)
 }
 
 #[cfg(test)]

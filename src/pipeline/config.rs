@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use serde::Deserialize;
 
 use super::PipelineError;
-use crate::gis::StationOptions;
+use crate::gis::{DrapeOptions, InvalidStations, Outside, Sampling, Spacing, StationOptions};
 use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
 use crate::ribbon::{Sweep, WidthMode};
 use crate::skeleton::{Axis, RibKind};
@@ -139,6 +139,10 @@ pub struct StationsConfig {
     /// `dip/dip-direction` or `strike/dip`.
     #[serde(default)]
     pub notation: Notation,
+    /// Rows with unusable values: `error` (default) or `skip` (left out and listed in
+    /// the run's warnings).
+    #[serde(default)]
+    pub invalid: InvalidStations,
 }
 
 /// `[drape]`.
@@ -148,6 +152,15 @@ pub struct StationsConfig {
 pub struct DrapeConfig {
     /// Densification spacing in metres (default: the DEM cell size).
     pub spacing: Option<f64>,
+    /// Where the DEM has no value: `error` (default), `split` or `nearest`.
+    #[serde(default)]
+    pub outside: Outside,
+    /// `bilinear` (default) or `bicubic`.
+    #[serde(default)]
+    pub sampling: Sampling,
+    /// Metres added to every draped elevation (default 0).
+    #[serde(default)]
+    pub z_offset: f64,
 }
 
 /// `[tie]`.
@@ -654,6 +667,13 @@ impl Config {
                 return Err(bad("drape.spacing", s, "must be a distance > 0 metres"));
             }
         }
+        if !self.drape.z_offset.is_finite() {
+            return Err(bad(
+                "drape.z_offset",
+                self.drape.z_offset,
+                "must be a finite number of metres",
+            ));
+        }
         Ok(())
     }
 
@@ -701,7 +721,17 @@ impl Config {
         if let Some(f) = &s.orientation_field {
             o = o.with_orientation_field(f.clone(), s.notation);
         }
-        o
+        o.with_invalid(s.invalid)
+    }
+
+    /// The draping options of `[drape]`.
+    pub fn drape_options(&self) -> DrapeOptions {
+        let d = &self.drape;
+        DrapeOptions::new()
+            .with_spacing(d.spacing.map_or(Spacing::CellSize, Spacing::Metres))
+            .with_outside(d.outside)
+            .with_sampling(d.sampling)
+            .with_z_offset(d.z_offset)
     }
 }
 

@@ -31,7 +31,8 @@ pub use output::{
     SkeletonObjects,
 };
 pub use stages::{
-    build, drape_traces, gocad_crs, read_points, read_stations, DrapedTrace, Model, ModelRibbon,
+    build, drape_traces, gocad_crs, read_dem, read_points, read_stations, DrapeReport,
+    DrapedTrace, Model, ModelRibbon,
     ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS,
     NO_VALUE_TEXTS,
 };

@@ -39,13 +39,81 @@ pub trait Progress {
 pub struct NoProgress;
 impl Progress for NoProgress {}
 
-/// A map trace draped on the DEM.
+/// A map trace draped on the DEM (or, under `[drape] outside = "split"`, one piece of it).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DrapedTrace {
-    /// The trace as read.
+    /// The trace as read; a trace split into several pieces has `:{piece}` appended to
+    /// each piece's id.
     pub trace: Trace,
     /// Its vertices draped on the DEM (densified).
     pub points: Vec<DVec3>,
+    /// The 0-based index of this piece along the trace (0 when it was not split).
+    pub piece: usize,
+}
+
+/// What draping did besides draping, for the run's warnings.
+#[derive(Debug, Clone, Default, PartialEq)]
+#[non_exhaustive]
+pub struct DrapeReport {
+    /// Ids of the traces split into pieces on valid cells.
+    pub split: Vec<String>,
+    /// Ids of the traces with no piece of 2 points or more on valid cells (left out).
+    pub off_dem: Vec<String>,
+    /// Pieces of fewer than 2 points dropped.
+    pub dropped_pieces: usize,
+    /// Points given the nearest valid cell's value (`outside = "nearest"`).
+    pub nearest_points: usize,
+}
+
+impl DrapeReport {
+    /// One-line summaries for the user; empty when nothing was split, dropped or filled.
+    pub fn messages(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.split.is_empty() || self.dropped_pieces > 0 {
+            out.push(format!(
+                "{} trace(s) split where the DEM has no value ({}); {} piece(s) of fewer than \
+                 2 points dropped",
+                self.split.len(),
+                self.split.join(", "),
+                self.dropped_pieces
+            ));
+        }
+        if !self.off_dem.is_empty() {
+            out.push(format!(
+                "{} trace(s) with no piece on valid DEM cells left out: {}",
+                self.off_dem.len(),
+                self.off_dem.join(", ")
+            ));
+        }
+        if self.nearest_points > 0 {
+            out.push(format!(
+                "{} draped point(s) where the DEM has no value took the nearest valid cell's value",
+                self.nearest_points
+            ));
+        }
+        out
+    }
+}
+
+/// Read a DEM, refusing one whose every cell is nodata (nothing can be draped on it).
+pub fn read_dem(path: &Path) -> Result<Dem, PipelineError> {
+    let dem = Dem::read_path(path)?;
+    if dem.z_range().is_none() {
+        return Err(gis::GisError::Dem {
+            path: path.to_path_buf(),
+            line: None,
+            message: format!(
+                "every one of its {} x {} cells is nodata{}: there is no elevation to drape on",
+                dem.ncols,
+                dem.nrows,
+                dem.nodata
+                    .map(|v| format!(" (nodata value {v})"))
+                    .unwrap_or_default()
+            ),
+        }
+        .into());
+    }
+    Ok(dem)
 }
 
 /// A station tied to a trace.
@@ -169,22 +237,20 @@ pub struct ModelSkeleton {
     pub dsi: Option<DsiReport>,
 }
 
-/// Read the DEM and the traces and drape every trace.
+/// Read the DEM and the traces and drape every trace with `opts` (under
+/// [`gis::Outside::Split`] a trace may give several pieces, or none).
 pub fn drape_traces(
     traces_path: &Path,
     dem_path: &Path,
     trace_opts: &TraceOptions,
-    spacing: Option<f64>,
-) -> Result<(Dem, Vec<DrapedTrace>), PipelineError> {
-    let dem = Dem::read_path(dem_path)?;
+    opts: &DrapeOptions,
+) -> Result<(Dem, Vec<DrapedTrace>, DrapeReport), PipelineError> {
+    let dem = read_dem(dem_path)?;
     let traces = gis::read_traces(traces_path, trace_opts)?;
-    let mut opts = DrapeOptions::default();
-    if let Some(s) = spacing {
-        opts = opts.with_spacing(gis::Spacing::Metres(s));
-    }
     let mut out = Vec::with_capacity(traces.len());
+    let mut report = DrapeReport::default();
     for t in traces {
-        let points = gis::drape(&dem, &t.line, &opts).map_err(|source| PipelineError::Drape {
+        let d = gis::drape_parts(&dem, &t.line, opts).map_err(|source| PipelineError::Drape {
             trace: t.id.clone(),
             source_ref: format!(
                 "{}, feature {} part {}",
@@ -195,9 +261,37 @@ pub fn drape_traces(
             dem: dem_path.to_path_buf(),
             source,
         })?;
-        out.push(DrapedTrace { trace: t, points });
+        report.dropped_pieces += d.dropped;
+        report.nearest_points += d.nearest;
+        if d.cuts > 0 {
+            report.split.push(t.id.clone());
+        }
+        if d.parts.is_empty() {
+            report.off_dem.push(t.id.clone());
+        }
+        let several = d.parts.len() > 1;
+        for (piece, points) in d.parts.into_iter().enumerate() {
+            let mut trace = t.clone();
+            if several {
+                trace.id = format!("{}:{piece}", t.id);
+            }
+            out.push(DrapedTrace {
+                trace,
+                points,
+                piece,
+            });
+        }
     }
-    Ok((dem, out))
+    if out.is_empty() && !report.off_dem.is_empty() {
+        return Err(PipelineError::Options {
+            message: format!(
+                "no trace of {} has a piece on valid cells of the DEM {}",
+                traces_path.display(),
+                dem_path.display()
+            ),
+        });
+    }
+    Ok((dem, out, report))
 }
 
 /// Run the stages on a configuration whose paths are already resolved.
@@ -208,11 +302,11 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
     }
-    let (dem, traces) = drape_traces(
+    let (dem, traces, drape_report) = drape_traces(
         &cfg.inputs.traces,
         &cfg.inputs.dem,
         &trace_opts,
-        cfg.drape.spacing,
+        &cfg.drape_options(),
     )?;
     if cfg.inputs.crs_check {
         let mut others = vec![&cfg.inputs.traces];
@@ -235,9 +329,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     } else {
         None
     };
-    let mut warnings = Vec::new();
+    let mut warnings = drape_report.messages();
     let (tied, untied) = match &cfg.inputs.stations {
-        Some(path) => tie_all(cfg, path, &dem, &traces, progress)?,
+        Some(path) => tie_all(cfg, path, &dem, &traces, progress, &mut warnings)?,
         None => (Vec::new(), Vec::new()),
     };
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
@@ -551,10 +645,13 @@ fn tie_all(
     dem: &Dem,
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
+    warnings: &mut Vec<String>,
 ) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
-    let stations = read_stations(path, &sopts)?;
+    let (stations, report) = read_stations(path, &sopts)?;
+    warnings.extend(report.messages(path));
+    let dopts = cfg.drape_options();
     progress.stage("tying stations", stations.len() as u64);
     let ties = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
@@ -572,14 +669,15 @@ fn tie_all(
                 source,
             })?
             .with_overturned(st.overturned);
-        let z =
-            gis::drape_point(dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
+        let z = gis::drape_point_with(dem, st.x, st.y, &dopts).map_err(|source| {
+            PipelineError::StationDrape {
                 station: st.id.clone(),
                 source_ref: st.source.to_string(),
                 x: st.x,
                 y: st.y,
                 source,
-            })?;
+            }
+        })?;
         tied.push(TiedStation {
             position: z,
             orientation,
@@ -1112,18 +1210,13 @@ fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), Pipe
     Ok(())
 }
 
-/// Read stations from a `.shp` (Point) or `.csv` file, by extension.
-pub fn read_stations(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, PipelineError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .unwrap_or_default();
-    Ok(if ext == "shp" {
-        gis::read_stations_shp(path, opts)?
-    } else {
-        gis::read_stations_csv(path, opts)?
-    })
+/// Read stations from a `.shp` (Point) or `.csv` file, by extension, with the report of
+/// the azimuths wrapped and the rows skipped ([`gis::read_stations`]).
+pub fn read_stations(
+    path: &Path,
+    opts: &StationOptions,
+) -> Result<(Vec<Station>, gis::StationReport), PipelineError> {
+    Ok(gis::read_stations(path, opts)?)
 }
 
 fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> {
