@@ -1,0 +1,334 @@
+//! `georibbon tie` on generated traces, stations and DEM: the CSV read back has the
+//! documented header and exactly the library's ties (`gis::ties_per_station` on the
+//! library's readers); bad input (text in a dip field, an azimuth of 800, a DEM whose
+//! every cell is nodata) fails naming the file, line, field and value, writing nothing.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use georibbon::gis::{
+    self, AttrValue, Dem, DrapeOptions, GeoTransform, StationOptions, Tie, TieOptions, TiePoint,
+    Trace, TraceOptions,
+};
+use glam::DVec3;
+
+const HEADER: [&str; 13] = [
+    "station_id",
+    "trace_id",
+    "part",
+    "piece",
+    "s",
+    "distance",
+    "side",
+    "angle",
+    "x",
+    "y",
+    "foot_x",
+    "foot_y",
+    "foot_z",
+];
+
+const X0: f64 = 400_000.0;
+const Y0: f64 = 7_000_000.0;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+struct Data {
+    _tmp: tempfile::TempDir,
+    dir: PathBuf,
+    traces: PathBuf,
+    stations: PathBuf,
+    dem: PathBuf,
+}
+
+/// 8 random-walk traces and 80 stations in a 1 km square, and a planar DEM over it.
+fn data(seed: u64) -> Data {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().to_path_buf();
+    let mut r = Rng(seed);
+    let traces: Vec<Trace> = (0..8)
+        .map(|i| {
+            let mut p = (X0 + 100.0 + r.next() * 800.0, Y0 + 100.0 + r.next() * 800.0);
+            let pts: Vec<(f64, f64)> = (0..2 + (r.next() * 12.0) as usize)
+                .map(|_| {
+                    let q = p;
+                    p.0 += r.next() * 100.0 - 50.0;
+                    p.1 += r.next() * 100.0 - 50.0;
+                    q
+                })
+                .collect();
+            Trace {
+                id: format!("T{i}"),
+                feature: i,
+                part: 0,
+                attrs: vec![("name".into(), AttrValue::Text(format!("fault_{i}")))],
+                line: geo::LineString::from(pts),
+                z: None,
+            }
+        })
+        .collect();
+    let tp = dir.join("traces.shp");
+    gis::write_traces(&tp, &traces, None).unwrap();
+    let mut csv = String::from("name,x,y,dip,dipdir\n");
+    for i in 0..80 {
+        let dip = if i % 13 == 0 { 0.0 } else { 5.0 + r.next() * 80.0 };
+        csv.push_str(&format!(
+            "st{i},{},{},{dip},{}\n",
+            X0 + r.next() * 1000.0,
+            Y0 + r.next() * 1000.0,
+            (r.next() * 360.0 * 100.0).round() / 100.0
+        ));
+    }
+    let sp = dir.join("stations.csv");
+    std::fs::write(&sp, csv).unwrap();
+    let t = GeoTransform {
+        x0: X0 - 200.0,
+        y0: Y0 + 1200.0,
+        dx: 20.0,
+        dy: -20.0,
+    };
+    let (nc, nr) = (70, 70);
+    let mut z = Vec::new();
+    for row in 0..nr {
+        for col in 0..nc {
+            let (x, y) = t.cell_centre(row, col);
+            z.push(plane(x, y));
+        }
+    }
+    let dp = dir.join("dem.asc");
+    Dem::new(nc, nr, t, z).unwrap().write_asc(&dp).unwrap();
+    Data {
+        _tmp: tmp,
+        dir,
+        traces: tp,
+        stations: sp,
+        dem: dp,
+    }
+}
+
+fn plane(x: f64, y: f64) -> f64 {
+    300.0 + 0.2 * (x - X0) - 0.1 * (y - Y0)
+}
+
+fn run(args: &[&str]) -> std::process::Output {
+    common::georibbon(args)
+}
+
+fn read_csv(p: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let mut rdr = csv::Reader::from_path(p).unwrap();
+    let header = rdr.headers().unwrap().iter().map(String::from).collect();
+    let rows = rdr
+        .records()
+        .map(|r| r.unwrap().iter().map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// The library's ties for the data, as the CLI should write them.
+fn expected(d: &Data, opts: &TieOptions, dem: bool, named: bool) -> Vec<(String, String, Tie)> {
+    let traces = gis::read_traces(&d.traces, &TraceOptions::new()).unwrap();
+    let (stations, report) = gis::read_stations(&d.stations, &StationOptions::new()).unwrap();
+    let lines: Vec<Vec<DVec3>> = if dem {
+        let dem = Dem::read_path(&d.dem).unwrap();
+        traces
+            .iter()
+            .map(|t| gis::drape(&dem, &t.line, &DrapeOptions::new()).unwrap())
+            .collect()
+    } else {
+        traces
+            .iter()
+            .map(|t| t.line.0.iter().map(|c| DVec3::new(c.x, c.y, 0.0)).collect())
+            .collect()
+    };
+    let pts: Vec<TiePoint> = stations
+        .iter()
+        .map(|s| {
+            let strike = (s.dip_deg > 0.0).then(|| (s.dip_direction_deg - 90.0).rem_euclid(360.0));
+            TiePoint::new(s.x, s.y).with_strike(strike)
+        })
+        .collect();
+    let ties = gis::ties_per_station(&lines, &pts, opts);
+    let mut out = Vec::new();
+    for (i, st_ties) in ties.iter().enumerate() {
+        for t in st_ties {
+            let sid = if named {
+                stations[i].id.clone()
+            } else {
+                report.records[i].to_string()
+            };
+            let tid = if named {
+                format!("fault_{}", traces[t.trace].feature)
+            } else {
+                traces[t.trace].feature.to_string()
+            };
+            out.push((sid, tid, *t));
+        }
+    }
+    out
+}
+
+fn compare(rows: &[Vec<String>], want: &[(String, String, Tie)], dem: bool, ctx: &str) {
+    assert_eq!(rows.len(), want.len(), "{ctx}: rows");
+    for (row, (sid, tid, t)) in rows.iter().zip(want) {
+        let f = |i: usize| row[i].parse::<f64>().unwrap();
+        assert_eq!((&row[0], &row[1], &row[2], &row[3]), (sid, tid, &"0".to_string(), &"0".to_string()), "{ctx}: {row:?}");
+        assert_eq!(f(4), t.s, "{ctx}: s {row:?} vs {t:?}");
+        assert_eq!(f(5), t.offset, "{ctx}: distance {row:?}");
+        assert_eq!(row[6], t.side.name(), "{ctx}: side {row:?}");
+        assert_eq!(row[7].parse::<f64>().ok(), t.angle_deg, "{ctx}: angle {row:?}");
+        assert_eq!((f(10), f(11)), (t.foot.x, t.foot.y), "{ctx}: foot {row:?}");
+        if dem {
+            assert_eq!(f(12), t.foot.z, "{ctx}: foot z {row:?}");
+            let zp = plane(t.foot.x, t.foot.y);
+            assert!((f(12) - zp).abs() < 1e-6, "{ctx}: foot z {} vs plane {zp}", f(12));
+        } else {
+            assert_eq!(row[12], "", "{ctx}: no z without a DEM");
+        }
+    }
+}
+
+#[test]
+fn cli_tie_writes_the_library_ties() {
+    let d = data(2025);
+    let out = d.dir.join("ties.csv");
+    let o = out.to_str().unwrap();
+    let (t, s, dem) = (
+        d.traces.to_str().unwrap(),
+        d.stations.to_str().unwrap(),
+        d.dem.to_str().unwrap(),
+    );
+    // Nearest, 2D.
+    let r = run(&["tie", "--traces", t, "--stations", s, "--buffer", "60", "-o", o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (header, rows) = read_csv(&out);
+    assert_eq!(header, HEADER);
+    let want = expected(&d, &TieOptions::new(60.0), false, false);
+    assert!(want.len() > 10, "{} ties", want.len());
+    compare(&rows, &want, false, "nearest 2D");
+    // Every trace within the buffer, strike within 30 degrees, named ids.
+    let r = run(&[
+        "tie", "--traces", t, "--stations", s, "--buffer", "150", "--all", "--max-angle", "30",
+        "--station-id-field", "name", "--trace-id-field", "name", "-o", o,
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, rows) = read_csv(&out);
+    let opts = TieOptions::new(150.0).with_all(true).with_max_angle(Some(30.0));
+    let want = expected(&d, &opts, false, true);
+    let all = expected(&d, &TieOptions::new(150.0).with_all(true), false, true);
+    assert!(want.len() > 5 && want.len() < all.len(), "{} of {} ties", want.len(), all.len());
+    compare(&rows, &want, false, "all + max-angle");
+    // With a DEM: s along the draped 3D line (longer than in map view on a sloping plane).
+    let r = run(&["tie", "--traces", t, "--stations", s, "--dem", dem, "--buffer", "60", "-o", o]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let (_, rows) = read_csv(&out);
+    let want = expected(&d, &TieOptions::new(60.0), true, false);
+    compare(&rows, &want, true, "nearest 3D");
+    let flat = expected(&d, &TieOptions::new(60.0), false, false);
+    assert!(want.iter().zip(&flat).any(|(a, b)| a.2.s > b.2.s + 1e-3));
+}
+
+/// Run `tie` and expect exit 2, every needle in stderr and no output file.
+fn fails(d: &Data, extra: &[&str], needles: &[&str]) {
+    let out = d.dir.join("ties.csv");
+    let mut args = vec![
+        "tie",
+        "--traces",
+        d.traces.to_str().unwrap(),
+        "--stations",
+        d.stations.to_str().unwrap(),
+        "--buffer",
+        "60",
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let r = run(&args);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
+    }
+    assert!(!out.exists(), "{} written despite the error", out.display());
+}
+
+fn edit_station(d: &Data, line: usize, col: usize, value: &str) {
+    let text = std::fs::read_to_string(&d.stations).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut cells: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+    cells[col] = value.into();
+    lines[line - 1] = cells.join(",");
+    std::fs::write(&d.stations, lines.join("\n") + "\n").unwrap();
+}
+
+#[test]
+fn cli_tie_text_in_a_dip_field_is_named() {
+    let d = data(1);
+    edit_station(&d, 6, 3, "steep");
+    fails(&d, &[], &["stations.csv", "line 6", "\"st4\"", "field \"dip\"", "\"steep\"", "not a number"]);
+    // Skipped with --invalid skip: the rest is tied and the row is reported.
+    let out = d.dir.join("ties.csv");
+    let r = run(&[
+        "tie", "--traces", d.traces.to_str().unwrap(), "--stations", d.stations.to_str().unwrap(),
+        "--buffer", "60", "--invalid", "skip", "-o", out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(stderr.contains("1 station row(s)") && stderr.contains("st4 (line 6)"), "{stderr}");
+    let (_, rows) = read_csv(&out);
+    assert!(rows.iter().all(|r| r[0] != "4"), "record 4 was skipped");
+}
+
+#[test]
+fn cli_tie_azimuth_800_is_refused_and_442_wrapped() {
+    let d = data(2);
+    edit_station(&d, 3, 4, "442");
+    edit_station(&d, 9, 4, "800");
+    fails(
+        &d,
+        &[],
+        &["stations.csv", "line 9", "\"st7\"", "field \"dipdir\"", "\"800\"", "[0, 360)", "[-360, 720)"],
+    );
+    edit_station(&d, 9, 4, "-10");
+    let out = d.dir.join("ties.csv");
+    let r = run(&[
+        "tie", "--traces", d.traces.to_str().unwrap(), "--stations", d.stations.to_str().unwrap(),
+        "--buffer", "60", "-o", out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert_eq!(stderr.matches("wrapped").count(), 1, "one summary: {stderr}");
+    assert!(stderr.contains("2 azimuth(s) outside [0, 360) wrapped"), "{stderr}");
+}
+
+#[test]
+fn cli_tie_all_nodata_dem_is_named() {
+    let d = data(3);
+    let p = d.dir.join("void.asc");
+    let t = GeoTransform {
+        x0: X0,
+        y0: Y0 + 1000.0,
+        dx: 50.0,
+        dy: -50.0,
+    };
+    Dem::new(20, 20, t, vec![-9999.0; 400])
+        .unwrap()
+        .with_nodata(Some(-9999.0))
+        .write_asc(&p)
+        .unwrap();
+    fails(
+        &d,
+        &["--dem", p.to_str().unwrap()],
+        &["void.asc", "every one of its 20 x 20 cells is nodata"],
+    );
+}
