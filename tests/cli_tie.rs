@@ -81,7 +81,11 @@ fn data(seed: u64) -> Data {
     gis::write_traces(&tp, &traces, None).unwrap();
     let mut csv = String::from("name,x,y,dip,dipdir\n");
     for i in 0..80 {
-        let dip = if i % 13 == 0 { 0.0 } else { 5.0 + r.next() * 80.0 };
+        let dip = if i % 13 == 0 {
+            0.0
+        } else {
+            5.0 + r.next() * 80.0
+        };
         csv.push_str(&format!(
             "st{i},{},{},{dip},{}\n",
             X0 + r.next() * 1000.0,
@@ -181,16 +185,28 @@ fn compare(rows: &[Vec<String>], want: &[(String, String, Tie)], dem: bool, ctx:
     assert_eq!(rows.len(), want.len(), "{ctx}: rows");
     for (row, (sid, tid, t)) in rows.iter().zip(want) {
         let f = |i: usize| row[i].parse::<f64>().unwrap();
-        assert_eq!((&row[0], &row[1], &row[2], &row[3]), (sid, tid, &"0".to_string(), &"0".to_string()), "{ctx}: {row:?}");
+        assert_eq!(
+            (&row[0], &row[1], &row[2], &row[3]),
+            (sid, tid, &"0".to_string(), &"0".to_string()),
+            "{ctx}: {row:?}"
+        );
         assert_eq!(f(4), t.s, "{ctx}: s {row:?} vs {t:?}");
         assert_eq!(f(5), t.offset, "{ctx}: distance {row:?}");
         assert_eq!(row[6], t.side.name(), "{ctx}: side {row:?}");
-        assert_eq!(row[7].parse::<f64>().ok(), t.angle_deg, "{ctx}: angle {row:?}");
+        assert_eq!(
+            row[7].parse::<f64>().ok(),
+            t.angle_deg,
+            "{ctx}: angle {row:?}"
+        );
         assert_eq!((f(10), f(11)), (t.foot.x, t.foot.y), "{ctx}: foot {row:?}");
         if dem {
             assert_eq!(f(12), t.foot.z, "{ctx}: foot z {row:?}");
             let zp = plane(t.foot.x, t.foot.y);
-            assert!((f(12) - zp).abs() < 1e-6, "{ctx}: foot z {} vs plane {zp}", f(12));
+            assert!(
+                (f(12) - zp).abs() < 1e-6,
+                "{ctx}: foot z {} vs plane {zp}",
+                f(12)
+            );
         } else {
             assert_eq!(row[12], "", "{ctx}: no z without a DEM");
         }
@@ -208,7 +224,17 @@ fn cli_tie_writes_the_library_ties() {
         d.dem.to_str().unwrap(),
     );
     // Nearest, 2D.
-    let r = run(&["tie", "--traces", t, "--stations", s, "--buffer", "60", "-o", o]);
+    let r = run(&[
+        "tie",
+        "--traces",
+        t,
+        "--stations",
+        s,
+        "--buffer",
+        "60",
+        "-o",
+        o,
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (header, rows) = read_csv(&out);
     assert_eq!(header, HEADER);
@@ -217,18 +243,51 @@ fn cli_tie_writes_the_library_ties() {
     compare(&rows, &want, false, "nearest 2D");
     // Every trace within the buffer, strike within 30 degrees, named ids.
     let r = run(&[
-        "tie", "--traces", t, "--stations", s, "--buffer", "150", "--all", "--max-angle", "30",
-        "--station-id-field", "name", "--trace-id-field", "name", "-o", o,
+        "tie",
+        "--traces",
+        t,
+        "--stations",
+        s,
+        "--buffer",
+        "150",
+        "--all",
+        "--max-angle",
+        "30",
+        "--station-id-field",
+        "name",
+        "--trace-id-field",
+        "name",
+        "-o",
+        o,
     ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (_, rows) = read_csv(&out);
-    let opts = TieOptions::new(150.0).with_all(true).with_max_angle(Some(30.0));
+    let opts = TieOptions::new(150.0)
+        .with_all(true)
+        .with_max_angle(Some(30.0));
     let want = expected(&d, &opts, false, true);
     let all = expected(&d, &TieOptions::new(150.0).with_all(true), false, true);
-    assert!(want.len() > 5 && want.len() < all.len(), "{} of {} ties", want.len(), all.len());
+    assert!(
+        want.len() > 5 && want.len() < all.len(),
+        "{} of {} ties",
+        want.len(),
+        all.len()
+    );
     compare(&rows, &want, false, "all + max-angle");
     // With a DEM: s along the draped 3D line (longer than in map view on a sloping plane).
-    let r = run(&["tie", "--traces", t, "--stations", s, "--dem", dem, "--buffer", "60", "-o", o]);
+    let r = run(&[
+        "tie",
+        "--traces",
+        t,
+        "--stations",
+        s,
+        "--dem",
+        dem,
+        "--buffer",
+        "60",
+        "-o",
+        o,
+    ]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let (_, rows) = read_csv(&out);
     let want = expected(&d, &TieOptions::new(60.0), true, false);
@@ -275,16 +334,39 @@ fn edit_station(d: &Data, line: usize, col: usize, value: &str) {
 fn cli_tie_text_in_a_dip_field_is_named() {
     let d = data(1);
     edit_station(&d, 6, 3, "steep");
-    fails(&d, &[], &["stations.csv", "line 6", "\"st4\"", "field \"dip\"", "\"steep\"", "not a number"]);
+    fails(
+        &d,
+        &[],
+        &[
+            "stations.csv",
+            "line 6",
+            "\"st4\"",
+            "field \"dip\"",
+            "\"steep\"",
+            "not a number",
+        ],
+    );
     // Skipped with --invalid skip: the rest is tied and the row is reported.
     let out = d.dir.join("ties.csv");
     let r = run(&[
-        "tie", "--traces", d.traces.to_str().unwrap(), "--stations", d.stations.to_str().unwrap(),
-        "--buffer", "60", "--invalid", "skip", "-o", out.to_str().unwrap(),
+        "tie",
+        "--traces",
+        d.traces.to_str().unwrap(),
+        "--stations",
+        d.stations.to_str().unwrap(),
+        "--buffer",
+        "60",
+        "--invalid",
+        "skip",
+        "-o",
+        out.to_str().unwrap(),
     ]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
-    assert!(stderr.contains("1 station row(s)") && stderr.contains("st4 (line 6)"), "{stderr}");
+    assert!(
+        stderr.contains("1 station row(s)") && stderr.contains("st4 (line 6)"),
+        "{stderr}"
+    );
     let (_, rows) = read_csv(&out);
     assert!(rows.iter().all(|r| r[0] != "4"), "record 4 was skipped");
 }
@@ -297,18 +379,40 @@ fn cli_tie_azimuth_800_is_refused_and_442_wrapped() {
     fails(
         &d,
         &[],
-        &["stations.csv", "line 9", "\"st7\"", "field \"dipdir\"", "\"800\"", "[0, 360)", "[-360, 720)"],
+        &[
+            "stations.csv",
+            "line 9",
+            "\"st7\"",
+            "field \"dipdir\"",
+            "\"800\"",
+            "[0, 360)",
+            "[-360, 720)",
+        ],
     );
     edit_station(&d, 9, 4, "-10");
     let out = d.dir.join("ties.csv");
     let r = run(&[
-        "tie", "--traces", d.traces.to_str().unwrap(), "--stations", d.stations.to_str().unwrap(),
-        "--buffer", "60", "-o", out.to_str().unwrap(),
+        "tie",
+        "--traces",
+        d.traces.to_str().unwrap(),
+        "--stations",
+        d.stations.to_str().unwrap(),
+        "--buffer",
+        "60",
+        "-o",
+        out.to_str().unwrap(),
     ]);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(r.status.success(), "{stderr}");
-    assert_eq!(stderr.matches("wrapped").count(), 1, "one summary: {stderr}");
-    assert!(stderr.contains("2 azimuth(s) outside [0, 360) wrapped"), "{stderr}");
+    assert_eq!(
+        stderr.matches("wrapped").count(),
+        1,
+        "one summary: {stderr}"
+    );
+    assert!(
+        stderr.contains("2 azimuth(s) outside [0, 360) wrapped"),
+        "{stderr}"
+    );
 }
 
 #[test]

@@ -45,7 +45,14 @@ fn dem_of(t: GeoTransform, nc: usize, nr: usize, data: Vec<f64>) -> Dem {
 
 /// Bilinear from the cell values: pixel centres, clamped in the outer half-cell, `None`
 /// off the grid or where a cell with weight > 0 is nodata.
-fn bilinear_oracle(t: &GeoTransform, nc: usize, nr: usize, data: &[f64], x: f64, y: f64) -> Option<f64> {
+fn bilinear_oracle(
+    t: &GeoTransform,
+    nc: usize,
+    nr: usize,
+    data: &[f64],
+    x: f64,
+    y: f64,
+) -> Option<f64> {
     let gx = (x - t.x0) / t.dx - 0.5;
     let gy = (y - t.y0) / t.dy - 0.5;
     if gx < -0.5 || gy < -0.5 || gx > nc as f64 - 0.5 || gy > nr as f64 - 0.5 {
@@ -113,7 +120,11 @@ fn drape_z_is_the_bilinear_of_the_cells_at_every_densified_vertex() {
                 assert_eq!(d.parts.len(), 1);
                 let want = densified(&line, spacing.unwrap_or(10.0));
                 let got = &d.parts[0];
-                assert_eq!(got.len(), want.len(), "seed {seed} spacing {spacing:?} line {line:?}");
+                assert_eq!(
+                    got.len(),
+                    want.len(),
+                    "seed {seed} spacing {spacing:?} line {line:?}"
+                );
                 for (g, w) in got.iter().zip(&want) {
                     assert!(
                         (g.x - w.0).abs() < 1e-9 && (g.y - w.1).abs() < 1e-9,
@@ -160,15 +171,27 @@ fn drape_split_cuts_at_the_edge_of_a_nodata_hole() {
     // columns 14 and 20: the pieces end and start exactly there.
     let west_end = d.parts[0].last().unwrap();
     let east_start = d.parts[1][0];
-    assert!((west_end.x - t.cell_centre(0, 14).0).abs() < 1e-9, "{west_end:?}");
-    assert!((east_start.x - t.cell_centre(0, 20).0).abs() < 1e-9, "{east_start:?}");
+    assert!(
+        (west_end.x - t.cell_centre(0, 14).0).abs() < 1e-9,
+        "{west_end:?}"
+    );
+    assert!(
+        (east_start.x - t.cell_centre(0, 20).0).abs() < 1e-9,
+        "{east_start:?}"
+    );
     for p in d.parts.iter().flatten() {
-        let z = bilinear_oracle(&t, nc, nr, &data, p.x, p.y).expect("every kept point on valid cells");
+        let z =
+            bilinear_oracle(&t, nc, nr, &data, p.x, p.y).expect("every kept point on valid cells");
         assert!((p.z - z).abs() < 1e-6, "{p:?} vs {z}");
     }
     // Under the default the same line is an error naming the position.
-    let e = drape_parts(&dem, &line, &DrapeOptions::new()).unwrap_err().to_string();
-    assert!(e.contains("nodata") && e.contains("between input vertices 0 and 1"), "{e}");
+    let e = drape_parts(&dem, &line, &DrapeOptions::new())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("nodata") && e.contains("between input vertices 0 and 1"),
+        "{e}"
+    );
     // drape() refuses to return one line for a split one.
     assert!(gis::drape(&dem, &line, &opts).is_err());
 }
@@ -186,17 +209,32 @@ fn drape_split_keeps_the_pieces_on_the_dem_and_drops_single_points() {
         (e.xmax + 40.0, y + 50.0),
         (e.xmax - 100.0, y + 50.0),
     ]);
-    let d = drape_parts(&dem, &line, &DrapeOptions::new().with_outside(Outside::Split)).unwrap();
+    let d = drape_parts(
+        &dem,
+        &line,
+        &DrapeOptions::new().with_outside(Outside::Split),
+    )
+    .unwrap();
     assert_eq!((d.parts.len(), d.cuts, d.dropped), (2, 3, 0), "{d:?}");
     let (a, b) = (&d.parts[0], &d.parts[1]);
-    assert!((a[0].x - e.xmin).abs() < 1e-9 && (a.last().unwrap().x - e.xmax).abs() < 1e-9, "{a:?}");
-    assert!((b[0].x - e.xmax).abs() < 1e-9 && b.last().unwrap().x == e.xmax - 100.0, "{b:?}");
+    assert!(
+        (a[0].x - e.xmin).abs() < 1e-9 && (a.last().unwrap().x - e.xmax).abs() < 1e-9,
+        "{a:?}"
+    );
+    assert!(
+        (b[0].x - e.xmax).abs() < 1e-9 && b.last().unwrap().x == e.xmax - 100.0,
+        "{b:?}"
+    );
     for p in d.parts.iter().flatten() {
         let z = bilinear_oracle(&t, nc, nr, &data, p.x, p.y).unwrap();
         assert!((p.z - z).abs() < 1e-6, "{p:?} vs {z}");
     }
     // Touching the west edge in one vertex: a one-point piece, dropped and counted.
-    let touch = geo::LineString::from(vec![(e.xmin - 10.0, y), (e.xmin, y), (e.xmin - 10.0, y + 10.0)]);
+    let touch = geo::LineString::from(vec![
+        (e.xmin - 10.0, y),
+        (e.xmin, y),
+        (e.xmin - 10.0, y + 10.0),
+    ]);
     let o = DrapeOptions::new()
         .with_outside(Outside::Split)
         .with_spacing(Spacing::None);
@@ -204,7 +242,12 @@ fn drape_split_keeps_the_pieces_on_the_dem_and_drops_single_points() {
     assert_eq!((d.parts.len(), d.dropped), (0, 1), "{d:?}");
     // Wholly off the DEM: no piece.
     let off = geo::LineString::from(vec![(e.xmax + 10.0, y), (e.xmax + 90.0, y)]);
-    let d = drape_parts(&dem, &off, &DrapeOptions::new().with_outside(Outside::Split)).unwrap();
+    let d = drape_parts(
+        &dem,
+        &off,
+        &DrapeOptions::new().with_outside(Outside::Split),
+    )
+    .unwrap();
     assert!(d.parts.is_empty() && d.dropped == 0, "{d:?}");
 }
 
@@ -217,7 +260,10 @@ fn nearest_oracle(t: &GeoTransform, nc: usize, nr: usize, data: &[f64], x: f64, 
             if v == NODATA {
                 continue;
             }
-            let (cx, cy) = (t.x0 + (c as f64 + 0.5) * t.dx, t.y0 + (r as f64 + 0.5) * t.dy);
+            let (cx, cy) = (
+                t.x0 + (c as f64 + 0.5) * t.dx,
+                t.y0 + (r as f64 + 0.5) * t.dy,
+            );
             let d = (cx - x).hypot(cy - y);
             if d < best.0 {
                 best = (d, v);
@@ -240,9 +286,15 @@ fn drape_nearest_takes_the_nearest_valid_cell_in_holes_and_off_the_dem() {
         // Points in and around the hole, and up to 60 m off every edge (off the grid
         // corners too); offsets chosen off the half-cell so that no two centres tie.
         let (x, y) = if r.next() < 0.5 {
-            (t.x0 + 140.0 + r.next() * 70.0, t.y0 - 90.0 - r.next() * 120.0)
+            (
+                t.x0 + 140.0 + r.next() * 70.0,
+                t.y0 - 90.0 - r.next() * 120.0,
+            )
         } else {
-            (e.xmin - 60.0 + r.next() * 520.0, e.ymin - 60.0 + r.next() * 420.0)
+            (
+                e.xmin - 60.0 + r.next() * 520.0,
+                e.ymin - 60.0 + r.next() * 420.0,
+            )
         };
         let line = geo::LineString::from(vec![(x, y), (x + 0.001, y)]);
         let d = drape_parts(&dem, &line, &opts).unwrap();
@@ -254,7 +306,11 @@ fn drape_nearest_takes_the_nearest_valid_cell_in_holes_and_off_the_dem() {
                 nearest_oracle(&t, nc, nr, &data, x, y)
             }
         };
-        assert!((p.z - want).abs() < 1e-6, "at ({x}, {y}): {} vs {want}", p.z);
+        assert!(
+            (p.z - want).abs() < 1e-6,
+            "at ({x}, {y}): {} vs {want}",
+            p.z
+        );
     }
     assert!(filled > 50, "{filled} points filled");
 }
@@ -280,14 +336,20 @@ fn dem_from(f: impl Fn(f64, f64) -> f64) -> Dem {
 
 #[test]
 fn bicubic_reproduces_biquadratics_and_has_the_catmull_rom_error_on_cubics() {
-    let quad = |x: f64, y: f64| 3.0 + 0.5 * x - 0.7 * y + 0.2 * x * x - 0.1 * y * y + 0.001 * x * x * y * y;
+    let quad = |x: f64, y: f64| {
+        3.0 + 0.5 * x - 0.7 * y + 0.2 * x * x - 0.1 * y * y + 0.001 * x * x * y * y
+    };
     let dem = dem_from(quad);
     let mut r = Rng(8);
     // The interior where the 4 x 4 stencil fits: centres 1..=nc-3, so x in [3, 19).
     for _ in 0..200 {
         let (x, y) = (3.0 + r.next() * 15.99, 3.0 + r.next() * 11.99);
         let z = dem.sample_bicubic(x, y).unwrap();
-        assert!((z - quad(x, y)).abs() < 1e-9, "at ({x}, {y}): {z} vs {}", quad(x, y));
+        assert!(
+            (z - quad(x, y)).abs() < 1e-9,
+            "at ({x}, {y}): {z} vs {}",
+            quad(x, y)
+        );
     }
     // z = u^3 with u = x in cells from centre 0: error t (2t - 1)(t - 1) at fraction t.
     let cube = |x: f64, _y: f64| ((x - 1.0) / 2.0).powi(3);
@@ -297,7 +359,11 @@ fn bicubic_reproduces_biquadratics_and_has_the_catmull_rom_error_on_cubics() {
         let x = 1.0 + 2.0 * u;
         let z = dem.sample_bicubic(x, 9.0).unwrap();
         let err = t * (2.0 * t - 1.0) * (t - 1.0);
-        assert!((z - u.powi(3) - err).abs() < 1e-9, "t {t}: {z} vs {} + {err}", u.powi(3));
+        assert!(
+            (z - u.powi(3) - err).abs() < 1e-9,
+            "t {t}: {z} vs {} + {err}",
+            u.powi(3)
+        );
     }
     // On a plane bicubic equals bilinear (both exact); near the edge and next to nodata
     // it is bilinear.
@@ -305,7 +371,10 @@ fn bicubic_reproduces_biquadratics_and_has_the_catmull_rom_error_on_cubics() {
     let mut dem = dem_from(plane);
     for _ in 0..100 {
         let (x, y) = (r.next() * 24.0, r.next() * 20.0);
-        let (a, b) = (dem.sample_bicubic(x, y).unwrap(), dem.sample_bilinear(x, y).unwrap());
+        let (a, b) = (
+            dem.sample_bicubic(x, y).unwrap(),
+            dem.sample_bilinear(x, y).unwrap(),
+        );
         assert!((a - b).abs() < 1e-9, "at ({x}, {y}): {a} vs {b}");
     }
     dem.data[4 * 12 + 5] = NODATA;
@@ -331,7 +400,10 @@ fn bicubic_reproduces_biquadratics_and_has_the_catmull_rom_error_on_cubics() {
 fn drape_z_offset_adds_to_every_point() {
     let (t, nc, nr, data) = grid(4);
     let dem = dem_of(t, nc, nr, data.clone());
-    let line = geo::LineString::from(vec![(t.x0 + 11.0, t.y0 - 13.0), (t.x0 + 377.0, t.y0 - 251.0)]);
+    let line = geo::LineString::from(vec![
+        (t.x0 + 11.0, t.y0 - 13.0),
+        (t.x0 + 377.0, t.y0 - 251.0),
+    ]);
     for off in [-35.25, 0.0, 1e3] {
         let d = drape_parts(&dem, &line, &DrapeOptions::new().with_z_offset(off)).unwrap();
         for p in &d.parts[0] {
@@ -340,7 +412,15 @@ fn drape_z_offset_adds_to_every_point() {
         }
     }
     assert!(drape_parts(&dem, &line, &DrapeOptions::new().with_z_offset(f64::NAN)).is_err());
-    let p = gis::drape_point_with(&dem, t.x0 - 5.0, t.y0 - 5.0, &DrapeOptions::new().with_outside(Outside::Nearest).with_z_offset(2.0)).unwrap();
+    let p = gis::drape_point_with(
+        &dem,
+        t.x0 - 5.0,
+        t.y0 - 5.0,
+        &DrapeOptions::new()
+            .with_outside(Outside::Nearest)
+            .with_z_offset(2.0),
+    )
+    .unwrap();
     assert_eq!(p, DVec3::new(t.x0 - 5.0, t.y0 - 5.0, data[0] + 2.0));
 }
 
@@ -368,12 +448,32 @@ fn stations_azimuths_wrapped_once_counted_and_refused_beyond() {
     let q = tmp.path().join("strike.csv");
     write(&q, "x,y,dip,strike\n0,0,30,385\n0,0,30,-360\n");
     let (st, rep) = gis::read_stations(&q, &StationOptions::new()).unwrap();
-    assert_eq!((st[0].dip_direction_deg, st[1].dip_direction_deg, rep.wrapped), (115.0, 90.0, 2));
+    assert_eq!(
+        (
+            st[0].dip_direction_deg,
+            st[1].dip_direction_deg,
+            rep.wrapped
+        ),
+        (115.0, 90.0, 2)
+    );
     // 800 (and 720, and below -360) are refused naming file, line, field, value, range.
     for bad in ["800", "720", "-360.5"] {
-        write(&p, &format!("id,x,y,dip,dipdir\na,0,0,30,10\nb,1,0,30,{bad}\n"));
-        let e = gis::read_stations(&p, &StationOptions::new()).unwrap_err().to_string();
-        for needle in ["s.csv", "line 3", "\"b\"", "dipdir", bad, "[0, 360)", "[-360, 720)"] {
+        write(
+            &p,
+            &format!("id,x,y,dip,dipdir\na,0,0,30,10\nb,1,0,30,{bad}\n"),
+        );
+        let e = gis::read_stations(&p, &StationOptions::new())
+            .unwrap_err()
+            .to_string();
+        for needle in [
+            "s.csv",
+            "line 3",
+            "\"b\"",
+            "dipdir",
+            bad,
+            "[0, 360)",
+            "[-360, 720)",
+        ] {
             assert!(e.contains(needle), "{bad}: {e:?} lacks {needle:?}");
         }
     }
@@ -387,8 +487,13 @@ fn stations_invalid_skip_reports_which_rows() {
         &p,
         "id,x,y,dip,dipdir\na,0,0,30,10\nb,1,0,steep,20\nc,2,0,30,800\nd,3,0,95,30\ne,4,0,40,400\n",
     );
-    let e = gis::read_stations(&p, &StationOptions::new()).unwrap_err().to_string();
-    assert!(e.contains("line 3") && e.contains("\"dip\"") && e.contains("steep"), "{e}");
+    let e = gis::read_stations(&p, &StationOptions::new())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("line 3") && e.contains("\"dip\"") && e.contains("steep"),
+        "{e}"
+    );
     let o = StationOptions::new().with_invalid(InvalidStations::Skip);
     let (st, rep) = gis::read_stations(&p, &o).unwrap();
     let ids: Vec<&str> = st.iter().map(|s| s.id.as_str()).collect();
@@ -410,7 +515,11 @@ fn stations_invalid_skip_reports_which_rows() {
         ]
     );
     let msgs = rep.messages(&p);
-    assert!(msgs.iter().any(|m| m.contains("3 station row(s)") && m.contains("b (line 3)")), "{msgs:?}");
+    assert!(
+        msgs.iter()
+            .any(|m| m.contains("3 station row(s)") && m.contains("b (line 3)")),
+        "{msgs:?}"
+    );
 }
 
 #[test]
@@ -429,9 +538,15 @@ fn dem_every_cell_nodata_is_refused_naming_the_file() {
         .write_asc(&p)
         .unwrap();
     let e = georibbon::pipeline::read_dem(&p).unwrap_err().to_string();
-    assert!(e.contains("empty.asc") && e.contains("every one of its 3 x 3 cells is nodata"), "{e}");
+    assert!(
+        e.contains("empty.asc") && e.contains("every one of its 3 x 3 cells is nodata"),
+        "{e}"
+    );
     let dem = Dem::read_path(&p).unwrap();
     let o = DrapeOptions::new().with_outside(Outside::Nearest);
     let line = geo::LineString::from(vec![(1.0, 1.0), (2.0, 2.0)]);
-    assert_eq!(drape_parts(&dem, &line, &o), Err(gis::DrapeError::NoValidCell));
+    assert_eq!(
+        drape_parts(&dem, &line, &o),
+        Err(gis::DrapeError::NoValidCell)
+    );
 }

@@ -76,9 +76,8 @@ fn oracle(lines: &[Vec<DVec3>], p: TiePoint, buffer: f64, max_angle: Option<f64>
         let (a, b) = (l[k], l[k + 1]);
         let foot = a.truncate() + (b.truncate() - a.truncate()) * t;
         if let (Some(m), Some(strike)) = (max_angle, p.strike_deg) {
-            let through_foot = (0..l.len() - 1).filter(|&j| {
-                nearest_on(l[j].truncate(), l[j + 1].truncate(), foot).0 < 1e-9
-            });
+            let through_foot = (0..l.len() - 1)
+                .filter(|&j| nearest_on(l[j].truncate(), l[j + 1].truncate(), foot).0 < 1e-9);
             let ok = through_foot
                 .map(|j| axial_angle(strike, l[j].truncate(), l[j + 1].truncate()))
                 .any(|ang| ang <= m);
@@ -102,7 +101,11 @@ fn oracle(lines: &[Vec<DVec3>], p: TiePoint, buffer: f64, max_angle: Option<f64>
             side,
         });
     }
-    out.sort_by(|x, y| x.distance.total_cmp(&y.distance).then(x.trace.cmp(&y.trace)));
+    out.sort_by(|x, y| {
+        x.distance
+            .total_cmp(&y.distance)
+            .then(x.trace.cmp(&y.trace))
+    });
     out
 }
 
@@ -190,8 +193,7 @@ fn tie_all_and_nearest_match_brute_force_with_and_without_max_angle() {
                             p.x, p.y, p.strike_deg
                         );
                         check(g, &want, &ctx);
-                        counts[usize::from(all) * 2 + usize::from(max_angle.is_some())] +=
-                            g.len();
+                        counts[usize::from(all) * 2 + usize::from(max_angle.is_some())] += g.len();
                     }
                 }
             }
@@ -229,11 +231,11 @@ fn tie_side_and_axial_angle_closed_form() {
     let lines = vec![line];
     let st = |x, y, strike: f64| TiePoint::new(x, y).with_strike(Some(strike));
     let pts = [
-        st(50.0, 5.0, 90.0),     // left of the east-going segment, strike along it
-        st(50.0, -5.0, 270.0),   // right; strike 270 is the same line as 90
-        st(50.0, -5.0, 120.0),   // 30 degrees off
-        st(105.0, -5.0, 0.0),    // beyond the corner: foot at the vertex, N-S strike
-        st(105.0, 50.0, 10.0),   // right of the north-going segment, 10 degrees off
+        st(50.0, 5.0, 90.0),   // left of the east-going segment, strike along it
+        st(50.0, -5.0, 270.0), // right; strike 270 is the same line as 90
+        st(50.0, -5.0, 120.0), // 30 degrees off
+        st(105.0, -5.0, 0.0),  // beyond the corner: foot at the vertex, N-S strike
+        st(105.0, 50.0, 10.0), // right of the north-going segment, 10 degrees off
     ];
     let opts = TieOptions::new(20.0).with_max_angle(Some(20.0));
     let t = ties_per_station(&lines, &pts, &opts);
@@ -245,8 +247,16 @@ fn tie_side_and_axial_angle_closed_form() {
     // At the corner the north-going segment counts: angle 0, s = 100, distance hypot(5, 5).
     let c = t[3].first().expect("corner station tied");
     assert_eq!(c.angle_deg, Some(0.0), "{c:?}");
-    assert!((c.s - 100.0).abs() < 1e-12 && (c.offset - 50f64.sqrt()).abs() < 1e-12, "{c:?}");
-    let n = t[4].first().expect("station beside the north-going segment");
+    assert!(
+        (c.s - 100.0).abs() < 1e-12 && (c.offset - 50f64.sqrt()).abs() < 1e-12,
+        "{c:?}"
+    );
+    let n = t[4]
+        .first()
+        .expect("station beside the north-going segment");
     assert_eq!(n.side, Side::Right);
-    assert!((n.angle_deg.unwrap() - 10.0).abs() < 1e-9 && (n.s - 150.0).abs() < 1e-12, "{n:?}");
+    assert!(
+        (n.angle_deg.unwrap() - 10.0).abs() < 1e-9 && (n.s - 150.0).abs() < 1e-12,
+        "{n:?}"
+    );
 }

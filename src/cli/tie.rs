@@ -112,7 +112,9 @@ fn lines_of(a: &TieArgs, traces: &[Trace]) -> Result<Vec<TieLine>> {
         }
     }
     if dropped > 0 {
-        eprintln!("warning: {dropped} trace piece(s) of fewer than 2 points on valid DEM cells dropped");
+        eprintln!(
+            "warning: {dropped} trace piece(s) of fewer than 2 points on valid DEM cells dropped"
+        );
     }
     Ok(out)
 }

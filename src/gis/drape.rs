@@ -214,7 +214,11 @@ pub fn drape_point_with(
     match opts.sample(dem, x, y) {
         Ok(z) => Ok(DVec3::new(x, y, z)),
         Err(e) if opts.outside == Outside::Nearest => match dem.nearest_valid_cell(x, y) {
-            Some((r, c)) => Ok(DVec3::new(x, y, dem.data[r * dem.ncols + c] + opts.z_offset)),
+            Some((r, c)) => Ok(DVec3::new(
+                x,
+                y,
+                dem.data[r * dem.ncols + c] + opts.z_offset,
+            )),
             None => Err(e),
         },
         Err(e) => Err(e),
@@ -478,7 +482,11 @@ mod tests {
         let ok = drape_parts(&d, &line, &DrapeOptions::new().with_outside(Outside::Split)).unwrap();
         assert_eq!((ok.parts.len(), ok.cuts, ok.dropped), (1, 1, 0), "{ok:?}");
         let last = ok.parts[0].last().unwrap();
-        assert_eq!((last.x, last.y), (100.0, 50.0), "the piece ends on the east edge: {ok:?}");
+        assert_eq!(
+            (last.x, last.y),
+            (100.0, 50.0),
+            "the piece ends on the east edge: {ok:?}"
+        );
     }
 
     #[test]

@@ -440,12 +440,7 @@ impl RecordCtx<'_> {
 
     /// An azimuth in [0, 360): values in [-360, 720) are wrapped into it (`wrapped` set),
     /// others refused.
-    fn azimuth(
-        &self,
-        field: &str,
-        value: &AttrValue,
-        wrapped: &mut bool,
-    ) -> Result<f64, GisError> {
+    fn azimuth(&self, field: &str, value: &AttrValue, wrapped: &mut bool) -> Result<f64, GisError> {
         let v = self.number(field, value)?;
         if !(-360.0..720.0).contains(&v) {
             return Err(self.invalid(

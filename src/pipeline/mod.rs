@@ -31,10 +31,9 @@ pub use output::{
     SkeletonObjects,
 };
 pub use stages::{
-    build, drape_traces, gocad_crs, read_dem, read_points, read_stations, DrapeReport,
-    DrapedTrace, Model, ModelRibbon,
-    ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS,
-    NO_VALUE_TEXTS,
+    build, drape_traces, gocad_crs, read_dem, read_points, read_stations, DrapeReport, DrapedTrace,
+    Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation,
+    NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.
