@@ -436,3 +436,73 @@ fn cli_tie_all_nodata_dem_is_named() {
         &["void.asc", "every one of its 20 x 20 cells is nodata"],
     );
 }
+
+#[test]
+fn cli_drape_outside_split_keeps_the_pieces_on_the_dem() {
+    let d = data(4);
+    // One trace crossing the DEM's east edge (x = X0 + 1200) and back.
+    let t = Trace {
+        id: "across".into(),
+        feature: 0,
+        part: 0,
+        attrs: vec![("name".into(), AttrValue::Text("across".into()))],
+        line: geo::LineString::from(vec![
+            (X0 + 1000.0, Y0 + 500.0),
+            (X0 + 1400.0, Y0 + 500.0),
+            (X0 + 1400.0, Y0 + 600.0),
+            (X0 + 1100.0, Y0 + 600.0),
+        ]),
+        z: None,
+    };
+    let tp = d.dir.join("across.shp");
+    gis::write_traces(&tp, &[t], None).unwrap();
+    let out = d.dir.join("across.pl");
+    let args = |outside: &'static str| {
+        vec![
+            "drape".to_string(),
+            "--traces".into(),
+            tp.display().to_string(),
+            "--dem".into(),
+            d.dem.display().to_string(),
+            "--outside".into(),
+            outside.into(),
+            "--z-offset".into(),
+            "-3".into(),
+            "-o".into(),
+            out.display().to_string(),
+        ]
+    };
+    let a = args("error");
+    let r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert_eq!(r.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("across") && stderr.contains("off the DEM"),
+        "{stderr}"
+    );
+    assert!(!out.exists());
+    let a = args("split");
+    let r = run(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    assert!(stderr.contains("1 trace(s) split"), "{stderr}");
+    let objs = georibbon::gocad::read_path(&out).unwrap();
+    let georibbon::gocad::Object::PLine(pl) = &objs[0] else {
+        panic!("not a PLine: {objs:?}")
+    };
+    assert_eq!(pl.parts.len(), 2, "two pieces on the DEM");
+    let xmax = X0 - 200.0 + 70.0 * 20.0;
+    for p in &pl.points {
+        assert!(p.x <= xmax, "{p:?} off the DEM");
+        // Bilinear on a plane, clamped to the last centre line in the outer half-cell.
+        let zp = plane(p.x.min(xmax - 10.0), p.y) - 3.0;
+        assert!((p.z - zp).abs() < 1e-6, "{p:?} vs {zp}");
+    }
+    assert!(
+        pl.points
+            .iter()
+            .filter(|p| (p.x - xmax).abs() < 1e-6)
+            .count()
+            == 2
+    );
+}

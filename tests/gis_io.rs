@@ -238,7 +238,11 @@ fn csv_bad_values_are_errors_with_context() {
         ("id,x,y,dip,azimuth\nS1,0,0,30,inf\n", "\"azimuth\"", "inf"),
         // Azimuths in [-360, 720) are wrapped (issue 10); 720 and beyond are refused.
         ("id,x,y,dip,azimuth\nS1,0,0,30,720\n", "\"azimuth\"", "720"),
-        ("id,x,y,dip,azimuth\nS1,0,0,30,-361\n", "\"azimuth\"", "-361"),
+        (
+            "id,x,y,dip,azimuth\nS1,0,0,30,-361\n",
+            "\"azimuth\"",
+            "-361",
+        ),
         ("id,x,y,dip,azimuth\nS1,0,0,-1,10\n", "\"dip\"", "-1"),
         (
             "id,x,y,dip,azimuth,ovt\nS1,0,0,30,10,maybe\n",

@@ -759,6 +759,39 @@ width = 300.0
     }
 
     #[test]
+    fn config_drape_and_station_options_are_read() {
+        let c = Config::from_toml(MINIMAL, Path::new("p.toml")).unwrap();
+        assert_eq!(c.drape_options(), DrapeOptions::new());
+        assert_eq!(c.station_options().invalid, InvalidStations::Error);
+        let text = MINIMAL.to_string()
+            + "[drape]\noutside = \"split\"\nsampling = \"bicubic\"\nz_offset = -2.5\n\
+               spacing = 5.0\n[stations]\ninvalid = \"skip\"\n";
+        let c = Config::from_toml(&text, Path::new("p.toml")).unwrap();
+        assert_eq!(
+            c.drape_options(),
+            DrapeOptions::new()
+                .with_outside(Outside::Split)
+                .with_sampling(Sampling::Bicubic)
+                .with_z_offset(-2.5)
+                .with_spacing(Spacing::Metres(5.0))
+        );
+        assert_eq!(c.station_options().invalid, InvalidStations::Skip);
+        for bad in [
+            "outside = \"skip\"",
+            "sampling = \"cubic\"",
+            "z_offset = nan",
+        ] {
+            let e = Config::from_toml(
+                &(MINIMAL.to_string() + "[drape]\n" + bad + "\n"),
+                Path::new("p.toml"),
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(e.contains("p.toml"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
     fn config_unknown_key_is_named() {
         let text = MINIMAL.replace("width = 300.0", "width = 300.0\nwidht = 3");
         let e = Config::from_toml(&text, Path::new("p.toml"))
