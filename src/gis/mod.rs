@@ -2,6 +2,12 @@
 //! ASCII grids and GeoTIFF, `.prj` CRS text, draping lines on a DEM and tying stations to
 //! draped traces.
 //!
+//! Draping ([`drape_parts`]) samples bilinearly or bicubically ([`Sampling`]) and says
+//! what happens where the DEM has no value ([`Outside`]: error, split, nearest); tying
+//! ([`ties_per_station`]) gives every trace within the buffer or the nearest, with an
+//! optional strike-angle test; station readers wrap azimuths in [-360, 720) and can skip
+//! unusable rows ([`read_stations`], [`StationReport`]).
+//!
 //! Conventions: coordinates are `f64`, x = east, y = north, z = up, in the units of the
 //! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
 //! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
