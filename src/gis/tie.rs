@@ -321,18 +321,16 @@ pub fn ties_per_station(
                 return Vec::new();
             }
             let p = DVec2::new(tp.x, tp.y);
-            let strike = tp.strike_deg.filter(|_| opts.max_angle.is_some());
+            // The angle is reported whenever the station has a strike, and tested
+            // with `max_angle`.
             let keep = |tie: &mut Tie| -> bool {
-                let Some(st) = strike else {
-                    if let Some(st) = tp.strike_deg {
-                        tie.angle_deg = foot_angle(&lines[tie.trace], tie.segment, p, st);
-                    }
+                let Some(st) = tp.strike_deg else {
                     return true;
                 };
                 tie.angle_deg = foot_angle(&lines[tie.trace], tie.segment, p, st);
-                match (tie.angle_deg, opts.max_angle) {
-                    (Some(a), Some(m)) => a <= m,
-                    _ => false,
+                match opts.max_angle {
+                    None => true,
+                    Some(m) => tie.angle_deg.is_some_and(|a| a <= m),
                 }
             };
             // Segments come nearest first; a trace's candidate is its first segment (the
