@@ -506,3 +506,61 @@ fn cli_drape_outside_split_keeps_the_pieces_on_the_dem() {
             == 2
     );
 }
+
+/// The demo with `[stations] invalid = "skip"`, one station with text in its dip, one
+/// stored as azimuth + 360, and `[drape] outside = "split"` with a trace running off the
+/// DEM's east edge: the run succeeds and says once what it skipped, wrapped and split.
+#[test]
+fn pipeline_run_skips_wraps_and_splits_with_one_warning_each() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path();
+    common::copy_demo(dir);
+    let p = dir.join("pipeline.toml");
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace(
+            "overturned_field = \"overturned\"",
+            "overturned_field = \"overturned\"\ninvalid = \"skip\"",
+        )
+        .replace("[drape]\n", "[drape]\noutside = \"split\"\n");
+    std::fs::write(&p, text).unwrap();
+    let s = dir.join("stations.csv");
+    let csv = std::fs::read_to_string(&s).unwrap();
+    let mut lines: Vec<String> = csv.lines().map(String::from).collect();
+    let set = |lines: &mut Vec<String>, line: usize, col: usize, v: &str| {
+        let mut c: Vec<String> = lines[line - 1].split(',').map(String::from).collect();
+        c[col] = v.into();
+        lines[line - 1] = c.join(",");
+    };
+    set(&mut lines, 2, 3, "steep");
+    let dd: f64 = lines[2].split(',').nth(4).unwrap().parse().unwrap();
+    set(&mut lines, 3, 4, &format!("{}", dd + 360.0));
+    std::fs::write(&s, lines.join("\n") + "\n").unwrap();
+    // Add a trace leaving the DEM (x 500000..508000) to the demo's traces.
+    let tp = dir.join("traces.shp");
+    let prj = std::fs::read_to_string(dir.join("traces.prj")).unwrap();
+    let mut traces = gis::read_traces(&tp, &TraceOptions::new()).unwrap();
+    let mut t = traces[0].clone();
+    t.line = geo::LineString::from(vec![(507_000.0, 4_102_000.0), (509_500.0, 4_102_100.0)]);
+    for (n, v) in t.attrs.iter_mut() {
+        if n == "name" {
+            *v = AttrValue::Text("runs_off".into());
+        }
+    }
+    traces.push(t);
+    gis::write_traces(&tp, &traces, Some(&prj)).unwrap();
+    let r = run(&["run", p.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{stderr}");
+    for needle in [
+        "1 azimuth(s) outside [0, 360) wrapped",
+        "1 station row(s) with unusable values skipped: S001 (line 2)",
+        "1 trace(s) split where the DEM has no value (runs_off)",
+    ] {
+        assert_eq!(
+            stderr.matches(needle).count(),
+            1,
+            "{needle:?} once in: {stderr}"
+        );
+    }
+}
