@@ -2,6 +2,12 @@
 //! ASCII grids and GeoTIFF, `.prj` CRS text, draping lines on a DEM and tying stations to
 //! draped traces.
 //!
+//! Draping ([`drape_parts`]) samples bilinearly or bicubically ([`Sampling`]) and says
+//! what happens where the DEM has no value ([`Outside`]: error, split, nearest); tying
+//! ([`ties_per_station`]) gives every trace within the buffer or the nearest, with an
+//! optional strike-angle test; station readers wrap azimuths in [-360, 720) and can skip
+//! unusable rows ([`read_stations`], [`StationReport`]).
+//!
 //! Conventions: coordinates are `f64`, x = east, y = north, z = up, in the units of the
 //! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
 //! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
@@ -24,12 +30,15 @@ pub use crs::Crs;
 pub use csv::{read_points_csv, read_stations_csv, write_stations_csv};
 pub use dem::{Dem, GeoTransform, SampleError};
 pub use drape::{
-    drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,
+    drape, drape_parts, drape_point, drape_point_with, DrapeError, DrapeOptions, DrapedLine,
+    LinePosition, Outside, Sampling, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
     FieldSummary, ShapefileSummary, Trace, TraceOptions,
 };
-pub use station::{Station, StationOptions};
-pub use tie::{tie, Tie, TieOptions};
+pub use station::{
+    read_stations, InvalidStations, SkippedStation, Station, StationOptions, StationReport,
+};
+pub use tie::{strike_angle_deg, tie, ties_per_station, Side, Tie, TieOptions, TiePoint};
