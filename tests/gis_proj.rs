@@ -14,7 +14,8 @@
 //! operation as well as the arithmetic.
 #![cfg(feature = "proj")]
 
-#[allow(dead_code, unreachable_pub)]
+// The crate-internal module itself (its items are pub(crate), out of reach of an
+// integration test otherwise); its unit tests run here too.
 #[path = "../src/gis/crs_proj.rs"]
 mod crs_proj;
 
