@@ -23,10 +23,15 @@ pub struct RunArgs {
 /// Arguments of `georibbon drape`.
 #[derive(Debug, clap::Args)]
 pub struct DrapeArgs {
-    /// Polyline Shapefile of map traces.
+    /// Polyline Shapefile of map traces (with the gdal feature, any OGR vector source:
+    /// .gpkg, .geojson, .gdb, ...).
     #[arg(long, value_name = "TRACES.shp")]
     pub traces: PathBuf,
-    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
+    /// The layer of a multi-layer --traces source (GeoPackage, File Geodatabase, ...).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
+    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif); with the gdal feature any raster
+    /// GDAL reads.
     #[arg(long, value_name = "DEM")]
     pub dem: PathBuf,
     /// Output GOCAD PLine (.pl).
@@ -43,14 +48,23 @@ pub struct DrapeArgs {
 /// Arguments of `georibbon ribbon`.
 #[derive(Debug, clap::Args)]
 pub struct RibbonArgs {
-    /// Polyline Shapefile of map traces.
+    /// Polyline Shapefile of map traces (with the gdal feature, any OGR vector source:
+    /// .gpkg, .geojson, .gdb, ...).
     #[arg(long, value_name = "TRACES.shp")]
     pub traces: PathBuf,
-    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv). Optional when the
-    /// orientations come from trace attributes or --from-geometry.
+    /// The layer of a multi-layer --traces source (GeoPackage, File Geodatabase, ...).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
+    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv), with the gdal feature
+    /// any OGR vector source. Optional when the orientations come from trace attributes
+    /// or --from-geometry.
     #[arg(long, value_name = "STATIONS", requires = "buffer")]
     pub stations: Option<PathBuf>,
-    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
+    /// The layer of a multi-layer --stations source.
+    #[arg(long, value_name = "NAME", requires = "stations")]
+    pub stations_layer: Option<String>,
+    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif); with the gdal feature any raster
+    /// GDAL reads.
     #[arg(long, value_name = "DEM")]
     pub dem: PathBuf,
     /// Buffer distance in metres: stations farther from every trace are not used.
@@ -283,6 +297,9 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     if let Some(f) = &a.id_field {
         opts = opts.with_id_field(f.clone());
     }
+    if let Some(l) = &a.layer {
+        opts = opts.with_layer(l.clone());
+    }
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
     let (dem, traces) = pipeline::drape_traces(&a.traces, &a.dem, &opts, a.spacing)?;
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
@@ -312,6 +329,8 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     if let (Some(st), Some(buffer)) = (&a.stations, a.buffer) {
         cfg = cfg.with_stations(st.clone(), buffer);
     }
+    cfg.inputs.traces_layer = a.layer.clone();
+    cfg.inputs.stations_layer = a.stations_layer.clone();
     cfg.ribbon.up_width = a.up_width;
     cfg.ribbon.row_spacing = a.row_spacing;
     cfg.ribbon.sweep = a.sweep;

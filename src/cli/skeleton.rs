@@ -14,13 +14,21 @@ use super::run::{print_report, Bars, StationFields};
 /// Arguments of `georibbon skeleton`.
 #[derive(Debug, clap::Args)]
 pub struct SkeletonArgs {
-    /// Polyline Shapefile of map traces.
+    /// Polyline Shapefile of map traces (with the gdal feature, any OGR vector source).
     #[arg(long, value_name = "TRACES.shp")]
     pub traces: PathBuf,
-    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv).
+    /// The layer of a multi-layer --traces source (GeoPackage, File Geodatabase, ...).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
+    /// Strike/dip stations: Point Shapefile (.shp) or CSV (.csv), with the gdal feature
+    /// any OGR vector source.
     #[arg(long, value_name = "STATIONS")]
     pub stations: PathBuf,
-    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
+    /// The layer of a multi-layer --stations source.
+    #[arg(long, value_name = "NAME")]
+    pub stations_layer: Option<String>,
+    /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif); with the gdal feature any raster
+    /// GDAL reads.
     #[arg(long, value_name = "DEM")]
     pub dem: PathBuf,
     /// Buffer distance in metres: stations farther from every trace are not used.
@@ -81,6 +89,8 @@ pub struct SkeletonArgs {
 pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width)
         .with_stations(a.stations.clone(), a.buffer);
+    cfg.inputs.traces_layer = a.layer.clone();
+    cfg.inputs.stations_layer = a.stations_layer.clone();
     a.fields.apply(&mut cfg);
     cfg.traces.horizon_field = a.horizon_field.clone();
     let mut sk = SkeletonConfig::default();

@@ -66,6 +66,19 @@ fn fmt_station(s: &Option<String>) -> String {
     }
 }
 
+fn fmt_layer(layer: &Option<String>, available: &[String]) -> String {
+    if available.is_empty() {
+        return "holds no vector layer".into();
+    }
+    let what = match layer {
+        Some(l) => format!("no layer \"{l}\""),
+        None => "several layers and none chosen (choose one with --layer or --stations-layer \
+                 NAME, or traces_layer or stations_layer in [inputs])"
+            .into(),
+    };
+    format!("{what}; the layers are: {}", available.join(", "))
+}
+
 fn fmt_path(p: &Path) -> String {
     if p.as_os_str().is_empty() {
         "(file unknown)".to_string()
@@ -222,6 +235,31 @@ pub enum GisError {
         /// What is not supported.
         message: String,
     },
+    /// GDAL/OGR could not open or read a source (its own message).
+    #[error("{}: GDAL: {message}", fmt_path(.path))]
+    Gdal {
+        /// The file or directory (for a layer, `file|layername=NAME`).
+        path: PathBuf,
+        /// GDAL's message.
+        message: String,
+    },
+    /// The layer asked for is not in a multi-layer source, or none was asked for and the
+    /// source has several.
+    #[error("{}: {}", fmt_path(.path), fmt_layer(.layer, .available))]
+    Layer {
+        /// The file or directory.
+        path: PathBuf,
+        /// The layer asked for (`None`: none was given).
+        layer: Option<String>,
+        /// The layers the source has.
+        available: Vec<String>,
+    },
+    /// A vector layer holds no features.
+    #[error("{}: the layer has no features", fmt_path(.path))]
+    NoFeatures {
+        /// The file (for a layer, `file|layername=NAME`).
+        path: PathBuf,
+    },
     /// Draping a trace failed (off the DEM or on nodata).
     #[error("trace \"{trace}\": {source}")]
     Drape {
@@ -240,6 +278,14 @@ pub enum GisError {
         path: PathBuf,
         /// The extensions that are understood.
         expected: &'static str,
+    },
+    /// The file needs GDAL/OGR but this build has no `gdal` feature.
+    #[error("{}: reading {what} needs GDAL, but georibbon was built without the gdal feature (cargo build --features gdal)", fmt_path(.path))]
+    NeedsGdal {
+        /// The file.
+        path: PathBuf,
+        /// What it is ("a .gpkg vector source", "a .vrt raster").
+        what: String,
     },
     /// In-memory data given to a writer or constructor is invalid.
     #[error("invalid {what}: {message}")]

@@ -6,8 +6,13 @@
 //! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
 //! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
 //!
-//! The file formats and field-name conventions are specified in `formats/stations.md`
-//! and `formats/dem.md`.
+//! With the `gdal` cargo feature, any raster GDAL reads is a DEM ([`Dem::read_path`],
+//! [`Dem::read_gdal`]) and any vector source OGR reads (GeoPackage, GeoJSON, File
+//! Geodatabase, ...) gives traces or stations ([`read_traces_from`],
+//! [`read_stations_from`]).
+//!
+//! The file formats and field-name conventions are specified in `formats/stations.md`,
+//! `formats/dem.md` and `formats/gdal.md`.
 
 mod attr;
 mod crs;
@@ -15,9 +20,12 @@ mod csv;
 pub mod dem;
 mod drape;
 mod error;
+#[cfg(feature = "gdal")]
+mod ogr;
 mod shp;
 mod station;
 mod tie;
+mod vector;
 
 pub use attr::AttrValue;
 pub use crs::Crs;
@@ -27,9 +35,12 @@ pub use drape::{
     drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
+#[cfg(feature = "gdal")]
+pub use ogr::{layer_names, read_stations_ogr, read_traces_ogr};
 pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
     FieldSummary, ShapefileSummary, Trace, TraceOptions,
 };
 pub use station::{Station, StationOptions};
 pub use tie::{tie, Tie, TieOptions};
+pub use vector::{is_ogr_source, read_stations_from, read_traces_from, vector_crs, OGR_EXTENSIONS};

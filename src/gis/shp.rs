@@ -41,6 +41,10 @@ pub struct TraceOptions {
     pub id_field: Option<String>,
     /// Accept Polygon shapefiles, each ring becoming a closed trace (default true).
     pub polygon_rings: bool,
+    /// The layer of a multi-layer source (GeoPackage, File Geodatabase, ...) read by
+    /// [`super::read_traces_from`]; `None`: the only layer. A Shapefile's one layer is
+    /// its file stem.
+    pub layer: Option<String>,
 }
 
 impl Default for TraceOptions {
@@ -48,6 +52,7 @@ impl Default for TraceOptions {
         TraceOptions {
             id_field: None,
             polygon_rings: true,
+            layer: None,
         }
     }
 }
@@ -63,6 +68,11 @@ impl TraceOptions {
     /// Read the id from this field (an error if the file lacks it).
     pub fn with_id_field(mut self, name: impl Into<String>) -> Self {
         self.id_field = Some(name.into());
+        self
+    }
+    /// Read this layer of a multi-layer source (see [`TraceOptions::layer`]).
+    pub fn with_layer(mut self, name: impl Into<String>) -> Self {
+        self.layer = Some(name.into());
         self
     }
     /// Accept (true) or reject (false) Polygon shapefiles.
@@ -248,7 +258,8 @@ fn clean_part(
     Ok((xy, zs))
 }
 
-type PartPoints = Vec<(f64, f64, Option<f64>)>;
+/// One part's vertices `(x, y, z)` as read.
+pub(crate) type PartPoints = Vec<(f64, f64, Option<f64>)>;
 
 fn shape_parts(
     path: &Path,
@@ -327,9 +338,33 @@ fn shape_parts(
 /// [`GisError::UnsupportedShape`].
 pub fn read_traces(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, GisError> {
     let mut f = open_shapefile(path)?;
-    let id_col = match &opts.id_field {
+    let id_col = trace_id_column(path, &f.fields, opts)?;
+    let mut out = Vec::new();
+    for (feature, (shape, attrs)) in read_all(path, &mut f)?.into_iter().enumerate() {
+        let (parts, has_z) = shape_parts(path, feature, &shape, opts)?;
+        push_feature_traces(
+            path,
+            feature,
+            parts,
+            has_z,
+            attrs,
+            id_col.as_deref(),
+            &mut out,
+        )?;
+    }
+    Ok(out)
+}
+
+/// The field holding the trace id: the configured one (an error if absent) or the first
+/// of [`TraceOptions::ID_NAMES`] found. Shared by the Shapefile and OGR readers.
+pub(crate) fn trace_id_column(
+    path: &Path,
+    fields: &[String],
+    opts: &TraceOptions,
+) -> Result<Option<String>, GisError> {
+    Ok(match &opts.id_field {
         Some(name) => Some(
-            f.fields
+            fields
                 .iter()
                 .find(|n| n.eq_ignore_ascii_case(name))
                 .cloned()
@@ -337,46 +372,55 @@ pub fn read_traces(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, GisEr
                     path: path.to_path_buf(),
                     field: name.clone(),
                     role: "trace id",
-                    available: f.fields.clone(),
+                    available: fields.to_vec(),
                 })?,
         ),
         None => TraceOptions::ID_NAMES
             .iter()
-            .find_map(|t| f.fields.iter().find(|n| n.eq_ignore_ascii_case(t)).cloned()),
-    };
-    let mut out = Vec::new();
-    for (feature, (shape, attrs)) in read_all(path, &mut f)?.into_iter().enumerate() {
-        let (parts, has_z) = shape_parts(path, feature, &shape, opts)?;
-        if parts.is_empty() {
-            return Err(GisError::BadGeometry {
-                path: path.to_path_buf(),
-                feature,
-                part: None,
-                reason: "has no parts".into(),
-            });
-        }
-        let base = match id_col.as_deref().and_then(|c| find_attr(&attrs, c)) {
-            Some(v) if !v.is_empty() => v.to_string().trim().to_string(),
-            _ => format!("feature{feature}"),
-        };
-        let multi = parts.len() > 1;
-        for (part, pts) in parts.into_iter().enumerate() {
-            let (xy, zs) = clean_part(path, feature, part, pts.into_iter())?;
-            out.push(Trace {
-                id: if multi {
-                    format!("{base}.{part}")
-                } else {
-                    base.clone()
-                },
-                feature,
-                part,
-                attrs: attrs.clone(),
-                line: geo::LineString::new(xy),
-                z: has_z.then_some(zs),
-            });
-        }
+            .find_map(|t| fields.iter().find(|n| n.eq_ignore_ascii_case(t)).cloned()),
+    })
+}
+
+/// One feature's parts as traces (validated, ids as documented on [`Trace::id`]),
+/// appended to `out`. Shared by the Shapefile and OGR readers.
+pub(crate) fn push_feature_traces(
+    path: &Path,
+    feature: usize,
+    parts: Vec<PartPoints>,
+    has_z: bool,
+    attrs: Record,
+    id_col: Option<&str>,
+    out: &mut Vec<Trace>,
+) -> Result<(), GisError> {
+    if parts.is_empty() {
+        return Err(GisError::BadGeometry {
+            path: path.to_path_buf(),
+            feature,
+            part: None,
+            reason: "has no parts".into(),
+        });
     }
-    Ok(out)
+    let base = match id_col.and_then(|c| find_attr(&attrs, c)) {
+        Some(v) if !v.is_empty() => v.to_string().trim().to_string(),
+        _ => format!("feature{feature}"),
+    };
+    let multi = parts.len() > 1;
+    for (part, pts) in parts.into_iter().enumerate() {
+        let (xy, zs) = clean_part(path, feature, part, pts.into_iter())?;
+        out.push(Trace {
+            id: if multi {
+                format!("{base}.{part}")
+            } else {
+                base.clone()
+            },
+            feature,
+            part,
+            attrs: attrs.clone(),
+            line: geo::LineString::new(xy),
+            z: has_z.then_some(zs),
+        });
+    }
+    Ok(())
 }
 
 /// Read strike/dip stations from a Point / PointZ / PointM Shapefile; orientation, id and

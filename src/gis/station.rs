@@ -58,6 +58,9 @@ pub struct StationOptions {
     pub orientation_field: Option<String>,
     /// The notation of `orientation_field` (default dip-direction/dip).
     pub notation: Notation,
+    /// The layer of a multi-layer source (GeoPackage, File Geodatabase, ...) read by
+    /// [`super::read_stations_from`]; `None`: the only layer.
+    pub layer: Option<String>,
 }
 
 macro_rules! with_field {
@@ -120,6 +123,7 @@ impl StationOptions {
         with_x_field => x_field,
         with_y_field => y_field,
         with_z_field => z_field,
+        with_layer => layer,
     );
 }
 

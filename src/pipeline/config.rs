@@ -62,13 +62,23 @@ fn default_name() -> String {
 #[serde(deny_unknown_fields)]
 #[non_exhaustive]
 pub struct Inputs {
-    /// Polyline Shapefile of map traces.
+    /// Polyline Shapefile of map traces (with the `gdal` feature, any OGR vector source:
+    /// `.gpkg`, `.geojson`, `.gdb`, ...).
     pub traces: PathBuf,
-    /// Stations: a Point Shapefile (`.shp`) or a CSV file (`.csv`). Optional when the
-    /// orientations come from trace attributes or the traces' geometry.
+    /// The layer of a multi-layer traces source (GeoPackage, File Geodatabase, ...);
+    /// absent: the only layer.
+    #[serde(default)]
+    pub traces_layer: Option<String>,
+    /// Stations: a Point Shapefile (`.shp`) or a CSV file (`.csv`), with the `gdal`
+    /// feature any OGR vector source. Optional when the orientations come from trace
+    /// attributes or the traces' geometry.
     #[serde(default)]
     pub stations: Option<PathBuf>,
-    /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`).
+    /// The layer of a multi-layer stations source; absent: the only layer.
+    #[serde(default)]
+    pub stations_layer: Option<String>,
+    /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`); with the `gdal` feature any
+    /// raster GDAL reads.
     pub dem: PathBuf,
     /// Check that the traces' and stations' `.prj` name the DEM's CRS (default true).
     /// georibbon does not reproject yet: data in different CRSs would be combined as if
@@ -417,7 +427,9 @@ impl Config {
             name: default_name(),
             inputs: Inputs {
                 traces,
+                traces_layer: None,
                 stations: None,
+                stations_layer: None,
                 dem,
                 crs_check: true,
             },
@@ -701,6 +713,7 @@ impl Config {
         if let Some(f) = &s.orientation_field {
             o = o.with_orientation_field(f.clone(), s.notation);
         }
+        o = set(o, &self.inputs.stations_layer, |o, v| o.with_layer(v));
         o
     }
 }

@@ -169,7 +169,8 @@ pub struct ModelSkeleton {
     pub dsi: Option<DsiReport>,
 }
 
-/// Read the DEM and the traces and drape every trace.
+/// Read the DEM and the traces (any source [`gis::read_traces_from`] reads, the layer
+/// in [`TraceOptions::layer`]) and drape every trace.
 pub fn drape_traces(
     traces_path: &Path,
     dem_path: &Path,
@@ -177,7 +178,7 @@ pub fn drape_traces(
     spacing: Option<f64>,
 ) -> Result<(Dem, Vec<DrapedTrace>), PipelineError> {
     let dem = Dem::read_path(dem_path)?;
-    let traces = gis::read_traces(traces_path, trace_opts)?;
+    let traces = gis::read_traces_from(traces_path, trace_opts)?;
     let mut opts = DrapeOptions::default();
     if let Some(s) = spacing {
         opts = opts.with_spacing(gis::Spacing::Metres(s));
@@ -207,6 +208,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     let mut trace_opts = TraceOptions::new();
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
+    }
+    if let Some(l) = &cfg.inputs.traces_layer {
+        trace_opts = trace_opts.with_layer(l.clone());
     }
     let (dem, traces) = drape_traces(
         &cfg.inputs.traces,
@@ -1112,18 +1116,10 @@ fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), Pipe
     Ok(())
 }
 
-/// Read stations from a `.shp` (Point) or `.csv` file, by extension.
+/// Read stations from a `.shp` (Point) or `.csv` file, or with the `gdal` feature any
+/// OGR vector source, by extension ([`gis::read_stations_from`]).
 pub fn read_stations(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, PipelineError> {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .unwrap_or_default();
-    Ok(if ext == "shp" {
-        gis::read_stations_shp(path, opts)?
-    } else {
-        gis::read_stations_csv(path, opts)?
-    })
+    Ok(gis::read_stations_from(path, opts)?)
 }
 
 fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> {

@@ -19,6 +19,8 @@
 //! nodata (so sampling exactly at a valid cell's centre next to a nodata cell works).
 
 mod ascii;
+#[cfg(feature = "gdal")]
+mod gdal_raster;
 mod geotiff;
 
 use std::path::Path;
@@ -183,29 +185,47 @@ impl Dem {
     }
 
     /// Read a DEM, choosing the reader by extension: `.asc` (ESRI ASCII grid) or
-    /// `.tif`/`.tiff` (GeoTIFF). A `.prj` beside the file supplies [`Dem::crs_wkt`].
+    /// `.tif`/`.tiff` (GeoTIFF) natively; with the `gdal` feature, any other raster GDAL
+    /// reads (`.vrt`, `.img`, `.nc`, `.dem`, `.hgt`, `.bil`, `.jp2`, ...) through GDAL
+    /// (see [`Dem::read_gdal`]), without it an error saying so. A `.prj` beside the file
+    /// supplies [`Dem::crs_wkt`].
     pub fn read_path(path: &Path) -> Result<Dem, GisError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
-        let mut dem = match ext.as_str() {
+        let dem = match ext.as_str() {
             "asc" => ascii::read(path)?,
             "tif" | "tiff" => geotiff::read(path)?,
-            _ => {
-                return Err(GisError::UnknownFormat {
-                    path: path.to_path_buf(),
-                    expected: ".asc (ESRI ASCII grid), .tif or .tiff (GeoTIFF)",
-                })
-            }
+            _ => return Self::read_gdal(path),
         };
+        dem.with_prj_beside(path)
+    }
+
+    /// Read band 1 of any raster GDAL reads (including GeoTIFF and ASCII grids, for
+    /// formats or variants the native readers do not take): geotransform (a rotated or
+    /// sheared one is refused, a south-up one flipped), nodata, scale/offset and GDAL's
+    /// CRS as WKT and EPSG code; a `.prj` beside the file overrides the WKT as in
+    /// [`Dem::read_path`]. Without the `gdal` feature, [`GisError::NeedsGdal`].
+    pub fn read_gdal(path: &Path) -> Result<Dem, GisError> {
+        #[cfg(feature = "gdal")]
+        return gdal_raster::read(path)?.with_prj_beside(path);
+        #[cfg(not(feature = "gdal"))]
+        return Err(GisError::NeedsGdal {
+            path: path.to_path_buf(),
+            what: "this raster (the native readers take .asc, .tif and .tiff)".into(),
+        });
+    }
+
+    /// Take the CRS from a `.prj` beside `path`, if there is one.
+    fn with_prj_beside(mut self, path: &Path) -> Result<Dem, GisError> {
         if let Some(prj) = super::shp::sidecar(path, "prj") {
             let crs = super::crs::Crs::read_prj(&prj)?;
-            dem.epsg = dem.epsg.or(crs.epsg);
-            dem.crs_wkt = Some(crs.wkt);
+            self.epsg = self.epsg.or(crs.epsg);
+            self.crs_wkt = Some(crs.wkt);
         }
-        Ok(dem)
+        Ok(self)
     }
 
     /// Write an ESRI ASCII grid (`xllcorner`/`yllcorner`, `cellsize` when square cells
