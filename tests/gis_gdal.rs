@@ -6,6 +6,8 @@
 
 #![cfg(feature = "gdal")]
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use gdal::raster::RasterCreationOptions;
@@ -569,7 +571,8 @@ fn geojson_3d_multilinestrings_give_one_trace_per_part_with_z() {
     )
     .expect("write geojson");
     let ts = gis::read_traces_from(&p, &TraceOptions::new()).expect("geojson");
-    let got: Vec<(&str, usize, usize, Vec<(f64, f64)>, Option<&Vec<f64>>)> = ts
+    type Row<'a> = (&'a str, usize, usize, Vec<(f64, f64)>, Option<&'a Vec<f64>>);
+    let got: Vec<Row> = ts
         .iter()
         .map(|t| {
             (
@@ -762,4 +765,62 @@ fn ogr_errors_name_file_layer_feature_and_field() {
             .to_string(),
         &["nope.vrt"],
     );
+}
+
+#[test]
+fn cli_ribbon_with_layers_writes_what_the_shapefile_run_writes() {
+    let d = Data::new();
+    let s = |p: PathBuf| p.to_string_lossy().into_owned();
+    let run = |traces: &str, stations: &str, dem: &str, layers: &[&str], out: &str| {
+        let mut args = vec![
+            "ribbon",
+            "--traces",
+            traces,
+            "--stations",
+            stations,
+            "--buffer",
+            "60",
+            "--dem",
+            dem,
+            "--width",
+            "250",
+            "--trace-dip-field",
+            "dip",
+            "--trace-dip-direction-field",
+            "dip_dir",
+            "--horizon-field",
+            "horizon",
+            "-q",
+            "-o",
+            out,
+        ];
+        args.extend_from_slice(layers);
+        common::georibbon(&args)
+    };
+    let (gpkg, a, b) = (s(d.p("map.gpkg")), s(d.p("a.ts")), s(d.p("b.ts")));
+    let o = run(
+        &s(d.p("traces.shp")),
+        &s(d.p("stations.shp")),
+        &s(d.p("dem.tif")),
+        &[],
+        &a,
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let layers = ["--layer", "faults", "--stations-layer", "stations"];
+    let o = run(&gpkg, &gpkg, &s(d.p("dem.vrt")), &layers, &b);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ra, rb) = (std::fs::read(&a).expect("a"), std::fs::read(&b).expect("b"));
+    assert!(
+        ra.len() > 1000 && ra == rb,
+        "the two runs wrote different ribbons"
+    );
+    // Without --layer: exit 2, the layers listed, nothing written.
+    let c = s(d.p("c.ts"));
+    let o = run(&gpkg, &gpkg, &s(d.p("dem.vrt")), &[], &c);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    for want in ["map.gpkg", "several layers", "faults", "stations"] {
+        assert!(err.contains(want), "missing {want:?} in: {err}");
+    }
+    assert!(!d.p("c.ts").exists());
 }
