@@ -21,7 +21,8 @@ pub struct Trace {
     /// The id: the id field's value if configured or present, else `feature{N}`; a
     /// multipart feature's parts get `.{part}` appended (`feature3.0`, `feature3.1`).
     pub id: String,
-    /// The feature index (0-based) in the file.
+    /// The feature number in the file: the 0-based record index of a Shapefile, the
+    /// FID of an OGR source (GeoPackage FIDs usually start at 1).
     pub feature: usize,
     /// The part index (0-based) within the feature (ring index for polygons).
     pub part: usize,
