@@ -144,7 +144,11 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("built without the gdal feature"), "{e}");
-        for dem in ["/nowhere/dem.vrt", "/nowhere/DEM.IMG", "/nowhere/n45e006.hgt"] {
+        for dem in [
+            "/nowhere/dem.vrt",
+            "/nowhere/DEM.IMG",
+            "/nowhere/n45e006.hgt",
+        ] {
             let e = crate::gis::Dem::read_path(Path::new(dem))
                 .unwrap_err()
                 .to_string();
