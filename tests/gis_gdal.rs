@@ -824,3 +824,21 @@ fn cli_ribbon_with_layers_writes_what_the_shapefile_run_writes() {
     }
     assert!(!d.p("c.ts").exists());
 }
+
+#[test]
+fn cli_info_lists_the_layers_of_a_geopackage() {
+    let d = Data::new();
+    let o = common::georibbon(&["info", &d.p("map.gpkg").to_string_lossy()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for want in [
+        "vector source (GPKG), 4 layer(s)",
+        "layer faults: Line String, 3 features",
+        "layer stations: Point, 4 features",
+        "layer empty: Line String, 0 features",
+        "EPSG:28350",
+        "fields: id (String), horizon (String), dip (Real), dip_dir (Real)",
+    ] {
+        assert!(out.contains(want), "missing {want:?} in:\n{out}");
+    }
+}

@@ -4,12 +4,13 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Result};
 
-use super::{gis_info, gocad_info};
+use super::{gis_info, gocad_info, ogr_info};
 
 /// Arguments of `georibbon info`.
 #[derive(Debug, clap::Args)]
 pub struct InfoArgs {
-    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp) or a DEM (.asc .tif).
+    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp), a DEM (.asc .tif), or
+    /// with the gdal feature an OGR vector source (.gpkg .geojson .gdb ...: its layers).
     pub file: PathBuf,
 }
 
@@ -24,6 +25,7 @@ pub fn run(a: &InfoArgs) -> Result<()> {
     let text = match ext.as_str() {
         "ts" | "pl" | "vs" | "gp" | "so" | "wl" | "gocad" => gocad_info::describe(&a.file)?,
         "shp" | "asc" | "tif" | "tiff" => gis_info::describe(&a.file)?,
+        _ if georibbon::gis::is_ogr_source(&a.file) => ogr_info::describe(&a.file)?,
         _ => bail!(
             "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, or a DEM .asc/.tif)",
             a.file.display()

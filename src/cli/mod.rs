@@ -11,6 +11,7 @@ mod dsi;
 mod gis_info;
 mod gocad_info;
 mod info;
+mod ogr_info;
 mod run;
 mod skeleton;
 

@@ -36,7 +36,7 @@ pub use drape::{
 };
 pub use error::{GisError, Location, SourceRef};
 #[cfg(feature = "gdal")]
-pub use ogr::{layer_names, read_stations_ogr, read_traces_ogr};
+pub use ogr::{layer_names, read_stations_ogr, read_traces_ogr, vector_summary, LayerSummary};
 pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
     FieldSummary, ShapefileSummary, Trace, TraceOptions,

@@ -53,6 +53,54 @@ fn open_dataset(path: &Path) -> Result<Dataset, GisError> {
     .map_err(gdal_err(path))
 }
 
+/// What one layer of an OGR source holds, for `georibbon info`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayerSummary {
+    /// The layer name.
+    pub name: String,
+    /// The declared geometry type (`Line String`, `3D Point`, `Unknown (any)`, ...), as
+    /// GDAL names it.
+    pub geometry: String,
+    /// The number of features.
+    pub features: u64,
+    /// The fields in order, with their OGR types (`String`, `Real`, `Integer`, ...).
+    pub fields: Vec<(String, String)>,
+    /// The layer's CRS, if it has one.
+    pub crs: Option<Crs>,
+}
+
+/// The driver (`GPKG`, `GeoJSON`, `OpenFileGDB`, ...) and every layer of an OGR source.
+pub fn vector_summary(path: &Path) -> Result<(String, Vec<LayerSummary>), GisError> {
+    use gdal::vector::{field_type_to_name, geometry_type_to_name};
+    let ds = open_dataset(path)?;
+    let mut out = Vec::new();
+    for l in ds.layers() {
+        let geometry = l
+            .defn()
+            .geom_fields()
+            .next()
+            .map(|g| geometry_type_to_name(g.field_type()))
+            .unwrap_or_else(|| "none".into());
+        let fields = l
+            .defn()
+            .fields()
+            .map(|f| (f.name(), field_type_to_name(f.field_type())))
+            .collect();
+        let crs = match l.spatial_ref() {
+            Some(srs) => Some(Crs::from_wkt(&srs.to_wkt().map_err(gdal_err(path))?)),
+            None => None,
+        };
+        out.push(LayerSummary {
+            name: l.name(),
+            geometry,
+            features: l.feature_count(),
+            fields,
+            crs,
+        });
+    }
+    Ok((ds.driver().short_name(), out))
+}
+
 /// The names of the vector layers of `path`, in the source's order.
 pub fn layer_names(path: &Path) -> Result<Vec<String>, GisError> {
     let ds = open_dataset(path)?;
