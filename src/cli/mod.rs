@@ -13,6 +13,7 @@ mod gis_info;
 mod gocad_info;
 mod info;
 mod numfmt;
+mod ogr_info;
 mod render;
 mod run;
 mod skeleton;

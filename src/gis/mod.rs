@@ -12,8 +12,13 @@
 //! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
 //! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
 //!
-//! The file formats and field-name conventions are specified in `formats/stations.md`
-//! and `formats/dem.md`.
+//! With the `gdal` cargo feature, any raster GDAL reads is a DEM ([`Dem::read_path`],
+//! [`Dem::read_gdal`]) and any vector source OGR reads (GeoPackage, GeoJSON, File
+//! Geodatabase, ...) gives traces or stations ([`read_traces_from`],
+//! [`read_stations_from`]).
+//!
+//! The file formats and field-name conventions are specified in `formats/stations.md`,
+//! `formats/dem.md` and `formats/gdal.md`.
 
 mod attr;
 mod crs;
@@ -28,9 +33,12 @@ mod csv;
 pub mod dem;
 mod drape;
 mod error;
+#[cfg(feature = "gdal")]
+mod ogr;
 mod shp;
 mod station;
 mod tie;
+mod vector;
 
 pub use attr::AttrValue;
 pub use crs::Crs;
@@ -41,6 +49,8 @@ pub use drape::{
     LinePosition, Outside, Sampling, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
+#[cfg(feature = "gdal")]
+pub use ogr::{layer_names, read_stations_ogr, read_traces_ogr, vector_summary, LayerSummary};
 pub use shp::{
     read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
     FieldSummary, ShapefileSummary, Trace, TraceOptions,
@@ -49,3 +59,4 @@ pub use station::{
     read_stations, InvalidStations, SkippedStation, Station, StationOptions, StationReport,
 };
 pub use tie::{strike_angle_deg, tie, ties_per_station, Side, Tie, TieOptions, TiePoint};
+pub use vector::{is_ogr_source, read_stations_from, read_traces_from, vector_crs, OGR_EXTENSIONS};

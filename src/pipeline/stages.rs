@@ -237,7 +237,8 @@ pub struct ModelSkeleton {
     pub dsi: Option<DsiReport>,
 }
 
-/// Read the DEM and the traces and drape every trace with `opts` (under
+/// Read the DEM and the traces (any source [`gis::read_traces_from`] reads, the layer
+/// in [`TraceOptions::layer`]) and drape every trace with `opts` (under
 /// [`gis::Outside::Split`] a trace may give several pieces, or none).
 pub fn drape_traces(
     traces_path: &Path,
@@ -246,7 +247,7 @@ pub fn drape_traces(
     opts: &DrapeOptions,
 ) -> Result<(Dem, Vec<DrapedTrace>, DrapeReport), PipelineError> {
     let dem = read_dem(dem_path)?;
-    let traces = gis::read_traces(traces_path, trace_opts)?;
+    let traces = gis::read_traces_from(traces_path, trace_opts)?;
     let mut out = Vec::with_capacity(traces.len());
     let mut report = DrapeReport::default();
     for t in traces {
@@ -301,6 +302,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     let mut trace_opts = TraceOptions::new();
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
+    }
+    if let Some(l) = &cfg.inputs.traces_layer {
+        trace_opts = trace_opts.with_layer(l.clone());
     }
     let (dem, traces, drape_report) = drape_traces(
         &cfg.inputs.traces,
@@ -1210,13 +1214,14 @@ fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), Pipe
     Ok(())
 }
 
-/// Read stations from a `.shp` (Point) or `.csv` file, by extension, with the report of
-/// the azimuths wrapped and the rows skipped ([`gis::read_stations`]).
+/// Read stations from a `.shp` (Point) or `.csv` file, or with the `gdal` feature any
+/// OGR vector source, by extension, with the report of
+/// the azimuths wrapped and the rows skipped ([`gis::read_stations_from`]).
 pub fn read_stations(
     path: &Path,
     opts: &StationOptions,
 ) -> Result<(Vec<Station>, gis::StationReport), PipelineError> {
-    Ok(gis::read_stations(path, opts)?)
+    Ok(gis::read_stations_from(path, opts)?)
 }
 
 fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> {
