@@ -29,8 +29,9 @@ pub struct DrapeArgs {
     /// DEM: ESRI ASCII grid (.asc) or GeoTIFF (.tif).
     #[arg(long, value_name = "DEM")]
     pub dem: PathBuf,
-    /// Output GOCAD PLine (.pl).
-    #[arg(short, long, value_name = "OUT.pl")]
+    /// Output: a GOCAD PLine (.pl), or with `.shp` a PolylineZ Shapefile (the draped
+    /// vertices, the traces' attributes, `trace_idx`, and the DEM's CRS as `.prj`).
+    #[arg(short, long, value_name = "OUT.pl|OUT.shp")]
     pub output: PathBuf,
     /// Densify to this spacing in metres (default: the DEM cell size).
     #[arg(long, value_name = "METRES")]
@@ -286,15 +287,30 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
     let (dem, traces) = pipeline::drape_traces(&a.traces, &a.dem, &opts, a.spacing)?;
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
-    let name = a
-        .traces
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "traces".into());
-    let mut pl = PLine::from_polylines(&name, &lines);
-    pl.crs = pipeline::gocad_crs(&dem);
-    gocad::write_path(&a.output, &[Object::PLine(pl)])
-        .with_context(|| format!("writing {}", a.output.display()))?;
+    let is_shp = a
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("shp"));
+    if is_shp {
+        // A PolylineZ Shapefile with the traces' attributes and the DEM's CRS as `.prj`.
+        let inputs = [&a.traces, &a.dem];
+        for ext in ["shx", "dbf", "prj", "cpg"] {
+            pipeline::check_not_input(&a.output.with_extension(ext), &inputs)?;
+        }
+        let records = pipeline::draped_traces_for_shapefile(&traces);
+        georibbon::gis::write_traces(&a.output, &records, dem.crs_wkt.as_deref())
+            .with_context(|| format!("writing {}", a.output.display()))?;
+    } else {
+        let name = a
+            .traces
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "traces".into());
+        let mut pl = PLine::from_polylines(&name, &lines);
+        pl.crs = pipeline::gocad_crs(&dem);
+        gocad::write_path(&a.output, &[Object::PLine(pl)])
+            .with_context(|| format!("writing {}", a.output.display()))?;
+    }
     if !quiet {
         let n: usize = lines.iter().map(Vec::len).sum();
         println!(

@@ -435,6 +435,7 @@ enum ColKind {
     Text { width: u8 },
     Number { decimals: u8 },
     Bool,
+    Date,
 }
 
 /// DBF numeric width used for numbers (GDAL's default for reals).
@@ -454,10 +455,10 @@ fn invalid(what: &str, message: String) -> GisError {
 
 /// Choose a column type for the values of one field.
 fn column_for(name: &str, values: &[&AttrValue]) -> Result<Column, GisError> {
-    if name.len() > 11 || name.is_empty() {
+    if name.is_empty() {
         return Err(invalid(
             "DBF field name",
-            format!("\"{name}\" must have 1 to 11 bytes (a dBase limit)"),
+            "an attribute has an empty name; DBF fields need one".into(),
         ));
     }
     let non_null: Vec<&AttrValue> = values
@@ -496,6 +497,8 @@ fn column_for(name: &str, values: &[&AttrValue]) -> Result<Column, GisError> {
         }
     } else if all(|v| matches!(v, AttrValue::Bool(_))) {
         ColKind::Bool
+    } else if all(|v| matches!(v, AttrValue::Date(d) if dbf_date(d).is_some())) {
+        ColKind::Date
     } else {
         let w = values
             .iter()
@@ -527,7 +530,62 @@ fn cell(kind: ColKind, v: &AttrValue) -> FieldValue {
             AttrValue::Bool(b) => Some(*b),
             _ => None,
         }),
+        ColKind::Date => FieldValue::Date(match v {
+            AttrValue::Date(d) => dbf_date(d),
+            _ => None,
+        }),
     }
+}
+
+/// A `YYYY-MM-DD` date (as the reader gives them) as a dBase date.
+fn dbf_date(text: &str) -> Option<dbase::Date> {
+    let mut it = text.split('-').map(|p| p.parse::<u32>().ok());
+    let (y, m, d) = (it.next()??, it.next()??, it.next()??);
+    if it.next().is_some() {
+        return None;
+    }
+    dbase::Date::new(d, m, y).ok()
+}
+
+/// The longest DBF field name (bytes) written: 10, as GDAL and ArcGIS write them (the
+/// 11th byte of the header slot is the terminating NUL).
+pub const DBF_NAME_MAX: usize = 10;
+
+/// DBF field names for attribute names: names longer than [`DBF_NAME_MAX`] bytes are cut
+/// to it (at a character boundary); a cut name that repeats another name
+/// (case-insensitively: an uncut one anywhere, or an earlier cut one) ends in `_1`,
+/// `_2`, ... instead, within the same length.
+pub fn dbf_field_names(names: &[String]) -> Vec<String> {
+    let cut = |s: &str, n: usize| -> String {
+        let mut end = n.min(s.len());
+        while !s.is_char_boundary(end) {
+            end -= 1;
+        }
+        s[..end].to_string()
+    };
+    let mut used: Vec<String> = names
+        .iter()
+        .filter(|n| n.len() <= DBF_NAME_MAX)
+        .cloned()
+        .collect();
+    let mut out: Vec<String> = Vec::with_capacity(names.len());
+    for name in names {
+        if name.len() <= DBF_NAME_MAX {
+            out.push(name.clone());
+            continue;
+        }
+        let taken = |c: &str, used: &[String]| used.iter().any(|o| o.eq_ignore_ascii_case(c));
+        let mut candidate = cut(name, DBF_NAME_MAX);
+        let mut k = 1usize;
+        while taken(&candidate, &used) {
+            let suffix = format!("_{k}");
+            candidate = format!("{}{suffix}", cut(name, DBF_NAME_MAX - suffix.len()));
+            k += 1;
+        }
+        used.push(candidate.clone());
+        out.push(candidate);
+    }
+    out
 }
 
 struct Row(Vec<FieldValue>);
@@ -563,7 +621,7 @@ fn dbf_bytes(path: &Path, rows: &[Vec<(String, AttrValue)>]) -> Result<Vec<u8>, 
         })
         .collect();
     let mut cols = Vec::new();
-    for (j, n) in names.iter().enumerate() {
+    for (j, n) in dbf_field_names(&names).iter().enumerate() {
         let vals: Vec<&AttrValue> = table.iter().map(|r| r[j]).collect();
         cols.push(column_for(n, &vals)?);
     }
@@ -575,6 +633,7 @@ fn dbf_bytes(path: &Path, rows: &[Vec<(String, AttrValue)>]) -> Result<Vec<u8>, 
             ColKind::Text { width } => b.add_character_field(name, width),
             ColKind::Number { decimals } => b.add_numeric_field(name, NUM_WIDTH, decimals),
             ColKind::Bool => b.add_logical_field(name),
+            ColKind::Date => b.add_date_field(name),
         };
     }
     let mut cur = Cursor::new(Vec::new());
@@ -602,14 +661,17 @@ fn shp_err(path: &Path) -> impl Fn(shapefile::Error) -> GisError + '_ {
     }
 }
 
-/// Write shapes, table and optional `.prj`; every file is assembled in memory first and
-/// then written by an atomic rename, so a failure never leaves a half-written file.
-fn write_shapefile<S: shapefile::record::EsriShape>(
+/// The files of a Shapefile (path, bytes): `.shp .shx .dbf .cpg` and a `.prj` when `prj`
+/// is given, assembled in memory.
+pub(crate) type ShapefileFiles = Vec<(PathBuf, Vec<u8>)>;
+
+/// Assemble shapes, table and optional `.prj` in memory.
+fn shapefile_files<S: shapefile::record::EsriShape>(
     path: &Path,
     shapes: &[S],
     rows: &[Vec<(String, AttrValue)>],
     prj: Option<&str>,
-) -> Result<(), GisError> {
+) -> Result<ShapefileFiles, GisError> {
     let (mut shp, mut shx) = (Cursor::new(Vec::new()), Cursor::new(Vec::new()));
     {
         let mut w = ShapeWriter::with_shx(&mut shp, &mut shx);
@@ -619,12 +681,23 @@ fn write_shapefile<S: shapefile::record::EsriShape>(
         w.finalize().map_err(shp_err(path))?;
     }
     let dbf = dbf_bytes(path, rows)?;
-    write_bytes_atomic(path, shp.get_ref())?;
-    write_bytes_atomic(&path.with_extension("shx"), shx.get_ref())?;
-    write_bytes_atomic(&path.with_extension("dbf"), &dbf)?;
-    write_bytes_atomic(&path.with_extension("cpg"), b"UTF-8")?;
+    let mut files = vec![
+        (path.to_path_buf(), shp.into_inner()),
+        (path.with_extension("shx"), shx.into_inner()),
+        (path.with_extension("dbf"), dbf),
+        (path.with_extension("cpg"), b"UTF-8".to_vec()),
+    ];
     if let Some(p) = prj {
-        write_bytes_atomic(&path.with_extension("prj"), p.as_bytes())?;
+        files.push((path.with_extension("prj"), p.as_bytes().to_vec()));
+    }
+    Ok(files)
+}
+
+/// Write files assembled by [`shapefile_files`], each by an atomic rename, so a failure
+/// never leaves a half-written file.
+fn write_files(files: &ShapefileFiles) -> Result<(), GisError> {
+    for (p, bytes) in files {
+        write_bytes_atomic(p, bytes)?;
     }
     Ok(())
 }
@@ -635,8 +708,20 @@ fn write_shapefile<S: shapefile::record::EsriShape>(
 /// The DBF holds an `id` field with [`Trace::id`] (unless the attributes already have an
 /// id field) followed by the union of the traces' attributes in order of first
 /// appearance. Numbers are written as 24-character numeric fields with up to 15
-/// decimals (integral columns with none), booleans as logical fields, anything else as text.
+/// decimals (integral columns with none), booleans as logical fields, dates as date
+/// fields, anything else as text; names longer than 10 bytes are cut as
+/// [`dbf_field_names`] says.
 pub fn write_traces(path: &Path, traces: &[Trace], prj: Option<&str>) -> Result<(), GisError> {
+    write_files(&traces_shp_files(path, traces, prj)?)
+}
+
+/// The files [`write_traces`] writes, in memory (for callers that stage several outputs
+/// and rename them together).
+pub(crate) fn traces_shp_files(
+    path: &Path,
+    traces: &[Trace],
+    prj: Option<&str>,
+) -> Result<ShapefileFiles, GisError> {
     let with_z = traces.iter().filter(|t| t.z.is_some()).count();
     if with_z != 0 && with_z != traces.len() {
         return Err(invalid(
@@ -695,13 +780,13 @@ pub fn write_traces(path: &Path, traces: &[Trace], prj: Option<&str>) -> Result<
                 )
             })
             .collect();
-        write_shapefile(path, &shapes, &rows, prj)
+        shapefile_files(path, &shapes, &rows, prj)
     } else {
         let shapes: Vec<Polyline> = traces
             .iter()
             .map(|t| Polyline::new(t.line.0.iter().map(|c| Point::new(c.x, c.y)).collect()))
             .collect();
-        write_shapefile(path, &shapes, &rows, prj)
+        shapefile_files(path, &shapes, &rows, prj)
     }
 }
 
@@ -715,6 +800,15 @@ pub fn write_stations_shp(
     stations: &[Station],
     prj: Option<&str>,
 ) -> Result<(), GisError> {
+    write_files(&stations_shp_files(path, stations, prj)?)
+}
+
+/// The files [`write_stations_shp`] writes, in memory.
+pub(crate) fn stations_shp_files(
+    path: &Path,
+    stations: &[Station],
+    prj: Option<&str>,
+) -> Result<ShapefileFiles, GisError> {
     let with_z = stations.iter().filter(|s| s.z.is_some()).count();
     if with_z != 0 && with_z != stations.len() {
         return Err(invalid(
@@ -728,10 +822,10 @@ pub fn write_stations_shp(
             .iter()
             .map(|s| PointZ::new(s.x, s.y, s.z.unwrap_or(0.0), 0.0))
             .collect();
-        write_shapefile(path, &shapes, &rows, prj)
+        shapefile_files(path, &shapes, &rows, prj)
     } else {
         let shapes: Vec<Point> = stations.iter().map(|s| Point::new(s.x, s.y)).collect();
-        write_shapefile(path, &shapes, &rows, prj)
+        shapefile_files(path, &shapes, &rows, prj)
     }
 }
 

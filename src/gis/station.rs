@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::attr::AttrValue;
 use super::error::{GisError, SourceRef};
-use crate::orient::{parse_orientation, Notation};
+use crate::orient::{parse_orientation_angles, Notation};
 
 /// A strike/dip measurement station on the map.
 #[derive(Debug, Clone, PartialEq)]
@@ -454,7 +454,7 @@ pub(crate) fn build_station(
         OrientCols::Text { column, notation } => {
             let value = &attrs[column].1;
             let text = value.to_string();
-            let o = parse_orientation(&text, notation).map_err(|source| {
+            let o = parse_orientation_angles(&text, notation).map_err(|source| {
                 GisError::InvalidOrientation {
                     at: Box::new(ctx.at.clone()),
                     station: Some(id.clone()),
@@ -464,7 +464,7 @@ pub(crate) fn build_station(
                     source,
                 }
             })?;
-            (o.dip_deg(), o.dip_direction_deg(), o.is_overturned())
+            (o.dip_deg, o.dip_direction_deg, o.overturned)
         }
     };
     let overturned = written_overturned

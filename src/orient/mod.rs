@@ -25,7 +25,9 @@ pub use geometry::{
     MIN_WINDOW_POINTS,
 };
 pub use orientation::{Orientation, VERTICAL_DIP_DEG};
-pub use parse::{parse_azimuth_deg, parse_orientation, Notation};
+pub use parse::{
+    parse_azimuth_deg, parse_orientation, parse_orientation_angles, GivenOrientation, Notation,
+};
 
 /// Errors of orientation handling.
 #[derive(Debug, thiserror::Error)]

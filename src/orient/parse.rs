@@ -131,6 +131,31 @@ fn split_dip_quadrant(tok: &str) -> (&str, Option<&str>) {
 /// # Ok::<_, georibbon::Error>(())
 /// ```
 pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, OrientError> {
+    let g = parse_orientation_angles(text, notation)?;
+    Ok(Orientation::from_dip_direction_deg(g.dip_deg, g.dip_direction_deg)?
+        .with_overturned(g.overturned))
+}
+
+/// The angles of an orientation text as written: the dip and the dip direction exactly
+/// as the numbers of the text give them (a strike converted by the right-hand rule or
+/// its dip quadrant), not recomputed from a plane normal, so `120/60` gives 60 and
+/// 120 and a horizontal `123/0` keeps its 123.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GivenOrientation {
+    /// The dip, degrees in [0, 90].
+    pub dip_deg: f64,
+    /// The dip direction, degrees in [0, 360).
+    pub dip_direction_deg: f64,
+    /// Whether the text marks the plane overturned (`OT`).
+    pub overturned: bool,
+}
+
+/// Parse an orientation text as [`parse_orientation`] does (same notations, same
+/// errors) and give its angles as written ([`GivenOrientation`]).
+pub fn parse_orientation_angles(
+    text: &str,
+    notation: Notation,
+) -> Result<GivenOrientation, OrientError> {
     let mut tokens: Vec<&str> = text
         .split(|c: char| c == '/' || c == ',' || c == ';' || c.is_whitespace())
         .filter(|s| !s.is_empty())
@@ -146,7 +171,7 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
     // "030 45 SE": a separate quadrant token.
     if tokens.len() == 3 && tokens[2].chars().all(|c| c.is_ascii_alphabetic()) {
         let joined = format!("{}{}", tokens[1], tokens[2]);
-        return parse_orientation(
+        return parse_orientation_angles(
             &format!(
                 "{}/{}{}",
                 tokens[0],
@@ -159,16 +184,16 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
     if tokens.len() != 2 {
         return Err(perr(text, "expected two angles, like 120/45"));
     }
-    let o = match notation {
+    let (dip, dd) = match notation {
         Notation::DipDirectionDip => {
             let dd = parse_azimuth_deg(tokens[0])?;
             let dip = parse_number(tokens[1], text)?;
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
         Notation::DipDipDirection => {
             let dip = parse_number(tokens[0], text)?;
             let dd = parse_azimuth_deg(tokens[1])?;
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
         Notation::StrikeDip => {
             let strike = parse_azimuth_deg(tokens[0])?;
@@ -194,10 +219,16 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
                     }
                 }
             };
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
     };
-    Ok(o.with_overturned(overturned))
+    // The same range checks as the plane itself.
+    Orientation::from_dip_direction_deg(dip, dd)?;
+    Ok(GivenOrientation {
+        dip_deg: dip,
+        dip_direction_deg: dd,
+        overturned,
+    })
 }
 
 #[cfg(test)]

@@ -362,6 +362,16 @@ pub struct OutputConfig {
     /// PLine of the depth line (its points in the slicing planes).
     #[serde(default = "default_depth_line")]
     pub depth_line: String,
+    /// CSV table of the tied stations' ids and input records, one row per vertex of the
+    /// stations VSet in its order (written with the VSet).
+    #[serde(default = "default_stations_csv")]
+    pub stations_csv: String,
+    /// PointZ Shapefile of the tied stations (default empty: not written).
+    #[serde(default)]
+    pub stations_shp: String,
+    /// PolylineZ Shapefile of the draped traces (default empty: not written).
+    #[serde(default)]
+    pub traces_shp: String,
 }
 
 fn default_out_dir() -> PathBuf {
@@ -391,6 +401,9 @@ fn default_rib_nodes() -> String {
 fn default_depth_line() -> String {
     "depth_line.pl".into()
 }
+fn default_stations_csv() -> String {
+    "stations_tied.csv".into()
+}
 
 impl Default for OutputConfig {
     fn default() -> Self {
@@ -404,6 +417,9 @@ impl Default for OutputConfig {
             ribs: default_ribs(),
             rib_nodes: default_rib_nodes(),
             depth_line: default_depth_line(),
+            stations_csv: default_stations_csv(),
+            stations_shp: String::new(),
+            traces_shp: String::new(),
         }
     }
 }
@@ -491,6 +507,20 @@ impl Config {
             path: path.to_path_buf(),
             message,
         };
+        for (key, file) in [
+            ("output.stations_shp", &self.output.stations_shp),
+            ("output.traces_shp", &self.output.traces_shp),
+        ] {
+            let is_shp = Path::new(file)
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("shp"));
+            if !file.is_empty() && !is_shp {
+                return Err(msg(format!(
+                    "{key} = {file:?}: a Shapefile output must end in .shp (or be empty: not \
+                     written)"
+                )));
+            }
+        }
         match (&self.inputs.stations, &self.tie) {
             (Some(_), None) => {
                 return Err(msg(

@@ -4,8 +4,77 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use super::{build, Config, Model, OrientationSource, PipelineError, Progress};
-use crate::gocad::{self, Object, PLine, TSurf, VSet};
+use super::{build, Config, DrapedTrace, Model, OrientationSource, PipelineError, Progress};
+use crate::gis::{self, AttrValue, Station, Trace};
+use crate::gocad::{self, Object, PLine, TSurf, VSet, DEFAULT_NO_DATA};
+
+/// The prefix of the GOCAD properties that carry input fields (`attr_dip`, ...).
+pub const ATTR_PREFIX: &str = "attr_";
+
+/// A numeric value of an input field for a GOCAD property: numbers, text that reads as a
+/// finite number (CSV cells), booleans as 1/0; `Some(None)` for an empty cell, `None`
+/// for a value that is not numeric.
+fn numeric_value(v: &AttrValue) -> Option<Option<f64>> {
+    match v {
+        AttrValue::Null => Some(None),
+        AttrValue::Number(x) => x.is_finite().then_some(Some(*x)),
+        AttrValue::Bool(b) => Some(Some(if *b { 1.0 } else { 0.0 })),
+        AttrValue::Text(t) if t.trim().is_empty() => Some(None),
+        AttrValue::Text(t) => t.trim().parse::<f64>().ok().filter(|x| x.is_finite()).map(Some),
+        AttrValue::Date(_) => None,
+    }
+}
+
+/// The numeric input fields of some records, as GOCAD properties: (name, one value per
+/// record). A field is numeric when every record's value is a number, a number as text
+/// or a boolean, or empty, and at least one is not empty; empty or missing cells are
+/// [`DEFAULT_NO_DATA`]. Names are `attr_` + the field name (whitespace and quotes made
+/// `_`), in order of first appearance; a name already taken gets `_2`, `_3`, ...
+pub fn numeric_attribute_properties(
+    records: &[&[(String, AttrValue)]],
+    taken: &[&str],
+) -> Vec<(String, Vec<f64>)> {
+    let mut fields: Vec<&str> = Vec::new();
+    for r in records {
+        for (n, _) in r.iter() {
+            if !fields.contains(&n.as_str()) {
+                fields.push(n);
+            }
+        }
+    }
+    let mut used: Vec<String> = taken.iter().map(|s| s.to_string()).collect();
+    let mut out = Vec::new();
+    'field: for f in fields {
+        let mut values = Vec::with_capacity(records.len());
+        let mut any = false;
+        for r in records {
+            let v = r.iter().find(|(n, _)| n == f).map_or(Some(None), |(_, v)| numeric_value(v));
+            match v {
+                None => continue 'field,
+                Some(x) => {
+                    any |= x.is_some();
+                    values.push(x.unwrap_or(DEFAULT_NO_DATA));
+                }
+            }
+        }
+        if !any {
+            continue;
+        }
+        let base: String = format!("{ATTR_PREFIX}{f}")
+            .chars()
+            .map(|c| if c.is_whitespace() || c == '"' { '_' } else { c })
+            .collect();
+        let mut name = base.clone();
+        let mut k = 2;
+        while used.contains(&name) {
+            name = format!("{base}_{k}");
+            k += 1;
+        }
+        used.push(name.clone());
+        out.push((name, values));
+    }
+    out
+}
 
 /// The GOCAD objects of a model.
 #[derive(Debug, Clone)]
@@ -66,9 +135,44 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
     vs.add_property("dip_azimuth", 1, azis)?;
     vs.add_property("polarity", 1, pol)?;
     vs.add_property("offset", 1, offs)?;
+    let per_station = |f: &dyn Fn(&super::TiedStation) -> f64| -> Vec<f64> {
+        model.tied.iter().map(f).collect()
+    };
+    vs.add_property("given_dip", 1, per_station(&|t| t.station.dip_deg))?;
+    vs.add_property(
+        "given_dip_azimuth",
+        1,
+        per_station(&|t| t.station.dip_direction_deg),
+    )?;
+    vs.add_property("station_index", 1, per_station(&|t| t.index as f64))?;
+    vs.add_property("trace_index", 1, per_station(&|t| t.trace as f64))?;
+    vs.add_property("arc_length", 1, per_station(&|t| t.s))?;
+    let records: Vec<&[(String, AttrValue)]> =
+        model.tied.iter().map(|t| t.station.attrs.as_slice()).collect();
+    let taken: Vec<String> = vs.properties.iter().map(|p| p.name.clone()).collect();
+    let taken: Vec<&str> = taken.iter().map(String::as_str).collect();
+    for (n, v) in numeric_attribute_properties(&records, &taken) {
+        vs.add_property(&n, 1, v)?;
+    }
     vs.crs = model.crs.clone();
     let lines: Vec<Vec<DVec3>> = model.traces.iter().map(|t| t.points.clone()).collect();
     let mut pl = PLine::from_polylines(&format!("{name}_traces"), &lines);
+    let per_vertex = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        lines
+            .iter()
+            .enumerate()
+            .flat_map(|(i, l)| std::iter::repeat_n(f(i), l.len()))
+            .collect()
+    };
+    pl.add_property("trace_index", 1, per_vertex(&|i| i as f64))?;
+    let records: Vec<&[(String, AttrValue)]> = model
+        .traces
+        .iter()
+        .map(|t| t.trace.attrs.as_slice())
+        .collect();
+    for (n, v) in numeric_attribute_properties(&records, &["trace_index"]) {
+        pl.add_property(&n, 1, per_vertex(&|i| v[i]))?;
+    }
     pl.crs = model.crs.clone();
     let mut surfs = Vec::new();
     let mut solids = Vec::new();
@@ -167,6 +271,136 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
     })
 }
 
+/// The key columns of the tied-stations table, before the input record.
+pub const STATIONS_TABLE_KEYS: [&str; 4] =
+    ["station_index", "station_id", "trace_index", "trace_id"];
+
+/// The tied stations as CSV text, one row per vertex of the stations VSet in its order:
+/// [`STATIONS_TABLE_KEYS`] (the station's 0-based record number and id, the index of the
+/// trace it is tied to — its `ILINE` in the traces PLine — and that trace's id), then
+/// the station's input record verbatim (every field, text included, under its own
+/// name; a field named like a key column is written `input_{name}`). GOCAD vertices
+/// carry numbers only, so this table is where the text ids live; join on
+/// `station_index`.
+pub fn stations_table(model: &Model) -> Result<Vec<u8>, PipelineError> {
+    let mut fields: Vec<&str> = Vec::new();
+    for t in &model.tied {
+        for (n, _) in &t.station.attrs {
+            if !fields.contains(&n.as_str()) {
+                fields.push(n);
+            }
+        }
+    }
+    let mut header: Vec<String> = STATIONS_TABLE_KEYS.iter().map(|s| s.to_string()).collect();
+    header.extend(fields.iter().map(|f| {
+        if STATIONS_TABLE_KEYS.iter().any(|k| k.eq_ignore_ascii_case(f)) {
+            format!("input_{f}")
+        } else {
+            f.to_string()
+        }
+    }));
+    let mut w = ::csv::Writer::from_writer(Vec::new());
+    let err = |e: ::csv::Error| PipelineError::Io {
+        path: PathBuf::from("stations table"),
+        source: std::io::Error::other(e.to_string()),
+    };
+    w.write_record(&header).map_err(err)?;
+    for t in &model.tied {
+        let mut row = vec![
+            t.index.to_string(),
+            t.station.id.clone(),
+            t.trace.to_string(),
+            model
+                .traces
+                .get(t.trace)
+                .map_or(String::new(), |d| d.trace.id.clone()),
+        ];
+        for f in &fields {
+            row.push(
+                t.station
+                    .attrs
+                    .iter()
+                    .find(|(n, _)| n == f)
+                    .map_or(String::new(), |(_, v)| v.to_string()),
+            );
+        }
+        w.write_record(&row).map_err(err)?;
+    }
+    w.into_inner().map_err(|e| err(e.into_error().into()))
+}
+
+/// The draped traces as traces with z, for a PolylineZ Shapefile ([`gis::write_traces`]):
+/// the densified draped vertices, the input attributes, and `trace_idx` (the trace's
+/// index: its `ILINE` in the traces PLine, the stations' `trace_index`).
+pub fn draped_traces_for_shapefile(traces: &[DrapedTrace]) -> Vec<Trace> {
+    traces
+        .iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let mut t = d.trace.clone();
+            t.line = geo::LineString::from(
+                d.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
+            );
+            t.z = Some(d.points.iter().map(|p| p.z).collect());
+            t.attrs.retain(|(n, _)| !n.eq_ignore_ascii_case("trace_idx"));
+            t.attrs
+                .push(("trace_idx".into(), AttrValue::Number(i as f64)));
+            t
+        })
+        .collect()
+}
+
+/// The tie fields [`tied_stations_for_shapefile`] appends (DBF names, at most 10 bytes).
+pub const STATION_TIE_FIELDS: [&str; 5] = ["st_index", "trace_idx", "trace_id", "offset", "s"];
+
+/// Text that is a number written in its shortest form (`60`, `131.3`, not `060` or
+/// `1e3`) as that number, so a CSV column of numbers becomes a numeric DBF field.
+fn typed(v: &AttrValue) -> AttrValue {
+    match v {
+        AttrValue::Text(t) => match t.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() && format!("{x}") == t.trim() => AttrValue::Number(x),
+            _ => v.clone(),
+        },
+        _ => v.clone(),
+    }
+}
+
+/// The tied stations for a PointZ Shapefile ([`gis::write_stations_shp`]): at their
+/// draped position, dip and dip direction as given, the input attributes (numbers written
+/// as text in a CSV typed as numbers), then [`STATION_TIE_FIELDS`]: the record number,
+/// the tied trace's index and id, the map distance to it and the arc length along it of
+/// the foot point (input fields with those names are replaced).
+pub fn tied_stations_for_shapefile(model: &Model) -> Vec<Station> {
+    model
+        .tied
+        .iter()
+        .map(|t| {
+            let mut s = t.station.clone();
+            s.x = t.position.x;
+            s.y = t.position.y;
+            s.z = Some(t.position.z);
+            s.attrs = s
+                .attrs
+                .iter()
+                .filter(|(n, _)| !STATION_TIE_FIELDS.iter().any(|f| f.eq_ignore_ascii_case(n)))
+                .map(|(n, v)| (n.clone(), typed(v)))
+                .collect();
+            let trace_id = model
+                .traces
+                .get(t.trace)
+                .map_or(String::new(), |d| d.trace.id.clone());
+            s.attrs.extend([
+                ("st_index".to_string(), AttrValue::Number(t.index as f64)),
+                ("trace_idx".to_string(), AttrValue::Number(t.trace as f64)),
+                ("trace_id".to_string(), AttrValue::Text(trace_id)),
+                ("offset".to_string(), AttrValue::Number(t.offset)),
+                ("s".to_string(), AttrValue::Number(t.s)),
+            ]);
+            s
+        })
+        .collect()
+}
+
 /// What [`run`] wrote.
 #[derive(Debug, Clone)]
 pub struct Report {
@@ -249,7 +483,28 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             }
         }
     }
-    let outputs = write_outputs(planned, &inputs, progress)?;
+    let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    let prj = model.crs_wkt.as_deref();
+    if cfg.inputs.stations.is_some() {
+        if !out.stations_csv.is_empty() {
+            files.push((out.dir.join(&out.stations_csv), stations_table(&model)?));
+        }
+        if !out.stations_shp.is_empty() {
+            files.extend(gis::stations_shp_files(
+                &out.dir.join(&out.stations_shp),
+                &tied_stations_for_shapefile(&model),
+                prj,
+            )?);
+        }
+    }
+    if !out.traces_shp.is_empty() {
+        files.extend(gis::traces_shp_files(
+            &out.dir.join(&out.traces_shp),
+            &draped_traces_for_shapefile(&model.traces),
+            prj,
+        )?);
+    }
+    let outputs = write_outputs_and_files(planned, files, &inputs, progress)?;
     Ok(Report::new(&model, outputs))
 }
 
@@ -289,6 +544,28 @@ pub fn write_outputs(
     inputs: &[&PathBuf],
     progress: &mut dyn Progress,
 ) -> Result<Vec<PathBuf>, PipelineError> {
+    write_outputs_and_files(planned, Vec::new(), inputs, progress)
+}
+
+/// [`write_outputs`], with other files (path, bytes: a CSV table, a Shapefile's files)
+/// staged and renamed into place with the GOCAD files.
+pub fn write_outputs_and_files(
+    planned: Vec<(PathBuf, Vec<Object>)>,
+    files: Vec<(PathBuf, Vec<u8>)>,
+    inputs: &[&PathBuf],
+    progress: &mut dyn Progress,
+) -> Result<Vec<PathBuf>, PipelineError> {
+    let mut inputs_and_sidecars: Vec<PathBuf> = Vec::new();
+    for i in inputs {
+        inputs_and_sidecars.push((*i).clone());
+        for ext in ["shx", "dbf", "prj", "cpg"] {
+            inputs_and_sidecars.push(i.with_extension(ext));
+        }
+    }
+    let all_inputs: Vec<&PathBuf> = inputs_and_sidecars.iter().collect();
+    for (p, _) in &files {
+        check_not_input(p, &all_inputs)?;
+    }
     for (p, _) in &planned {
         check_not_input(p, inputs)?;
         if p.is_dir() {
@@ -298,8 +575,21 @@ pub fn write_outputs(
             });
         }
     }
-    progress.stage("writing GOCAD", planned.len() as u64);
+    for (p, _) in &files {
+        if p.is_dir() {
+            return Err(PipelineError::Io {
+                path: p.clone(),
+                source: std::io::Error::other("is a folder, not a file"),
+            });
+        }
+    }
+    progress.stage("writing outputs", (planned.len() + files.len()) as u64);
     let mut staged = crate::fsutil::StagedFiles::new();
+    let first = planned
+        .first()
+        .map(|p| p.0.clone())
+        .or_else(|| files.first().map(|f| f.0.clone()))
+        .unwrap_or_default();
     for (p, objs) in &planned {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
@@ -315,10 +605,24 @@ pub fn write_outputs(
             })?;
         progress.advance(1);
     }
-    staged.commit().map_err(|source| PipelineError::Io {
-        path: planned.first().map(|p| p.0.clone()).unwrap_or_default(),
-        source,
-    })
+    for (p, bytes) in &files {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
+                path: dir.to_path_buf(),
+                source,
+            })?;
+        }
+        staged
+            .stage::<std::io::Error, _>(p, |w| std::io::Write::write_all(w, bytes))
+            .map_err(|source| PipelineError::Io {
+                path: p.clone(),
+                source,
+            })?;
+        progress.advance(1);
+    }
+    staged
+        .commit()
+        .map_err(|source| PipelineError::Io { path: first, source })
 }
 
 /// Refuse to write over an input file (same path after resolving links).

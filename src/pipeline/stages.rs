@@ -53,6 +53,8 @@ pub struct DrapedTrace {
 pub struct TiedStation {
     /// The station as read.
     pub station: Station,
+    /// Its 0-based record number in the stations file (its position as read).
+    pub index: usize,
     /// Its position draped on the DEM.
     pub position: DVec3,
     /// Its orientation (polarity from the overturned flag).
@@ -147,6 +149,8 @@ pub struct Model {
     pub ribbons: Vec<ModelRibbon>,
     /// The model CRS (the DEM's), for the GOCAD block.
     pub crs: Option<CoordinateSystem>,
+    /// The model CRS as WKT (the DEM's), written as the `.prj` of Shapefile outputs.
+    pub crs_wkt: Option<String>,
     /// The skeleton and its surface, with `[skeleton]`.
     pub skeleton: Option<ModelSkeleton>,
     /// Notes for the user (traces without stations, polarity conflicts, ...).
@@ -331,6 +335,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         untied,
         ribbons,
         crs,
+        crs_wkt: dem.crs_wkt.clone(),
         skeleton,
         warnings,
     })
@@ -559,7 +564,7 @@ fn tie_all(
     let ties = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
-    for (st, tie) in stations.into_iter().zip(ties) {
+    for (index, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
         progress.advance(1);
         let Some(tie) = tie else {
             untied.push(st.id.clone());
@@ -581,6 +586,7 @@ fn tie_all(
                 source,
             })?;
         tied.push(TiedStation {
+            index,
             position: z,
             orientation,
             trace: tie.trace,
