@@ -18,8 +18,9 @@ fn demo_outputs_match_golden_and_read_back() {
         &mut NoProgress,
     )
     .unwrap();
-    // stations, traces, ribbons, and the skeleton's surface, ribs, rib nodes, depth line.
-    assert_eq!(report.outputs.len(), 7, "{report:?}");
+    // stations (VSet and id table), traces, ribbons, and the skeleton's surface, ribs,
+    // rib nodes, depth line.
+    assert_eq!(report.outputs.len(), 8, "{report:?}");
     assert!(report.ribbons >= 3, "{report:?}");
     assert!(
         report.untied >= 1,
@@ -49,6 +50,7 @@ fn demo_outputs_match_golden_and_read_back() {
     let golden = common::root().join("testdata/golden/demo");
     for name in [
         "stations.vs",
+        "stations_tied.csv",
         "traces.pl",
         "ribbons.ts",
         "surface.ts",

@@ -389,3 +389,46 @@ fn dbf_names_are_cut_to_ten_bytes_and_kept_unique() {
         "{names:?}"
     );
 }
+
+#[test]
+fn shapefile_output_names_must_end_in_shp() {
+    for key in ["stations_shp", "traces_shp"] {
+        let text = format!(
+            "[inputs]\ntraces = \"t.shp\"\ndem = \"d.tif\"\n[ribbon]\nwidth = 1.0\n[output]\n{key} = \"x.pl\"\n"
+        );
+        let e = pipeline::Config::from_toml(&text, Path::new("p.toml"))
+            .expect_err(key)
+            .to_string();
+        assert!(
+            e.contains(&format!("output.{key}")) && e.contains(".shp") && e.contains("p.toml"),
+            "{e}"
+        );
+    }
+}
+
+#[test]
+fn orientation_text_keeps_the_written_angles() {
+    let tmp = tempfile::tempdir().unwrap();
+    let p = tmp.path().join("s.csv");
+    std::fs::write(&p, "id,x,y,o\na,0,0,123/0\nb,1,1,131.3/60\n").unwrap();
+    let opts = StationOptions::new()
+        .with_orientation_field("o", georibbon::orient::Notation::DipDirectionDip);
+    let mut st = gis::read_stations_csv(&p, &opts).unwrap();
+    let strike = StationOptions::new()
+        .with_orientation_field("o", georibbon::orient::Notation::StrikeDip);
+    std::fs::write(&p, "id,x,y,o\nc,2,2,N30E/45SE OT\n").unwrap();
+    st.extend(gis::read_stations_csv(&p, &strike).unwrap());
+    let got: Vec<(f64, f64, bool)> = st
+        .iter()
+        .map(|s| (s.dip_deg, s.dip_direction_deg, s.overturned))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            (0.0, 123.0, false),
+            (60.0, 131.3, false),
+            (45.0, 120.0, true)
+        ],
+        "{st:?}"
+    );
+}

@@ -236,6 +236,35 @@ mod tests {
     use super::*;
 
     #[test]
+    fn parse_orientation_angles_as_written() {
+        for (t, n, want) in [
+            ("120/60", Notation::DipDirectionDip, (60.0, 120.0, false)),
+            ("123/0", Notation::DipDirectionDip, (0.0, 123.0, false)),
+            ("0/123", Notation::DipDipDirection, (0.0, 123.0, false)),
+            ("030/45 OT", Notation::StrikeDip, (45.0, 120.0, true)),
+            ("N30E/45NW", Notation::StrikeDip, (45.0, 300.0, false)),
+        ] {
+            let g = parse_orientation_angles(t, n).unwrap();
+            assert_eq!(
+                (g.dip_deg, g.dip_direction_deg, g.overturned),
+                want,
+                "{t:?}"
+            );
+            let o = parse_orientation(t, n).unwrap();
+            let p = Orientation::from_dip_direction_deg(want.0, want.1)
+                .unwrap()
+                .with_overturned(want.2);
+            assert_eq!(o, p, "{t:?}: the plane is built from the given angles");
+        }
+        for bad in ["120/95", "400/30", "12"] {
+            assert!(
+                parse_orientation_angles(bad, Notation::DipDirectionDip).is_err(),
+                "{bad:?} accepted"
+            );
+        }
+    }
+
+    #[test]
     fn parse_azimuth_quadrants() {
         for (t, want) in [
             ("N30E", 30.0),
