@@ -174,7 +174,19 @@ fn ply_of_the_demo_has_vertices_faces_and_edges() {
             "control_distance",
             "source",
             "quality",
-            "offset"
+            // traces.pl
+            "trace_index",
+            // stations.vs
+            "offset",
+            "given_dip",
+            "given_dip_azimuth",
+            "station_index",
+            "arc_length",
+            "attr_x",
+            "attr_y",
+            "attr_dip",
+            "attr_dip_direction",
+            "attr_overturned"
         ]
     );
     let stride = 8 * vprops.len();
@@ -189,10 +201,14 @@ fn ply_of_the_demo_has_vertices_faces_and_edges() {
             "vertex {i}"
         );
     }
-    // The last station's offset (last column of the last vertex) and a ribbon's NaN.
+    // The last station's offset (its column of the last vertex) and a ribbon's NaN.
     let st = objects.last().unwrap();
     let off = st.properties().iter().find(|p| p.name == "offset").unwrap();
-    assert_eq!(f64_at(at + n * stride - 8), *off.values.last().unwrap());
+    let col = vprops.iter().position(|p| *p == "offset").unwrap();
+    assert_eq!(
+        f64_at(at + (n - 1) * stride + 8 * col),
+        *off.values.last().unwrap()
+    );
     assert!(f64_at(at + stride - 8).is_nan());
     let faces = at + n * stride;
     let Object::TSurf(t0) = &objects[0] else {

@@ -136,7 +136,11 @@ fn stations_vset_carries_ids_given_angles_and_numeric_fields() {
     // Numeric input fields, under `attr_`; text fields (id, near, lith) are not properties.
     let (a_dip, a_dd) = (prop(p, "attr_dip"), prop(p, "attr_dip_direction"));
     let (a_q, a_depth) = (prop(p, "attr_quality"), prop(p, "attr_sample_depth_m"));
-    let (a_x, a_y, a_ovt) = (prop(p, "attr_x"), prop(p, "attr_y"), prop(p, "attr_overturned"));
+    let (a_x, a_y, a_ovt) = (
+        prop(p, "attr_x"),
+        prop(p, "attr_y"),
+        prop(p, "attr_overturned"),
+    );
     for text in ["attr_id", "attr_near", "attr_lith"] {
         assert!(
             p.iter().all(|q| q.name != text),
@@ -154,12 +158,14 @@ fn stations_vset_carries_ids_given_angles_and_numeric_fields() {
         t.next().unwrap(),
         format!("station_index,station_id,trace_index,trace_id,{HEADER}")
     );
-    let trace_ids: Vec<String> =
-        gis::read_traces(&tmp.path().join("traces.shp"), &TraceOptions::new().with_id_field("name"))
-            .unwrap()
-            .into_iter()
-            .map(|t| t.id)
-            .collect();
+    let trace_ids: Vec<String> = gis::read_traces(
+        &tmp.path().join("traces.shp"),
+        &TraceOptions::new().with_id_field("name"),
+    )
+    .unwrap()
+    .into_iter()
+    .map(|t| t.id)
+    .collect();
     let mut seen_dip0 = false;
     let mut seen_dip60 = false;
     for k in 0..vs.points.len() {
@@ -174,12 +180,14 @@ fn stations_vset_carries_ids_given_angles_and_numeric_fields() {
         assert_eq!(cells[1], r[0], "table row {k}: {line}");
         assert_eq!(cells[2], format!("{}", ti[k]), "table row {k}: {line}");
         assert_eq!(cells[3], trace_ids[ti[k] as usize], "table row {k}: {line}");
-        assert_eq!(&cells[4..], r.as_slice(), "table row {k}: the input record verbatim");
+        assert_eq!(
+            &cells[4..],
+            r.as_slice(),
+            "table row {k}: the input record verbatim"
+        );
         // The trace it is tied to is the nearest one (brute force), at the offset written.
         let d: Vec<f64> = lines.iter().map(|l| dist_to(l, num(1), num(2))).collect();
-        let nearest = (0..d.len())
-            .min_by(|&a, &b| d[a].total_cmp(&d[b]))
-            .unwrap();
+        let nearest = (0..d.len()).min_by(|&a, &b| d[a].total_cmp(&d[b])).unwrap();
         assert_eq!(ti[k] as usize, nearest, "station {} distances {d:?}", r[0]);
         assert!((offset[k] - d[nearest]).abs() < 1e-6, "station {}", r[0]);
         // Given angles exactly as written, beside the derived ones.
@@ -254,13 +262,23 @@ fn shapefile_outputs_are_z_with_attributes_and_prj() {
         .iter()
         .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
         .collect();
-    for f in ["draped.shp", "draped.prj", "stations.shp", "stations.dbf", "stations.prj"] {
+    for f in [
+        "draped.shp",
+        "draped.prj",
+        "stations.shp",
+        "stations.dbf",
+        "stations.prj",
+    ] {
         assert!(written.iter().any(|w| w == f), "{f} not in {written:?}");
     }
     let dem = Dem::read_path(&tmp.path().join("dem.tif")).unwrap();
     let wkt = dem.crs_wkt.clone().expect("the demo DEM has a .prj");
     for prj in ["draped.prj", "stations.prj"] {
-        assert_eq!(std::fs::read_to_string(out.join(prj)).unwrap(), wkt, "{prj}");
+        assert_eq!(
+            std::fs::read_to_string(out.join(prj)).unwrap(),
+            wkt,
+            "{prj}"
+        );
     }
 
     // Traces: PolylineZ, z = the draped z of traces.pl, attributes = the input's.
@@ -297,7 +315,11 @@ fn shapefile_outputs_are_z_with_attributes_and_prj() {
             .clone()
     };
     assert_eq!(kind("quality"), "Numeric");
-    assert_eq!(kind("sample_dep"), "Numeric", "sample_depth_m cut to 10 bytes");
+    assert_eq!(
+        kind("sample_dep"),
+        "Numeric",
+        "sample_depth_m cut to 10 bytes"
+    );
     assert_eq!(kind("lith"), "Character");
     assert_eq!(kind("trace_id"), "Character");
     let vs = read_vset(&out.join("stations.vs"));
@@ -310,7 +332,12 @@ fn shapefile_outputs_are_z_with_attributes_and_prj() {
         let p = vs.points[k];
         assert_eq!((s.x, s.y, s.z), (p.x, p.y, Some(p.z)), "station {}", r[0]);
         assert_eq!(s.id, r[0]);
-        assert_eq!((s.dip_deg, s.dip_direction_deg), (num(3), num(4)), "{}", r[0]);
+        assert_eq!(
+            (s.dip_deg, s.dip_direction_deg),
+            (num(3), num(4)),
+            "{}",
+            r[0]
+        );
         assert_eq!(field(&s.attrs, "quality"), &AttrValue::Number(num(7)));
         let depth = if r[8].is_empty() {
             AttrValue::Null
@@ -338,12 +365,18 @@ fn drape_command_writes_a_polylinez_shapefile_by_extension() {
     let shp = tmp.path().join("d.shp");
     let pl = tmp.path().join("d.pl");
     let arg = |p: &PathBuf| p.to_string_lossy().into_owned();
-    let (t, d) = (arg(&tmp.path().join("traces.shp")), arg(&tmp.path().join("dem.tif")));
+    let (t, d) = (
+        arg(&tmp.path().join("traces.shp")),
+        arg(&tmp.path().join("dem.tif")),
+    );
     for o in [&shp, &pl] {
         let r = common::georibbon(&["drape", "--traces", &t, "--dem", &d, "-o", &arg(o)]);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     }
-    assert_eq!(gis::shapefile_summary(&shp).unwrap().shape_type, "PolylineZ");
+    assert_eq!(
+        gis::shapefile_summary(&shp).unwrap().shape_type,
+        "PolylineZ"
+    );
     let want = std::fs::read_to_string(tmp.path().join("dem.prj")).unwrap();
     assert_eq!(
         std::fs::read_to_string(tmp.path().join("d.prj")).unwrap(),
@@ -355,7 +388,13 @@ fn drape_command_writes_a_polylinez_shapefile_by_extension() {
     for (b, part) in back.iter().zip(&pl.parts) {
         let want = &pl.points[part.vertices.clone()];
         let z = b.z.as_ref().unwrap();
-        let got: Vec<[f64; 3]> = b.line.0.iter().zip(z).map(|(c, z)| [c.x, c.y, *z]).collect();
+        let got: Vec<[f64; 3]> = b
+            .line
+            .0
+            .iter()
+            .zip(z)
+            .map(|(c, z)| [c.x, c.y, *z])
+            .collect();
         let want: Vec<[f64; 3]> = want.iter().map(|p| [p.x, p.y, p.z]).collect();
         assert_eq!(got, want, "trace {}", b.id);
     }
@@ -372,9 +411,9 @@ fn dbf_names_are_cut_to_ten_bytes_and_kept_unique() {
         "sample_d_4",
         "formation_name",
     ]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
     assert_eq!(
         gis::dbf_field_names(&names),
         [
@@ -414,8 +453,8 @@ fn orientation_text_keeps_the_written_angles() {
     let opts = StationOptions::new()
         .with_orientation_field("o", georibbon::orient::Notation::DipDirectionDip);
     let mut st = gis::read_stations_csv(&p, &opts).unwrap();
-    let strike = StationOptions::new()
-        .with_orientation_field("o", georibbon::orient::Notation::StrikeDip);
+    let strike =
+        StationOptions::new().with_orientation_field("o", georibbon::orient::Notation::StrikeDip);
     std::fs::write(&p, "id,x,y,o\nc,2,2,N30E/45SE OT\n").unwrap();
     st.extend(gis::read_stations_csv(&p, &strike).unwrap());
     let got: Vec<(f64, f64, bool)> = st

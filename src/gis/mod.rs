@@ -29,7 +29,7 @@ pub use drape::{
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{
     dbf_field_names, read_stations_shp, read_traces, shapefile_summary, write_stations_shp,
-    write_traces, FieldSummary, DBF_NAME_MAX, ShapefileSummary, Trace, TraceOptions,
+    write_traces, FieldSummary, ShapefileSummary, Trace, TraceOptions, DBF_NAME_MAX,
 };
 pub(crate) use shp::{stations_shp_files, traces_shp_files};
 pub use station::{Station, StationOptions};

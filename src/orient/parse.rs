@@ -132,8 +132,10 @@ fn split_dip_quadrant(tok: &str) -> (&str, Option<&str>) {
 /// ```
 pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, OrientError> {
     let g = parse_orientation_angles(text, notation)?;
-    Ok(Orientation::from_dip_direction_deg(g.dip_deg, g.dip_direction_deg)?
-        .with_overturned(g.overturned))
+    Ok(
+        Orientation::from_dip_direction_deg(g.dip_deg, g.dip_direction_deg)?
+            .with_overturned(g.overturned),
+    )
 }
 
 /// The angles of an orientation text as written: the dip and the dip direction exactly

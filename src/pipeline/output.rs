@@ -20,7 +20,12 @@ fn numeric_value(v: &AttrValue) -> Option<Option<f64>> {
         AttrValue::Number(x) => x.is_finite().then_some(Some(*x)),
         AttrValue::Bool(b) => Some(Some(if *b { 1.0 } else { 0.0 })),
         AttrValue::Text(t) if t.trim().is_empty() => Some(None),
-        AttrValue::Text(t) => t.trim().parse::<f64>().ok().filter(|x| x.is_finite()).map(Some),
+        AttrValue::Text(t) => t
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .map(Some),
         AttrValue::Date(_) => None,
     }
 }
@@ -48,7 +53,10 @@ pub fn numeric_attribute_properties(
         let mut values = Vec::with_capacity(records.len());
         let mut any = false;
         for r in records {
-            let v = r.iter().find(|(n, _)| n == f).map_or(Some(None), |(_, v)| numeric_value(v));
+            let v = r
+                .iter()
+                .find(|(n, _)| n == f)
+                .map_or(Some(None), |(_, v)| numeric_value(v));
             match v {
                 None => continue 'field,
                 Some(x) => {
@@ -62,7 +70,13 @@ pub fn numeric_attribute_properties(
         }
         let base: String = format!("{ATTR_PREFIX}{f}")
             .chars()
-            .map(|c| if c.is_whitespace() || c == '"' { '_' } else { c })
+            .map(|c| {
+                if c.is_whitespace() || c == '"' {
+                    '_'
+                } else {
+                    c
+                }
+            })
             .collect();
         let mut name = base.clone();
         let mut k = 2;
@@ -135,9 +149,8 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
     vs.add_property("dip_azimuth", 1, azis)?;
     vs.add_property("polarity", 1, pol)?;
     vs.add_property("offset", 1, offs)?;
-    let per_station = |f: &dyn Fn(&super::TiedStation) -> f64| -> Vec<f64> {
-        model.tied.iter().map(f).collect()
-    };
+    let per_station =
+        |f: &dyn Fn(&super::TiedStation) -> f64| -> Vec<f64> { model.tied.iter().map(f).collect() };
     vs.add_property("given_dip", 1, per_station(&|t| t.station.dip_deg))?;
     vs.add_property(
         "given_dip_azimuth",
@@ -147,8 +160,11 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
     vs.add_property("station_index", 1, per_station(&|t| t.index as f64))?;
     vs.add_property("trace_index", 1, per_station(&|t| t.trace as f64))?;
     vs.add_property("arc_length", 1, per_station(&|t| t.s))?;
-    let records: Vec<&[(String, AttrValue)]> =
-        model.tied.iter().map(|t| t.station.attrs.as_slice()).collect();
+    let records: Vec<&[(String, AttrValue)]> = model
+        .tied
+        .iter()
+        .map(|t| t.station.attrs.as_slice())
+        .collect();
     let taken: Vec<String> = vs.properties.iter().map(|p| p.name.clone()).collect();
     let taken: Vec<&str> = taken.iter().map(String::as_str).collect();
     for (n, v) in numeric_attribute_properties(&records, &taken) {
@@ -293,7 +309,10 @@ pub fn stations_table(model: &Model) -> Result<Vec<u8>, PipelineError> {
     }
     let mut header: Vec<String> = STATIONS_TABLE_KEYS.iter().map(|s| s.to_string()).collect();
     header.extend(fields.iter().map(|f| {
-        if STATIONS_TABLE_KEYS.iter().any(|k| k.eq_ignore_ascii_case(f)) {
+        if STATIONS_TABLE_KEYS
+            .iter()
+            .any(|k| k.eq_ignore_ascii_case(f))
+        {
             format!("input_{f}")
         } else {
             f.to_string()
@@ -338,11 +357,10 @@ pub fn draped_traces_for_shapefile(traces: &[DrapedTrace]) -> Vec<Trace> {
         .enumerate()
         .map(|(i, d)| {
             let mut t = d.trace.clone();
-            t.line = geo::LineString::from(
-                d.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>(),
-            );
+            t.line = geo::LineString::from(d.points.iter().map(|p| (p.x, p.y)).collect::<Vec<_>>());
             t.z = Some(d.points.iter().map(|p| p.z).collect());
-            t.attrs.retain(|(n, _)| !n.eq_ignore_ascii_case("trace_idx"));
+            t.attrs
+                .retain(|(n, _)| !n.eq_ignore_ascii_case("trace_idx"));
             t.attrs
                 .push(("trace_idx".into(), AttrValue::Number(i as f64)));
             t
@@ -620,9 +638,10 @@ pub fn write_outputs_and_files(
             })?;
         progress.advance(1);
     }
-    staged
-        .commit()
-        .map_err(|source| PipelineError::Io { path: first, source })
+    staged.commit().map_err(|source| PipelineError::Io {
+        path: first,
+        source,
+    })
 }
 
 /// Refuse to write over an input file (same path after resolving links).
