@@ -471,3 +471,37 @@ fn orientation_text_keeps_the_written_angles() {
         "{st:?}"
     );
 }
+
+#[test]
+fn a_shapefile_output_that_cannot_be_written_leaves_nothing() {
+    let tmp = tempfile::tempdir().unwrap();
+    setup(tmp.path(), "stations_shp = \"stations.shp\"");
+    // A 300-byte text cell: more than a DBF character field holds.
+    let p = tmp.path().join("stations_in.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let long = "x".repeat(300);
+    let text = text.replacen("lith_0", &long, 1);
+    std::fs::write(&p, text).unwrap();
+    let e = pipeline::run(&tmp.path().join("p.toml"), None, &mut NoProgress)
+        .expect_err("a 300-byte DBF text")
+        .to_string();
+    assert!(e.contains("lith") && e.contains("254"), "{e}");
+    let out = tmp.path().join("out");
+    assert!(
+        common::files_in(&out).is_empty(),
+        "{:?}",
+        common::files_in(&out)
+    );
+
+    // A Shapefile output onto an input (its .dbf would be overwritten) is refused.
+    setup(tmp.path(), "traces_shp = \"../traces.shp\"");
+    let e = pipeline::run(&tmp.path().join("p.toml"), None, &mut NoProgress)
+        .expect_err("output onto the input traces")
+        .to_string();
+    assert!(e.contains("traces.shp") && e.contains("input"), "{e}");
+    assert!(
+        common::files_in(&out).is_empty(),
+        "{:?}",
+        common::files_in(&out)
+    );
+}

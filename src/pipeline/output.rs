@@ -644,12 +644,12 @@ pub fn write_outputs_and_files(
     })
 }
 
-/// Refuse to write over an input file (same path after resolving links).
+/// Refuse to write over an input file (same path after resolving links, and `..` through
+/// folders not created yet: `out/../traces.shp` is `traces.shp`).
 pub fn check_not_input(out: &Path, inputs: &[&PathBuf]) -> Result<(), PipelineError> {
-    let canon = |p: &Path| std::fs::canonicalize(p).ok();
-    if let Some(o) = canon(out) {
+    if let Some(o) = canonical(out) {
         for i in inputs {
-            if canon(i).as_deref() == Some(o.as_path()) {
+            if canonical(i).as_deref() == Some(o.as_path()) {
                 return Err(PipelineError::OutputIsInput {
                     path: out.to_path_buf(),
                 });
@@ -657,4 +657,28 @@ pub fn check_not_input(out: &Path, inputs: &[&PathBuf]) -> Result<(), PipelineEr
         }
     }
     Ok(())
+}
+
+/// The canonical path of an existing file; for a path through a folder that does not
+/// exist (yet), that of its lexically normalised form (`a/b/../c` as `a/c`).
+fn canonical(p: &Path) -> Option<PathBuf> {
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return Some(c);
+    }
+    let abs = if p.is_absolute() {
+        p.to_path_buf()
+    } else {
+        std::env::current_dir().ok()?.join(p)
+    };
+    let mut norm = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            std::path::Component::ParentDir => {
+                norm.pop();
+            }
+            std::path::Component::CurDir => {}
+            other => norm.push(other.as_os_str()),
+        }
+    }
+    std::fs::canonicalize(&norm).ok()
 }
