@@ -27,7 +27,12 @@ fn the_demo_in_gocad_vtp_and_glb() {
         .filter(|p| Format::from_path(p) == Some(Format::Gocad))
         .collect();
     assert_eq!(gocad_outputs.len(), 7, "{:?}", report.outputs);
-    assert_eq!(report.outputs.len(), 21, "{:?}", report.outputs);
+    // 7 outputs in 3 formats, and the tied stations' id table.
+    assert_eq!(report.outputs.len(), 22, "{:?}", report.outputs);
+    assert!(report
+        .outputs
+        .iter()
+        .any(|p| p.ends_with("stations_tied.csv")));
     for p in gocad_outputs {
         let objects = gocad::read_path(p).unwrap();
         let n: usize = objects.iter().map(|o| o.vertex_count()).sum();
@@ -52,8 +57,9 @@ fn exports_only_and_bad_formats() {
         report
             .outputs
             .iter()
+            .filter(|p| !p.ends_with("stations_tied.csv"))
             .all(|p| p.extension().is_some_and(|e| e == "dxf")),
-        "only DXF written: {:?}",
+        "only DXF written (besides the id table): {:?}",
         report.outputs
     );
     cfg.output.formats.clear();

@@ -380,10 +380,22 @@ mod tests {
 
     #[test]
     fn viridis_ends_and_middle() {
-        assert_eq!(viridis(0.0), VIRIDIS[0]);
-        assert_eq!(viridis(1.0), VIRIDIS[4]);
-        assert_eq!(viridis(0.5), VIRIDIS[2]);
-        assert_eq!(viridis(-3.0), VIRIDIS[0], "clamped");
+        let close = |a: [f32; 3], b: [f32; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-6);
+        for (t, want) in [
+            (0.0, 0),
+            (0.25, 1),
+            (0.5, 2),
+            (0.75, 3),
+            (1.0, 4),
+            (-3.0, 0),
+            (7.0, 4),
+        ] {
+            assert!(
+                close(viridis(t), VIRIDIS[want]),
+                "viridis({t}) = {:?}",
+                viridis(t)
+            );
+        }
     }
 
     #[test]

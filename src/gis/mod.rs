@@ -52,9 +52,10 @@ pub use error::{GisError, Location, SourceRef};
 #[cfg(feature = "gdal")]
 pub use ogr::{layer_names, read_stations_ogr, read_traces_ogr, vector_summary, LayerSummary};
 pub use shp::{
-    read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
-    FieldSummary, ShapefileSummary, Trace, TraceOptions,
+    dbf_field_names, read_stations_shp, read_traces, shapefile_summary, write_stations_shp,
+    write_traces, FieldSummary, ShapefileSummary, Trace, TraceOptions, DBF_NAME_MAX,
 };
+pub(crate) use shp::{stations_shp_files, traces_shp_files};
 pub use station::{
     read_stations, InvalidStations, SkippedStation, Station, StationOptions, StationReport,
 };

@@ -131,6 +131,33 @@ fn split_dip_quadrant(tok: &str) -> (&str, Option<&str>) {
 /// # Ok::<_, georibbon::Error>(())
 /// ```
 pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, OrientError> {
+    let g = parse_orientation_angles(text, notation)?;
+    Ok(
+        Orientation::from_dip_direction_deg(g.dip_deg, g.dip_direction_deg)?
+            .with_overturned(g.overturned),
+    )
+}
+
+/// The angles of an orientation text as written: the dip and the dip direction exactly
+/// as the numbers of the text give them (a strike converted by the right-hand rule or
+/// its dip quadrant), not recomputed from a plane normal, so `120/60` gives 60 and
+/// 120 and a horizontal `123/0` keeps its 123.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GivenOrientation {
+    /// The dip, degrees in [0, 90].
+    pub dip_deg: f64,
+    /// The dip direction, degrees in [0, 360).
+    pub dip_direction_deg: f64,
+    /// Whether the text marks the plane overturned (`OT`).
+    pub overturned: bool,
+}
+
+/// Parse an orientation text as [`parse_orientation`] does (same notations, same
+/// errors) and give its angles as written ([`GivenOrientation`]).
+pub fn parse_orientation_angles(
+    text: &str,
+    notation: Notation,
+) -> Result<GivenOrientation, OrientError> {
     let mut tokens: Vec<&str> = text
         .split(|c: char| c == '/' || c == ',' || c == ';' || c.is_whitespace())
         .filter(|s| !s.is_empty())
@@ -146,7 +173,7 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
     // "030 45 SE": a separate quadrant token.
     if tokens.len() == 3 && tokens[2].chars().all(|c| c.is_ascii_alphabetic()) {
         let joined = format!("{}{}", tokens[1], tokens[2]);
-        return parse_orientation(
+        return parse_orientation_angles(
             &format!(
                 "{}/{}{}",
                 tokens[0],
@@ -159,16 +186,16 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
     if tokens.len() != 2 {
         return Err(perr(text, "expected two angles, like 120/45"));
     }
-    let o = match notation {
+    let (dip, dd) = match notation {
         Notation::DipDirectionDip => {
             let dd = parse_azimuth_deg(tokens[0])?;
             let dip = parse_number(tokens[1], text)?;
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
         Notation::DipDipDirection => {
             let dip = parse_number(tokens[0], text)?;
             let dd = parse_azimuth_deg(tokens[1])?;
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
         Notation::StrikeDip => {
             let strike = parse_azimuth_deg(tokens[0])?;
@@ -194,15 +221,50 @@ pub fn parse_orientation(text: &str, notation: Notation) -> Result<Orientation, 
                     }
                 }
             };
-            Orientation::from_dip_direction_deg(dip, dd)?
+            (dip, dd)
         }
     };
-    Ok(o.with_overturned(overturned))
+    // The same range checks as the plane itself.
+    Orientation::from_dip_direction_deg(dip, dd)?;
+    Ok(GivenOrientation {
+        dip_deg: dip,
+        dip_direction_deg: dd,
+        overturned,
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn parse_orientation_angles_as_written() {
+        for (t, n, want) in [
+            ("120/60", Notation::DipDirectionDip, (60.0, 120.0, false)),
+            ("123/0", Notation::DipDirectionDip, (0.0, 123.0, false)),
+            ("0/123", Notation::DipDipDirection, (0.0, 123.0, false)),
+            ("030/45 OT", Notation::StrikeDip, (45.0, 120.0, true)),
+            ("N30E/45NW", Notation::StrikeDip, (45.0, 300.0, false)),
+        ] {
+            let g = parse_orientation_angles(t, n).unwrap();
+            assert_eq!(
+                (g.dip_deg, g.dip_direction_deg, g.overturned),
+                want,
+                "{t:?}"
+            );
+            let o = parse_orientation(t, n).unwrap();
+            let p = Orientation::from_dip_direction_deg(want.0, want.1)
+                .unwrap()
+                .with_overturned(want.2);
+            assert_eq!(o, p, "{t:?}: the plane is built from the given angles");
+        }
+        for bad in ["120/95", "400/30", "12"] {
+            assert!(
+                parse_orientation_angles(bad, Notation::DipDirectionDip).is_err(),
+                "{bad:?} accepted"
+            );
+        }
+    }
 
     #[test]
     fn parse_azimuth_quadrants() {

@@ -27,8 +27,10 @@ pub use config::{
     OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
 pub use output::{
-    check_not_input, in_formats, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
-    SkeletonObjects,
+    check_not_input, draped_traces_for_shapefile, in_formats, numeric_attribute_properties, run,
+    run_config, stations_table, tied_stations_for_shapefile, to_gocad, write_outputs,
+    write_outputs_and_files, GocadObjects, Report, SkeletonObjects, ATTR_PREFIX,
+    STATIONS_TABLE_KEYS, STATION_TIE_FIELDS,
 };
 pub use stages::{
     build, drape_traces, gocad_crs, read_dem, read_points, read_stations, DrapeReport, DrapedTrace,
