@@ -45,7 +45,7 @@ pub(crate) fn lookup(code: u32) -> Option<(&'static str, &'static str)> {
 }
 
 /// Words of a name, lower case, split between letters and digits, two-digit years as
-/// four (`GDA94` -> `gda 1994`, `WGS_1984_UTM_Zone_50S` -> `wgs 1984 utm zone 50 s`).
+/// four after a datum acronym (`GDA94 / MGA zone 50` -> `gda 1994 mga zone 50`).
 fn tokens(s: &str) -> Vec<String> {
     let mut out = Vec::new();
     let mut cur = String::new();
@@ -68,13 +68,15 @@ fn tokens(s: &str) -> Vec<String> {
         }
     }
     flush(&mut cur, &mut out);
-    // A two-digit number right after letters in the same word is a year (GDA94, WGS 84).
-    for t in &mut out {
-        if t.len() == 2 && t.chars().all(|c| c.is_ascii_digit()) {
+    // A two-digit number after a datum's acronym is a year (GDA94, WGS 84, NAD83).
+    const DATUMS: &[&str] = &[
+        "wgs", "gda", "nad", "etrs", "nzgd", "agd", "osgb", "ed", "grs", "jgd", "sad", "rgf",
+    ];
+    for i in 1..out.len() {
+        let t = &out[i];
+        if t.len() == 2 && t.chars().all(|c| c.is_ascii_digit()) && DATUMS.contains(&out[i - 1].as_str()) {
             let y: u32 = t.parse().unwrap_or(0);
-            if y >= 30 {
-                *t = format!("19{t}");
-            }
+            out[i] = if y >= 30 { format!("19{t}") } else { format!("20{t}") };
         }
     }
     out

@@ -436,7 +436,8 @@ mod tests {
         let c = Crs::from_wkt(
             r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
         );
-        assert_eq!((c.name.as_deref(), c.epsg), (Some("GCS_WGS_1984"), None));
+        // No code stated: identified by its parameters.
+        assert_eq!((c.name.as_deref(), c.epsg), (Some("GCS_WGS_1984"), Some(4326)));
     }
 
     #[test]
