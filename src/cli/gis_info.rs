@@ -15,7 +15,10 @@ fn crs_line(crs: Option<&Crs>, epsg: Option<u32>) -> String {
             };
             c.label()
         }
-        (None, Some(e)) => format!("EPSG:{e}"),
+        (None, Some(e)) => match Crs::from_epsg(e) {
+            Ok(c) => c.label(),
+            Err(_) => format!("EPSG:{e}"),
+        },
         (None, None) => "none (no .prj)".to_string(),
     }
 }

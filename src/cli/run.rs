@@ -38,6 +38,42 @@ pub struct DrapeArgs {
     /// The trace id field (detected when absent).
     #[arg(long, value_name = "NAME")]
     pub id_field: Option<String>,
+    /// Coordinate systems of the inputs and of the model.
+    #[command(flatten)]
+    pub crs: CrsArgs,
+}
+
+/// The inputs' and the model's CRSs on the command line (`drape`, `ribbon`,
+/// `skeleton`). Each takes `EPSG:n`, WKT text or a PROJ string.
+#[derive(Debug, Clone, Default, clap::Args)]
+pub struct CrsArgs {
+    /// The traces' CRS, instead of their .prj (a wrong or missing one).
+    #[arg(long, value_name = "CRS")]
+    pub traces_crs: Option<String>,
+    /// The stations' CRS, instead of their .prj.
+    #[arg(long, value_name = "CRS")]
+    pub stations_crs: Option<String>,
+    /// The DEM's CRS, instead of its .prj or GeoTIFF GeoKeys.
+    #[arg(long, value_name = "CRS")]
+    pub dem_crs: Option<String>,
+    /// The model CRS of the outputs: projected, in metres (default: the DEM's).
+    #[arg(long, value_name = "CRS")]
+    pub model_crs: Option<String>,
+    /// Trust the inputs: no CRS check and no reprojection (coordinates are combined as
+    /// they are).
+    #[arg(long)]
+    pub no_crs_check: bool,
+}
+
+impl CrsArgs {
+    /// Set the `[inputs]` CRS keys.
+    pub fn apply(&self, cfg: &mut Config) {
+        cfg.inputs.traces_crs = self.traces_crs.clone();
+        cfg.inputs.stations_crs = self.stations_crs.clone();
+        cfg.inputs.dem_crs = self.dem_crs.clone();
+        cfg.inputs.model_crs = self.model_crs.clone();
+        cfg.inputs.crs_check = !self.no_crs_check;
+    }
 }
 
 /// Arguments of `georibbon ribbon`.
@@ -74,6 +110,9 @@ pub struct RibbonArgs {
     /// How the stations' fields are named.
     #[command(flatten)]
     pub fields: StationFields,
+    /// Coordinate systems of the inputs and of the model.
+    #[command(flatten)]
+    pub crs: CrsArgs,
     /// Trace field holding the dip (degrees; numbers or numeric text) of traces without
     /// a tied station, such as faults. Empty cells and -999 etc. mean "no value".
     #[arg(long, value_name = "NAME", requires = "trace_azimuth")]
@@ -284,7 +323,21 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         opts = opts.with_id_field(f.clone());
     }
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
-    let (dem, traces) = pipeline::drape_traces(&a.traces, &a.dem, &opts, a.spacing)?;
+    let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), 0.0);
+    a.crs.apply(&mut cfg);
+    let (_, georef, traces) = pipeline::drape_traces_in(
+        &a.traces,
+        None,
+        &a.dem,
+        &cfg.inputs.crs_inputs(),
+        &opts,
+        a.spacing,
+    )?;
+    if !quiet {
+        for w in &georef.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
     let name = a
         .traces
@@ -292,7 +345,7 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "traces".into());
     let mut pl = PLine::from_polylines(&name, &lines);
-    pl.crs = pipeline::gocad_crs(&dem);
+    pl.crs = georef.model.as_ref().and_then(pipeline::gocad_crs_of);
     gocad::write_path(&a.output, &[Object::PLine(pl)])
         .with_context(|| format!("writing {}", a.output.display()))?;
     if !quiet {
@@ -319,6 +372,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.ribbon.trim_folds = a.trim_folds;
     cfg.ribbon.thickness = a.thickness;
     a.fields.apply(&mut cfg);
+    a.crs.apply(&mut cfg);
     cfg.traces.dip_field = a.trace_dip_field.clone();
     cfg.traces.dip_direction_field = a.trace_dip_direction_field.clone();
     cfg.traces.strike_field = a.trace_strike_field.clone();

@@ -63,6 +63,9 @@ pub struct SkeletonArgs {
     /// How the stations' and traces' fields are named.
     #[command(flatten)]
     pub fields: StationFields,
+    /// Coordinate systems of the inputs and of the model.
+    #[command(flatten)]
+    pub crs: super::run::CrsArgs,
     /// Output GOCAD TSurf of the surface.
     #[arg(short, long, value_name = "SURFACE.ts")]
     pub output: PathBuf,
@@ -82,6 +85,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width)
         .with_stations(a.stations.clone(), a.buffer);
     a.fields.apply(&mut cfg);
+    a.crs.apply(&mut cfg);
     cfg.traces.horizon_field = a.horizon_field.clone();
     let mut sk = SkeletonConfig::default();
     sk.horizon = a.horizon.clone();

@@ -70,14 +70,39 @@ pub struct Inputs {
     pub stations: Option<PathBuf>,
     /// DEM: ESRI ASCII grid (`.asc`) or GeoTIFF (`.tif`).
     pub dem: PathBuf,
-    /// Check that the traces' and stations' `.prj` name the DEM's CRS (default true).
-    /// georibbon does not reproject yet: data in different CRSs would be combined as if
-    /// they were the same. Set to false when the `.prj` files are known to be wrong.
+    /// Read the CRS of every input and reproject traces and stations into the model
+    /// CRS (default true). `false` trusts the inputs: no check and no reprojection,
+    /// coordinates are combined as they are (for files whose `.prj` is wrong and
+    /// cannot be overridden with `traces_crs` / `stations_crs` / `dem_crs`).
     #[serde(default = "default_true")]
     pub crs_check: bool,
+    /// The traces' CRS (`EPSG:n`, WKT or a PROJ string), instead of their `.prj`.
+    #[serde(default)]
+    pub traces_crs: Option<String>,
+    /// The stations' CRS, instead of their `.prj`.
+    #[serde(default)]
+    pub stations_crs: Option<String>,
+    /// The DEM's CRS, instead of its `.prj` or GeoTIFF GeoKeys.
+    #[serde(default)]
+    pub dem_crs: Option<String>,
+    /// The model CRS, in which every output is written: projected, in metres (default:
+    /// the DEM's).
+    #[serde(default)]
+    pub model_crs: Option<String>,
 }
 
 impl Inputs {
+    /// The CRS options of these inputs.
+    pub fn crs_inputs(&self) -> super::CrsInputs {
+        let mut c = super::CrsInputs::default();
+        c.traces = self.traces_crs.clone();
+        c.stations = self.stations_crs.clone();
+        c.dem = self.dem_crs.clone();
+        c.model = self.model_crs.clone();
+        c.trust = !self.crs_check;
+        c
+    }
+
     /// Every input file (traces, stations when given, DEM).
     pub fn paths(&self) -> Vec<&PathBuf> {
         let mut v = vec![&self.traces];
@@ -420,6 +445,10 @@ impl Config {
                 stations: None,
                 dem,
                 crs_check: true,
+                traces_crs: None,
+                stations_crs: None,
+                dem_crs: None,
+                model_crs: None,
             },
             traces: TracesConfig::default(),
             stations: StationsConfig::default(),

@@ -19,6 +19,7 @@ use crate::gis;
 use crate::gocad;
 
 mod config;
+mod georef;
 mod output;
 mod stages;
 
@@ -30,8 +31,9 @@ pub use output::{
     check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
     SkeletonObjects,
 };
+pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use stages::{
-    build, drape_traces, gocad_crs, read_points, read_stations, DrapedTrace, Model, ModelRibbon,
+    build, drape_traces, drape_traces_in, read_points, read_stations, DrapedTrace, Model, ModelRibbon,
     ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS,
     NO_VALUE_TEXTS,
 };
@@ -149,22 +151,28 @@ pub enum PipelineError {
     /// `[tie] station_field` / `trace_field` name a field a record lacks.
     #[error("tying stations to traces: {0}")]
     Tie(String),
-    /// Two inputs declare different CRSs.
+    /// A CRS cannot be read, or the coordinates cannot be transformed between two CRSs.
+    #[error("{what}: {source}")]
+    Crs {
+        /// Which input (file, key) or point.
+        what: String,
+        /// What went wrong, naming the CRSs.
+        source: gis::CrsError,
+    },
+    /// The model CRS is geographic.
     #[error(
-        "{} is in {other} but the DEM {} is in {dem_crs}: georibbon does not reproject yet; \
-         reproject the data, or set inputs.crs_check = false if a .prj is wrong",
-        path.display(),
-        dem.display()
+        "the model CRS {crs}{} is geographic (longitude/latitude in degrees): ribbon widths, \
+         tie buffers, spacings and the 3D outputs are in metres, so the model needs a \
+         projected CRS; choose one with --model-crs EPSG:n or [inputs] model_crs{hint}",
+        if *chosen { "" } else { " (the DEM's)" }
     )]
-    CrsMismatch {
-        /// The input whose CRS differs.
-        path: PathBuf,
-        /// Its CRS.
-        other: String,
-        /// The DEM.
-        dem: PathBuf,
-        /// The DEM's CRS.
-        dem_crs: String,
+    GeographicModel {
+        /// The CRS.
+        crs: String,
+        /// Whether it was chosen (else it is the DEM's).
+        chosen: bool,
+        /// A suggestion.
+        hint: String,
     },
     /// No station was within the buffer of any trace.
     #[error(

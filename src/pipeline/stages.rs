@@ -1,11 +1,12 @@
 //! The stages, in memory: read, drape, tie, orient, build ribbons.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::DVec3;
 
 use super::config::OrientationPriority;
 use super::config::SkeletonConfig;
+use super::georef::{gocad_crs_of, CrsInputs, Georef};
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
 use crate::gis::{
@@ -169,35 +170,59 @@ pub struct ModelSkeleton {
     pub dsi: Option<DsiReport>,
 }
 
-/// Read the DEM and the traces and drape every trace.
+/// Read the DEM and the traces and drape every trace, checking and reprojecting CRSs
+/// with the defaults (each file's `.prj` or GeoKeys, the DEM's CRS as the model's).
 pub fn drape_traces(
     traces_path: &Path,
     dem_path: &Path,
     trace_opts: &TraceOptions,
     spacing: Option<f64>,
 ) -> Result<(Dem, Vec<DrapedTrace>), PipelineError> {
+    let (dem, _, traces) = drape_traces_in(
+        traces_path,
+        None,
+        dem_path,
+        &CrsInputs::default(),
+        trace_opts,
+        spacing,
+    )?;
+    Ok((dem, traces))
+}
+
+/// Read the DEM, check the CRSs of the DEM, the traces and the stations (when given)
+/// before anything else, read the traces, reproject them into the model CRS and drape
+/// every trace.
+pub fn drape_traces_in(
+    traces_path: &Path,
+    stations_path: Option<&Path>,
+    dem_path: &Path,
+    crs: &CrsInputs,
+    trace_opts: &TraceOptions,
+    spacing: Option<f64>,
+) -> Result<(Dem, Georef, Vec<DrapedTrace>), PipelineError> {
     let dem = Dem::read_path(dem_path)?;
-    let traces = gis::read_traces(traces_path, trace_opts)?;
-    let mut opts = DrapeOptions::default();
-    if let Some(s) = spacing {
-        opts = opts.with_spacing(gis::Spacing::Metres(s));
-    }
+    let georef = Georef::new(crs, &dem, dem_path, traces_path, stations_path)?;
+    let mut traces = gis::read_traces(traces_path, trace_opts)?;
+    georef.reproject_traces(traces_path, &mut traces)?;
+    let opts = DrapeOptions::default();
     let mut out = Vec::with_capacity(traces.len());
     for t in traces {
-        let points = gis::drape(&dem, &t.line, &opts).map_err(|source| PipelineError::Drape {
-            trace: t.id.clone(),
-            source_ref: format!(
-                "{}, feature {} part {}",
-                traces_path.display(),
-                t.feature,
-                t.part
-            ),
-            dem: dem_path.to_path_buf(),
-            source,
-        })?;
+        let points = georef
+            .drape(&dem, &t.line, &opts, spacing)
+            .map_err(|source| PipelineError::Drape {
+                trace: t.id.clone(),
+                source_ref: format!(
+                    "{}, feature {} part {}",
+                    traces_path.display(),
+                    t.feature,
+                    t.part
+                ),
+                dem: dem_path.to_path_buf(),
+                source,
+            })?;
         out.push(DrapedTrace { trace: t, points });
     }
-    Ok((dem, out))
+    Ok((dem, georef, out))
 }
 
 /// Run the stages on a configuration whose paths are already resolved.
@@ -208,21 +233,15 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
     }
-    let (dem, traces) = drape_traces(
+    let (dem, georef, traces) = drape_traces_in(
         &cfg.inputs.traces,
+        cfg.inputs.stations.as_deref(),
         &cfg.inputs.dem,
+        &cfg.inputs.crs_inputs(),
         &trace_opts,
         cfg.drape.spacing,
     )?;
-    if cfg.inputs.crs_check {
-        let mut others = vec![&cfg.inputs.traces];
-        others.extend(cfg.inputs.stations.as_ref());
-        check_crs(&dem, &cfg.inputs.dem, &others)?;
-    }
-    let spacing = cfg
-        .drape
-        .spacing
-        .unwrap_or(dem.transform.dx.min(-dem.transform.dy));
+    let spacing = cfg.drape.spacing.unwrap_or(georef.cell);
     let geometry = if cfg.orient.from_geometry {
         let window = cfg
             .orient
@@ -235,9 +254,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     } else {
         None
     };
-    let mut warnings = Vec::new();
+    let mut warnings = georef.warnings.clone();
     let (tied, untied) = match &cfg.inputs.stations {
-        Some(path) => tie_all(cfg, path, &dem, &traces, progress)?,
+        Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress)?,
         None => (Vec::new(), Vec::new()),
     };
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
@@ -324,7 +343,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             untied.join(", ")
         ));
     }
-    let crs = gocad_crs(&dem);
+    let crs = georef.model.as_ref().and_then(gocad_crs_of);
     Ok(Model {
         traces,
         tied,
@@ -549,12 +568,14 @@ fn tie_all(
     cfg: &Config,
     path: &Path,
     dem: &Dem,
+    georef: &Georef,
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
 ) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
-    let stations = read_stations(path, &sopts)?;
+    let mut stations = read_stations(path, &sopts)?;
+    georef.reproject_stations(&mut stations)?;
     progress.stage("tying stations", stations.len() as u64);
     let ties = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
@@ -573,7 +594,7 @@ fn tie_all(
             })?
             .with_overturned(st.overturned);
         let z =
-            gis::drape_point(dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
+            georef.sample(dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
                 station: st.id.clone(),
                 source_ref: st.source.to_string(),
                 x: st.x,
@@ -1050,63 +1071,6 @@ fn compare_neighbour_ribbons(
                  neighbours",
                 traces[ribbons[i].trace].trace.id
             ));
-        }
-    }
-    Ok(())
-}
-
-/// The GOCAD coordinate-system block for a DEM's CRS: its WKT name (spaces replaced by
-/// underscores, as GOCAD names are single tokens), or `None` when the DEM has no CRS.
-pub fn gocad_crs(dem: &Dem) -> Option<CoordinateSystem> {
-    let wkt = dem.crs_wkt.as_deref()?;
-    let crs = gis::Crs::from_wkt(wkt);
-    let name = match (crs.name, crs.epsg) {
-        (Some(n), _) => n.split_whitespace().collect::<Vec<_>>().join("_"),
-        (None, Some(e)) => format!("EPSG_{e}"),
-        (None, None) => return None,
-    };
-    Some(CoordinateSystem::new(&name))
-}
-
-/// Two CRSs are taken as the same when both carry the same EPSG code, or else the same
-/// name (ignoring case, spaces and underscores); a file without a `.prj` is not checked.
-fn same_crs(a: &gis::Crs, b: &gis::Crs) -> bool {
-    if let (Some(x), Some(y)) = (a.epsg, b.epsg) {
-        return x == y;
-    }
-    let norm = |n: &Option<String>| {
-        n.as_ref().map(|s| {
-            s.chars()
-                .filter(|c| c.is_alphanumeric())
-                .collect::<String>()
-                .to_ascii_lowercase()
-        })
-    };
-    match (norm(&a.name), norm(&b.name)) {
-        (Some(x), Some(y)) => x == y,
-        _ => a.wkt.trim() == b.wkt.trim(),
-    }
-}
-
-fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), PipelineError> {
-    let mut dem_crs = match dem.crs_wkt.as_deref() {
-        Some(wkt) => gis::Crs::from_wkt(wkt),
-        None if dem.epsg.is_some() => gis::Crs::from_wkt(""),
-        None => return Ok(()),
-    };
-    if dem_crs.epsg.is_none() {
-        dem_crs.epsg = dem.epsg;
-    }
-    for p in others {
-        if let Some(c) = gis::Crs::beside(p)? {
-            if !same_crs(&c, &dem_crs) {
-                return Err(PipelineError::CrsMismatch {
-                    path: (*p).clone(),
-                    other: c.label(),
-                    dem: dem_path.to_path_buf(),
-                    dem_crs: dem_crs.label(),
-                });
-            }
         }
     }
     Ok(())

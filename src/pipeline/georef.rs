@@ -1,0 +1,370 @@
+//! The CRSs of a run: each input's (its `.prj`, the DEM's GeoKeys, or an override), the
+//! model CRS (the DEM's unless chosen), and the transformations between them. Checked
+//! before any other work: a CRS that cannot be read or transformed is an error naming
+//! the file and both CRSs.
+
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::PipelineError;
+use crate::gis::{self, Crs, CrsError, Dem, DrapeError, DrapeOptions, LinePosition, Spacing};
+use crate::gocad::CoordinateSystem;
+
+/// Where the CRSs of the inputs come from, and the model CRS.
+#[derive(Debug, Clone, Default, PartialEq)]
+#[non_exhaustive]
+pub struct CrsInputs {
+    /// The traces' CRS (text for [`Crs::parse`]), instead of their `.prj`.
+    pub traces: Option<String>,
+    /// The stations' CRS, instead of their `.prj`.
+    pub stations: Option<String>,
+    /// The DEM's CRS, instead of its `.prj` or GeoKeys.
+    pub dem: Option<String>,
+    /// The model CRS (projected, metres), instead of the DEM's.
+    pub model: Option<String>,
+    /// `false`: trust the inputs (no check, no reprojection; the old `crs_check =
+    /// false`).
+    pub trust: bool,
+}
+
+/// The CRSs of a run and the transformations into the model CRS.
+#[derive(Debug)]
+pub struct Georef {
+    /// The model CRS: every output is in it (`None` when no input has a CRS).
+    pub model: Option<Crs>,
+    /// The DEM's CRS.
+    pub dem: Option<Crs>,
+    traces: Option<gis::Transform>,
+    stations: Option<gis::Transform>,
+    /// Model -> DEM, when the DEM is not in the model CRS.
+    to_dem: Option<gis::Transform>,
+    /// The DEM's cell size in model units (metres).
+    pub cell: f64,
+    /// Notes for the user (files without a CRS).
+    pub warnings: Vec<String>,
+}
+
+fn crs_err(what: String, source: CrsError) -> PipelineError {
+    PipelineError::Crs { what, source }
+}
+
+/// An input's CRS: the override, else its `.prj`, else none.
+fn input_crs(
+    path: &Path,
+    over: Option<&str>,
+    key: &str,
+) -> Result<Option<Crs>, PipelineError> {
+    match over {
+        Some(t) => Crs::parse(t)
+            .map(Some)
+            .map_err(|e| crs_err(format!("{key} = {t:?} (for {})", path.display()), e)),
+        None => Crs::beside_strict(path)
+            .map_err(|e| crs_err(format!("the CRS of {}", path.display()), e)),
+    }
+}
+
+/// The DEM's CRS: the override, else its `.prj` (read strictly), else its GeoKeys.
+pub fn dem_crs(dem: &Dem, path: &Path, over: Option<&str>) -> Result<Option<Crs>, PipelineError> {
+    if let Some(t) = over {
+        return Crs::parse(t)
+            .map(Some)
+            .map_err(|e| crs_err(format!("dem_crs = {t:?} (for {})", path.display()), e));
+    }
+    if let Some(w) = &dem.crs_wkt {
+        let prj = path.with_extension("prj");
+        return Crs::parse(w)
+            .map(Some)
+            .map_err(|e| crs_err(format!("the CRS of {}", path.display()), e.in_file(&prj)));
+    }
+    match dem.epsg {
+        Some(e) => Crs::from_epsg(e).map(Some).map_err(|err| {
+            crs_err(
+                format!("the GeoKeys of {} (EPSG:{e})", path.display()),
+                err,
+            )
+        }),
+        None => Ok(None),
+    }
+}
+
+/// A hint for a geographic DEM: the WGS 84 UTM zone of its centre.
+fn utm_hint(dem: &Dem) -> String {
+    let e = dem.extent();
+    let lon = (e.xmin + e.xmax) / 2.0;
+    let lat = (e.ymin + e.ymax) / 2.0;
+    let zone = (((lon + 180.0) / 6.0).floor() as i64).clamp(0, 59) + 1;
+    let code = if lat < 0.0 { 32700 + zone } else { 32600 + zone };
+    format!(
+        " (e.g. --model-crs EPSG:{code}, WGS 84 / UTM zone {zone}{}, the zone of the DEM's centre)",
+        if lat < 0.0 { "S" } else { "N" }
+    )
+}
+
+impl Georef {
+    /// Read the CRS of every input and make the transformations into the model CRS.
+    /// Inputs without a CRS are taken to be in the model CRS, with a warning.
+    pub fn new(
+        crs: &CrsInputs,
+        dem: &Dem,
+        dem_path: &Path,
+        traces: &Path,
+        stations: Option<&Path>,
+    ) -> Result<Georef, PipelineError> {
+        let (dx, dy) = dem.cell_size();
+        let mut g = Georef {
+            model: None,
+            dem: None,
+            traces: None,
+            stations: None,
+            to_dem: None,
+            cell: dx.min(dy),
+            warnings: Vec::new(),
+        };
+        if crs.trust {
+            // No check: the labels are kept for the outputs only.
+            g.dem = dem_crs_tolerant(dem, crs.dem.as_deref());
+            g.model = match &crs.model {
+                Some(t) => Crs::parse(t).ok(),
+                None => g.dem.clone(),
+            };
+            return Ok(g);
+        }
+        let dem_c = dem_crs(dem, dem_path, crs.dem.as_deref())?;
+        let tr_c = input_crs(traces, crs.traces.as_deref(), "traces_crs")?;
+        let st_c = match stations {
+            Some(p) => input_crs(p, crs.stations.as_deref(), "stations_crs")?,
+            None => None,
+        };
+        let model = match &crs.model {
+            Some(t) => Some(
+                Crs::parse(t).map_err(|e| crs_err(format!("model_crs = {t:?}"), e))?,
+            ),
+            None => dem_c.clone(),
+        };
+        if let Some(m) = &model {
+            if m.is_geographic() {
+                let hint = if crs.model.is_none() { utm_hint(dem) } else { String::new() };
+                return Err(PipelineError::GeographicModel {
+                    crs: m.label(),
+                    chosen: crs.model.is_some(),
+                    hint,
+                });
+            }
+        }
+        let Some(model) = model else {
+            // The DEM has no CRS: nothing to compare with.
+            for (p, c) in [(Some(traces), &tr_c), (stations, &st_c)] {
+                if let (Some(p), Some(c)) = (p, c) {
+                    g.warnings.push(format!(
+                        "the DEM {} has no CRS (no .prj, no GeoKeys): {} ({}) is assumed to \
+                         be in the same CRS; give --dem-crs to check",
+                        dem_path.display(),
+                        p.display(),
+                        c.label()
+                    ));
+                }
+            }
+            return Ok(g);
+        };
+        let model_label = model.label();
+        let mut tf = |p: &Path, c: &Option<Crs>, role: &str| -> Result<Option<gis::Transform>, PipelineError> {
+            match c {
+                None => {
+                    g.warnings.push(format!(
+                        "{} has no CRS (no .prj): its {role} are assumed to be in the model \
+                         CRS {model_label}",
+                        p.display()
+                    ));
+                    Ok(None)
+                }
+                Some(c) => {
+                    let t = gis::Transform::new(c, &model)
+                        .map_err(|e| crs_err(format!("{role} {}", p.display()), e))?;
+                    Ok((!t.is_identity()).then_some(t))
+                }
+            }
+        };
+        let t_tr = tf(traces, &tr_c, "traces")?;
+        let t_st = match stations {
+            Some(p) => tf(p, &st_c, "stations")?,
+            None => None,
+        };
+        g.traces = t_tr;
+        g.stations = t_st;
+        if let Some(d) = &dem_c {
+            let t = gis::Transform::new(&model, d)
+                .map_err(|e| crs_err(format!("sampling the DEM {}", dem_path.display()), e))?;
+            if !t.is_identity() {
+                // The DEM's cell size in model metres, at its centre.
+                let back = gis::Transform::new(d, &model).map_err(|e| {
+                    crs_err(format!("sampling the DEM {}", dem_path.display()), e)
+                })?;
+                let e = dem.extent();
+                let (cx, cy) = ((e.xmin + e.xmax) / 2.0, (e.ymin + e.ymax) / 2.0);
+                let m = |x: f64, y: f64| {
+                    back.apply(x, y).map_err(|e| {
+                        crs_err(format!("the centre of the DEM {}", dem_path.display()), e)
+                    })
+                };
+                let (x0, y0) = m(cx, cy)?;
+                let (x1, y1) = m(cx + dx, cy)?;
+                let (x2, y2) = m(cx, cy + dy)?;
+                g.cell = (x1 - x0).hypot(y1 - y0).min((x2 - x0).hypot(y2 - y0));
+                g.to_dem = Some(t);
+            }
+        }
+        g.dem = dem_c;
+        g.model = Some(model);
+        Ok(g)
+    }
+
+    /// Reproject traces into the model CRS (in place).
+    pub fn reproject_traces(&self, path: &Path, traces: &mut [gis::Trace]) -> Result<(), PipelineError> {
+        let Some(t) = &self.traces else { return Ok(()) };
+        for tr in traces {
+            for (i, c) in tr.line.0.iter_mut().enumerate() {
+                let (x, y) = t.apply(c.x, c.y).map_err(|e| {
+                    crs_err(
+                        format!(
+                            "trace {:?} ({}, feature {} part {} vertex {i})",
+                            tr.id,
+                            path.display(),
+                            tr.feature,
+                            tr.part
+                        ),
+                        e,
+                    )
+                })?;
+                c.x = x;
+                c.y = y;
+            }
+        }
+        Ok(())
+    }
+
+    /// Reproject stations into the model CRS (in place).
+    pub fn reproject_stations(&self, stations: &mut [gis::Station]) -> Result<(), PipelineError> {
+        let Some(t) = &self.stations else { return Ok(()) };
+        for s in stations {
+            let (x, y) = t
+                .apply(s.x, s.y)
+                .map_err(|e| crs_err(format!("station {:?} ({})", s.id, s.source), e))?;
+            s.x = x;
+            s.y = y;
+        }
+        Ok(())
+    }
+
+    /// The DEM's elevation at a model-CRS point: the point itself with z.
+    pub fn sample(&self, dem: &Dem, x: f64, y: f64) -> Result<DVec3, gis::SampleError> {
+        match &self.to_dem {
+            None => gis::drape_point(dem, x, y),
+            Some(t) => {
+                let e = dem.extent();
+                let (dx, dy) = t.apply(x, y).map_err(|_| gis::SampleError::OffDem {
+                    x,
+                    y,
+                    xmin: e.xmin,
+                    xmax: e.xmax,
+                    ymin: e.ymin,
+                    ymax: e.ymax,
+                })?;
+                let z = dem.sample_bilinear(dx, dy)?;
+                Ok(DVec3::new(x, y, z))
+            }
+        }
+    }
+
+    /// Drape a model-CRS line on the DEM: [`gis::drape`] when the DEM is in the model
+    /// CRS; else densified in the model CRS and each point sampled at its position in
+    /// the DEM's CRS.
+    pub fn drape(
+        &self,
+        dem: &Dem,
+        line: &geo::LineString<f64>,
+        opts: &DrapeOptions,
+        spacing: Option<f64>,
+    ) -> Result<Vec<DVec3>, DrapeError> {
+        if self.to_dem.is_none() {
+            let opts = match spacing {
+                Some(s) => opts.clone().with_spacing(Spacing::Metres(s)),
+                None => opts.clone(),
+            };
+            return gis::drape(dem, line, &opts);
+        }
+        let s = spacing.unwrap_or(self.cell);
+        if !(s.is_finite() && s > 0.0) {
+            return Err(DrapeError::InvalidSpacing {
+                spacing: s,
+                why: "must be a positive finite number",
+            });
+        }
+        let pts = &line.0;
+        if pts.is_empty() {
+            return Err(DrapeError::EmptyLine);
+        }
+        let mut out = Vec::new();
+        let push = |x: f64, y: f64, at: LinePosition, out: &mut Vec<DVec3>| {
+            self.sample(dem, x, y)
+                .map(|p| out.push(p))
+                .map_err(|cause| DrapeError::Sample { at, cause })
+        };
+        push(pts[0].x, pts[0].y, LinePosition::Vertex(0), &mut out)?;
+        for i in 1..pts.len() {
+            let (a, b) = (pts[i - 1], pts[i]);
+            let n = ((b.x - a.x).hypot(b.y - a.y) / s).ceil().min(1e8) as usize;
+            for k in 1..n {
+                let t = k as f64 / n as f64;
+                push(
+                    a.x + (b.x - a.x) * t,
+                    a.y + (b.y - a.y) * t,
+                    LinePosition::Segment(i - 1),
+                    &mut out,
+                )?;
+            }
+            push(b.x, b.y, LinePosition::Vertex(i), &mut out)?;
+        }
+        Ok(out)
+    }
+}
+
+fn dem_crs_tolerant(dem: &Dem, over: Option<&str>) -> Option<Crs> {
+    if let Some(t) = over {
+        return Crs::parse(t).ok();
+    }
+    match (&dem.crs_wkt, dem.epsg) {
+        (Some(w), e) => {
+            let mut c = Crs::from_wkt(w);
+            c.epsg = c.epsg.or(e);
+            Some(c)
+        }
+        (None, Some(e)) => Crs::from_epsg(e).ok(),
+        (None, None) => None,
+    }
+}
+
+/// The GOCAD coordinate-system block of a CRS: `NAME` its name (spaces as
+/// underscores: GOCAD names are one token, `EPSG_n` when it has none), `PROJECTION`
+/// `EPSG:n` when identified, `DATUM` the datum's name.
+pub fn gocad_crs_of(crs: &Crs) -> Option<CoordinateSystem> {
+    let name = match (&crs.name, crs.epsg) {
+        (Some(n), _) => n.split_whitespace().collect::<Vec<_>>().join("_"),
+        (None, Some(e)) => format!("EPSG_{e}"),
+        (None, None) => return None,
+    };
+    let mut cs = CoordinateSystem::new(&name);
+    cs.projection = crs.epsg.map(|e| format!("EPSG:{e}"));
+    cs.datum = crs
+        .definition
+        .as_ref()
+        .and_then(|d| d.datum.as_ref())
+        .map(|d| d.split_whitespace().collect::<Vec<_>>().join("_"));
+    Some(cs)
+}
+
+/// The GOCAD block of a DEM's CRS (its `.prj`, else its GeoKeys' EPSG code), `None`
+/// when it has none.
+pub fn gocad_crs(dem: &Dem) -> Option<CoordinateSystem> {
+    dem_crs_tolerant(dem, None).and_then(|c| gocad_crs_of(&c))
+}
