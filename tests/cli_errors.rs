@@ -183,9 +183,10 @@ fn an_output_that_cannot_be_written_leaves_the_others_untouched() {
 }
 
 #[test]
-fn traces_in_another_crs_are_refused() {
+fn traces_whose_prj_is_wrong_are_refused_with_the_override_named() {
     let tmp = demo_copy();
-    // WGS 84 geographic, where the DEM is UTM zone 11N.
+    // WGS 84 geographic, where the DEM is UTM zone 11N and the coordinates are UTM
+    // metres: reprojecting them as longitude/latitude fails.
     std::fs::write(
         tmp.path().join("traces.prj"),
         "GEOGCS[\"GCS_WGS_1984\",DATUM[\"D_WGS_1984\",SPHEROID[\"WGS_1984\",6378137.0,298.257223563]],PRIMEM[\"Greenwich\",0.0],UNIT[\"Degree\",0.0174532925199433]]",
@@ -197,10 +198,27 @@ fn traces_in_another_crs_are_refused() {
             "traces.shp",
             "GCS_WGS_1984",
             "WGS_1984_UTM_Zone_11N",
-            "crs_check",
+            "EPSG:32611",
+            "traces_crs",
         ],
     );
-    // The override runs it.
+    // Naming the traces' real CRS runs it.
+    let p = tmp.path().join("pipeline.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(
+        &p,
+        text.replace("dem = \"dem.tif\"", "dem = \"dem.tif\"\ntraces_crs = \"EPSG:32611\""),
+    )
+    .unwrap();
+    let out = common::georibbon(&["-q", "run", p.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::write(&p, &text).unwrap();
+    std::fs::remove_dir_all(tmp.path().join("out")).unwrap();
+    // So does trusting the inputs.
     let p = tmp.path().join("pipeline.toml");
     let text = std::fs::read_to_string(&p).unwrap();
     std::fs::write(

@@ -37,6 +37,9 @@ pub struct Georef {
     pub dem: Option<Crs>,
     traces: Option<gis::Transform>,
     stations: Option<gis::Transform>,
+    /// Whether the traces' / stations' CRS is geographic (for hints).
+    traces_geographic: bool,
+    stations_geographic: bool,
     /// Model -> DEM, when the DEM is not in the model CRS.
     to_dem: Option<gis::Transform>,
     /// The DEM's cell size in model units (metres).
@@ -46,7 +49,27 @@ pub struct Georef {
 }
 
 fn crs_err(what: String, source: CrsError) -> PipelineError {
-    PipelineError::Crs { what, source }
+    PipelineError::Crs {
+        what,
+        source,
+        hint: String::new(),
+    }
+}
+
+/// The error of a point that cannot be reprojected; when its CRS says degrees but the
+/// point is no longitude/latitude, a hint that the `.prj` is likely wrong.
+fn point_err(what: String, source: CrsError, from_geographic: bool, x: f64, y: f64, key: &str) -> PipelineError {
+    let hint = if from_geographic && (x.abs() > 360.0 || y.abs() > 90.0) {
+        format!(
+            "; these coordinates are not longitude/latitude, so the file's CRS is likely \
+             wrong: give the right one with {key} / --{} (or set [inputs] crs_check = false \
+             to trust the inputs as they are)",
+            key.replace('_', "-")
+        )
+    } else {
+        String::new()
+    };
+    PipelineError::Crs { what, source, hint }
 }
 
 /// An input's CRS: the override, else its `.prj`, else none.
@@ -117,6 +140,8 @@ impl Georef {
             dem: None,
             traces: None,
             stations: None,
+            traces_geographic: false,
+            stations_geographic: false,
             to_dem: None,
             cell: dx.min(dy),
             warnings: Vec::new(),
@@ -192,6 +217,8 @@ impl Georef {
         };
         g.traces = t_tr;
         g.stations = t_st;
+        g.traces_geographic = tr_c.as_ref().is_some_and(Crs::is_geographic);
+        g.stations_geographic = st_c.as_ref().is_some_and(Crs::is_geographic);
         if let Some(d) = &dem_c {
             let t = gis::Transform::new(&model, d)
                 .map_err(|e| crs_err(format!("sampling the DEM {}", dem_path.display()), e))?;
@@ -225,7 +252,7 @@ impl Georef {
         for tr in traces {
             for (i, c) in tr.line.0.iter_mut().enumerate() {
                 let (x, y) = t.apply(c.x, c.y).map_err(|e| {
-                    crs_err(
+                    point_err(
                         format!(
                             "trace {:?} ({}, feature {} part {} vertex {i})",
                             tr.id,
@@ -234,6 +261,10 @@ impl Georef {
                             tr.part
                         ),
                         e,
+                        self.traces_geographic,
+                        c.x,
+                        c.y,
+                        "traces_crs",
                     )
                 })?;
                 c.x = x;
@@ -247,9 +278,16 @@ impl Georef {
     pub fn reproject_stations(&self, stations: &mut [gis::Station]) -> Result<(), PipelineError> {
         let Some(t) = &self.stations else { return Ok(()) };
         for s in stations {
-            let (x, y) = t
-                .apply(s.x, s.y)
-                .map_err(|e| crs_err(format!("station {:?} ({})", s.id, s.source), e))?;
+            let (x, y) = t.apply(s.x, s.y).map_err(|e| {
+                point_err(
+                    format!("station {:?} ({})", s.id, s.source),
+                    e,
+                    self.stations_geographic,
+                    s.x,
+                    s.y,
+                    "stations_crs",
+                )
+            })?;
             s.x = x;
             s.y = y;
         }

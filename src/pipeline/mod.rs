@@ -152,12 +152,14 @@ pub enum PipelineError {
     #[error("tying stations to traces: {0}")]
     Tie(String),
     /// A CRS cannot be read, or the coordinates cannot be transformed between two CRSs.
-    #[error("{what}: {source}")]
+    #[error("{what}: {source}{hint}")]
     Crs {
         /// Which input (file, key) or point.
         what: String,
         /// What went wrong, naming the CRSs.
         source: gis::CrsError,
+        /// What to do about it (may be empty).
+        hint: String,
     },
     /// The model CRS is geographic.
     #[error(
