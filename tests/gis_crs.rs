@@ -207,3 +207,279 @@ fn unreadable_and_untransformable_crss_are_errors_naming_them() {
         .to_string();
     assert!(m.contains("no datum shift") && m.contains("EPSG:28350"), "{m}");
 }
+
+// ---- the pipeline: CRSs of real-looking inputs, reprojected before draping ----
+
+use georibbon::gis::{self as g, AttrValue, Dem, GeoTransform, Trace};
+use georibbon::pipeline::{self, Config, NoProgress};
+use std::path::Path;
+
+/// z of the test DEMs: a plane in the DEM's own coordinates (bilinear is exact on it).
+fn plane(x: f64, y: f64, a: f64, b: f64) -> f64 {
+    100.0 + a * x + b * y
+}
+
+/// A DEM of `n` x `m` cells of `cell` from (x0, y0) (top-left), z = plane(x, y).
+fn dem(x0: f64, y0: f64, cell: f64, n: usize, m: usize, a: f64, b: f64) -> Dem {
+    let t = GeoTransform {
+        x0,
+        y0,
+        dx: cell,
+        dy: -cell,
+    };
+    let mut data = Vec::with_capacity(n * m);
+    for r in 0..m {
+        for c in 0..n {
+            let (x, y) = t.cell_centre(r, c);
+            data.push(plane(x, y, a, b));
+        }
+    }
+    Dem::new(n, m, t, data).unwrap()
+}
+
+fn write_trace(path: &Path, pts: &[(f64, f64)], prj: Option<&str>) {
+    let t = Trace {
+        id: "t0".into(),
+        feature: 0,
+        part: 0,
+        attrs: vec![
+            ("name".into(), AttrValue::Text("t0".into())),
+            ("dip".into(), AttrValue::Number(40.0)),
+            ("dipdir".into(), AttrValue::Number(90.0)),
+        ],
+        line: geo::LineString::from(pts.to_vec()),
+        z: None,
+    };
+    g::write_traces(path, &[t], prj).unwrap();
+}
+
+/// A pipeline on a trace file and a DEM; the orientation from the trace's attributes.
+fn config(shp: &Path, dem: &Path) -> Config {
+    let mut cfg = Config::new(shp.to_path_buf(), dem.to_path_buf(), 100.0);
+    cfg.traces.dip_field = Some("dip".into());
+    cfg.traces.dip_direction_field = Some("dipdir".into());
+    cfg
+}
+
+fn esri(code: u32) -> String {
+    std::fs::read_to_string(data(&format!("prj/{code}.esri.prj")))
+        .unwrap()
+        .trim()
+        .to_string()
+}
+
+/// The survey's export: ESRI `.prj` named `GDA94_MGA_zone_50`.
+fn survey_prj() -> String {
+    esri(28350).replace("GDA_1994_MGA_Zone_50", "GDA94_MGA_zone_50")
+}
+
+fn reference_of(from: u32, to: u32, x: f64, y: f64) -> (f64, f64) {
+    let (_, rows) = reference();
+    let r = rows
+        .iter()
+        .find(|r| r.from == from && r.to == to && r.x == x && r.y == y)
+        .unwrap_or_else(|| panic!("no reference for EPSG:{from} -> EPSG:{to} ({x}, {y})"));
+    (r.ox, r.oy)
+}
+
+#[test]
+fn esri_gda94_traces_and_a_geokeys_dem_run_together_with_no_option() {
+    let dir = tempfile::tempdir().unwrap();
+    let shp = dir.path().join("faults.shp");
+    write_trace(&shp, &[(640_000.0, 7_440_000.0), (660_000.0, 7_450_000.0)], Some(&survey_prj()));
+    let tif = dir.path().join("dem.tif");
+    dem(600_000.0, 7_500_000.0, 500.0, 200, 200, 0.001, -0.0005)
+        .with_epsg(Some(28350))
+        .write_geotiff(&tif)
+        .unwrap();
+    assert!(!dir.path().join("dem.prj").exists());
+    let cfg = config(&shp, &tif);
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    // No reprojection: the draped vertices are the input's, z the DEM's plane.
+    let pts = &model.traces[0].points;
+    assert_eq!((pts[0].x, pts[0].y), (640_000.0, 7_440_000.0));
+    for p in pts {
+        let z = plane(p.x, p.y, 0.001, -0.0005);
+        assert!((p.z - z).abs() < 1e-6, "{p:?}: z {} vs plane {z}", p.z);
+    }
+    // The model CRS (the GeoTIFF's GeoKeys) reaches the GOCAD block.
+    let crs = model.crs.as_ref().expect("model CRS");
+    assert_eq!(crs.name, "GDA94_MGA_zone_50");
+    assert_eq!(crs.projection.as_deref(), Some("EPSG:28350"));
+    // And the `drape` command writes it.
+    let out = dir.path().join("out.pl");
+    let o = common::georibbon(&[
+        "-q",
+        "drape",
+        "--traces",
+        shp.to_str().unwrap(),
+        "--dem",
+        tif.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("GOCAD_ORIGINAL_COORDINATE_SYSTEM")
+            && text.contains("NAME GDA94_MGA_zone_50\n")
+            && text.contains("PROJECTION EPSG:28350\n")
+            && text.contains("DATUM Geocentric_Datum_of_Australia_1994\n"),
+        "{text}"
+    );
+    // `info` prints the code identified by parameters beside the .prj's name.
+    let o = common::georibbon(&["info", shp.to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("GDA94_MGA_zone_50 (EPSG:28350)"), "{s}");
+    let o = common::georibbon(&["info", tif.to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(s.contains("GDA94 / MGA zone 50 (EPSG:28350)"), "{s}");
+}
+
+#[test]
+fn traces_in_the_next_zone_are_reprojected_where_proj_puts_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let shp = dir.path().join("z51.shp");
+    let a = (190_000.0, 7_420_000.0);
+    let b = (300_000.0, 7_500_000.0);
+    let z51 = esri(28351);
+    write_trace(&shp, &[a, b], Some(&z51));
+    let tif = dir.path().join("dem.tif");
+    dem(780_000.0, 7_520_000.0, 1000.0, 160, 140, 0.001, -0.0005)
+        .with_epsg(Some(28350))
+        .write_geotiff(&tif)
+        .unwrap();
+    let mut cfg = config(&shp, &tif);
+    cfg.drape.spacing = Some(2000.0);
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let pts = &model.traces[0].points;
+    for (p, (x, y)) in [(pts[0], a), (*pts.last().unwrap(), b)] {
+        let (rx, ry) = reference_of(28351, 28350, x, y);
+        assert!(
+            (p.x - rx).abs() < 1e-6 && (p.y - ry).abs() < 1e-6,
+            "zone 51 ({x}, {y}) -> {p:?}, PROJ ({rx}, {ry})"
+        );
+    }
+    for p in pts {
+        let z = plane(p.x, p.y, 0.001, -0.0005);
+        assert!((p.z - z).abs() < 1e-6, "{p:?}: z {} vs plane {z}", p.z);
+    }
+}
+
+#[test]
+fn lon_lat_traces_land_on_a_projected_dem_where_proj_puts_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let shp = dir.path().join("lonlat.shp");
+    let a = (118.7, -23.1);
+    let b = (119.5, -20.3);
+    write_trace(&shp, &[a, b], Some(&esri(4326)));
+    let tif = dir.path().join("dem.tif");
+    dem(600_000.0, 7_800_000.0, 1000.0, 200, 400, 0.001, -0.0005)
+        .with_epsg(Some(28350))
+        .write_geotiff(&tif)
+        .unwrap();
+    let out = dir.path().join("out.pl");
+    let o = common::georibbon(&[
+        "-q",
+        "drape",
+        "--traces",
+        shp.to_str().unwrap(),
+        "--dem",
+        tif.to_str().unwrap(),
+        "--spacing",
+        "5000",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success() && !stderr.contains("off the DEM"), "{stderr}");
+    let objs = georibbon::gocad::read_path(&out).unwrap();
+    let georibbon::gocad::Object::PLine(pl) = &objs[0] else {
+        panic!("{objs:?}")
+    };
+    let first = *pl.points.first().unwrap();
+    let last = *pl.points.last().unwrap();
+    // WGS 84 -> GDA94 is a null transformation in PROJ too (EPSG:1150, 3 m accuracy).
+    for (p, (x, y)) in [(first, a), (last, b)] {
+        let (rx, ry) = reference_of(4326, 28350, x, y);
+        assert!(
+            (p.x - rx).abs() < 1e-6 && (p.y - ry).abs() < 1e-6,
+            "({x}, {y}) -> {p:?}, PROJ ({rx}, {ry})"
+        );
+        let z = plane(p.x, p.y, 0.001, -0.0005);
+        assert!((p.z - z).abs() < 1e-6, "{p:?}: z vs plane {z}");
+    }
+}
+
+#[test]
+fn a_geographic_dem_is_sampled_through_the_transform_into_a_projected_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let shp = dir.path().join("mga.shp");
+    write_trace(&shp, &[(640_000.0, 7_440_000.0), (690_000.0, 7_470_000.0)], Some(&survey_prj()));
+    let asc = dir.path().join("dem.asc");
+    // Longitude/latitude grid, 0.01 degree cells, z a plane in degrees.
+    let d = dem(118.0, -22.5, 0.01, 150, 120, 10.0, 20.0)
+        .with_crs_wkt(Some(esri(4283)));
+    d.write_asc(&asc).unwrap();
+    // Its CRS is geographic: the model needs metres.
+    let mut cfg = config(&shp, &asc);
+    let e = pipeline::build(&cfg, &mut NoProgress).unwrap_err().to_string();
+    assert!(
+        e.contains("geographic") && e.contains("metres") && e.contains("--model-crs EPSG:32750"),
+        "{e}"
+    );
+    cfg.inputs.model_crs = Some("EPSG:28350".into());
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let back = Transform::new(&Crs::from_epsg(28350).unwrap(), &Crs::parse(&esri(4283)).unwrap()).unwrap();
+    let pts = &model.traces[0].points;
+    assert!(pts.len() > 50, "{}", pts.len());
+    for p in pts {
+        // An independent evaluation: the point in degrees, the plane there.
+        let (lon, lat) = back.apply(p.x, p.y).unwrap();
+        let z = plane(lon, lat, 10.0, 20.0);
+        assert!((p.z - z).abs() < 1e-6, "{p:?} at ({lon}, {lat}): z vs {z}");
+    }
+    assert_eq!(model.crs.as_ref().unwrap().projection.as_deref(), Some("EPSG:28350"));
+}
+
+fn drape_fails(dir: &Path, shp: &Path, tif: &Path, needles: &[&str]) {
+    let outdir = dir.join("out");
+    std::fs::create_dir_all(&outdir).unwrap();
+    let o = common::georibbon(&[
+        "drape",
+        "--traces",
+        shp.to_str().unwrap(),
+        "--dem",
+        tif.to_str().unwrap(),
+        "-o",
+        outdir.join("out.pl").to_str().unwrap(),
+    ]);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{stderr}");
+    for n in needles {
+        assert!(stderr.contains(n), "stderr lacks {n:?}: {stderr}");
+    }
+    assert!(common::files_in(&outdir).is_empty(), "{stderr}");
+}
+
+#[test]
+fn an_unreadable_prj_and_an_impossible_transformation_are_refused_naming_file_and_crss() {
+    let dir = tempfile::tempdir().unwrap();
+    let tif = dir.path().join("dem.tif");
+    dem(600_000.0, 7_500_000.0, 500.0, 100, 100, 0.001, -0.0005)
+        .with_epsg(Some(28350))
+        .write_geotiff(&tif)
+        .unwrap();
+    let shp = dir.path().join("bad.shp");
+    write_trace(
+        &shp,
+        &[(640_000.0, 7_480_000.0), (650_000.0, 7_470_000.0)],
+        Some("PROJCS[\"Local_Grid\",GEOGCS[\"GCS_Local\",DATUM[\"D_Local\",SPHEROID[\"S\",6378137.0,298.25]],PRIMEM[\"Greenwich\",0.0],UNIT[\"Degree\",0.0174532925199433]],PROJECTION[\"Bipolar_Oblique_Something\"],UNIT[\"Meter\",1.0]]"),
+    );
+    drape_fails(dir.path(), &shp, &tif, &["bad.prj", "Bipolar_Oblique_Something", "Local_Grid"]);
+    // Soldner Berlin (Cassini-Soldner) is read, but proj4rs has no Cassini projection.
+    let cass = Crs::from_epsg(3068).unwrap();
+    let shp2 = dir.path().join("berlin.shp");
+    write_trace(&shp2, &[(25_000.0, 21_000.0), (26_000.0, 22_000.0)], Some(&cass.wkt));
+    drape_fails(dir.path(), &shp2, &tif, &["berlin.shp", &cass.label(), "GDA94 / MGA zone 50 (EPSG:28350)"]);
+}

@@ -383,11 +383,16 @@ fn dem_crs_tolerant(dem: &Dem, over: Option<&str>) -> Option<Crs> {
 }
 
 /// The GOCAD coordinate-system block of a CRS: `NAME` its name (spaces as
-/// underscores: GOCAD names are one token, `EPSG_n` when it has none), `PROJECTION`
+/// underscores and without ` / `: GOCAD names are one token, `EPSG_n` when it has
+/// none), `PROJECTION`
 /// `EPSG:n` when identified, `DATUM` the datum's name.
 pub fn gocad_crs_of(crs: &Crs) -> Option<CoordinateSystem> {
     let name = match (&crs.name, crs.epsg) {
-        (Some(n), _) => n.split_whitespace().collect::<Vec<_>>().join("_"),
+        (Some(n), _) => n
+            .split(|c: char| c.is_whitespace() || c == '/')
+            .filter(|w| !w.is_empty())
+            .collect::<Vec<_>>()
+            .join("_"),
         (None, Some(e)) => format!("EPSG_{e}"),
         (None, None) => return None,
     };
