@@ -132,3 +132,30 @@ fn gemgis_ribbons_from_geometry_alone_find_the_layers_plane() {
         }
     }
 }
+
+/// The gemgis files say WGS 84 (the `.prj` files and the GeoTIFF's GeoKeys) but hold
+/// local metres. With the check on, the claim is caught before any work: the DEM's
+/// extent is no longitude/latitude. Trusting the inputs (`crs_check = false`, what the
+/// other tests here do) runs.
+#[test]
+fn gemgis_wrong_wgs84_labels_are_caught_unless_the_inputs_are_trusted() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let mut cfg = config(dir.path()).with_stations(gemgis("orientations1.shp"), 200.0);
+    cfg.stations.dip_direction_field = Some("azimuth".into());
+    cfg.inputs.crs_check = true;
+    let e = pipeline::build(&cfg, &mut NoProgress)
+        .expect_err("WGS 84 labels on local metres")
+        .to_string();
+    assert!(
+        e.contains("WGS 84 (EPSG:4326)") && e.contains("not longitude/latitude") && e.contains("--dem-crs"),
+        "{e}"
+    );
+    cfg.inputs.crs_check = false;
+    let model = pipeline::build(&cfg, &mut NoProgress).expect("trusted inputs");
+    assert!(!model.ribbons.is_empty(), "{:?}", model.warnings);
+    // The (wrong) label still reaches the outputs.
+    assert_eq!(
+        model.crs.as_ref().and_then(|c| c.projection.as_deref()),
+        Some("EPSG:4326")
+    );
+}

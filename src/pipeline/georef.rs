@@ -111,9 +111,18 @@ pub fn dem_crs(dem: &Dem, path: &Path, over: Option<&str>) -> Result<Option<Crs>
     }
 }
 
-/// A hint for a geographic DEM: the WGS 84 UTM zone of its centre.
+/// A hint for a geographic DEM: the WGS 84 UTM zone of its centre, or, when its
+/// extent is no longitude/latitude, that its CRS is wrong.
 fn utm_hint(dem: &Dem) -> String {
     let e = dem.extent();
+    if e.xmin < -180.0 || e.xmax > 360.0 || e.ymin < -90.0 || e.ymax > 90.0 {
+        return format!(
+            "; but the DEM's extent (x {} .. {}, y {} .. {}) is not longitude/latitude, so \
+             its CRS is likely wrong: give the right one with dem_crs / --dem-crs (or set \
+             [inputs] crs_check = false / --no-crs-check to trust the inputs as they are)",
+            e.xmin, e.xmax, e.ymin, e.ymax
+        );
+    }
     let lon = (e.xmin + e.xmax) / 2.0;
     let lat = (e.ymin + e.ymax) / 2.0;
     let zone = (((lon + 180.0) / 6.0).floor() as i64).clamp(0, 59) + 1;
