@@ -207,7 +207,10 @@ fn traces_whose_prj_is_wrong_are_refused_with_the_override_named() {
     let text = std::fs::read_to_string(&p).unwrap();
     std::fs::write(
         &p,
-        text.replace("dem = \"dem.tif\"", "dem = \"dem.tif\"\ntraces_crs = \"EPSG:32611\""),
+        text.replace(
+            "dem = \"dem.tif\"",
+            "dem = \"dem.tif\"\ntraces_crs = \"EPSG:32611\"",
+        ),
     )
     .unwrap();
     let out = common::georibbon(&["-q", "run", p.to_str().unwrap()]);

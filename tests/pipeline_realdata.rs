@@ -147,7 +147,9 @@ fn gemgis_wrong_wgs84_labels_are_caught_unless_the_inputs_are_trusted() {
         .expect_err("WGS 84 labels on local metres")
         .to_string();
     assert!(
-        e.contains("WGS 84 (EPSG:4326)") && e.contains("not longitude/latitude") && e.contains("--dem-crs"),
+        e.contains("WGS 84 (EPSG:4326)")
+            && e.contains("not longitude/latitude")
+            && e.contains("--dem-crs"),
         "{e}"
     );
     cfg.inputs.crs_check = false;

@@ -165,8 +165,7 @@ impl Transform {
                     Some(u) => Pt(x * u, y * u, 0.0),
                     None => Pt(x, y, 0.0),
                 };
-                proj4rs::transform::transform(src, dst, &mut p)
-                    .map_err(|e| bad(e.to_string()))?;
+                proj4rs::transform::transform(src, dst, &mut p).map_err(|e| bad(e.to_string()))?;
                 let (ox, oy) = match dst_angle {
                     Some(u) => (p.0 / u, p.1 / u),
                     None => (p.0, p.1),

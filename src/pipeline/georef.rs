@@ -58,7 +58,14 @@ fn crs_err(what: String, source: CrsError) -> PipelineError {
 
 /// The error of a point that cannot be reprojected; when its CRS says degrees but the
 /// point is no longitude/latitude, a hint that the `.prj` is likely wrong.
-fn point_err(what: String, source: CrsError, from_geographic: bool, x: f64, y: f64, key: &str) -> PipelineError {
+fn point_err(
+    what: String,
+    source: CrsError,
+    from_geographic: bool,
+    x: f64,
+    y: f64,
+    key: &str,
+) -> PipelineError {
     let hint = if from_geographic && (x.abs() > 360.0 || y.abs() > 90.0) {
         format!(
             "; these coordinates are not longitude/latitude, so the file's CRS is likely \
@@ -73,11 +80,7 @@ fn point_err(what: String, source: CrsError, from_geographic: bool, x: f64, y: f
 }
 
 /// An input's CRS: the override, else its `.prj`, else none.
-fn input_crs(
-    path: &Path,
-    over: Option<&str>,
-    key: &str,
-) -> Result<Option<Crs>, PipelineError> {
+fn input_crs(path: &Path, over: Option<&str>, key: &str) -> Result<Option<Crs>, PipelineError> {
     match over {
         Some(t) => Crs::parse(t)
             .map(Some)
@@ -101,12 +104,9 @@ pub fn dem_crs(dem: &Dem, path: &Path, over: Option<&str>) -> Result<Option<Crs>
             .map_err(|e| crs_err(format!("the CRS of {}", path.display()), e.in_file(&prj)));
     }
     match dem.epsg {
-        Some(e) => Crs::from_epsg(e).map(Some).map_err(|err| {
-            crs_err(
-                format!("the GeoKeys of {} (EPSG:{e})", path.display()),
-                err,
-            )
-        }),
+        Some(e) => Crs::from_epsg(e)
+            .map(Some)
+            .map_err(|err| crs_err(format!("the GeoKeys of {} (EPSG:{e})", path.display()), err)),
         None => Ok(None),
     }
 }
@@ -126,7 +126,11 @@ fn utm_hint(dem: &Dem) -> String {
     let lon = (e.xmin + e.xmax) / 2.0;
     let lat = (e.ymin + e.ymax) / 2.0;
     let zone = (((lon + 180.0) / 6.0).floor() as i64).clamp(0, 59) + 1;
-    let code = if lat < 0.0 { 32700 + zone } else { 32600 + zone };
+    let code = if lat < 0.0 {
+        32700 + zone
+    } else {
+        32600 + zone
+    };
     format!(
         " (e.g. --model-crs EPSG:{code}, WGS 84 / UTM zone {zone}{}, the zone of the DEM's centre)",
         if lat < 0.0 { "S" } else { "N" }
@@ -171,14 +175,16 @@ impl Georef {
             None => None,
         };
         let model = match &crs.model {
-            Some(t) => Some(
-                Crs::parse(t).map_err(|e| crs_err(format!("model_crs = {t:?}"), e))?,
-            ),
+            Some(t) => Some(Crs::parse(t).map_err(|e| crs_err(format!("model_crs = {t:?}"), e))?),
             None => dem_c.clone(),
         };
         if let Some(m) = &model {
             if m.is_geographic() {
-                let hint = if crs.model.is_none() { utm_hint(dem) } else { String::new() };
+                let hint = if crs.model.is_none() {
+                    utm_hint(dem)
+                } else {
+                    String::new()
+                };
                 return Err(PipelineError::GeographicModel {
                     crs: m.label(),
                     chosen: crs.model.is_some(),
@@ -202,7 +208,10 @@ impl Georef {
             return Ok(g);
         };
         let model_label = model.label();
-        let mut tf = |p: &Path, c: &Option<Crs>, role: &str| -> Result<Option<gis::Transform>, PipelineError> {
+        let mut tf = |p: &Path,
+                      c: &Option<Crs>,
+                      role: &str|
+         -> Result<Option<gis::Transform>, PipelineError> {
             match c {
                 None => {
                     g.warnings.push(format!(
@@ -233,9 +242,8 @@ impl Georef {
                 .map_err(|e| crs_err(format!("sampling the DEM {}", dem_path.display()), e))?;
             if !t.is_identity() {
                 // The DEM's cell size in model metres, at its centre.
-                let back = gis::Transform::new(d, &model).map_err(|e| {
-                    crs_err(format!("sampling the DEM {}", dem_path.display()), e)
-                })?;
+                let back = gis::Transform::new(d, &model)
+                    .map_err(|e| crs_err(format!("sampling the DEM {}", dem_path.display()), e))?;
                 let e = dem.extent();
                 let (cx, cy) = ((e.xmin + e.xmax) / 2.0, (e.ymin + e.ymax) / 2.0);
                 let m = |x: f64, y: f64| {
@@ -256,7 +264,11 @@ impl Georef {
     }
 
     /// Reproject traces into the model CRS (in place).
-    pub fn reproject_traces(&self, path: &Path, traces: &mut [gis::Trace]) -> Result<(), PipelineError> {
+    pub fn reproject_traces(
+        &self,
+        path: &Path,
+        traces: &mut [gis::Trace],
+    ) -> Result<(), PipelineError> {
         let Some(t) = &self.traces else { return Ok(()) };
         for tr in traces {
             for (i, c) in tr.line.0.iter_mut().enumerate() {
@@ -285,7 +297,9 @@ impl Georef {
 
     /// Reproject stations into the model CRS (in place).
     pub fn reproject_stations(&self, stations: &mut [gis::Station]) -> Result<(), PipelineError> {
-        let Some(t) = &self.stations else { return Ok(()) };
+        let Some(t) = &self.stations else {
+            return Ok(());
+        };
         for s in stations {
             let (x, y) = t.apply(s.x, s.y).map_err(|e| {
                 point_err(

@@ -27,15 +27,15 @@ pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
     OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
+pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use output::{
     check_not_input, run, run_config, to_gocad, write_outputs, GocadObjects, Report,
     SkeletonObjects,
 };
-pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use stages::{
-    build, drape_traces, drape_traces_in, read_points, read_stations, DrapedTrace, Model, ModelRibbon,
-    ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation, NO_VALUE_NUMBERS,
-    NO_VALUE_TEXTS,
+    build, drape_traces, drape_traces_in, read_points, read_stations, DrapedTrace, Model,
+    ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation,
+    NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.

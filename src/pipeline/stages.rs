@@ -593,8 +593,9 @@ fn tie_all(
                 source,
             })?
             .with_overturned(st.overturned);
-        let z =
-            georef.sample(dem, st.x, st.y).map_err(|source| PipelineError::StationDrape {
+        let z = georef
+            .sample(dem, st.x, st.y)
+            .map_err(|source| PipelineError::StationDrape {
                 station: st.id.clone(),
                 source_ref: st.source.to_string(),
                 x: st.x,

@@ -43,7 +43,11 @@ impl Ellipsoid {
     };
 
     fn from_ab(a: f64, b: f64) -> Ellipsoid {
-        let rf = if (a - b).abs() < 1e-9 * a { 0.0 } else { a / (a - b) };
+        let rf = if (a - b).abs() < 1e-9 * a {
+            0.0
+        } else {
+            a / (a - b)
+        };
         Ellipsoid { a, rf }
     }
 
@@ -235,7 +239,9 @@ impl CrsDef {
                 return false;
             }
         }
-        if self.nadgrids.is_some() != o.nadgrids.is_some() && self.towgs84.is_some() == o.towgs84.is_some() {
+        if self.nadgrids.is_some() != o.nadgrids.is_some()
+            && self.towgs84.is_some() == o.towgs84.is_some()
+        {
             return false;
         }
         match (&self.projection, &o.projection) {
@@ -385,14 +391,22 @@ const ELLIPSOIDS: &[(&str, f64, f64)] = &[
 const DATUMS: &[(&str, &str, Option<[f64; 7]>)] = &[
     ("WGS84", "WGS84", Some([0.0; 7])),
     ("NAD83", "GRS80", Some([0.0; 7])),
-    ("GGRS87", "GRS80", Some([-199.87, 74.79, 246.62, 0.0, 0.0, 0.0, 0.0])),
+    (
+        "GGRS87",
+        "GRS80",
+        Some([-199.87, 74.79, 246.62, 0.0, 0.0, 0.0, 0.0]),
+    ),
     ("NAD27", "clrk66", None),
     (
         "OSGB36",
         "airy",
         Some([446.448, -125.157, 542.06, 0.15, 0.247, 0.842, -20.489]),
     ),
-    ("carthage", "clrk80ign", Some([-263.0, 6.0, 431.0, 0.0, 0.0, 0.0, 0.0])),
+    (
+        "carthage",
+        "clrk80ign",
+        Some([-263.0, 6.0, 431.0, 0.0, 0.0, 0.0, 0.0]),
+    ),
     (
         "hermannskogel",
         "bessel",
@@ -504,7 +518,8 @@ pub(crate) fn parse_proj4(text: &str) -> Result<CrsDef, CrsError> {
         }
     }
     if let Some(e) = get("ellps") {
-        ellipsoid = Some(named_ellipsoid(&e).ok_or_else(|| bad(text, format!("unknown +ellps={e}")))?);
+        ellipsoid =
+            Some(named_ellipsoid(&e).ok_or_else(|| bad(text, format!("unknown +ellps={e}")))?);
     }
     if let Some(r) = num("R")? {
         ellipsoid = Some(Ellipsoid { a: r, rf: 0.0 });
@@ -514,7 +529,10 @@ pub(crate) fn parse_proj4(text: &str) -> Result<CrsDef, CrsError> {
         } else if let Some(rf) = num("rf")? {
             Ellipsoid { a, rf }
         } else if let Some(f) = num("f")? {
-            Ellipsoid { a, rf: if f == 0.0 { 0.0 } else { 1.0 / f } }
+            Ellipsoid {
+                a,
+                rf: if f == 0.0 { 0.0 } else { 1.0 / f },
+            }
         } else {
             Ellipsoid { a, rf: 0.0 }
         };
@@ -522,7 +540,10 @@ pub(crate) fn parse_proj4(text: &str) -> Result<CrsDef, CrsError> {
     }
     let ellipsoid = ellipsoid.unwrap_or(Ellipsoid::WGS84);
     if let Some(t) = get("towgs84") {
-        towgs84 = Some(parse_towgs84(&t).ok_or_else(|| bad(text, format!("+towgs84={t} is not 3 or 7 numbers")))?);
+        towgs84 = Some(
+            parse_towgs84(&t)
+                .ok_or_else(|| bad(text, format!("+towgs84={t} is not 3 or 7 numbers")))?,
+        );
     }
     let mut nadgrids = get("nadgrids");
     if datum.as_deref() == Some("NAD27") && nadgrids.is_none() && towgs84.is_none() {
@@ -530,9 +551,14 @@ pub(crate) fn parse_proj4(text: &str) -> Result<CrsDef, CrsError> {
     }
     let prime_meridian = match get("pm") {
         None => 0.0,
-        Some(p) => match PRIME_MERIDIANS.iter().find(|(n, _)| n.eq_ignore_ascii_case(&p)) {
+        Some(p) => match PRIME_MERIDIANS
+            .iter()
+            .find(|(n, _)| n.eq_ignore_ascii_case(&p))
+        {
             Some((_, v)) => *v,
-            None => p.parse().map_err(|_| bad(text, format!("unknown +pm={p}")))?,
+            None => p
+                .parse()
+                .map_err(|_| bad(text, format!("unknown +pm={p}")))?,
         },
     };
     let linear_unit = match (num("to_meter")?, get("units")) {
@@ -581,7 +607,14 @@ pub(crate) fn parse_proj4(text: &str) -> Result<CrsDef, CrsError> {
                 p.set("lon_0", 6.0 * zone - 183.0);
                 p.set("k_0", 0.9996);
                 p.set("x_0", 500000.0);
-                p.set("y_0", if get("south").is_some() { 10_000_000.0 } else { 0.0 });
+                p.set(
+                    "y_0",
+                    if get("south").is_some() {
+                        10_000_000.0
+                    } else {
+                        0.0
+                    },
+                );
             } else if m == "etmerc" {
                 p.method = "tmerc".into();
             }
@@ -664,7 +697,10 @@ mod tests {
 
     #[test]
     fn utm_south_is_tmerc_with_its_zone_parameters() {
-        let d = parse_proj4("+proj=utm +zone=50 +south +ellps=GRS80 +towgs84=0,0,0,0,0,0,0 +units=m +no_defs").unwrap();
+        let d = parse_proj4(
+            "+proj=utm +zone=50 +south +ellps=GRS80 +towgs84=0,0,0,0,0,0,0 +units=m +no_defs",
+        )
+        .unwrap();
         let p = d.projection.as_ref().unwrap();
         assert_eq!(p.method, "tmerc");
         assert_eq!(p.get("lon_0"), Some(117.0));

@@ -74,9 +74,16 @@ fn tokens(s: &str) -> Vec<String> {
     ];
     for i in 1..out.len() {
         let t = &out[i];
-        if t.len() == 2 && t.chars().all(|c| c.is_ascii_digit()) && DATUMS.contains(&out[i - 1].as_str()) {
+        if t.len() == 2
+            && t.chars().all(|c| c.is_ascii_digit())
+            && DATUMS.contains(&out[i - 1].as_str())
+        {
             let y: u32 = t.parse().unwrap_or(0);
-            out[i] = if y >= 30 { format!("19{t}") } else { format!("20{t}") };
+            out[i] = if y >= 30 {
+                format!("19{t}")
+            } else {
+                format!("20{t}")
+            };
         }
     }
     out
@@ -158,7 +165,10 @@ mod tests {
 
     #[test]
     fn tokens_split_letters_digits_and_expand_years() {
-        assert_eq!(tokens("GDA94 / MGA zone 50"), ["gda", "1994", "mga", "zone", "50"]);
+        assert_eq!(
+            tokens("GDA94 / MGA zone 50"),
+            ["gda", "1994", "mga", "zone", "50"]
+        );
         assert_eq!(
             tokens("WGS_1984_UTM_Zone_50S"),
             ["wgs", "1984", "utm", "zone", "50", "s"]

@@ -152,9 +152,7 @@ impl Crs {
                 let wkt = wkt.trim().trim_start_matches('\u{feff}').to_string();
                 let name = root_name(&wkt);
                 let epsg = root_epsg(&wkt);
-                let definition = epsg
-                    .and_then(epsg::entry)
-                    .map(|e| e.def.clone());
+                let definition = epsg.and_then(epsg::entry).map(|e| e.def.clone());
                 Crs {
                     wkt,
                     name,
@@ -188,7 +186,9 @@ impl Crs {
             adopt_datum_shift(&mut def, epsg);
             return Ok(Crs {
                 wkt: t.to_string(),
-                name: epsg.and_then(|c| Crs::from_epsg(c).ok()).and_then(|c| c.name),
+                name: epsg
+                    .and_then(|c| Crs::from_epsg(c).ok())
+                    .and_then(|c| c.name),
                 epsg,
                 definition: Some(def),
             });
@@ -203,7 +203,11 @@ impl Crs {
     }
 
     fn parse_wkt(text: &str) -> Result<Crs, CrsError> {
-        let wkt = text.trim().trim_start_matches('\u{feff}').trim().to_string();
+        let wkt = text
+            .trim()
+            .trim_start_matches('\u{feff}')
+            .trim()
+            .to_string();
         let tree = wkt::parse(&wkt).map_err(|reason| CrsError::Unreadable {
             text: excerpt(&wkt),
             reason,
@@ -301,10 +305,14 @@ impl Crs {
 
     /// The definition, or an error saying this CRS could not be read into one.
     pub fn require_definition(&self) -> Result<&CrsDef, CrsError> {
-        self.definition.as_ref().ok_or_else(|| CrsError::Unreadable {
-            text: excerpt(&self.wkt),
-            reason: "not a CRS definition georibbon can read (ESRI or OGC WKT, EPSG:n, PROJ string)".into(),
-        })
+        self.definition
+            .as_ref()
+            .ok_or_else(|| CrsError::Unreadable {
+                text: excerpt(&self.wkt),
+                reason:
+                    "not a CRS definition georibbon can read (ESRI or OGC WKT, EPSG:n, PROJ string)"
+                        .into(),
+            })
     }
 
     /// Whether the CRS is geographic (longitude/latitude); false when unread.
@@ -440,7 +448,10 @@ mod tests {
             r#"GEOGCS["GCS_WGS_1984",DATUM["D_WGS_1984",SPHEROID["WGS_1984",6378137.0,298.257223563]],PRIMEM["Greenwich",0.0],UNIT["Degree",0.0174532925199433]]"#,
         );
         // No code stated: identified by its parameters.
-        assert_eq!((c.name.as_deref(), c.epsg), (Some("GCS_WGS_1984"), Some(4326)));
+        assert_eq!(
+            (c.name.as_deref(), c.epsg),
+            (Some("GCS_WGS_1984"), Some(4326))
+        );
     }
 
     #[test]

@@ -50,7 +50,8 @@ impl Node {
         self.children().find(|n| kws.contains(&n.kw.as_str()))
     }
     fn all<'a>(&'a self, kws: &'a [&str]) -> impl Iterator<Item = &'a Node> + 'a {
-        self.children().filter(move |n| kws.contains(&n.kw.as_str()))
+        self.children()
+            .filter(move |n| kws.contains(&n.kw.as_str()))
     }
     fn find_deep(&self, kws: &[&str]) -> Option<&Node> {
         if let Some(n) = self.child(kws) {
@@ -170,7 +171,10 @@ impl Parser<'_> {
             Some(c) if c.is_ascii_digit() || *c == b'-' || *c == b'+' || *c == b'.' => {
                 let s = self.i;
                 while self.i < self.b.len()
-                    && matches!(self.b[self.i], b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E')
+                    && matches!(
+                        self.b[self.i],
+                        b'0'..=b'9' | b'-' | b'+' | b'.' | b'e' | b'E'
+                    )
                 {
                     self.i += 1;
                 }
@@ -251,7 +255,9 @@ fn param_of(method: &str, name: &str) -> Option<&'static str> {
         | "latitudeoffalseorigin"
         | "latitudeofprojectioncentre"
         | "latitudeofprojectioncenter" => "lat_0",
-        "longitudeofcenter" | "longitudeofcentre" | "longitudeofprojectioncentre"
+        "longitudeofcenter"
+        | "longitudeofcentre"
+        | "longitudeofprojectioncentre"
         | "longitudeofprojectioncenter"
             if method == "omerc" =>
         {
@@ -403,7 +409,10 @@ fn geographic(g: &Node) -> Result<CrsDef, String> {
             })
             .collect();
         def.towgs84 = super::def::parse_towgs84(
-            &v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
+            &v.iter()
+                .map(|x| x.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
         );
     }
     let angle = g
@@ -449,7 +458,10 @@ fn projected(p: &Node) -> Result<CrsDef, String> {
     let unit = p
         .child(&["UNIT", "LENGTHUNIT"])
         .or_else(|| p.child(&["CS"]).and_then(|c| c.child(&["LENGTHUNIT"])))
-        .or_else(|| p.all(&["AXIS"]).find_map(|a| a.child(&["LENGTHUNIT", "UNIT"])))
+        .or_else(|| {
+            p.all(&["AXIS"])
+                .find_map(|a| a.child(&["LENGTHUNIT", "UNIT"]))
+        })
         .and_then(unit_factor)
         .unwrap_or(1.0);
     def.linear_unit = unit;
@@ -514,7 +526,9 @@ fn projected(p: &Node) -> Result<CrsDef, String> {
     def.projection = Some(proj);
     let axes: Vec<&Node> = p.all(&["AXIS"]).collect();
     let axes = if axes.is_empty() {
-        p.child(&["CS"]).map(|c| c.all(&["AXIS"]).collect()).unwrap_or_default()
+        p.child(&["CS"])
+            .map(|c| c.all(&["AXIS"]).collect())
+            .unwrap_or_default()
     } else {
         axes
     };
