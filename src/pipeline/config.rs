@@ -94,13 +94,13 @@ pub struct Inputs {
 impl Inputs {
     /// The CRS options of these inputs.
     pub fn crs_inputs(&self) -> super::CrsInputs {
-        let mut c = super::CrsInputs::default();
-        c.traces = self.traces_crs.clone();
-        c.stations = self.stations_crs.clone();
-        c.dem = self.dem_crs.clone();
-        c.model = self.model_crs.clone();
-        c.trust = !self.crs_check;
-        c
+        super::CrsInputs {
+            traces: self.traces_crs.clone(),
+            stations: self.stations_crs.clone(),
+            dem: self.dem_crs.clone(),
+            model: self.model_crs.clone(),
+            trust: !self.crs_check,
+        }
     }
 
     /// Every input file (traces, stations when given, DEM).

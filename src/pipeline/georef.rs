@@ -349,8 +349,8 @@ impl Georef {
     ) -> Result<Vec<DVec3>, DrapeError> {
         if self.to_dem.is_none() {
             let opts = match spacing {
-                Some(s) => opts.clone().with_spacing(Spacing::Metres(s)),
-                None => opts.clone(),
+                Some(s) => opts.with_spacing(Spacing::Metres(s)),
+                None => *opts,
             };
             return gis::drape(dem, line, &opts);
         }
