@@ -536,3 +536,59 @@ fn an_unreadable_prj_and_an_impossible_transformation_are_refused_naming_file_an
         ],
     );
 }
+
+#[test]
+fn lon_lat_stations_without_prj_are_reprojected_by_the_stations_crs_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let (sx, sy) = reference_of(4326, 28350, 118.7, -23.1);
+    let shp = dir.path().join("trace.shp");
+    write_trace(
+        &shp,
+        &[(650_000.0, sy), (700_000.0, sy)],
+        Some(&survey_prj()),
+    );
+    let tif = dir.path().join("dem.tif");
+    dem(600_000.0, 7_500_000.0, 500.0, 200, 200, 0.001, -0.0005)
+        .with_epsg(Some(28350))
+        .write_geotiff(&tif)
+        .unwrap();
+    let st = g::Station {
+        id: "s1".into(),
+        x: 118.7,
+        y: -23.1,
+        z: None,
+        dip_deg: 35.0,
+        dip_direction_deg: 10.0,
+        overturned: false,
+        attrs: vec![],
+        source: g::SourceRef::feature(Path::new(""), 0),
+    };
+    let stations = dir.path().join("stations.shp");
+    g::write_stations_shp(&stations, &[st], None).unwrap();
+    let toml = format!(
+        "[inputs]\ntraces = {shp:?}\nstations = {stations:?}\ndem = {tif:?}\n\
+         stations_crs = \"EPSG:4326\"\n[tie]\nbuffer = 50.0\n[ribbon]\nwidth = 100.0\n"
+    );
+    let cfg = Config::from_toml(&toml, Path::new("p.toml")).unwrap();
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    assert_eq!(model.tied.len(), 1, "{:?}", model.warnings);
+    let t = &model.tied[0];
+    assert!(
+        (t.position.x - sx).abs() < 1e-6 && (t.position.y - sy).abs() < 1e-6 && t.offset < 1e-6,
+        "station (118.7, -23.1) at {:?}, PROJ ({sx}, {sy}), offset {}",
+        t.position,
+        t.offset
+    );
+    assert!((t.position.z - plane(sx, sy, 0.001, -0.0005)).abs() < 1e-6);
+    // Without the key, the stations (no .prj) are assumed to be in the model CRS: a
+    // warning, and lon/lat numbers lie nowhere near the trace.
+    let cfg = Config::from_toml(
+        &toml.replace("stations_crs = \"EPSG:4326\"\n", ""),
+        Path::new("p.toml"),
+    )
+    .unwrap();
+    let e = pipeline::build(&cfg, &mut NoProgress)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("none of the 1 stations"), "{e}");
+}
