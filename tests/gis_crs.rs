@@ -354,6 +354,12 @@ fn esri_gda94_traces_and_a_geokeys_dem_run_together_with_no_option() {
     let o = common::georibbon(&["info", tif.to_str().unwrap()]);
     let s = String::from_utf8_lossy(&o.stdout);
     assert!(s.contains("GDA94 / MGA zone 50 (EPSG:28350)"), "{s}");
+    let o = common::georibbon(&["info", dir.path().join("faults.prj").to_str().unwrap()]);
+    let s = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        s.contains("GDA94_MGA_zone_50 (EPSG:28350)") && s.contains("+proj=tmerc"),
+        "{s}"
+    );
 }
 
 #[test]

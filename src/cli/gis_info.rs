@@ -23,8 +23,8 @@ fn crs_line(crs: Option<&Crs>, epsg: Option<u32>) -> String {
     }
 }
 
-/// Describe a Shapefile (`.shp`) or a DEM (`.asc`, `.tif`, `.tiff`): kind, counts,
-/// extent, CRS, and the DBF fields with their types or the DEM's grid and nodata.
+/// Describe a Shapefile (`.shp`), a DEM (`.asc`, `.tif`, `.tiff`) or a `.prj`: kind,
+/// counts, extent, CRS (with the EPSG code identified by its parameters), and the DBF fields with their types or the DEM's grid and nodata.
 pub fn describe(path: &Path) -> anyhow::Result<String> {
     let ext = path
         .extension()
@@ -94,8 +94,22 @@ pub fn describe(path: &Path) -> anyhow::Result<String> {
             let crs = d.crs_wkt.as_deref().map(Crs::from_wkt);
             let _ = writeln!(s, "  CRS:       {}", crs_line(crs.as_ref(), d.epsg));
         }
+        "prj" => {
+            let c = Crs::read_prj_strict(path)?;
+            let _ = writeln!(s, "{}: CRS (.prj)", path.display());
+            let _ = writeln!(s, "  CRS:      {}", c.label());
+            if let Some(d) = &c.definition {
+                let kind = if c.is_geographic() {
+                    "geographic"
+                } else {
+                    "projected"
+                };
+                let _ = writeln!(s, "  kind:     {kind}");
+                let _ = writeln!(s, "  PROJ:     {}", d.proj4());
+            }
+        }
         _ => anyhow::bail!(
-            "{}: not a Shapefile or DEM (expected .shp, .asc, .tif or .tiff)",
+            "{}: not a Shapefile, DEM or .prj (expected .shp, .asc, .tif, .tiff or .prj)",
             path.display()
         ),
     }

@@ -9,7 +9,8 @@ use super::{gis_info, gocad_info};
 /// Arguments of `georibbon info`.
 #[derive(Debug, clap::Args)]
 pub struct InfoArgs {
-    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp) or a DEM (.asc .tif).
+    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp), a DEM (.asc .tif) or a
+    /// CRS file (.prj).
     pub file: PathBuf,
 }
 
@@ -23,9 +24,9 @@ pub fn run(a: &InfoArgs) -> Result<()> {
         .unwrap_or_default();
     let text = match ext.as_str() {
         "ts" | "pl" | "vs" | "gp" | "so" | "wl" | "gocad" => gocad_info::describe(&a.file)?,
-        "shp" | "asc" | "tif" | "tiff" => gis_info::describe(&a.file)?,
+        "shp" | "asc" | "tif" | "tiff" | "prj" => gis_info::describe(&a.file)?,
         _ => bail!(
-            "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, or a DEM .asc/.tif)",
+            "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, a DEM .asc/.tif, or a .prj)",
             a.file.display()
         ),
     };
