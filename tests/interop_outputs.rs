@@ -173,15 +173,18 @@ fn out_dir() -> (PathBuf, Option<tempfile::TempDir>) {
 /// The GOCAD files to check: the demo's outputs and the real third-party files.
 fn gocad_sources(out: &Path) -> Vec<(PathBuf, String)> {
     let demo = out.join("demo");
-    let report = pipeline::run(
-        &common::demo_dir().join("pipeline.toml"),
-        Some(&demo),
-        &mut NoProgress,
-    )
-    .expect("demo pipeline");
+    let base = common::demo_dir();
+    let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).expect("demo config");
+    cfg.resolve_paths(&base);
+    cfg.output.dir = demo.clone();
+    // The GIS outputs too: PolylineZ traces and PointZ stations.
+    cfg.output.traces_shp = "traces.shp".into();
+    cfg.output.stations_shp = "stations.shp".into();
+    let report = pipeline::run_config(&cfg, &mut NoProgress).expect("demo pipeline");
     let mut files: Vec<(PathBuf, String)> = report
         .outputs
         .iter()
+        .filter(|p| export::Format::from_path(p) == Some(export::Format::Gocad))
         .map(|p| {
             let name = format!("demo_{}", p.file_name().unwrap().to_string_lossy());
             (p.clone(), name)
@@ -260,6 +263,29 @@ fn every_output_kind_written_with_its_manifest() {
         "records": traces.len(),
         "points": vertices,
     }));
+
+    // The pipeline's Shapefiles: as many records and vertices as the GOCAD outputs.
+    let demo_out = out.join("demo");
+    for (shp, gocad_file, kind) in [
+        ("traces.shp", "traces.pl", "polylinez"),
+        ("stations.shp", "stations.vs", "pointz"),
+    ] {
+        let objects = gocad::read_path(&demo_out.join(gocad_file)).unwrap();
+        let c = counts(&objects);
+        let records = match &objects[0] {
+            Object::PLine(p) => p.parts.len(),
+            o => o.vertex_count(),
+        };
+        let path = demo_out.join(shp);
+        assert!(path.is_file(), "{path:?} written by the pipeline");
+        manifest.push(json!({
+            "path": path.strip_prefix(&out).unwrap().to_string_lossy(),
+            "format": "shp",
+            "kind": kind,
+            "records": records,
+            "points": c.points,
+        }));
+    }
 
     let text = serde_json::to_string_pretty(&json!({ "files": manifest })).unwrap();
     std::fs::write(out.join("manifest.json"), text).unwrap();

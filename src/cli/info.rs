@@ -9,8 +9,9 @@ use super::{gis_info, gocad_info, ogr_info};
 /// Arguments of `georibbon info`.
 #[derive(Debug, clap::Args)]
 pub struct InfoArgs {
-    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp), a DEM (.asc .tif), or
-    /// with the gdal feature an OGR vector source (.gpkg .geojson .gdb ...: its layers).
+    /// A GOCAD ASCII file (.ts .pl .vs ...), a Shapefile (.shp), a DEM (.asc .tif), a CRS
+    /// file (.prj), or with the gdal feature an OGR vector source (.gpkg .geojson .gdb ...:
+    /// its layers).
     pub file: PathBuf,
 }
 
@@ -24,10 +25,10 @@ pub fn run(a: &InfoArgs) -> Result<()> {
         .unwrap_or_default();
     let text = match ext.as_str() {
         "ts" | "pl" | "vs" | "gp" | "so" | "wl" | "gocad" => gocad_info::describe(&a.file)?,
-        "shp" | "asc" | "tif" | "tiff" => gis_info::describe(&a.file)?,
+        "shp" | "asc" | "tif" | "tiff" | "prj" => gis_info::describe(&a.file)?,
         _ if georibbon::gis::is_ogr_source(&a.file) => ogr_info::describe(&a.file)?,
         _ => bail!(
-            "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, or a DEM .asc/.tif)",
+            "{}: unknown kind of file (expected a GOCAD .ts/.pl/.vs, a Shapefile .shp, a DEM .asc/.tif, or a .prj)",
             a.file.display()
         ),
     };

@@ -1,5 +1,5 @@
 //! GIS inputs: map traces and strike/dip stations from Shapefiles and CSV, DEMs from ESRI
-//! ASCII grids and GeoTIFF, `.prj` CRS text, draping lines on a DEM and tying stations to
+//! ASCII grids and GeoTIFF, CRSs (`.prj`, GeoKeys, `EPSG:n`) and their transformation, draping lines on a DEM and tying stations to
 //! draped traces.
 //!
 //! Draping ([`drape_parts`]) samples bilinearly or bicubically ([`Sampling`]) and says
@@ -9,7 +9,7 @@
 //! unusable rows ([`read_stations`], [`StationReport`]).
 //!
 //! Conventions: coordinates are `f64`, x = east, y = north, z = up, in the units of the
-//! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
+//! input files, or of the model CRS once reprojected ([`Transform`]). Feature indices are 0-based (as in QGIS and GDAL
 //! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
 //!
 //! With the `gdal` cargo feature, any raster GDAL reads is a DEM ([`Dem::read_path`],
@@ -38,10 +38,14 @@ mod ogr;
 mod shp;
 mod station;
 mod tie;
+mod transform;
 mod vector;
 
 pub use attr::AttrValue;
-pub use crs::Crs;
+pub use crs::{
+    AxisOrder, Crs, CrsDef, CrsError, CrsKind, Ellipsoid, Projection, TOL_ANGLE_DEG,
+    TOL_ELLIPSOID_REL, TOL_FALSE_EN_M, TOL_SCALE, TOL_TOWGS84, TOL_UNIT_REL,
+};
 pub use csv::{read_points_csv, read_stations_csv, write_stations_csv};
 pub use dem::{Dem, GeoTransform, SampleError};
 pub use drape::{
@@ -60,4 +64,5 @@ pub use station::{
     read_stations, InvalidStations, SkippedStation, Station, StationOptions, StationReport,
 };
 pub use tie::{strike_angle_deg, tie, ties_per_station, Side, Tie, TieOptions, TiePoint};
+pub use transform::Transform;
 pub use vector::{is_ogr_source, read_stations_from, read_traces_from, vector_crs, OGR_EXTENSIONS};

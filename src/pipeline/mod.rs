@@ -19,6 +19,7 @@ use crate::gis;
 use crate::gocad;
 
 mod config;
+mod georef;
 mod output;
 mod stages;
 
@@ -26,6 +27,7 @@ pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
     OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
+pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use output::{
     check_not_input, draped_traces_for_shapefile, in_formats, numeric_attribute_properties, run,
     run_config, stations_table, tied_stations_for_shapefile, to_gocad, write_outputs,
@@ -33,9 +35,9 @@ pub use output::{
     STATIONS_TABLE_KEYS, STATION_TIE_FIELDS,
 };
 pub use stages::{
-    build, drape_traces, gocad_crs, read_dem, read_points, read_stations, DrapeReport, DrapedTrace,
-    Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress, TiedStation,
-    NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
+    build, drape_traces, drape_traces_in, read_dem, read_points, read_stations, DrapeReport,
+    DrapedTrace, Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress,
+    TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.
@@ -151,22 +153,30 @@ pub enum PipelineError {
     /// `[tie] station_field` / `trace_field` name a field a record lacks.
     #[error("tying stations to traces: {0}")]
     Tie(String),
-    /// Two inputs declare different CRSs.
+    /// A CRS cannot be read, or the coordinates cannot be transformed between two CRSs.
+    #[error("{what}: {source}{hint}")]
+    Crs {
+        /// Which input (file, key) or point.
+        what: String,
+        /// What went wrong, naming the CRSs.
+        source: gis::CrsError,
+        /// What to do about it (may be empty).
+        hint: String,
+    },
+    /// The model CRS is geographic.
     #[error(
-        "{} is in {other} but the DEM {} is in {dem_crs}: georibbon does not reproject yet; \
-         reproject the data, or set inputs.crs_check = false if a .prj is wrong",
-        path.display(),
-        dem.display()
+        "the model CRS {crs}{} is geographic (longitude/latitude in degrees): ribbon widths, \
+         tie buffers, spacings and the 3D outputs are in metres, so the model needs a \
+         projected CRS; choose one with --model-crs EPSG:n or [inputs] model_crs{hint}",
+        if *chosen { "" } else { " (the DEM's)" }
     )]
-    CrsMismatch {
-        /// The input whose CRS differs.
-        path: PathBuf,
-        /// Its CRS.
-        other: String,
-        /// The DEM.
-        dem: PathBuf,
-        /// The DEM's CRS.
-        dem_crs: String,
+    GeographicModel {
+        /// The CRS.
+        crs: String,
+        /// Whether it was chosen (else it is the DEM's).
+        chosen: bool,
+        /// A suggestion.
+        hint: String,
     },
     /// No station was within the buffer of any trace.
     #[error(

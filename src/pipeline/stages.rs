@@ -1,11 +1,12 @@
 //! The stages, in memory: read, drape, tie, orient, build ribbons.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::DVec3;
 
 use super::config::OrientationPriority;
 use super::config::SkeletonConfig;
+use super::georef::{gocad_crs_of, CrsInputs, Georef};
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
 use crate::gis::{
@@ -241,31 +242,63 @@ pub struct ModelSkeleton {
     pub dsi: Option<DsiReport>,
 }
 
-/// Read the DEM and the traces (any source [`gis::read_traces_from`] reads, the layer
-/// in [`TraceOptions::layer`]) and drape every trace with `opts` (under
-/// [`gis::Outside::Split`] a trace may give several pieces, or none).
+/// Read the DEM and the traces and drape every trace with `opts`, checking and
+/// reprojecting CRSs with the defaults (each file's `.prj` or GeoKeys, the DEM's CRS
+/// as the model's).
 pub fn drape_traces(
     traces_path: &Path,
     dem_path: &Path,
     trace_opts: &TraceOptions,
     opts: &DrapeOptions,
 ) -> Result<(Dem, Vec<DrapedTrace>, DrapeReport), PipelineError> {
+    let (dem, _, traces, report) = drape_traces_in(
+        traces_path,
+        None,
+        dem_path,
+        &CrsInputs::default(),
+        trace_opts,
+        opts,
+    )?;
+    Ok((dem, traces, report))
+}
+
+/// Read the DEM, check the CRSs of the DEM, the traces and the stations (when given)
+/// before anything else, read the traces (any source [`gis::read_traces_from`] reads,
+/// the layer in [`TraceOptions::layer`]), reproject them into the model CRS and drape
+/// every trace with `opts` (under [`gis::Outside::Split`] a trace may give several
+/// pieces, or none).
+pub fn drape_traces_in(
+    traces_path: &Path,
+    stations_path: Option<&Path>,
+    dem_path: &Path,
+    crs: &CrsInputs,
+    trace_opts: &TraceOptions,
+    opts: &DrapeOptions,
+) -> Result<(Dem, Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
     let dem = read_dem(dem_path)?;
-    let traces = gis::read_traces_from(traces_path, trace_opts)?;
+    let georef = Georef::new(crs, &dem, dem_path, traces_path, stations_path)?;
+    let mut traces = gis::read_traces_from(traces_path, trace_opts)?;
+    georef.reproject_traces(traces_path, &mut traces)?;
+    let spacing = match opts.spacing {
+        gis::Spacing::Metres(s) => Some(s),
+        _ => None,
+    };
     let mut out = Vec::with_capacity(traces.len());
     let mut report = DrapeReport::default();
     for t in traces {
-        let d = gis::drape_parts(&dem, &t.line, opts).map_err(|source| PipelineError::Drape {
-            trace: t.id.clone(),
-            source_ref: format!(
-                "{}, feature {} part {}",
-                traces_path.display(),
-                t.feature,
-                t.part
-            ),
-            dem: dem_path.to_path_buf(),
-            source,
-        })?;
+        let d = georef
+            .drape(&dem, &t.line, opts, spacing)
+            .map_err(|source| PipelineError::Drape {
+                trace: t.id.clone(),
+                source_ref: format!(
+                    "{}, feature {} part {}",
+                    traces_path.display(),
+                    t.feature,
+                    t.part
+                ),
+                dem: dem_path.to_path_buf(),
+                source,
+            })?;
         report.dropped_pieces += d.dropped;
         report.nearest_points += d.nearest;
         if d.cuts > 0 {
@@ -296,7 +329,7 @@ pub fn drape_traces(
             ),
         });
     }
-    Ok((dem, out, report))
+    Ok((dem, georef, out, report))
 }
 
 /// Run the stages on a configuration whose paths are already resolved.
@@ -310,21 +343,15 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(l) = &cfg.inputs.traces_layer {
         trace_opts = trace_opts.with_layer(l.clone());
     }
-    let (dem, traces, drape_report) = drape_traces(
+    let (dem, georef, traces, drape_report) = drape_traces_in(
         &cfg.inputs.traces,
+        cfg.inputs.stations.as_deref(),
         &cfg.inputs.dem,
+        &cfg.inputs.crs_inputs(),
         &trace_opts,
         &cfg.drape_options(),
     )?;
-    if cfg.inputs.crs_check {
-        let mut others = vec![&cfg.inputs.traces];
-        others.extend(cfg.inputs.stations.as_ref());
-        check_crs(&dem, &cfg.inputs.dem, &others)?;
-    }
-    let spacing = cfg
-        .drape
-        .spacing
-        .unwrap_or(dem.transform.dx.min(-dem.transform.dy));
+    let spacing = cfg.drape.spacing.unwrap_or(georef.cell);
     let geometry = if cfg.orient.from_geometry {
         let window = cfg
             .orient
@@ -337,9 +364,10 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     } else {
         None
     };
-    let mut warnings = drape_report.messages();
+    let mut warnings = georef.warnings.clone();
+    warnings.extend(drape_report.messages());
     let (tied, untied) = match &cfg.inputs.stations {
-        Some(path) => tie_all(cfg, path, &dem, &traces, progress, &mut warnings)?,
+        Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress, &mut warnings)?,
         None => (Vec::new(), Vec::new()),
     };
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
@@ -426,7 +454,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             untied.join(", ")
         ));
     }
-    let crs = gocad_crs(&dem);
+    let crs = georef.model.as_ref().and_then(gocad_crs_of);
     Ok(Model {
         traces,
         tied,
@@ -652,20 +680,25 @@ fn tie_all(
     cfg: &Config,
     path: &Path,
     dem: &Dem,
+    georef: &Georef,
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
     warnings: &mut Vec<String>,
 ) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
-    let (stations, report) = read_stations(path, &sopts)?;
+    let (mut stations, report) = read_stations(path, &sopts)?;
     warnings.extend(report.messages(path));
+    georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
     progress.stage("tying stations", stations.len() as u64);
     let ties = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
-    for (index, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
+    for (i, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
+        // The station's record number in its file (rows skipped under `--invalid skip`
+        // keep their numbers).
+        let index = report.records.get(i).copied().unwrap_or(i);
         progress.advance(1);
         let Some(tie) = tie else {
             untied.push(st.id.clone());
@@ -678,7 +711,7 @@ fn tie_all(
                 source,
             })?
             .with_overturned(st.overturned);
-        let z = gis::drape_point_with(dem, st.x, st.y, &dopts).map_err(|source| {
+        let z = georef.sample(dem, st.x, st.y, &dopts).map_err(|source| {
             PipelineError::StationDrape {
                 station: st.id.clone(),
                 source_ref: st.source.to_string(),
@@ -1158,63 +1191,6 @@ fn compare_neighbour_ribbons(
                  neighbours",
                 traces[ribbons[i].trace].trace.id
             ));
-        }
-    }
-    Ok(())
-}
-
-/// The GOCAD coordinate-system block for a DEM's CRS: its WKT name (spaces replaced by
-/// underscores, as GOCAD names are single tokens), or `None` when the DEM has no CRS.
-pub fn gocad_crs(dem: &Dem) -> Option<CoordinateSystem> {
-    let wkt = dem.crs_wkt.as_deref()?;
-    let crs = gis::Crs::from_wkt(wkt);
-    let name = match (crs.name, crs.epsg) {
-        (Some(n), _) => n.split_whitespace().collect::<Vec<_>>().join("_"),
-        (None, Some(e)) => format!("EPSG_{e}"),
-        (None, None) => return None,
-    };
-    Some(CoordinateSystem::new(&name))
-}
-
-/// Two CRSs are taken as the same when both carry the same EPSG code, or else the same
-/// name (ignoring case, spaces and underscores); a file without a `.prj` is not checked.
-fn same_crs(a: &gis::Crs, b: &gis::Crs) -> bool {
-    if let (Some(x), Some(y)) = (a.epsg, b.epsg) {
-        return x == y;
-    }
-    let norm = |n: &Option<String>| {
-        n.as_ref().map(|s| {
-            s.chars()
-                .filter(|c| c.is_alphanumeric())
-                .collect::<String>()
-                .to_ascii_lowercase()
-        })
-    };
-    match (norm(&a.name), norm(&b.name)) {
-        (Some(x), Some(y)) => x == y,
-        _ => a.wkt.trim() == b.wkt.trim(),
-    }
-}
-
-fn check_crs(dem: &Dem, dem_path: &Path, others: &[&PathBuf]) -> Result<(), PipelineError> {
-    let mut dem_crs = match dem.crs_wkt.as_deref() {
-        Some(wkt) => gis::Crs::from_wkt(wkt),
-        None if dem.epsg.is_some() => gis::Crs::from_wkt(""),
-        None => return Ok(()),
-    };
-    if dem_crs.epsg.is_none() {
-        dem_crs.epsg = dem.epsg;
-    }
-    for p in others {
-        if let Some(c) = gis::Crs::beside(p)? {
-            if !same_crs(&c, &dem_crs) {
-                return Err(PipelineError::CrsMismatch {
-                    path: (*p).clone(),
-                    other: c.label(),
-                    dem: dem_path.to_path_buf(),
-                    dem_crs: dem_crs.label(),
-                });
-            }
         }
     }
     Ok(())

@@ -244,6 +244,12 @@ def test_shapefile_opens_in_pyshp(f):
         shapes = r.shapes()
         assert sum(len(s.points) for s in shapes) == f["points"], f
         assert len(r.records()) == f["records"], f
+        if f["kind"] == "polylinez":
+            assert r.shapeType == shapefile.POLYLINEZ, r.shapeTypeName
+        elif f["kind"] == "pointz":
+            assert r.shapeType == shapefile.POINTZ, r.shapeTypeName
+        if f["kind"].endswith("z"):
+            assert all(len(s.z) == len(s.points) for s in shapes), "z for every vertex"
 
 
 # --- glTF in trimesh and the Khronos glTF validator -----------------------------------
