@@ -183,6 +183,48 @@ fn transforms_agree_with_proj() {
     }
 }
 
+/// With the `proj` feature `Transform::new` is PROJ: on every reference pair it gives
+/// the pure-Rust default's numbers to 1e-6 m (projected) or 1e-9 degrees (geographic),
+/// except WGS 84 -> OSGB 1936, where both apply the same 7-parameter Helmert shift but
+/// proj4rs's datum path differs from PROJ's by up to 1e-3 m; and PROJ does what
+/// proj4rs refuses (Cassini-Soldner).
+#[cfg(feature = "proj")]
+#[test]
+fn proj_feature_gives_the_pure_rust_numbers() {
+    let (header, rows) = reference();
+    for r in &rows {
+        let from = Crs::from_epsg(r.from).unwrap();
+        let to = Crs::from_epsg(r.to).unwrap();
+        let (a, b) = (
+            Transform::new(&from, &to).unwrap(),
+            Transform::new_pure_rust(&from, &to).unwrap(),
+        );
+        let (pa, pb) = (a.apply(r.x, r.y).unwrap(), b.apply(r.x, r.y).unwrap());
+        let tol = if to.is_geographic() {
+            1e-9
+        } else if r.to == 27700 || r.from == 27700 {
+            1e-3
+        } else {
+            1e-6
+        };
+        assert!(
+            (pa.0 - pb.0).abs() <= tol && (pa.1 - pb.1).abs() <= tol,
+            "EPSG:{} -> EPSG:{} of ({}, {}): PROJ {pa:?}, proj4rs {pb:?}, tol {tol} ({header})",
+            r.from,
+            r.to,
+            r.x,
+            r.y
+        );
+    }
+    let cass = Crs::from_epsg(3068).unwrap();
+    let t = Transform::new(&Crs::from_epsg(4326).unwrap(), &cass).unwrap();
+    let (x, y) = t.apply(13.4, 52.5).unwrap();
+    assert!(
+        x.is_finite() && y.is_finite(),
+        "PROJ transforms into Cassini: ({x}, {y})"
+    );
+}
+
 #[test]
 fn same_crs_is_the_identity_and_a_batch_matches_single_points() {
     let a = Crs::parse("EPSG:28350").unwrap();
@@ -211,11 +253,13 @@ fn unreadable_and_untransformable_crss_are_errors_naming_them() {
     // Cassini-Soldner is read and identified, but proj4rs has no such projection.
     let cass = Crs::from_epsg(3068).unwrap();
     let wgs = Crs::from_epsg(4326).unwrap();
-    let m = Transform::new(&wgs, &cass).unwrap_err().to_string();
+    let m = Transform::new_pure_rust(&wgs, &cass)
+        .unwrap_err()
+        .to_string();
     assert!(m.contains("WGS 84") && m.contains(&cass.label()), "{m}");
     // A datum with no known shift to another ellipsoid: refused, not ignored.
     let local = Crs::parse("+proj=tmerc +lon_0=117 +ellps=intl +units=m").unwrap();
-    let m = Transform::new(&local, &Crs::from_epsg(28350).unwrap())
+    let m = Transform::new_pure_rust(&local, &Crs::from_epsg(28350).unwrap())
         .unwrap_err()
         .to_string();
     assert!(
@@ -531,16 +575,17 @@ fn an_unreadable_prj_and_an_impossible_transformation_are_refused_naming_file_an
         &[(25_000.0, 21_000.0), (26_000.0, 22_000.0)],
         Some(&cass.wkt),
     );
-    drape_fails(
-        dir.path(),
-        &shp2,
-        &tif,
+    // With the proj feature PROJ can do it, and the trace lands far off this DEM.
+    let needles: &[&str] = if cfg!(feature = "proj") {
+        &["berlin.shp", "is off the DEM"]
+    } else {
         &[
             "berlin.shp",
             &cass.label(),
             "GDA94 / MGA zone 50 (EPSG:28350)",
-        ],
-    );
+        ]
+    };
+    drape_fails(dir.path(), &shp2, &tif, needles);
 }
 
 #[test]

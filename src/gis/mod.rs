@@ -22,12 +22,8 @@
 
 mod attr;
 mod crs;
-// Wired into the CRS `Transform` by the integrator; until then only its tests use it.
+// PROJ behind `Transform` with the `proj` feature.
 #[cfg(feature = "proj")]
-#[cfg_attr(
-    not(test),
-    expect(dead_code, reason = "not yet wired into crs::Transform")
-)]
 mod crs_proj;
 mod csv;
 pub mod dem;

@@ -25,9 +25,9 @@ enum Kind {
         /// Radians per unit of the target's angles (geographic target).
         dst_angle: Option<f64>,
     },
-    // #[cfg(feature = "proj")] Proj(super::crs_proj::ProjTransform): the integrator
-    // adds this variant; `new` builds it from `Crs::proj_text` of both CRSs and `apply`
-    // dispatches to `ProjTransform::apply`.
+    /// PROJ itself (the `proj` feature), from `Crs::proj_text` of both CRSs.
+    #[cfg(feature = "proj")]
+    Proj(super::crs_proj::ProjTransform),
 }
 
 impl std::fmt::Debug for Transform {
@@ -66,10 +66,40 @@ fn proj_of(crs: &Crs, def: &CrsDef, from: &str, to: &str) -> Result<proj4rs::Pro
 
 impl Transform {
     /// The transformation from `from` to `to`: the identity when they are the same CRS
-    /// ([`Crs::same_as`]), else proj4rs. Errors name both CRSs: a CRS without a
-    /// definition, a projection proj4rs does not have, or a datum shift that neither
-    /// CRS states (no silent pass-through).
+    /// ([`Crs::same_as`]), else PROJ when built with the `proj` feature (datum grids,
+    /// WKT-only definitions, every projection PROJ has), else proj4rs
+    /// ([`Transform::new_pure_rust`]). Errors name both CRSs (no silent pass-through).
     pub fn new(from: &Crs, to: &Crs) -> Result<Transform, CrsError> {
+        #[cfg(feature = "proj")]
+        {
+            let (fl, tl) = (from.label(), to.label());
+            if from.same_as(to) {
+                return Ok(Transform {
+                    from: fl,
+                    to: tl,
+                    kind: Kind::Identity,
+                });
+            }
+            let t = super::crs_proj::ProjTransform::new(&from.proj_text(), &to.proj_text())
+                .map_err(|reason| CrsError::Transform {
+                    from: fl.clone(),
+                    to: tl.clone(),
+                    reason,
+                })?;
+            Ok(Transform {
+                from: fl,
+                to: tl,
+                kind: Kind::Proj(t),
+            })
+        }
+        #[cfg(not(feature = "proj"))]
+        Transform::new_pure_rust(from, to)
+    }
+
+    /// The pure-Rust transformation (proj4rs, the default build): the identity when the
+    /// two are the same CRS. Errors name both CRSs: a CRS without a definition, a
+    /// projection proj4rs does not have, or a datum shift that neither CRS states.
+    pub fn new_pure_rust(from: &Crs, to: &Crs) -> Result<Transform, CrsError> {
         let (fl, tl) = (from.label(), to.label());
         let err = |reason: String| CrsError::Transform {
             from: fl.clone(),
@@ -175,6 +205,14 @@ impl Transform {
                 }
                 Ok((ox, oy))
             }
+            #[cfg(feature = "proj")]
+            Kind::Proj(t) => t.apply(x, y).map_err(|reason| CrsError::Point {
+                from: self.from.clone(),
+                to: self.to.clone(),
+                x,
+                y,
+                reason,
+            }),
         }
     }
 
@@ -182,6 +220,15 @@ impl Transform {
     pub fn apply_all(&self, pts: &mut [(f64, f64)]) -> Result<(), (usize, CrsError)> {
         if self.is_identity() {
             return Ok(());
+        }
+        #[cfg(feature = "proj")]
+        if let Kind::Proj(t) = &self.kind {
+            let mut out = pts.to_vec();
+            if t.apply_many(&mut out).is_ok() {
+                pts.copy_from_slice(&out);
+                return Ok(());
+            }
+            // Point by point below, to name the first one that fails.
         }
         for (i, p) in pts.iter_mut().enumerate() {
             *p = self.apply(p.0, p.1).map_err(|e| (i, e))?;

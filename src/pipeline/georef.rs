@@ -111,16 +111,29 @@ pub fn dem_crs(dem: &Dem, path: &Path, over: Option<&str>) -> Result<Option<Crs>
     }
 }
 
+/// A coordinate for a message: rounding noise around zero (-4.4e-16) as 0.
+fn tidy(v: f64) -> f64 {
+    if v.abs() < 5e-4 {
+        0.0
+    } else {
+        v
+    }
+}
+
 /// A hint for a geographic DEM: the WGS 84 UTM zone of its centre, or, when its
 /// extent is no longitude/latitude, that its CRS is wrong.
 fn utm_hint(dem: &Dem) -> String {
     let e = dem.extent();
     if e.xmin < -180.0 || e.xmax > 360.0 || e.ymin < -90.0 || e.ymax > 90.0 {
         return format!(
-            "; but the DEM's extent (x {} .. {}, y {} .. {}) is not longitude/latitude, so \
-             its CRS is likely wrong: give the right one with dem_crs / --dem-crs (or set \
-             [inputs] crs_check = false / --no-crs-check to trust the inputs as they are)",
-            e.xmin, e.xmax, e.ymin, e.ymax
+            "; but the DEM's extent (x {:.3} .. {:.3}, y {:.3} .. {:.3}) is not \
+             longitude/latitude, so its CRS is likely wrong: give the right one with dem_crs \
+             / --dem-crs (or set [inputs] crs_check = false / --no-crs-check to trust the \
+             inputs as they are)",
+            tidy(e.xmin),
+            tidy(e.xmax),
+            tidy(e.ymin),
+            tidy(e.ymax)
         );
     }
     let lon = (e.xmin + e.xmax) / 2.0;
