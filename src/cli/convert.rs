@@ -13,6 +13,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context};
 use georibbon::export;
+use georibbon::gis::{self, StationOptions};
 use georibbon::gocad::{self, CoordinateSystem, Object, PLine, Property, VSet};
 use glam::DVec3;
 
@@ -41,10 +42,12 @@ pub struct ConvertArgs {
     /// by geometry type for a Shapefile).
     #[arg(long, value_enum)]
     pub kind: Option<InputKind>,
-    /// CSV column of x (default: the first of x, easting, east, lon, longitude).
+    /// CSV column of x (default: the first of x, easting, east, utm_e, utm_x, lon,
+    /// longitude, case-insensitively).
     #[arg(long)]
     pub x: Option<String>,
-    /// CSV column of y (default: the first of y, northing, north, lat, latitude).
+    /// CSV column of y (default: the first of y, northing, north, utm_n, utm_y, lat,
+    /// latitude).
     #[arg(long)]
     pub y: Option<String>,
     /// CSV column of z (default: the first of z, elevation, elev, altitude, height;
@@ -57,9 +60,10 @@ pub struct ConvertArgs {
     /// CSV: rows with the same value in this column form one line (rows in file order).
     #[arg(long)]
     pub line_field: Option<String>,
-    /// CSV field delimiter.
-    #[arg(long, default_value_t = ',')]
-    pub delimiter: char,
+    /// CSV field delimiter (default: the most frequent of `,`, `;` and tab on the
+    /// header line).
+    #[arg(long)]
+    pub delimiter: Option<char>,
     /// Coordinate system name to attach to CSV/Shapefile input (axes X Y Z, m,
     /// ZPOSITIVE Elevation).
     #[arg(long)]
@@ -154,142 +158,59 @@ fn default_name(args: &ConvertArgs) -> String {
     })
 }
 
-fn find_col(
-    headers: &[String],
-    given: &Option<String>,
-    names: &[&str],
-    what: &str,
-) -> anyhow::Result<Option<usize>> {
-    if let Some(g) = given {
-        return match headers.iter().position(|h| h == g) {
-            Some(i) => Ok(Some(i)),
-            None => bail!("no column '{g}' for {what}; columns are {headers:?}"),
-        };
+/// GOCAD properties from the records' numeric attributes (see
+/// [`gis::numeric_properties`]); the others are named in a note.
+fn properties<'a>(
+    rows: impl IntoIterator<Item = (&'a [(String, gis::AttrValue)], usize)>,
+    skip: &[&str],
+    quiet: bool,
+) -> Vec<Property> {
+    let p = gis::numeric_properties(rows, skip);
+    if !quiet {
+        for n in &p.not_numeric {
+            eprintln!("note: field '{n}' is not numeric; not kept as a property");
+        }
     }
-    Ok(names.iter().find_map(|n| {
-        headers
-            .iter()
-            .position(|h| h.trim().eq_ignore_ascii_case(n))
-    }))
+    p.properties
 }
 
-const NO_DATA: f64 = -99999.0;
-
-/// Numeric columns become properties; empty cells get the no-data value -99999.
+/// A CSV table (the library's one CSV reader): numeric columns become properties with
+/// the no-data value -99999 for empty cells.
 fn read_csv(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
     let path = &args.input;
-    let delim = u8::try_from(args.delimiter).context("--delimiter must be one ASCII character")?;
-    let mut rd = csv::ReaderBuilder::new()
-        .delimiter(delim)
-        .flexible(false)
-        .from_path(path)
-        .with_context(|| format!("opening {}", path.display()))?;
-    let headers: Vec<String> = rd
-        .headers()
-        .with_context(|| format!("reading the header of {}", path.display()))?
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
-    let xi = find_col(
-        &headers,
-        &args.x,
-        &["x", "easting", "east", "lon", "longitude"],
-        "x",
-    )?
-    .with_context(|| {
-        format!(
-            "{}: no x column (name one with --x); columns are {headers:?}",
-            path.display()
-        )
-    })?;
-    let yi = find_col(
-        &headers,
-        &args.y,
-        &["y", "northing", "north", "lat", "latitude"],
-        "y",
-    )?
-    .with_context(|| {
-        format!(
-            "{}: no y column (name one with --y); columns are {headers:?}",
-            path.display()
-        )
-    })?;
-    let zi = find_col(
-        &headers,
-        &args.z,
-        &["z", "elevation", "elev", "altitude", "height"],
-        "z",
-    )?;
-    let li = match &args.line_field {
-        Some(f) => Some(headers.iter().position(|h| h == f).with_context(|| {
-            format!("no column '{f}' for --line-field; columns are {headers:?}")
-        })?),
-        None => None,
-    };
-    let mut points = Vec::new();
-    let mut groups: Vec<String> = Vec::new();
-    let mut cells: Vec<Vec<String>> = Vec::new();
-    for (r, rec) in rd.records().enumerate() {
-        let rec = rec.with_context(|| format!("{}: reading row {}", path.display(), r + 2))?;
-        let num = |i: usize, what: &str| -> anyhow::Result<f64> {
-            let s = rec.get(i).unwrap_or("").trim();
-            s.parse::<f64>()
+    let mut opts = gis::CsvOptions::new();
+    if let Some(d) = args.delimiter {
+        opts = opts.with_delimiter(
+            u8::try_from(d)
                 .ok()
-                .filter(|v| v.is_finite())
-                .with_context(|| {
-                    format!(
-                        "{}: row {}, column '{}' ({what}): {s:?} is not a number",
-                        path.display(),
-                        r + 2,
-                        headers[i]
-                    )
-                })
-        };
+                .filter(u8::is_ascii)
+                .context("--delimiter must be one ASCII character")?,
+        );
+    }
+    let t = gis::CsvTable::read_path(path, &opts)?;
+    let xi = t.require_column(args.x.as_deref(), StationOptions::X_NAMES, "x")?;
+    let yi = t.require_column(args.y.as_deref(), StationOptions::Y_NAMES, "y")?;
+    let zi = t.find_column(args.z.as_deref(), StationOptions::Z_NAMES, "z")?;
+    let li = t.find_column(args.line_field.as_deref(), &[], "--line-field")?;
+    let mut points = Vec::with_capacity(t.rows.len());
+    let mut groups: Vec<String> = Vec::new();
+    for r in 0..t.rows.len() {
         let z = match zi {
-            Some(i) => num(i, "z")?,
+            Some(i) => t.number(r, i)?,
             None => args.z_value,
         };
-        points.push(DVec3::new(num(xi, "x")?, num(yi, "y")?, z));
+        points.push(DVec3::new(t.number(r, xi)?, t.number(r, yi)?, z));
         if let Some(i) = li {
-            groups.push(rec.get(i).unwrap_or("").to_string());
-        }
-        cells.push(rec.iter().map(|s| s.trim().to_string()).collect());
-    }
-    let skip = [Some(xi), Some(yi), zi, li];
-    let mut props = Vec::new();
-    for (c, h) in headers.iter().enumerate() {
-        if skip.contains(&Some(c)) {
-            continue;
-        }
-        let vals: Option<Vec<f64>> = cells
-            .iter()
-            .map(|row| {
-                let s = row.get(c).map(String::as_str).unwrap_or("");
-                if s.is_empty() {
-                    Some(NO_DATA)
-                } else {
-                    s.parse::<f64>().ok().filter(|v| v.is_finite())
-                }
-            })
-            .collect();
-        match vals {
-            Some(v) => {
-                let mut p = Property::new(h, 1, v);
-                if cells
-                    .iter()
-                    .any(|row| row.get(c).is_none_or(|s| s.is_empty()))
-                {
-                    p.no_data = Some(NO_DATA);
-                }
-                props.push(p);
-            }
-            None => {
-                if !quiet {
-                    eprintln!("note: column '{h}' is not numeric; not kept as a property");
-                }
-            }
+            groups.push(t.rows[r].cells[i].clone());
         }
     }
+    let skip: Vec<&str> = [Some(xi), Some(yi), zi, li]
+        .into_iter()
+        .flatten()
+        .map(|i| t.names[i].as_str())
+        .collect();
+    let attrs: Vec<Vec<(String, gis::AttrValue)>> = (0..t.rows.len()).map(|r| t.attrs(r)).collect();
+    let props = properties(attrs.iter().map(|a| (&a[..], 1)), &skip, quiet);
     let name = default_name(args);
     let kind = args.kind.unwrap_or(if li.is_some() {
         InputKind::Pline
@@ -333,115 +254,19 @@ fn read_csv(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
     Ok(vec![obj])
 }
 
-fn field_number(v: &shapefile::dbase::FieldValue) -> Option<Option<f64>> {
-    use shapefile::dbase::FieldValue as F;
-    match v {
-        F::Numeric(x) => Some(*x),
-        F::Float(x) => Some(x.map(f64::from)),
-        F::Integer(i) => Some(Some(f64::from(*i))),
-        F::Double(d) => Some(Some(*d)),
-        F::Currency(c) => Some(Some(*c)),
-        F::Logical(b) => Some(b.map(|b| if b { 1.0 } else { 0.0 })),
-        _ => None,
-    }
-}
-
+/// A Shapefile through the library's one reader ([`gis::read_shapefile`]: a null shape
+/// is an error, a polygon ring keeps its closing vertex): points (and Multipoints) to a
+/// VSet, lines and rings to a PLine; numeric attributes become properties.
 fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
-    use shapefile::Shape;
     let path = &args.input;
-    let mut rd = shapefile::Reader::from_path(path)
-        .with_context(|| format!("opening {}", path.display()))?;
+    let t = gis::read_shapefile(path)?;
     let z0 = args.z_value;
-    let mut point_feats: Vec<(Vec<DVec3>, shapefile::dbase::Record)> = Vec::new();
-    // Parts of line features, each with whether it is a closed polygon ring.
-    type Parts = Vec<(Vec<DVec3>, bool)>;
-    let mut line_feats: Vec<(Parts, shapefile::dbase::Record)> = Vec::new();
-    let xy = |x: f64, y: f64| DVec3::new(x, y, z0);
-    // A polygon ring repeats its first vertex at the end: drop the repeat and close
-    // the line with a segment back to the first vertex instead.
-    let ring = |pts: Vec<DVec3>| {
-        let mut pts = pts;
-        if pts.len() > 2 && pts.first() == pts.last() {
-            pts.pop();
-        }
-        (pts, true)
-    };
-    let open = |pts: Vec<DVec3>| (pts, false);
-    for (k, item) in rd.iter_shapes_and_records().enumerate() {
-        let (shape, rec) =
-            item.with_context(|| format!("{}: reading feature {k}", path.display()))?;
-        match shape {
-            Shape::NullShape => {}
-            Shape::Point(p) => point_feats.push((vec![xy(p.x, p.y)], rec)),
-            Shape::PointM(p) => point_feats.push((vec![xy(p.x, p.y)], rec)),
-            Shape::PointZ(p) => point_feats.push((vec![DVec3::new(p.x, p.y, p.z)], rec)),
-            Shape::Multipoint(m) => {
-                point_feats.push((m.points().iter().map(|p| xy(p.x, p.y)).collect(), rec))
-            }
-            Shape::MultipointM(m) => {
-                point_feats.push((m.points().iter().map(|p| xy(p.x, p.y)).collect(), rec))
-            }
-            Shape::MultipointZ(m) => point_feats.push((
-                m.points()
-                    .iter()
-                    .map(|p| DVec3::new(p.x, p.y, p.z))
-                    .collect(),
-                rec,
-            )),
-            Shape::Polyline(l) => line_feats.push((
-                l.parts()
-                    .iter()
-                    .map(|p| open(p.iter().map(|q| xy(q.x, q.y)).collect()))
-                    .collect(),
-                rec,
-            )),
-            Shape::PolylineM(l) => line_feats.push((
-                l.parts()
-                    .iter()
-                    .map(|p| open(p.iter().map(|q| xy(q.x, q.y)).collect()))
-                    .collect(),
-                rec,
-            )),
-            Shape::PolylineZ(l) => line_feats.push((
-                l.parts()
-                    .iter()
-                    .map(|p| open(p.iter().map(|q| DVec3::new(q.x, q.y, q.z)).collect()))
-                    .collect(),
-                rec,
-            )),
-            Shape::Polygon(g) => line_feats.push((
-                g.rings()
-                    .iter()
-                    .map(|r| ring(r.points().iter().map(|q| xy(q.x, q.y)).collect()))
-                    .collect(),
-                rec,
-            )),
-            Shape::PolygonM(g) => line_feats.push((
-                g.rings()
-                    .iter()
-                    .map(|r| ring(r.points().iter().map(|q| xy(q.x, q.y)).collect()))
-                    .collect(),
-                rec,
-            )),
-            Shape::PolygonZ(g) => line_feats.push((
-                g.rings()
-                    .iter()
-                    .map(|r| {
-                        ring(
-                            r.points()
-                                .iter()
-                                .map(|q| DVec3::new(q.x, q.y, q.z))
-                                .collect(),
-                        )
-                    })
-                    .collect(),
-                rec,
-            )),
-            Shape::Multipatch(_) => {
-                if !quiet {
-                    eprintln!("note: feature {k} is a Multipatch; skipped");
-                }
-            }
+    let p3 = |v: &gis::Vertex| DVec3::new(v.x, v.y, v.z.unwrap_or(z0));
+    let (mut point_feats, mut line_feats) = (Vec::new(), Vec::new());
+    for f in &t.features {
+        match &f.geometry {
+            gis::Geometry::Points(v) => point_feats.push((v, f)),
+            gis::Geometry::Lines { parts, .. } => line_feats.push((parts, f)),
         }
     }
     let name = default_name(args);
@@ -450,53 +275,8 @@ fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
         Some(InputKind::Vset) => false,
         None => !line_feats.is_empty(),
     };
-    // Numeric attribute names (sorted: dBase records carry no order here).
-    let recs: Vec<&shapefile::dbase::Record> = if want_lines {
-        line_feats.iter().map(|f| &f.1).collect()
-    } else {
-        point_feats.iter().map(|f| &f.1).collect()
-    };
-    let mut fields: Vec<String> = Vec::new();
-    if let Some(r) = recs.first() {
-        let rr: shapefile::dbase::Record = (*r).clone();
-        for (n, v) in rr {
-            if field_number(&v).is_some() {
-                fields.push(n);
-            }
-        }
-    }
-    fields.sort();
-    let attr = |r: &shapefile::dbase::Record, f: &str| {
-        r.get(f)
-            .and_then(field_number)
-            .flatten()
-            .filter(|v| v.is_finite())
-    };
-    let make_props = |counts: &[(usize, &shapefile::dbase::Record)]| -> Vec<Property> {
-        fields
-            .iter()
-            .map(|f| {
-                let mut any_missing = false;
-                let values: Vec<f64> = counts
-                    .iter()
-                    .flat_map(|(n, r)| {
-                        let v = attr(r, f).unwrap_or_else(|| {
-                            any_missing = true;
-                            NO_DATA
-                        });
-                        std::iter::repeat_n(v, *n)
-                    })
-                    .collect();
-                let mut p = Property::new(f, 1, values);
-                if any_missing {
-                    p.no_data = Some(NO_DATA);
-                }
-                p
-            })
-            .collect()
-    };
     let obj: Object = if want_lines {
-        if line_feats.is_empty() && !point_feats.is_empty() {
+        if line_feats.is_empty() {
             bail!(
                 "{}: --kind pline but the Shapefile has only points",
                 path.display()
@@ -504,35 +284,30 @@ fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
         }
         let mut l = PLine::new(&name);
         let mut counts = Vec::new();
-        for (parts, rec) in &line_feats {
-            let n: usize = parts.iter().map(|p| p.0.len()).sum();
-            counts.push((n, rec));
-            for (pts, closed) in parts {
-                l.push_polyline(pts);
-                if let Some(part) = l.parts.last_mut() {
-                    let r = part.vertices.clone();
-                    if *closed && r.len() > 2 {
-                        part.segments.push([r.end - 1, r.start]);
-                    }
-                }
+        for (parts, f) in &line_feats {
+            counts.push((&f.attrs[..], parts.iter().map(Vec::len).sum()));
+            for part in parts.iter() {
+                let pts: Vec<DVec3> = part.iter().map(p3).collect();
+                l.push_polyline(&pts);
             }
         }
-        l.properties = make_props(&counts);
+        l.properties = properties(counts, &[], quiet);
         l.into()
     } else {
-        let mut pts: Vec<DVec3> = point_feats.iter().flat_map(|f| f.0.clone()).collect();
-        let mut counts: Vec<(usize, &shapefile::dbase::Record)> =
-            point_feats.iter().map(|(p, r)| (p.len(), r)).collect();
-        if point_feats.is_empty() {
-            // --kind vset on lines: their vertices.
-            for (parts, rec) in &line_feats {
-                let n: usize = parts.iter().map(|p| p.0.len()).sum();
-                pts.extend(parts.iter().flat_map(|p| p.0.iter().copied()));
-                counts.push((n, rec));
-            }
+        let mut pts = Vec::new();
+        let mut counts = Vec::new();
+        for (v, f) in &point_feats {
+            pts.extend(v.iter().map(p3));
+            counts.push((&f.attrs[..], v.len()));
+        }
+        // --kind vset on lines: their vertices.
+        for (parts, f) in &line_feats {
+            let n: usize = parts.iter().map(Vec::len).sum();
+            pts.extend(parts.iter().flatten().map(p3));
+            counts.push((&f.attrs[..], n));
         }
         let mut v = VSet::new(&name, pts);
-        v.properties = make_props(&counts);
+        v.properties = properties(counts, &[], quiet);
         v.into()
     };
     Ok(vec![obj])

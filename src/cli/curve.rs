@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::ValueEnum;
+use georibbon::gis::{CsvOptions, CsvTable, GisError};
 use georibbon::gocad;
 use glam::DVec3;
 
@@ -128,41 +129,6 @@ pub struct CurveOptions {
     pub merge_duplicates: Option<f64>,
 }
 
-/// Bad curve input in the CSV file.
-#[derive(Debug, thiserror::Error)]
-pub enum CurveInputError {
-    /// A required column is missing.
-    #[error("{file}: no column '{column}' in the header (found: {found})")]
-    MissingColumn {
-        /// The file.
-        file: String,
-        /// The column.
-        column: String,
-        /// The header fields.
-        found: String,
-    },
-    /// A field is not a number.
-    #[error("{file}: line {line}, column '{column}': '{value}' is not a number")]
-    BadNumber {
-        /// The file.
-        file: String,
-        /// 1-based line number.
-        line: u64,
-        /// The column.
-        column: String,
-        /// The text found.
-        value: String,
-    },
-    /// The CSV itself is malformed.
-    #[error("{file}: {source}")]
-    Csv {
-        /// The file.
-        file: String,
-        /// The CSV error.
-        source: csv::Error,
-    },
-}
-
 /// Nodes read from the CSV file.
 struct Nodes {
     points: Vec<DVec3>,
@@ -173,37 +139,19 @@ struct Nodes {
     lines: Vec<u64>,
 }
 
-fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveInputError> {
-    let file = path.display().to_string();
-    let mut rdr = csv::ReaderBuilder::new()
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|source| CurveInputError::Csv {
-            file: file.clone(),
-            source,
-        })?;
-    let headers = rdr
-        .headers()
-        .map_err(|source| CurveInputError::Csv {
-            file: file.clone(),
-            source,
-        })?
-        .clone();
-    let find = |name: &str| headers.iter().position(|h| h.eq_ignore_ascii_case(name));
-    let need = |name: &str| {
-        find(name).ok_or_else(|| CurveInputError::MissingColumn {
-            file: file.clone(),
-            column: name.to_string(),
-            found: headers.iter().collect::<Vec<_>>().join(","),
-        })
-    };
+/// The nodes of the CSV file at `path`, through the library's one CSV reader: columns
+/// `x`, `y`, `z` required (case-insensitively), the weight column (`w` unless named)
+/// and `tension`, `bias`, `continuity` optional; every cell a finite number, else an
+/// error naming the file, line, column and value.
+fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, GisError> {
+    let t = CsvTable::read_path(path, &CsvOptions::new())?;
+    let need = |name: &'static str| t.require_column(Some(name), &[], name);
     let (ix, iy, iz) = (need("x")?, need("y")?, need("z")?);
     let iw = match weight_column {
-        Some(name) => Some(need(name)?),
-        None => find("w"),
+        Some(name) => Some(t.require_column(Some(name), &[], "weight")?),
+        None => t.column("w"),
     };
-    let (it, ib, ic) = (find("tension"), find("bias"), find("continuity"));
+    let (it, ib, ic) = (t.column("tension"), t.column("bias"), t.column("continuity"));
     let mut n = Nodes {
         points: Vec::new(),
         weights: iw.map(|_| Vec::new()),
@@ -212,22 +160,9 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveIn
         continuity: ic.map(|_| Vec::new()),
         lines: Vec::new(),
     };
-    for rec in rdr.records() {
-        let rec = rec.map_err(|source| CurveInputError::Csv {
-            file: file.clone(),
-            source,
-        })?;
-        let line = rec.position().map_or(0, |p| p.line());
-        let num = |i: usize| -> Result<f64, CurveInputError> {
-            let s = rec.get(i).unwrap_or("");
-            s.parse::<f64>().map_err(|_| CurveInputError::BadNumber {
-                file: file.clone(),
-                line,
-                column: headers.get(i).unwrap_or("?").to_string(),
-                value: s.to_string(),
-            })
-        };
-        n.points.push(DVec3::new(num(ix)?, num(iy)?, num(iz)?));
+    for r in 0..t.rows.len() {
+        n.points
+            .push(DVec3::new(t.number(r, ix)?, t.number(r, iy)?, t.number(r, iz)?));
         for (idx, col) in [
             (iw, &mut n.weights),
             (it, &mut n.tension),
@@ -235,10 +170,10 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, CurveIn
             (ic, &mut n.continuity),
         ] {
             if let (Some(i), Some(v)) = (idx, col.as_mut()) {
-                v.push(num(i)?);
+                v.push(t.number(r, i)?);
             }
         }
-        n.lines.push(line);
+        n.lines.push(t.rows[r].line);
     }
     Ok(n)
 }

@@ -56,3 +56,118 @@ pub(crate) fn find_attr<'a>(attrs: &'a [(String, AttrValue)], name: &str) -> Opt
         .find(|(n, _)| n.eq_ignore_ascii_case(name))
         .map(|(_, v)| v)
 }
+
+/// The no-data value of the properties [`numeric_properties`] builds (GOCAD's usual).
+pub const PROPERTY_NO_DATA: f64 = -99999.0;
+
+/// What [`numeric_properties`] found.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct NumericProperties {
+    /// One property per numeric attribute, in order of first appearance.
+    pub properties: Vec<crate::gocad::Property>,
+    /// The attributes left out because a value is not a number (or none is set).
+    pub not_numeric: Vec<String>,
+}
+
+/// The value of an attribute as a property value: `Ok(None)` for no data, `Err(())` when
+/// it is not numeric.
+fn property_value(v: &AttrValue) -> Result<Option<f64>, ()> {
+    match v {
+        AttrValue::Null => Ok(None),
+        AttrValue::Number(x) => Ok(x.is_finite().then_some(*x)),
+        AttrValue::Bool(b) => Ok(Some(if *b { 1.0 } else { 0.0 })),
+        AttrValue::Text(s) if s.trim().is_empty() => Ok(None),
+        AttrValue::Text(s) => match s.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(Some(x)),
+            _ => Err(()),
+        },
+        AttrValue::Date(_) => Err(()),
+    }
+}
+
+/// GOCAD properties (one value per vertex) from the attributes of records, each record
+/// given with the number of vertices it covers (1 for a point, the vertex count of a
+/// line feature).
+///
+/// An attribute becomes a property when every value is a number (DBF numbers, CSV text
+/// that parses as a finite number; DBF logicals as 1/0) or empty, and at least one is
+/// set; empty and non-finite values are [`PROPERTY_NO_DATA`], and the property then
+/// declares that no-data value. Names in `skip` (compared case-insensitively, e.g. the
+/// coordinate columns) are left out; attributes are taken in order of first appearance.
+pub fn numeric_properties<'a, I>(rows: I, skip: &[&str]) -> NumericProperties
+where
+    I: IntoIterator<Item = (&'a [(String, AttrValue)], usize)>,
+{
+    let rows: Vec<(&[(String, AttrValue)], usize)> = rows.into_iter().collect();
+    let mut names: Vec<&str> = Vec::new();
+    for (r, _) in &rows {
+        for (n, _) in r.iter() {
+            if !skip.iter().any(|s| s.eq_ignore_ascii_case(n))
+                && !names.iter().any(|m| m.eq_ignore_ascii_case(n))
+            {
+                names.push(n);
+            }
+        }
+    }
+    let mut out = NumericProperties {
+        properties: Vec::new(),
+        not_numeric: Vec::new(),
+    };
+    'names: for name in names {
+        let mut values = Vec::new();
+        let (mut any_set, mut any_missing) = (false, false);
+        for (r, n) in &rows {
+            let v = match find_attr(r, name).map(property_value).unwrap_or(Ok(None)) {
+                Ok(v) => v,
+                Err(()) => {
+                    out.not_numeric.push(name.to_string());
+                    continue 'names;
+                }
+            };
+            any_set |= v.is_some();
+            any_missing |= v.is_none();
+            values.extend(std::iter::repeat_n(v.unwrap_or(PROPERTY_NO_DATA), *n));
+        }
+        if !any_set {
+            out.not_numeric.push(name.to_string());
+            continue;
+        }
+        let mut p = crate::gocad::Property::new(name, 1, values);
+        if any_missing {
+            p.no_data = Some(PROPERTY_NO_DATA);
+        }
+        out.properties.push(p);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numeric_properties_types_no_data_and_repeats() {
+        let t = |s: &str| AttrValue::Text(s.into());
+        let r1 = vec![
+            ("x".to_string(), t("1")),
+            ("grade".to_string(), t("2.5")),
+            ("name".to_string(), t("a")),
+            ("ok".to_string(), AttrValue::Bool(true)),
+        ];
+        let r2 = vec![
+            ("x".to_string(), t("2")),
+            ("grade".to_string(), AttrValue::Null),
+            ("name".to_string(), t("7")),
+            ("ok".to_string(), AttrValue::Bool(false)),
+        ];
+        let p = numeric_properties([(&r1[..], 2), (&r2[..], 1)], &["X"]);
+        assert_eq!(p.not_numeric, ["name"]);
+        let names: Vec<&str> = p.properties.iter().map(|p| p.name.as_str()).collect();
+        assert_eq!(names, ["grade", "ok"]);
+        assert_eq!(p.properties[0].values, [2.5, 2.5, PROPERTY_NO_DATA]);
+        assert_eq!(p.properties[0].no_data, Some(PROPERTY_NO_DATA));
+        assert_eq!(p.properties[1].values, [1.0, 1.0, 0.0]);
+        assert_eq!(p.properties[1].no_data, None);
+    }
+}

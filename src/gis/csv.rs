@@ -1,15 +1,16 @@
-//! Stations from and to CSV files.
+//! The one CSV table reader of the library (stations, points, curve nodes, `convert`
+//! input all read through [`CsvTable`]) and stations to CSV files.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
 use super::attr::{find_attr, AttrValue};
 use super::error::{write_bytes_atomic, GisError, IoContext, SourceRef};
 use super::shp::reserved_names;
-use super::station::{build_station, extra_attrs, FieldMap, Station, StationOptions};
+use super::station::{build_station, extra_attrs, FieldMap, RecordCtx, Station, StationOptions};
 
 /// The delimiter of a CSV file: the most frequent of `,`, `;` and tab on the first line
 /// that is not empty or a `#` comment (`,` when none appears).
@@ -25,148 +26,289 @@ fn sniff_delimiter(first: &str) -> u8 {
     }
 }
 
-/// The whole text of a file.
-fn read_text(path: &Path) -> Result<String, GisError> {
-    let mut text = String::new();
-    File::open(path)
-        .at(path)?
-        .read_to_string(&mut text)
-        .at(path)?;
-    Ok(text)
+/// The 1-based line on which the record that the CSV parser started at byte `byte` of
+/// `text` begins, counting `\n`, `\r\n` and a lone `\r` each as one line end. Line ends,
+/// blank lines and `#` comment lines before the record's first cell are skipped first
+/// (the parser's own position points before them, and counts only `\n`, so it is one
+/// line low on CRLF files).
+fn line_of(text: &[u8], byte: usize) -> u64 {
+    let mut i = byte.min(text.len());
+    loop {
+        while i < text.len() && matches!(text[i], b'\r' | b'\n') {
+            i += 1;
+        }
+        if i < text.len() && text[i] == b'#' {
+            while i < text.len() && !matches!(text[i], b'\r' | b'\n') {
+                i += 1;
+            }
+            continue;
+        }
+        break;
+    }
+    let before = &text[..i];
+    let mut lines = 1u64;
+    for (k, &b) in before.iter().enumerate() {
+        match b {
+            b'\n' => lines += 1,
+            b'\r' if before.get(k + 1) != Some(&b'\n') => lines += 1,
+            _ => {}
+        }
+    }
+    lines
 }
 
-/// A CSV error at `line` of `path`.
-fn csv_error(path: &Path, line: Option<u64>) -> impl Fn(::csv::Error) -> GisError + '_ {
-    move |source| GisError::Csv {
-        path: path.to_path_buf(),
-        line,
-        source,
+/// Options of [`CsvTable::read`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub struct CsvOptions {
+    /// The field delimiter; `None` sniffs `,`, `;` or tab from the header line.
+    pub delimiter: Option<u8>,
+}
+
+impl CsvOptions {
+    /// Default options (sniffed delimiter).
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Use this delimiter instead of sniffing one.
+    pub fn with_delimiter(mut self, d: u8) -> Self {
+        self.delimiter = Some(d);
+        self
     }
 }
 
-/// A CSV table over `text` (the file `path`): its header names and a reader of its
-/// records. The delimiter is sniffed from the first line that is not empty or a `#`
-/// comment, `#` lines are comments, cells are trimmed, a byte-order mark is skipped.
-fn open_table<'t>(
-    path: &Path,
-    text: &'t str,
-) -> Result<(Vec<String>, ::csv::Reader<&'t [u8]>), GisError> {
-    let first = BufReader::new(text.as_bytes())
-        .lines()
-        .map_while(Result::ok)
-        .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        .unwrap_or_default();
-    let mut rdr = ::csv::ReaderBuilder::new()
-        .delimiter(sniff_delimiter(&first))
-        .has_headers(true)
-        .trim(::csv::Trim::All)
-        .comment(Some(b'#'))
-        .flexible(false)
-        .from_reader(text.trim_start_matches('\u{feff}').as_bytes());
-    let names = rdr
-        .headers()
-        .map_err(csv_error(path, Some(1)))?
-        .iter()
-        .map(str::to_string)
-        .collect();
-    Ok((names, rdr))
+/// One data row of a [`CsvTable`].
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CsvRow {
+    /// The 1-based line the row starts on, counted from the file's first line (the
+    /// header is line 1 when nothing precedes it) whatever the line endings.
+    pub line: u64,
+    /// The cells, trimmed, one per header name.
+    pub cells: Vec<String>,
 }
 
-/// Read stations from a CSV file with a header row.
+/// A CSV file with a header row, read whole.
+///
+/// Rules (the same for every use): the delimiter is given or sniffed (`,`, `;` or tab,
+/// the most frequent on the header line); lines starting with `#` are comments; blank
+/// lines are skipped; cells are trimmed; quoted cells may hold delimiters and line ends;
+/// a UTF-8 byte-order mark is skipped; every row must have as many cells as the header.
+/// Line numbers count from the file's first line with `\n`, `\r\n` or `\r` endings.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct CsvTable {
+    /// The file (empty when read from a stream; messages then say `(file unknown)`).
+    pub path: PathBuf,
+    /// The header names, trimmed, in file order.
+    pub names: Vec<String>,
+    /// The data rows in file order.
+    pub rows: Vec<CsvRow>,
+}
+
+impl CsvTable {
+    /// Read a table from a stream. Errors name `(file unknown)`; see [`CsvTable::read_path`].
+    pub fn read<R: Read>(mut r: R, opts: &CsvOptions) -> Result<CsvTable, GisError> {
+        let mut bytes = Vec::new();
+        r.read_to_end(&mut bytes)?;
+        Self::parse(PathBuf::new(), &bytes, opts)
+    }
+
+    /// Read the table of the file at `path`; every error names the file.
+    pub fn read_path(path: &Path, opts: &CsvOptions) -> Result<CsvTable, GisError> {
+        let mut bytes = Vec::new();
+        File::open(path)
+            .at(path)?
+            .read_to_end(&mut bytes)
+            .at(path)?;
+        Self::parse(path.to_path_buf(), &bytes, opts).at(path)
+    }
+
+    fn parse(path: PathBuf, bytes: &[u8], opts: &CsvOptions) -> Result<CsvTable, GisError> {
+        let text = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+        let err = |line: Option<u64>, source: ::csv::Error| GisError::Csv {
+            path: path.clone(),
+            line,
+            source,
+        };
+        let delimiter = match opts.delimiter {
+            Some(d) => d,
+            None => {
+                let first = BufReader::new(text)
+                    .lines()
+                    .map_while(Result::ok)
+                    .find(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+                    .unwrap_or_default();
+                sniff_delimiter(&first)
+            }
+        };
+        let mut rdr = ::csv::ReaderBuilder::new()
+            .delimiter(delimiter)
+            .has_headers(true)
+            .trim(::csv::Trim::All)
+            .comment(Some(b'#'))
+            .flexible(false)
+            .from_reader(text);
+        let at_err = |e: ::csv::Error| {
+            let line = e.position().map(|p| line_of(text, p.byte() as usize));
+            err(line, e)
+        };
+        let names: Vec<String> = rdr
+            .headers()
+            .map_err(at_err)?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        let mut rows = Vec::new();
+        for rec in rdr.records() {
+            let rec = rec.map_err(at_err)?;
+            let line = rec
+                .position()
+                .map(|p| line_of(text, p.byte() as usize))
+                .unwrap_or(0);
+            rows.push(CsvRow {
+                line,
+                cells: rec.iter().map(str::to_string).collect(),
+            });
+        }
+        Ok(CsvTable { path, names, rows })
+    }
+
+    /// The column named `name` (case-insensitively), if any.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.names
+            .iter()
+            .position(|n| n.trim().eq_ignore_ascii_case(name))
+    }
+
+    /// The column for `role`: the `given` name (an error naming it and the columns
+    /// present if absent), else the first of `tried` present, else `None`.
+    pub fn find_column(
+        &self,
+        given: Option<&str>,
+        tried: &[&str],
+        role: &'static str,
+    ) -> Result<Option<usize>, GisError> {
+        match given {
+            Some(g) => self
+                .column(g)
+                .map(Some)
+                .ok_or_else(|| GisError::MissingField {
+                    path: self.path.clone(),
+                    field: g.to_string(),
+                    role,
+                    available: self.names.clone(),
+                }),
+            None => Ok(tried.iter().find_map(|t| self.column(t))),
+        }
+    }
+
+    /// [`CsvTable::find_column`], with no column found an error listing the names tried.
+    pub fn require_column(
+        &self,
+        given: Option<&str>,
+        tried: &'static [&'static str],
+        role: &'static str,
+    ) -> Result<usize, GisError> {
+        self.find_column(given, tried, role)?
+            .ok_or_else(|| GisError::NoField {
+                path: self.path.clone(),
+                role,
+                tried: tried.to_vec(),
+                available: self.names.clone(),
+            })
+    }
+
+    /// Where row `row` is: the file and its line.
+    pub fn at(&self, row: usize) -> SourceRef {
+        SourceRef::line(&self.path, self.rows.get(row).map_or(0, |r| r.line))
+    }
+
+    /// The cell at `(row, col)`: [`AttrValue::Null`] when empty, else its text.
+    pub fn cell(&self, row: usize, col: usize) -> AttrValue {
+        match self.rows.get(row).and_then(|r| r.cells.get(col)) {
+            Some(s) if !s.is_empty() => AttrValue::Text(s.clone()),
+            _ => AttrValue::Null,
+        }
+    }
+
+    /// The cell at `(row, col)` as a finite number, or an error naming the file, line,
+    /// column, value and what was expected.
+    pub fn number(&self, row: usize, col: usize) -> Result<f64, GisError> {
+        let at = self.at(row);
+        let ctx = RecordCtx {
+            at: &at,
+            station: None,
+        };
+        let name = self.names.get(col).map_or("", String::as_str);
+        ctx.number(name, &self.cell(row, col))
+    }
+
+    /// Row `row` as named attributes (empty cells as [`AttrValue::Null`]).
+    pub fn attrs(&self, row: usize) -> Vec<(String, AttrValue)> {
+        (0..self.names.len())
+            .map(|c| (self.names[c].clone(), self.cell(row, c)))
+            .collect()
+    }
+}
+
+/// Read stations from a CSV file with a header row (the [`CsvTable`] rules).
 ///
 /// Columns are found by the names in `opts` or detected case-insensitively (see
-/// [`StationOptions`]); x and y are required. The delimiter is `,`, `;` or tab (sniffed
-/// from the header), lines starting with `#` are comments, cells are trimmed. Every cell
-/// is kept as text in [`Station::attrs`] (empty cells as [`AttrValue::Null`]); numbers
-/// are parsed from the text, and `NaN`, `inf`, empty or non-numeric coordinates and
-/// angles are errors naming the file, line, field and value.
+/// [`StationOptions`]); x and y are required. Every cell is kept as text in
+/// [`Station::attrs`] (empty cells as [`AttrValue::Null`]); numbers are parsed from the
+/// text, and `NaN`, `inf`, empty or non-numeric coordinates and angles are errors naming
+/// the file, line, field and value.
 pub fn read_stations_csv(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
-    let text = read_text(path)?;
-    let csv_err = |line: Option<u64>| csv_error(path, line);
-    let (names, mut rdr) = open_table(path, &text)?;
-    let map = FieldMap::resolve(path, &names, opts, true)?;
-    let mut out = Vec::new();
-    for (index, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| {
-            let line = e.position().map(|p| p.line());
-            csv_err(line)(e)
-        })?;
-        let line = rec.position().map(|p| p.line()).unwrap_or(index as u64 + 2);
-        let attrs: Vec<(String, AttrValue)> = names
-            .iter()
-            .zip(rec.iter())
-            .map(|(n, v)| {
-                (
-                    n.clone(),
-                    if v.is_empty() {
-                        AttrValue::Null
-                    } else {
-                        AttrValue::Text(v.to_string())
-                    },
-                )
-            })
-            .collect();
-        out.push(build_station(
-            &map,
-            attrs,
-            None,
-            SourceRef::line(path, line),
-            index,
-        )?);
-    }
-    Ok(out)
+    stations_from_table(&CsvTable::read_path(path, &CsvOptions::default())?, opts).at(path)
+}
+
+/// [`read_stations_csv`] from a stream: errors and [`Station::source`] name
+/// `(file unknown)`.
+pub fn read_stations_csv_from<R: Read>(
+    r: R,
+    opts: &StationOptions,
+) -> Result<Vec<Station>, GisError> {
+    stations_from_table(&CsvTable::read(r, &CsvOptions::default())?, opts)
+}
+
+/// Stations from the rows of a table.
+fn stations_from_table(
+    table: &CsvTable,
+    opts: &StationOptions,
+) -> Result<Vec<Station>, GisError> {
+    let map = FieldMap::resolve(&table.path, &table.names, opts, true)?;
+    (0..table.rows.len())
+        .map(|index| build_station(&map, table.attrs(index), None, table.at(index), index))
+        .collect()
 }
 
 /// Read 3D points (a depth line, constraint points) from a CSV file with a header row:
 /// x, y and z columns found case-insensitively among the usual names (`x`, `easting`,
-/// ...; see [`StationOptions::X_NAMES`]), the delimiter and comments as for
-/// [`read_stations_csv`]. A missing column, or a cell that is not a finite number, is an
-/// error naming the file, line, column and value.
+/// ...; see [`StationOptions::X_NAMES`]), the [`CsvTable`] rules. A missing column, or a
+/// cell that is not a finite number, is an error naming the file, line, column and value.
 pub fn read_points_csv(path: &Path) -> Result<Vec<DVec3>, GisError> {
-    let text = read_text(path)?;
-    let csv_err = |line: Option<u64>| csv_error(path, line);
-    let (names, mut rdr) = open_table(path, &text)?;
-    let column = |tried: &'static [&'static str], role: &'static str| {
-        names
-            .iter()
-            .position(|n| tried.iter().any(|t| n.eq_ignore_ascii_case(t)))
-            .ok_or_else(|| GisError::NoField {
-                path: path.to_path_buf(),
-                role,
-                tried: tried.to_vec(),
-                available: names.clone(),
-            })
-    };
+    points_from_table(&CsvTable::read_path(path, &CsvOptions::default())?).at(path)
+}
+
+/// [`read_points_csv`] from a stream; errors name `(file unknown)`.
+pub fn read_points_csv_from<R: Read>(r: R) -> Result<Vec<DVec3>, GisError> {
+    points_from_table(&CsvTable::read(r, &CsvOptions::default())?)
+}
+
+fn points_from_table(t: &CsvTable) -> Result<Vec<DVec3>, GisError> {
     let cols = [
-        column(StationOptions::X_NAMES, "x")?,
-        column(StationOptions::Y_NAMES, "y")?,
-        column(StationOptions::Z_NAMES, "z")?,
+        t.require_column(None, StationOptions::X_NAMES, "x")?,
+        t.require_column(None, StationOptions::Y_NAMES, "y")?,
+        t.require_column(None, StationOptions::Z_NAMES, "z")?,
     ];
-    let mut out = Vec::new();
-    for (index, rec) in rdr.records().enumerate() {
-        let rec = rec.map_err(|e| {
-            let line = e.position().map(|p| p.line());
-            csv_err(line)(e)
-        })?;
-        let line = rec.position().map(|p| p.line()).unwrap_or(index as u64 + 2);
-        let at = SourceRef::line(path, line);
-        let ctx = super::station::RecordCtx {
-            at: &at,
-            station: None,
-        };
-        let mut v = [0.0; 3];
-        for (k, &c) in cols.iter().enumerate() {
-            let cell = rec.get(c).unwrap_or("");
-            let value = if cell.is_empty() {
-                AttrValue::Null
-            } else {
-                AttrValue::Text(cell.to_string())
-            };
-            v[k] = ctx.number(&names[c], &value)?;
-        }
-        out.push(DVec3::from_array(v));
-    }
-    Ok(out)
+    (0..t.rows.len())
+        .map(|r| {
+            Ok(DVec3::new(
+                t.number(r, cols[0])?,
+                t.number(r, cols[1])?,
+                t.number(r, cols[2])?,
+            ))
+        })
+        .collect()
 }
 
 /// Write stations as CSV: `id,x,y[,z],dip,dip_direction,overturned` then the union of the
@@ -246,6 +388,16 @@ pub fn write_stations_csv(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn line_numbers_count_every_line_ending() {
+        for (eol, name) in [("\n", "LF"), ("\r\n", "CRLF"), ("\r", "CR")] {
+            let text = ["# comment", "x,y,z", "", "1,2,3", "# c", "4,5,6"].join(eol);
+            let t = CsvTable::read(text.as_bytes(), &CsvOptions::default()).unwrap();
+            let lines: Vec<u64> = t.rows.iter().map(|r| r.line).collect();
+            assert_eq!(lines, [4, 6], "{name}: {text:?}");
+        }
+    }
 
     #[test]
     fn sniff_delimiter_picks_most_frequent() {

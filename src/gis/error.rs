@@ -55,7 +55,7 @@ impl fmt::Display for Location {
 
 impl fmt::Display for SourceRef {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}, {}", self.path.display(), self.location)
+        write!(f, "{}, {}", fmt_path(&self.path), self.location)
     }
 }
 
@@ -66,7 +66,7 @@ fn fmt_station(s: &Option<String>) -> String {
     }
 }
 
-fn fmt_path(p: &Path) -> String {
+pub(crate) fn fmt_path(p: &Path) -> String {
     if p.as_os_str().is_empty() {
         "(file unknown)".to_string()
     } else {
@@ -105,6 +105,17 @@ pub enum GisError {
         /// The decoder's error.
         #[source]
         source: shapefile::Error,
+    },
+    /// A file is cut short or disagrees with its sidecar (a truncated `.shp` or `.dbf`, a
+    /// `.dbf` with another number of records than the `.shp` has shapes).
+    #[error("{}{}: {message}", fmt_path(.path), .feature.map(|f| format!(", feature {f}")).unwrap_or_default())]
+    Damaged {
+        /// The damaged file.
+        path: PathBuf,
+        /// The first feature (0-based) that cannot be read, when known.
+        feature: Option<usize>,
+        /// What is wrong.
+        message: String,
     },
     /// The Shapefile holds a geometry type this reader does not take.
     #[error("{}: {}holds {found} geometry, expected {expected}", fmt_path(.path), .feature.map(|f| format!("feature {f} ")).unwrap_or_default())]
@@ -205,6 +216,16 @@ pub enum GisError {
         /// What is wrong.
         message: String,
     },
+    /// The input exceeds a [`crate::gis::DemLimits`] bound (checked before allocating).
+    #[error("{}: {what} exceeds the limit of {limit} (raise it in DemLimits)", fmt_path(.path))]
+    LimitExceeded {
+        /// The file.
+        path: PathBuf,
+        /// What is too large, with its size ("4000000 x 3000000 cells").
+        what: String,
+        /// The limit in force.
+        limit: u64,
+    },
     /// The TIFF decoder or encoder failed.
     #[error("{}: TIFF error: {source}", fmt_path(.path))]
     Tiff {
@@ -274,33 +295,56 @@ impl From<io::Error> for GisError {
 }
 
 impl GisError {
-    /// Attach `path` to an I/O error that has none (used around [`crate::fsutil::write_atomic`]).
-    pub fn in_file(self, path: &Path) -> Self {
-        match self {
-            GisError::Io { path: p, source } if p.as_os_str().is_empty() => GisError::Io {
-                path: path.to_path_buf(),
-                source,
-            },
-            GisError::Tiff { path: p, source } if p.as_os_str().is_empty() => GisError::Tiff {
-                path: path.to_path_buf(),
-                source,
-            },
-            other => other,
+    /// Attach `path` to an error that has none: the one way a path reaches an error.
+    ///
+    /// The readers over [`std::io::Read`] do not know their file; their errors carry an
+    /// empty path (printed as `(file unknown)`), and the `*_path` wrappers call this to
+    /// name the file. A path already set (a sidecar `.dbf`, say) is kept.
+    pub fn in_file(mut self, path: &Path) -> Self {
+        let fill = |p: &mut PathBuf| {
+            if p.as_os_str().is_empty() {
+                *p = path.to_path_buf();
+            }
+        };
+        match &mut self {
+            GisError::MissingFile { main, .. } => fill(main),
+            GisError::InvalidValue { at, .. } | GisError::InvalidOrientation { at, .. } => {
+                fill(&mut at.path)
+            }
+            GisError::Shapefile { path: p, .. }
+            | GisError::UnsupportedShape { path: p, .. }
+            | GisError::BadGeometry { path: p, .. }
+            | GisError::MissingField { path: p, .. }
+            | GisError::NoField { path: p, .. }
+            | GisError::Damaged { path: p, .. }
+            | GisError::Csv { path: p, .. }
+            | GisError::Dem { path: p, .. }
+            | GisError::Tiff { path: p, .. }
+            | GisError::Unsupported { path: p, .. }
+            | GisError::UnknownFormat { path: p, .. }
+            | GisError::LimitExceeded { path: p, .. }
+            | GisError::Io { path: p, .. } => fill(p),
+            GisError::Drape { .. } | GisError::InvalidInput { .. } => {}
         }
+        self
     }
 }
 
-/// `io::Result` -> `Result<_, GisError>` with the path.
+/// `io::Result` or `Result<_, GisError>` -> `Result<_, GisError>` naming the file (through
+/// [`GisError::in_file`]).
 pub(crate) trait IoContext<T> {
     fn at(self, path: &Path) -> Result<T, GisError>;
 }
 
 impl<T> IoContext<T> for io::Result<T> {
     fn at(self, path: &Path) -> Result<T, GisError> {
-        self.map_err(|source| GisError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
+        self.map_err(|source| GisError::from(source).in_file(path))
+    }
+}
+
+impl<T> IoContext<T> for Result<T, GisError> {
+    fn at(self, path: &Path) -> Result<T, GisError> {
+        self.map_err(|e| e.in_file(path))
     }
 }
 

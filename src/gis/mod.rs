@@ -16,20 +16,28 @@ pub mod dem;
 mod drape;
 mod error;
 mod shp;
+mod shp_read;
 mod station;
 mod tie;
 
-pub use attr::AttrValue;
+pub use attr::{numeric_properties, AttrValue, NumericProperties, PROPERTY_NO_DATA};
 pub use crs::Crs;
-pub use csv::{read_points_csv, read_stations_csv, write_stations_csv};
-pub use dem::{Dem, GeoTransform, SampleError};
+pub use csv::{
+    read_points_csv, read_points_csv_from, read_stations_csv, read_stations_csv_from,
+    write_stations_csv, CsvOptions, CsvRow, CsvTable,
+};
+pub use dem::{Dem, DemLimits, GeoTransform, SampleError};
 pub use drape::{
     drape, drape_point, DrapeError, DrapeOptions, InvalidPointPolicy, LinePosition, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
 pub use shp::{
-    read_stations_shp, read_traces, shapefile_summary, write_stations_shp, write_traces,
-    FieldSummary, ShapefileSummary, Trace, TraceOptions,
+    shapefile_summary, write_stations_shp, write_traces, FieldSummary, ShapefileSummary, Trace,
+    TraceOptions,
+};
+pub use shp_read::{
+    read_shapefile, read_shapefile_from, read_stations_shp, read_traces, stations_from_table,
+    traces_from_table, Feature, Geometry, ShapeTable, Vertex,
 };
 pub use station::{Station, StationOptions};
 pub use tie::{tie, Tie, TieOptions};

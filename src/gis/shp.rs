@@ -2,18 +2,15 @@
 //! (Point/PointZ/PointM), read with the `shapefile` crate and written back through
 //! in-memory buffers and atomic renames.
 
-use std::fs::File;
-use std::io::{BufReader, Cursor, Read, Seek, Write};
-use std::path::{Path, PathBuf};
+use std::io::{Cursor, Write};
+use std::path::Path;
 
-use shapefile::dbase::{
-    self, FieldIterator, FieldValue, FieldWriter, ReadableRecord, WritableRecord,
-};
-use shapefile::{Point, PointZ, Polyline, PolylineZ, Shape, ShapeReader, ShapeWriter};
+use shapefile::dbase::{self, FieldValue, FieldWriter, WritableRecord};
+use shapefile::{Point, PointZ, Polyline, PolylineZ, Shape, ShapeWriter};
 
 use super::attr::{find_attr, AttrValue};
-use super::error::{write_bytes_atomic, GisError, IoContext, SourceRef};
-use super::station::{build_station, extra_attrs, FieldMap, Station, StationOptions};
+use super::error::{write_bytes_atomic, GisError};
+use super::station::{extra_attrs, Station, StationOptions};
 
 /// A map trace (contact, fault, fold axis): one part of a Shapefile feature.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,360 +69,8 @@ impl TraceOptions {
     }
 }
 
-// ---------------------------------------------------------------- reading
-
-/// A DBF record with its fields in file order.
-struct OrderedRecord(Vec<(String, FieldValue)>);
-
-impl ReadableRecord for OrderedRecord {
-    fn read_using<S, M>(it: &mut FieldIterator<S, M>) -> Result<Self, dbase::FieldError>
-    where
-        S: Read + Seek,
-        M: Read + Seek,
-    {
-        let mut v = Vec::new();
-        for f in it {
-            let f = f?;
-            v.push((f.name.to_string(), f.value));
-        }
-        Ok(OrderedRecord(v))
-    }
-}
-
-fn to_attr(v: FieldValue) -> AttrValue {
-    match v {
-        FieldValue::Character(Some(s)) | FieldValue::Memo(s) => AttrValue::Text(s),
-        FieldValue::Numeric(Some(x)) => AttrValue::Number(x),
-        // f32 -> shortest decimal -> f64, so 30.1 stays 30.1 rather than 30.100000381...
-        FieldValue::Float(Some(x)) => AttrValue::Number(x.to_string().parse().unwrap_or(x as f64)),
-        FieldValue::Logical(Some(b)) => AttrValue::Bool(b),
-        FieldValue::Date(Some(d)) => {
-            AttrValue::Date(format!("{:04}-{:02}-{:02}", d.year(), d.month(), d.day()))
-        }
-        FieldValue::Integer(i) => AttrValue::Number(i as f64),
-        FieldValue::Currency(x) | FieldValue::Double(x) => AttrValue::Number(x),
-        FieldValue::DateTime(t) => AttrValue::Text(format!("{t:?}")),
-        FieldValue::Character(None)
-        | FieldValue::Numeric(None)
-        | FieldValue::Float(None)
-        | FieldValue::Logical(None)
-        | FieldValue::Date(None) => AttrValue::Null,
-    }
-}
-
-/// A sidecar file next to `path` with extension `ext` (lower case, then upper case).
-pub(crate) fn sidecar(path: &Path, ext: &str) -> Option<PathBuf> {
-    [ext.to_ascii_lowercase(), ext.to_ascii_uppercase()]
-        .iter()
-        .map(|e| path.with_extension(e))
-        .find(|p| p.exists())
-}
-
-/// An open Shapefile: shapes, the DBF table and its field names.
-pub(crate) struct OpenShapefile {
-    pub shapes: ShapeReader<BufReader<File>>,
-    pub dbf: dbase::Reader<BufReader<File>>,
-    pub fields: Vec<String>,
-    pub dbf_path: PathBuf,
-}
-
-/// Open `.shp`, `.shx` and `.dbf`, each missing file named in the error.
-pub(crate) fn open_shapefile(path: &Path) -> Result<OpenShapefile, GisError> {
-    let shp = File::open(path).at(path)?;
-    let missing = |ext: &str, what: &'static str| GisError::MissingFile {
-        main: path.to_path_buf(),
-        path: path.with_extension(ext),
-        what,
-    };
-    let shx_path = sidecar(path, "shx").ok_or_else(|| missing("shx", ".shx index"))?;
-    let dbf_path = sidecar(path, "dbf").ok_or_else(|| missing("dbf", ".dbf attribute table"))?;
-    let shx = File::open(&shx_path).at(&shx_path)?;
-    let dbf = File::open(&dbf_path).at(&dbf_path)?;
-    let shapes =
-        ShapeReader::with_shx(BufReader::new(shp), BufReader::new(shx)).map_err(|source| {
-            GisError::Shapefile {
-                path: path.to_path_buf(),
-                source,
-            }
-        })?;
-    let dbf = dbase::Reader::new(BufReader::new(dbf)).map_err(|e| GisError::Shapefile {
-        path: dbf_path.clone(),
-        source: shapefile::Error::DbaseError(e),
-    })?;
-    let fields = dbf.fields().iter().map(|f| f.name().to_string()).collect();
-    Ok(OpenShapefile {
-        shapes,
-        dbf,
-        fields,
-        dbf_path,
-    })
-}
-
-/// A DBF record in field order.
-pub(crate) type Record = Vec<(String, AttrValue)>;
-
-/// Every (shape, record) pair of an open Shapefile, records in field order.
-pub(crate) fn read_all(
-    path: &Path,
-    f: &mut OpenShapefile,
-) -> Result<Vec<(Shape, Record)>, GisError> {
-    let shapes: Vec<Shape> =
-        f.shapes
-            .iter_shapes()
-            .collect::<Result<_, _>>()
-            .map_err(|source| GisError::Shapefile {
-                path: path.to_path_buf(),
-                source,
-            })?;
-    let records: Vec<OrderedRecord> = f
-        .dbf
-        .iter_records_as::<OrderedRecord>()
-        .collect::<Result<_, _>>()
-        .map_err(|e| GisError::Shapefile {
-            path: f.dbf_path.clone(),
-            source: shapefile::Error::DbaseError(e),
-        })?;
-    if records.len() != shapes.len() {
-        return Err(GisError::BadGeometry {
-            path: path.to_path_buf(),
-            feature: records.len().min(shapes.len()),
-            part: None,
-            reason: format!(
-                "the .shp has {} shapes but the .dbf has {} records",
-                shapes.len(),
-                records.len()
-            ),
-        });
-    }
-    Ok(shapes
-        .into_iter()
-        .zip(records)
-        .map(|(s, r)| (s, r.0.into_iter().map(|(n, v)| (n, to_attr(v))).collect()))
-        .collect())
-}
-
-/// One part's vertices, validated: finite, consecutive duplicates dropped, >= 2 left.
-fn clean_part(
-    path: &Path,
-    feature: usize,
-    part: usize,
-    pts: impl Iterator<Item = (f64, f64, Option<f64>)>,
-) -> Result<(Vec<geo::Coord<f64>>, Vec<f64>), GisError> {
-    let bad = |reason: String| GisError::BadGeometry {
-        path: path.to_path_buf(),
-        feature,
-        part: Some(part),
-        reason,
-    };
-    let mut xy: Vec<geo::Coord<f64>> = Vec::new();
-    let mut zs = Vec::new();
-    let mut n = 0usize;
-    for (i, (x, y, z)) in pts.enumerate() {
-        n += 1;
-        if !x.is_finite() || !y.is_finite() || z.is_some_and(|z| !z.is_finite()) {
-            return Err(bad(format!(
-                "vertex {i} has a non-finite coordinate ({x}, {y}, {z:?})"
-            )));
-        }
-        let c = geo::Coord { x, y };
-        if xy.last() == Some(&c) {
-            continue;
-        }
-        xy.push(c);
-        if let Some(z) = z {
-            zs.push(z);
-        }
-    }
-    if n == 0 {
-        return Err(bad("is empty (no vertices)".into()));
-    }
-    if xy.len() < 2 {
-        return Err(bad(format!(
-            "has {n} vertices but {} distinct; a trace needs at least 2 distinct vertices",
-            xy.len()
-        )));
-    }
-    Ok((xy, zs))
-}
-
-type PartPoints = Vec<(f64, f64, Option<f64>)>;
-
-fn shape_parts(
-    path: &Path,
-    feature: usize,
-    shape: &Shape,
-    opts: &TraceOptions,
-) -> Result<(Vec<PartPoints>, bool), GisError> {
-    let xy = |p: &Point| (p.x, p.y, None);
-    let unsupported = |found: String| GisError::UnsupportedShape {
-        path: path.to_path_buf(),
-        feature: Some(feature),
-        found,
-        expected: "Polyline, PolylineZ, PolylineM (or Polygon rings)",
-    };
-    Ok(match shape {
-        Shape::Polyline(p) => (
-            p.parts()
-                .iter()
-                .map(|q| q.iter().map(xy).collect())
-                .collect(),
-            false,
-        ),
-        Shape::PolylineM(p) => (
-            p.parts()
-                .iter()
-                .map(|q| q.iter().map(|p| (p.x, p.y, None)).collect())
-                .collect(),
-            false,
-        ),
-        Shape::PolylineZ(p) => (
-            p.parts()
-                .iter()
-                .map(|q| q.iter().map(|p| (p.x, p.y, Some(p.z))).collect())
-                .collect(),
-            true,
-        ),
-        Shape::Polygon(p) if opts.polygon_rings => (
-            p.rings()
-                .iter()
-                .map(|r| r.points().iter().map(xy).collect())
-                .collect(),
-            false,
-        ),
-        Shape::PolygonM(p) if opts.polygon_rings => (
-            p.rings()
-                .iter()
-                .map(|r| r.points().iter().map(|p| (p.x, p.y, None)).collect())
-                .collect(),
-            false,
-        ),
-        Shape::PolygonZ(p) if opts.polygon_rings => (
-            p.rings()
-                .iter()
-                .map(|r| r.points().iter().map(|p| (p.x, p.y, Some(p.z))).collect())
-                .collect(),
-            true,
-        ),
-        Shape::NullShape => {
-            return Err(GisError::BadGeometry {
-                path: path.to_path_buf(),
-                feature,
-                part: None,
-                reason: "has no geometry (null shape)".into(),
-            })
-        }
-        other => return Err(unsupported(other.shapetype().to_string())),
-    })
-}
-
-/// Read the map traces of a Polyline / PolylineZ / PolylineM Shapefile (and, unless
-/// disabled, Polygon rings as closed traces). Each part of a multipart feature becomes
-/// its own [`Trace`].
-///
-/// Errors: a missing `.shx` or `.dbf` names the missing file; an empty part or one with
-/// fewer than 2 distinct vertices names the feature and part; a Point file is
-/// [`GisError::UnsupportedShape`].
-pub fn read_traces(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, GisError> {
-    let mut f = open_shapefile(path)?;
-    let id_col = match &opts.id_field {
-        Some(name) => Some(
-            f.fields
-                .iter()
-                .find(|n| n.eq_ignore_ascii_case(name))
-                .cloned()
-                .ok_or_else(|| GisError::MissingField {
-                    path: path.to_path_buf(),
-                    field: name.clone(),
-                    role: "trace id",
-                    available: f.fields.clone(),
-                })?,
-        ),
-        None => TraceOptions::ID_NAMES
-            .iter()
-            .find_map(|t| f.fields.iter().find(|n| n.eq_ignore_ascii_case(t)).cloned()),
-    };
-    let mut out = Vec::new();
-    for (feature, (shape, attrs)) in read_all(path, &mut f)?.into_iter().enumerate() {
-        let (parts, has_z) = shape_parts(path, feature, &shape, opts)?;
-        if parts.is_empty() {
-            return Err(GisError::BadGeometry {
-                path: path.to_path_buf(),
-                feature,
-                part: None,
-                reason: "has no parts".into(),
-            });
-        }
-        let base = match id_col.as_deref().and_then(|c| find_attr(&attrs, c)) {
-            Some(v) if !v.is_empty() => v.to_string().trim().to_string(),
-            _ => format!("feature{feature}"),
-        };
-        let multi = parts.len() > 1;
-        for (part, pts) in parts.into_iter().enumerate() {
-            let (xy, zs) = clean_part(path, feature, part, pts.into_iter())?;
-            out.push(Trace {
-                id: if multi {
-                    format!("{base}.{part}")
-                } else {
-                    base.clone()
-                },
-                feature,
-                part,
-                attrs: attrs.clone(),
-                line: geo::LineString::new(xy),
-                z: has_z.then_some(zs),
-            });
-        }
-    }
-    Ok(out)
-}
-
-/// Read strike/dip stations from a Point / PointZ / PointM Shapefile; orientation, id and
-/// overturned fields come from the DBF as configured or detected (see [`StationOptions`]).
-/// A PointZ's z becomes [`Station::z`] unless a z field is named.
-pub fn read_stations_shp(path: &Path, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
-    let mut f = open_shapefile(path)?;
-    let map = FieldMap::resolve(path, &f.fields, opts, false)?;
-    let mut out = Vec::new();
-    for (feature, (shape, attrs)) in read_all(path, &mut f)?.into_iter().enumerate() {
-        let (x, y, z) = match &shape {
-            Shape::Point(p) => (p.x, p.y, None),
-            Shape::PointM(p) => (p.x, p.y, None),
-            Shape::PointZ(p) => (p.x, p.y, Some(p.z)),
-            Shape::NullShape => {
-                return Err(GisError::BadGeometry {
-                    path: path.to_path_buf(),
-                    feature,
-                    part: None,
-                    reason: "has no geometry (null shape)".into(),
-                })
-            }
-            other => {
-                return Err(GisError::UnsupportedShape {
-                    path: path.to_path_buf(),
-                    feature: Some(feature),
-                    found: other.shapetype().to_string(),
-                    expected: "Point, PointZ or PointM",
-                })
-            }
-        };
-        if !x.is_finite() || !y.is_finite() || z.is_some_and(|z: f64| !z.is_finite()) {
-            return Err(GisError::BadGeometry {
-                path: path.to_path_buf(),
-                feature,
-                part: None,
-                reason: format!("has a non-finite coordinate ({x}, {y}, {z:?})"),
-            });
-        }
-        out.push(build_station(
-            &map,
-            attrs,
-            Some((x, y, z)),
-            SourceRef::feature(path, feature),
-            feature,
-        )?);
-    }
-    Ok(out)
-}
+// Reading is in `shp_read.rs` (the one Shapefile reader).
+pub(crate) use super::shp_read::sidecar;
 
 // ---------------------------------------------------------------- writing
 
@@ -814,28 +459,15 @@ pub struct ShapefileSummary {
     pub crs: Option<super::crs::Crs>,
 }
 
-/// Summarise a Shapefile: type, counts, extent, fields and CRS (reads every shape).
+/// Summarise a Shapefile: type, counts, extent, fields and CRS (reads every shape; null
+/// shapes count as features with no parts). A damaged file is an error as for
+/// [`super::read_shapefile`].
 pub fn shapefile_summary(path: &Path) -> Result<ShapefileSummary, GisError> {
-    let mut f = open_shapefile(path)?;
-    let h = *f.shapes.header();
-    let fields = f
-        .dbf
-        .fields()
-        .iter()
-        .map(|fi| FieldSummary {
-            name: fi.name().to_string(),
-            kind: format!("{:?}", fi.field_type()),
-            length: fi.length(),
-        })
-        .collect();
-    let (mut parts, mut vertices, mut features) = (0usize, 0usize, 0usize);
-    for s in f.shapes.iter_shapes() {
-        let s = s.map_err(|source| GisError::Shapefile {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        features += 1;
-        let (p, v) = match &s {
+    let (shp, dbf_path, dbf) = super::shp_read::load(path)?;
+    let d = super::shp_read::decode(path, &shp, &dbf_path, &dbf)?;
+    let (mut parts, mut vertices) = (0usize, 0usize);
+    for s in &d.shapes {
+        let (p, v) = match s {
             Shape::NullShape => (0, 0),
             Shape::Point(_) | Shape::PointM(_) | Shape::PointZ(_) => (1, 1),
             Shape::Polyline(p) => (p.parts().len(), p.parts().iter().map(Vec::len).sum()),
@@ -864,23 +496,14 @@ pub fn shapefile_summary(path: &Path) -> Result<ShapefileSummary, GisError> {
         parts += p;
         vertices += v;
     }
-    let st = h.shape_type;
-    let is_z = matches!(
-        st,
-        shapefile::ShapeType::PointZ
-            | shapefile::ShapeType::PolylineZ
-            | shapefile::ShapeType::PolygonZ
-            | shapefile::ShapeType::MultipointZ
-            | shapefile::ShapeType::Multipatch
-    );
     Ok(ShapefileSummary {
-        shape_type: st.to_string(),
-        features,
+        shape_type: d.shape_type,
+        features: d.shapes.len(),
         parts,
         vertices,
-        extent: [h.bbox.min.x, h.bbox.min.y, h.bbox.max.x, h.bbox.max.y],
-        z_range: is_z.then_some([h.bbox.min.z, h.bbox.max.z]),
-        fields,
+        extent: d.extent,
+        z_range: d.z_range,
+        fields: d.fields,
         crs: super::crs::Crs::beside(path)?,
     })
 }

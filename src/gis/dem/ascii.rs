@@ -1,13 +1,11 @@
 //! ESRI ASCII grid (`.asc`) reader and writer.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::io::Read;
+use std::path::{Path, PathBuf};
 
-use super::{Dem, GeoTransform};
-use crate::gis::error::{write_bytes_atomic, GisError, IoContext};
-
-/// Grids larger than this many cells are refused (about 16 GiB of f64).
-const MAX_CELLS: usize = 1 << 31;
+use super::{Dem, DemLimits, GeoTransform};
+use crate::gis::error::{write_bytes_atomic, GisError};
 
 fn dem_err(path: &Path, line: Option<u64>, message: String) -> GisError {
     GisError::Dem {
@@ -20,9 +18,11 @@ fn dem_err(path: &Path, line: Option<u64>, message: String) -> GisError {
 /// Read an ESRI ASCII grid: header keys (case-insensitive) `ncols`, `nrows`,
 /// `xllcorner`|`xllcenter`, `yllcorner`|`yllcenter`, `cellsize` or `dx` + `dy`, optional
 /// `NODATA_value`; then `nrows * ncols` values separated by any whitespace (any
-/// alignment, LF or CRLF), row 0 = north.
-pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
-    let bytes = std::fs::read(path).at(path)?;
+/// alignment, LF or CRLF), row 0 = north. Errors carry no path (the caller adds it).
+pub(super) fn read<R: Read>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
+    let bytes = super::read_limited(r, limits)?;
+    let path = PathBuf::new();
+    let path = path.as_path();
     let text = String::from_utf8_lossy(&bytes);
     let text = text.trim_start_matches('\u{feff}');
     let mut lines = text.lines().enumerate().peekable();
@@ -104,10 +104,7 @@ pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
             format!("cell size must be > 0, got {dx} x {dyabs}"),
         ));
     }
-    let n = ncols
-        .checked_mul(nrows)
-        .filter(|&n| n <= MAX_CELLS)
-        .ok_or_else(|| dem_err(path, None, format!("{ncols} x {nrows} cells is too large")))?;
+    let n = limits.check(ncols, nrows)?;
     let x0 = if xc { xll - 0.5 * dx } else { xll };
     let y0 = if yc {
         yll + (nrows as f64 - 0.5) * dyabs

@@ -1,17 +1,16 @@
 //! GeoTIFF reader and writer on top of the `tiff` crate: the GeoTIFF tags (pixel scale,
 //! tiepoint, transformation, GeoKey directory) and GDAL's nodata tag.
 
-use std::fs::File;
-use std::io::BufReader;
-use std::path::Path;
+use std::io::{Read, Seek};
+use std::path::{Path, PathBuf};
 
 use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::encoder::{colortype, TiffEncoder};
 use tiff::tags::Tag;
 use tiff::ColorType;
 
-use super::{Dem, GeoTransform};
-use crate::gis::error::{GisError, IoContext};
+use super::{Dem, DemLimits, GeoTransform};
+use crate::gis::error::GisError;
 
 /// The sample type of a written GeoTIFF.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -30,9 +29,6 @@ const GT_RASTER_TYPE: u16 = 1025;
 const GEOGRAPHIC_TYPE: u16 = 2048;
 const PROJECTED_CS_TYPE: u16 = 3072;
 const RASTER_PIXEL_IS_POINT: u16 = 2;
-
-/// Images larger than this (decoded bytes) are refused.
-const MAX_DECODED_BYTES: usize = 4 << 30;
 
 fn tiff_err(path: &Path) -> impl Fn(tiff::TiffError) -> GisError + '_ {
     move |source| GisError::Tiff {
@@ -61,16 +57,19 @@ pub(crate) fn geokeys(dir: &[u16]) -> Vec<(u16, u16)> {
         .collect()
 }
 
-pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
-    let f = File::open(path).at(path)?;
+/// Read a GeoTIFF DEM from a seekable stream; errors carry no path (the caller adds it).
+pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, GisError> {
+    let path = PathBuf::new();
+    let path = path.as_path();
+    // The decoded image is f64-sized at most; the decoder refuses anything larger.
+    let max_bytes = dem_limits.max_cells.saturating_mul(8);
     let mut limits = Limits::default();
-    limits.decoding_buffer_size = MAX_DECODED_BYTES;
-    limits.intermediate_buffer_size = MAX_DECODED_BYTES;
+    limits.decoding_buffer_size = max_bytes;
+    limits.intermediate_buffer_size = max_bytes;
     let te = tiff_err(path);
-    let mut dec = Decoder::new(BufReader::new(f))
-        .map_err(&te)?
-        .with_limits(limits);
+    let mut dec = Decoder::new(r).map_err(&te)?.with_limits(limits);
     let (w, h) = dec.dimensions().map_err(&te)?;
+    dem_limits.check(w as usize, h as usize)?;
     match dec.colortype().map_err(&te)? {
         ColorType::Gray(_) => {}
         other => {
@@ -81,7 +80,7 @@ pub(super) fn read(path: &Path) -> Result<Dem, GisError> {
         }
     }
     let f64v =
-        |tag: Tag, dec: &mut Decoder<BufReader<File>>| -> Result<Option<Vec<f64>>, GisError> {
+        |tag: Tag, dec: &mut Decoder<R>| -> Result<Option<Vec<f64>>, GisError> {
             match dec.find_tag(tag).map_err(&te)? {
                 Some(v) => Ok(Some(v.into_f64_vec().map_err(&te)?)),
                 None => Ok(None),

@@ -21,11 +21,92 @@
 mod ascii;
 mod geotiff;
 
+use std::fs::File;
+use std::io::{BufReader, Read, Seek};
 use std::path::Path;
 
 pub use geotiff::TiffSampleType;
 
-use super::error::GisError;
+use super::error::{GisError, IoContext};
+
+/// Resource limits for DEM files, checked on the header before any cell is allocated
+/// (as [`crate::gocad::Limits`] is for GOCAD files). The defaults accept any DEM that
+/// fits in memory on a workstation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct DemLimits {
+    /// Maximum number of cells (`ncols * nrows`). Default 2^31 (16 GiB of f64).
+    pub max_cells: usize,
+    /// Maximum number of columns, and of rows. Default 2^20 (1,048,576).
+    pub max_dimension: usize,
+    /// Maximum file size in bytes. Default 64 GiB.
+    pub max_file_bytes: u64,
+}
+
+impl Default for DemLimits {
+    fn default() -> Self {
+        DemLimits {
+            max_cells: 1 << 31,
+            max_dimension: 1 << 20,
+            max_file_bytes: 64 << 30,
+        }
+    }
+}
+
+impl DemLimits {
+    /// Set the maximum number of cells.
+    pub fn with_max_cells(mut self, n: usize) -> Self {
+        self.max_cells = n;
+        self
+    }
+    /// Set the maximum number of columns and of rows.
+    pub fn with_max_dimension(mut self, n: usize) -> Self {
+        self.max_dimension = n;
+        self
+    }
+    /// Set the maximum file size in bytes.
+    pub fn with_max_file_bytes(mut self, n: u64) -> Self {
+        self.max_file_bytes = n;
+        self
+    }
+
+    /// The cell count of an `ncols x nrows` grid, or the limit it exceeds.
+    pub(crate) fn check(&self, ncols: usize, nrows: usize) -> Result<usize, GisError> {
+        let over = |what: String, limit: usize| GisError::LimitExceeded {
+            path: Default::default(),
+            what,
+            limit: limit as u64,
+        };
+        if ncols > self.max_dimension || nrows > self.max_dimension {
+            return Err(over(
+                format!("a grid of {ncols} columns x {nrows} rows (the larger dimension)"),
+                self.max_dimension,
+            ));
+        }
+        match ncols.checked_mul(nrows) {
+            Some(n) if n <= self.max_cells => Ok(n),
+            _ => Err(over(
+                format!("a grid of {ncols} x {nrows} cells"),
+                self.max_cells,
+            )),
+        }
+    }
+}
+
+/// All bytes of `r`, refusing more than `limits.max_file_bytes`.
+pub(crate) fn read_limited<R: Read>(r: R, limits: &DemLimits) -> Result<Vec<u8>, GisError> {
+    let mut bytes = Vec::new();
+    r.take(limits.max_file_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limits.max_file_bytes {
+        return Err(GisError::LimitExceeded {
+            path: Default::default(),
+            what: "the file size (bytes)".into(),
+            limit: limits.max_file_bytes,
+        });
+    }
+    Ok(bytes)
+}
 
 /// The affine map from grid to map coordinates of a north-up raster (no rotation).
 ///
@@ -182,17 +263,48 @@ impl Dem {
         self
     }
 
-    /// Read a DEM, choosing the reader by extension: `.asc` (ESRI ASCII grid) or
-    /// `.tif`/`.tiff` (GeoTIFF). A `.prj` beside the file supplies [`Dem::crs_wkt`].
+    /// Read a DEM with the default [`DemLimits`], choosing the reader by extension:
+    /// `.asc` (ESRI ASCII grid) or `.tif`/`.tiff` (GeoTIFF). A `.prj` beside the file
+    /// supplies [`Dem::crs_wkt`]. Errors name the file.
     pub fn read_path(path: &Path) -> Result<Dem, GisError> {
+        Self::read_with_limits(path, &DemLimits::default())
+    }
+
+    /// Read an ESRI ASCII grid (`.asc`) from a stream: no `.prj`, errors name
+    /// `(file unknown)` (see [`Dem::read_path`] for files).
+    pub fn read_asc<R: Read>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
+        ascii::read(r, limits)
+    }
+
+    /// Read a GeoTIFF from a seekable stream: no `.prj`, errors name `(file unknown)`
+    /// (see [`Dem::read_path`] for files).
+    pub fn read_geotiff<R: Read + Seek>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
+        geotiff::read(r, limits)
+    }
+
+    /// [`Dem::read_path`] with the given limits: the file size, the columns, the rows and
+    /// the cell count are checked before any cell is allocated.
+    pub fn read_with_limits(path: &Path, limits: &DemLimits) -> Result<Dem, GisError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
+        let open = || -> Result<BufReader<File>, GisError> {
+            let f = File::open(path).at(path)?;
+            let len = f.metadata().at(path)?.len();
+            if len > limits.max_file_bytes {
+                return Err(GisError::LimitExceeded {
+                    path: path.to_path_buf(),
+                    what: format!("the file size ({len} bytes)"),
+                    limit: limits.max_file_bytes,
+                });
+            }
+            Ok(BufReader::new(f))
+        };
         let mut dem = match ext.as_str() {
-            "asc" => ascii::read(path)?,
-            "tif" | "tiff" => geotiff::read(path)?,
+            "asc" => ascii::read(open()?, limits).at(path)?,
+            "tif" | "tiff" => geotiff::read(open()?, limits).at(path)?,
             _ => {
                 return Err(GisError::UnknownFormat {
                     path: path.to_path_buf(),
