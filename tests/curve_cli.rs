@@ -155,12 +155,12 @@ fn curve_cli_bad_input_is_a_clear_error() {
         (
             write(dir, "nan.csv", "x,y,z\n0,0,0\n1,NaN,1\n2,0,0\n"),
             vec!["--kind", "c1"],
-            "line 3: node 1 has a non-finite coordinate",
+            "nan.csv, line 3, field \"y\": value \"NaN\" is not a finite number",
         ),
         (
             write(dir, "inf.csv", "x,y,z\n0,0,0\n1,inf,1\n"),
             vec!["--kind", "c2"],
-            "non-finite",
+            "inf.csv, line 3, field \"y\": value \"inf\" is not a finite number",
         ),
         (
             write(dir, "dup.csv", "x,y,z\n0,0,0\n1,1,1\n1,1,1\n2,0,0\n"),
@@ -170,12 +170,12 @@ fn curve_cli_bad_input_is_a_clear_error() {
         (
             write(dir, "abc.csv", "x,y,z\n0,0,0\n1,abc,1\n"),
             vec!["--kind", "c2"],
-            "line 3, column 'y': 'abc' is not a number",
+            "abc.csv, line 3, field \"y\": value \"abc\" is not a number",
         ),
         (
             write(dir, "noz.csv", "x,y\n0,0\n1,1\n"),
             vec!["--kind", "c2"],
-            "no column 'z'",
+            "noz.csv: no field \"z\" (the z field); the file has: x, y",
         ),
         (
             write(dir, "w0.csv", "x,y,z,w\n0,0,0,1\n1,1,0,0\n2,0,0,1\n"),
@@ -229,7 +229,7 @@ fn curve_cli_bad_input_is_a_clear_error() {
         (
             write(dir, "ok7.csv", NODES),
             vec!["--kind", "rational-c2", "--weight-column", "q"],
-            "no column 'q'",
+            "ok7.csv: no field \"q\" (the weight field)",
         ),
     ];
     for (inp, extra, want) in cases {

@@ -6,23 +6,13 @@
 //! (uncompressed tiles at the offsets the TileOffsets tag gives) and `str.split` on the
 //! ASCII grid.
 
-use std::path::PathBuf;
-
 use georibbon::gis::{
     read_stations_shp, read_traces, AttrValue, Dem, StationOptions, TraceOptions,
 };
 
-fn realdata(rel: &str) -> Option<PathBuf> {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/realdata")
-        .join(rel);
-    if p.exists() {
-        Some(p)
-    } else {
-        println!("SKIPPED: {} is absent", p.display());
-        None
-    }
-}
+mod common;
+
+use common::realdata_file as realdata;
 
 #[test]
 fn gemgis_interfaces_traces() {

@@ -10,15 +10,9 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_georibbon"))
 }
 
-fn realdata() -> Option<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [
-        root.join("../shared/realdata"),
-        root.join("../../shared/realdata"),
-    ]
-    .into_iter()
-    .find(|p| p.is_dir())
-}
+mod common;
+
+use common::realdata;
 
 fn run(args: &[&Path]) -> (i32, String, String) {
     let out = bin().args(args).output().unwrap();
@@ -222,7 +216,6 @@ fn cli_convert_csv_to_vset_and_pline() {
 #[test]
 fn cli_convert_shapefiles_from_realdata() {
     let Some(rd) = realdata() else {
-        eprintln!("SKIPPED: realdata absent");
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -1,6 +1,8 @@
 //! Property tests: random objects round-trip exactly through write + read; random
 //! corruption of a valid file gives an error or an object, never a panic.
 
+mod common;
+
 use georibbon::gocad::{
     self, Border, CoordinateSystem, ILine, Object, PLine, Property, ReadOptions, TFace, TSurf,
     VSet, ZPositive,
@@ -360,14 +362,12 @@ fn corrupt(src: &[u8], rng: &mut Rng) -> Vec<u8> {
 #[ignore]
 fn corruption_long_loop_never_panics() {
     let mut sources: Vec<Vec<u8>> = Vec::new();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    for d in [
-        root.join("testdata/gocad"),
-        root.join("../shared/realdata/gocad/opengeode_geosciencesio"),
-        root.join("../shared/realdata/gocad/ga_earthsci"),
-        root.join("../../shared/realdata/gocad/opengeode_geosciencesio"),
-        root.join("../../shared/realdata/gocad/ga_earthsci"),
-    ] {
+    let mut dirs = vec![common::root().join("testdata/gocad")];
+    if let Some(rd) = common::realdata() {
+        dirs.push(rd.join("gocad/opengeode_geosciencesio"));
+        dirs.push(rd.join("gocad/ga_earthsci"));
+    }
+    for d in dirs {
         if let Ok(rd) = std::fs::read_dir(&d) {
             for e in rd.flatten() {
                 sources.push(std::fs::read(e.path()).unwrap());

@@ -5,18 +5,9 @@ use std::path::{Path, PathBuf};
 
 use georibbon::gocad::{self, Object, ReadOptions, ZPositive};
 
-fn realdata() -> Option<PathBuf> {
-    if let Ok(p) = std::env::var("GEORIBBON_REALDATA") {
-        return Some(PathBuf::from(p));
-    }
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    [
-        root.join("../shared/realdata"),
-        root.join("../../shared/realdata"),
-    ]
-    .into_iter()
-    .find(|p| p.join("gocad").is_dir())
-}
+mod common;
+
+use common::realdata;
 
 fn gocad_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
@@ -46,7 +37,6 @@ fn load(rel: &str) -> Option<Vec<Object>> {
 #[test]
 fn realdata_every_file_reads_and_roundtrips() {
     let Some(dir) = realdata() else {
-        eprintln!("SKIPPED: ../shared/realdata/gocad not found (set GEORIBBON_REALDATA)");
         return;
     };
     let files = gocad_files(&dir.join("gocad"));
@@ -80,7 +70,6 @@ fn realdata_every_file_reads_and_roundtrips() {
 #[test]
 fn realdata_ts_2props_counts() {
     let Some(objs) = load("opengeode_geosciencesio/ts-2props.ts") else {
-        eprintln!("SKIPPED: realdata absent");
         return;
     };
     assert_eq!(objs.len(), 1);
@@ -120,7 +109,6 @@ fn realdata_ts_2props_counts() {
 #[test]
 fn realdata_closed_lines_counts() {
     let Some(objs) = load("opengeode_geosciencesio/closed_lines.pl") else {
-        eprintln!("SKIPPED: realdata absent");
         return;
     };
     let o = &objs[0];
@@ -144,7 +132,6 @@ fn realdata_closed_lines_counts() {
 #[test]
 fn realdata_points_vs_vector_property() {
     let Some(objs) = load("opengeode_geosciencesio/points.vs") else {
-        eprintln!("SKIPPED: realdata absent");
         return;
     };
     let Object::VSet(v) = &objs[0] else {
@@ -169,7 +156,6 @@ fn realdata_points_vs_vector_property() {
 #[test]
 fn realdata_ga_files() {
     let (Some(ts), Some(vs)) = (load("ga_earthsci/tsurf.ts"), load("ga_earthsci/vset.vs")) else {
-        eprintln!("SKIPPED: realdata absent");
         return;
     };
     assert_eq!(ts[0].vertex_count(), 3);
@@ -206,8 +192,9 @@ const DECLARATIONS: [&str; 8] = [
 ///   collapsed, since they are regenerated from the modelled properties.
 #[test]
 fn realdata_non_geometry_lines_kept_by_convert() {
-    let dir = realdata()
-        .expect("../shared/realdata/gocad not found (set GEORIBBON_REALDATA): this test needs it");
+    let Some(dir) = realdata() else {
+        return;
+    };
     let files = gocad_files(&dir.join("gocad"));
     assert!(
         files.len() >= 5,

@@ -11,12 +11,10 @@ use std::path::PathBuf;
 use georibbon::orient::Orientation;
 use georibbon::pipeline::{self, Config, NoProgress, OrientationSource};
 
+/// A file of the map set; call only after [`common::realdata`] gave `Some`.
 fn gemgis(name: &str) -> PathBuf {
-    let p = common::root()
-        .join("../shared/realdata/map/gemgis_example01_local")
-        .join(name);
-    assert!(p.exists(), "real data missing: {}", p.display());
-    p
+    common::realdata_file(&format!("map/gemgis_example01_local/{name}"))
+        .expect("real data present")
 }
 
 fn config(out: &std::path::Path) -> Config {
@@ -40,6 +38,9 @@ fn truth() -> Orientation {
 
 #[test]
 fn gemgis_ribbons_from_stations_keep_the_stations_orientation() {
+    if common::realdata().is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().expect("tmp");
     let mut cfg = config(dir.path()).with_stations(gemgis("orientations1.shp"), 200.0);
     cfg.stations.dip_direction_field = Some("azimuth".into());
@@ -83,6 +84,9 @@ fn gemgis_ribbons_from_stations_keep_the_stations_orientation() {
 /// get no ribbon, not a guessed one.
 #[test]
 fn gemgis_ribbons_from_geometry_alone_find_the_layers_plane() {
+    if common::realdata().is_none() {
+        return;
+    }
     let dir = tempfile::tempdir().expect("tmp");
     let mut cfg = config(dir.path());
     cfg.orient.from_geometry = true;

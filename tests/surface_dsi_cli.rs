@@ -196,15 +196,7 @@ fn dsi_cli_pulls_toward_constraints_from_csv_and_vset() {
 
 #[test]
 fn dsi_cli_on_a_third_party_tsurf_keeps_counts_and_properties() {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let Some(file) = [
-        root.join("../shared/realdata"),
-        root.join("../../shared/realdata"),
-    ]
-    .into_iter()
-    .map(|d| d.join("gocad/opengeode_geosciencesio/ts-2props.ts"))
-    .find(|p| p.is_file()) else {
-        eprintln!("skipped: no shared real data");
+    let Some(file) = common::realdata_file("gocad/opengeode_geosciencesio/ts-2props.ts") else {
         return;
     };
     let tmp = tempfile::tempdir().unwrap();

@@ -16,10 +16,44 @@ pub fn demo_dir() -> PathBuf {
     root().join("testdata/demo")
 }
 
-/// `../shared/realdata`, if present.
+/// The environment variable that lets the real-data tests pass without the data.
+pub const SKIP_REALDATA: &str = "GEORIBBON_SKIP_REALDATA";
+
+/// The shared real-data folder (see its README), found one way: `GEORIBBON_REALDATA`
+/// when set, else `../shared/realdata` from the crate root (`../../shared/realdata`
+/// from a worktree one level deeper). When it is missing the test FAILS, unless
+/// `GEORIBBON_SKIP_REALDATA=1` says to skip: then it prints SKIPPED and gives `None`
+/// (the caller returns, passing).
 pub fn realdata() -> Option<PathBuf> {
-    let p = root().join("../shared/realdata");
-    p.is_dir().then_some(p)
+    let found = match std::env::var_os("GEORIBBON_REALDATA") {
+        Some(p) => Some(PathBuf::from(p)).filter(|p| p.is_dir()),
+        None => [
+            root().join("../shared/realdata"),
+            root().join("../../shared/realdata"),
+        ]
+        .into_iter()
+        .find(|p| p.is_dir()),
+    };
+    match found {
+        Some(p) => Some(p),
+        None if std::env::var(SKIP_REALDATA).is_ok_and(|v| v == "1") => {
+            println!("SKIPPED: no real data ({SKIP_REALDATA}=1)");
+            None
+        }
+        None => panic!(
+            "the real data are missing: set GEORIBBON_REALDATA or put them at {}; \
+             set {SKIP_REALDATA}=1 to skip the tests that need them",
+            root().join("../shared/realdata").display()
+        ),
+    }
+}
+
+/// A file of the real data (`rel` under the folder [`realdata`] finds); a missing file
+/// fails the test whatever the environment says.
+pub fn realdata_file(rel: &str) -> Option<PathBuf> {
+    let p = realdata()?.join(rel);
+    assert!(p.exists(), "real data file missing: {}", p.display());
+    Some(p)
 }
 
 /// Copy the demo inputs (not its outputs) into `dir`.
