@@ -124,6 +124,20 @@ impl CsvTable {
 
     fn parse(path: PathBuf, bytes: &[u8], opts: &CsvOptions) -> Result<CsvTable, GisError> {
         let text = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+        // A lone CR (classic Mac OS) ends a line: make it LF, byte for byte, so the
+        // parser's comment and record rules see the same lines (offsets unchanged).
+        let text: Vec<u8> = text
+            .iter()
+            .enumerate()
+            .map(|(i, &b)| {
+                if b == b'\r' && text.get(i + 1) != Some(&b'\n') {
+                    b'\n'
+                } else {
+                    b
+                }
+            })
+            .collect();
+        let text = text.as_slice();
         let err = |line: Option<u64>, source: ::csv::Error| GisError::Csv {
             path: path.clone(),
             line,
