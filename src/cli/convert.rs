@@ -159,19 +159,26 @@ fn default_name(args: &ConvertArgs) -> String {
 }
 
 /// GOCAD properties from the records' numeric attributes (see
-/// [`gis::numeric_properties`]); the others are named in a note.
+/// [`gis::numeric_columns`]); the others are named in a note.
 fn properties<'a>(
     rows: impl IntoIterator<Item = (&'a [(String, gis::AttrValue)], usize)>,
     skip: &[&str],
     quiet: bool,
 ) -> Vec<Property> {
-    let p = gis::numeric_properties(rows, skip);
+    let p = gis::numeric_columns(rows, skip);
     if !quiet {
         for n in &p.not_numeric {
             eprintln!("note: field '{n}' is not numeric; not kept as a property");
         }
     }
-    p.properties
+    p.columns
+        .into_iter()
+        .map(|c| {
+            let mut p = Property::new(&c.name, 1, c.values);
+            p.no_data = c.no_data;
+            p
+        })
+        .collect()
 }
 
 /// A CSV table (the library's one CSV reader): numeric columns become properties with

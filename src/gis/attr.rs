@@ -57,15 +57,26 @@ pub(crate) fn find_attr<'a>(attrs: &'a [(String, AttrValue)], name: &str) -> Opt
         .map(|(_, v)| v)
 }
 
-/// The no-data value of the properties [`numeric_properties`] builds (GOCAD's usual).
+/// The no-data value [`numeric_columns`] writes for empty cells (GOCAD's usual).
 pub const PROPERTY_NO_DATA: f64 = -99999.0;
 
-/// What [`numeric_properties`] found.
+/// One numeric attribute as per-vertex values (a GOCAD property with `ESIZES 1`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericColumn {
+    /// The attribute name.
+    pub name: String,
+    /// One value per vertex.
+    pub values: Vec<f64>,
+    /// [`PROPERTY_NO_DATA`] when some value is missing, else `None`.
+    pub no_data: Option<f64>,
+}
+
+/// What [`numeric_columns`] found.
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
-pub struct NumericProperties {
-    /// One property per numeric attribute, in order of first appearance.
-    pub properties: Vec<crate::gocad::Property>,
+pub struct NumericColumns {
+    /// One column per numeric attribute, in order of first appearance.
+    pub columns: Vec<NumericColumn>,
     /// The attributes left out because a value is not a number (or none is set).
     pub not_numeric: Vec<String>,
 }
@@ -86,16 +97,16 @@ fn property_value(v: &AttrValue) -> Result<Option<f64>, ()> {
     }
 }
 
-/// GOCAD properties (one value per vertex) from the attributes of records, each record
-/// given with the number of vertices it covers (1 for a point, the vertex count of a
-/// line feature).
+/// Per-vertex property values (for GOCAD properties) from the attributes of records,
+/// each record given with the number of vertices it covers (1 for a point, the vertex
+/// count of a line feature).
 ///
-/// An attribute becomes a property when every value is a number (DBF numbers, CSV text
+/// An attribute becomes a column when every value is a number (DBF numbers, CSV text
 /// that parses as a finite number; DBF logicals as 1/0) or empty, and at least one is
-/// set; empty and non-finite values are [`PROPERTY_NO_DATA`], and the property then
+/// set; empty and non-finite values are [`PROPERTY_NO_DATA`], and the column then
 /// declares that no-data value. Names in `skip` (compared case-insensitively, e.g. the
 /// coordinate columns) are left out; attributes are taken in order of first appearance.
-pub fn numeric_properties<'a, I>(rows: I, skip: &[&str]) -> NumericProperties
+pub fn numeric_columns<'a, I>(rows: I, skip: &[&str]) -> NumericColumns
 where
     I: IntoIterator<Item = (&'a [(String, AttrValue)], usize)>,
 {
@@ -110,8 +121,8 @@ where
             }
         }
     }
-    let mut out = NumericProperties {
-        properties: Vec::new(),
+    let mut out = NumericColumns {
+        columns: Vec::new(),
         not_numeric: Vec::new(),
     };
     'names: for name in names {
@@ -133,11 +144,11 @@ where
             out.not_numeric.push(name.to_string());
             continue;
         }
-        let mut p = crate::gocad::Property::new(name, 1, values);
-        if any_missing {
-            p.no_data = Some(PROPERTY_NO_DATA);
-        }
-        out.properties.push(p);
+        out.columns.push(NumericColumn {
+            name: name.to_string(),
+            values,
+            no_data: any_missing.then_some(PROPERTY_NO_DATA),
+        });
     }
     out
 }
@@ -147,7 +158,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn numeric_properties_types_no_data_and_repeats() {
+    fn numeric_columns_types_no_data_and_repeats() {
         let t = |s: &str| AttrValue::Text(s.into());
         let r1 = vec![
             ("x".to_string(), t("1")),
@@ -161,13 +172,13 @@ mod tests {
             ("name".to_string(), t("7")),
             ("ok".to_string(), AttrValue::Bool(false)),
         ];
-        let p = numeric_properties([(&r1[..], 2), (&r2[..], 1)], &["X"]);
+        let p = numeric_columns([(&r1[..], 2), (&r2[..], 1)], &["X"]);
         assert_eq!(p.not_numeric, ["name"]);
-        let names: Vec<&str> = p.properties.iter().map(|p| p.name.as_str()).collect();
+        let names: Vec<&str> = p.columns.iter().map(|p| p.name.as_str()).collect();
         assert_eq!(names, ["grade", "ok"]);
-        assert_eq!(p.properties[0].values, [2.5, 2.5, PROPERTY_NO_DATA]);
-        assert_eq!(p.properties[0].no_data, Some(PROPERTY_NO_DATA));
-        assert_eq!(p.properties[1].values, [1.0, 1.0, 0.0]);
-        assert_eq!(p.properties[1].no_data, None);
+        assert_eq!(p.columns[0].values, [2.5, 2.5, PROPERTY_NO_DATA]);
+        assert_eq!(p.columns[0].no_data, Some(PROPERTY_NO_DATA));
+        assert_eq!(p.columns[1].values, [1.0, 1.0, 0.0]);
+        assert_eq!(p.columns[1].no_data, None);
     }
 }

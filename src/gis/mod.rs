@@ -20,7 +20,7 @@ mod shp_read;
 mod station;
 mod tie;
 
-pub use attr::{numeric_properties, AttrValue, NumericProperties, PROPERTY_NO_DATA};
+pub use attr::{numeric_columns, AttrValue, NumericColumn, NumericColumns, PROPERTY_NO_DATA};
 pub use crs::Crs;
 pub use csv::{
     read_points_csv, read_points_csv_from, read_stations_csv, read_stations_csv_from,

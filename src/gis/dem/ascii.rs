@@ -111,7 +111,8 @@ pub(super) fn read<R: Read>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
     } else {
         yll + nrows as f64 * dyabs
     };
-    let mut data = Vec::with_capacity(n.min(1 << 24));
+    // Each value takes at least two bytes (digit and separator): no more room than that.
+    let mut data = Vec::with_capacity(n.min(bytes.len() / 2 + 1));
     for (i, line) in lines {
         for t in line.split_ascii_whitespace() {
             if data.len() == n {
@@ -143,7 +144,7 @@ pub(super) fn read<R: Read>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
         dx,
         dy: -dyabs,
     };
-    Ok(Dem::new(ncols, nrows, t, data)?.with_nodata(nodata))
+    Ok(super::from_file_parts(ncols, nrows, t, data)?.with_nodata(nodata))
 }
 
 pub(super) fn write(dem: &Dem, path: &Path) -> Result<(), GisError> {

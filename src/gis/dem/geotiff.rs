@@ -207,7 +207,9 @@ pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, 
         }
         None => None,
     };
-    Ok(Dem::new(w, h, t, data)?.with_nodata(nodata).with_epsg(epsg))
+    Ok(super::from_file_parts(w, h, t, data)?
+        .with_nodata(nodata)
+        .with_epsg(epsg))
 }
 
 pub(super) fn write(dem: &Dem, path: &Path, sample: TiffSampleType) -> Result<(), GisError> {

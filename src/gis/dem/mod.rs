@@ -93,6 +93,24 @@ impl DemLimits {
     }
 }
 
+/// [`Dem::new`] for values read from a file: a grid it refuses (a transform that
+/// overflows, say) is a [`GisError::Dem`] of the file, not the caller's invalid input.
+pub(crate) fn from_file_parts(
+    ncols: usize,
+    nrows: usize,
+    t: GeoTransform,
+    data: Vec<f64>,
+) -> Result<Dem, GisError> {
+    Dem::new(ncols, nrows, t, data).map_err(|e| match e {
+        GisError::InvalidInput { message, .. } => GisError::Dem {
+            path: Default::default(),
+            line: None,
+            message,
+        },
+        other => other,
+    })
+}
+
 /// All bytes of `r`, refusing more than `limits.max_file_bytes`.
 pub(crate) fn read_limited<R: Read>(r: R, limits: &DemLimits) -> Result<Vec<u8>, GisError> {
     let mut bytes = Vec::new();
