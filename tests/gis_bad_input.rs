@@ -31,7 +31,10 @@ fn three_traces(dir: &Path, name: &str) -> PathBuf {
     let t = [
         trace("a", &[(10.0, 10.0), (20.0, 20.0), (30.0, 25.0)]),
         trace("b", &[(40.0, 10.0), (50.0, 60.0)]),
-        trace("c", &[(60.0, 70.0), (80.0, 80.0), (90.0, 30.0), (85.0, 20.0)]),
+        trace(
+            "c",
+            &[(60.0, 70.0), (80.0, 80.0), (90.0, 30.0), (85.0, 20.0)],
+        ),
     ];
     gis::write_traces(&p, &t, None).unwrap();
     p
@@ -65,7 +68,10 @@ fn record_starts(shp: &[u8]) -> Vec<usize> {
 
 fn run_cli(args: &[&str]) -> (bool, String) {
     let o = common::georibbon(args);
-    (o.status.success(), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.success(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 /// Reading the damaged Shapefile `p` fails in every reader and in `drape` and
@@ -75,7 +81,9 @@ fn assert_refused(dir: &Path, p: &Path, ext: &str, want: &str, case: &str) {
     let damaged = p.with_extension(ext);
     let name = damaged.file_name().unwrap().to_str().unwrap();
     let named = |m: &str| m.contains(name) && m.contains(want);
-    let e = read_traces(p, &TraceOptions::new()).unwrap_err().to_string();
+    let e = read_traces(p, &TraceOptions::new())
+        .unwrap_err()
+        .to_string();
     assert!(named(&e), "{case}: read_traces: {e}");
     let e = read_stations_shp(p, &StationOptions::new())
         .unwrap_err()
@@ -157,7 +165,9 @@ fn dbf_with_fewer_records_names_the_feature_without_one() {
     )
     .unwrap();
     fs::copy(two.with_extension("dbf"), p.with_extension("dbf")).unwrap();
-    let e = read_traces(&p, &TraceOptions::new()).unwrap_err().to_string();
+    let e = read_traces(&p, &TraceOptions::new())
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("short_dbf.shp, feature 2")
             && e.contains("short_dbf.dbf holds 2 records for the 3 shapes"),
@@ -170,7 +180,9 @@ fn dbf_with_fewer_records_names_the_feature_without_one() {
     let dbf = fs::read(p.with_extension("dbf")).unwrap();
     let cut = dbf.len() - 5;
     fs::write(p.with_extension("dbf"), &dbf[..cut]).unwrap();
-    let e = read_traces(&p, &TraceOptions::new()).unwrap_err().to_string();
+    let e = read_traces(&p, &TraceOptions::new())
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("cut_dbf.dbf, feature 2") && e.contains("truncated"),
         "{e}"
@@ -217,11 +229,17 @@ fn null_shape_is_an_error_naming_the_feature_in_every_reader() {
         ),
     ] {
         let e = e.to_string();
-        assert!(e.contains("feature 1") && e.contains("null shape"), "{what}: {e}");
+        assert!(
+            e.contains("feature 1") && e.contains("null shape"),
+            "{what}: {e}"
+        );
     }
     let out = dir.path().join("o.pl");
     let (ok, err) = run_cli(&["convert", p.to_str().unwrap(), out.to_str().unwrap()]);
-    assert!(!ok && err.contains("feature 1") && err.contains("null shape"), "{err}");
+    assert!(
+        !ok && err.contains("feature 1") && err.contains("null shape"),
+        "{err}"
+    );
     assert!(!out.exists());
     // `info` still summarises it (a null shape counts as a feature with no parts).
     let s = gis::shapefile_summary(&p).unwrap();
@@ -271,8 +289,16 @@ fn polygon_ring_keeps_its_closing_vertex_in_the_library_and_in_convert() {
         "the ring is a closed line of 5 vertices (last = first) and 4 segments"
     );
     assert_eq!(o[0].points()[0], o[0].points()[4]);
-    let grade = o[0].properties().iter().find(|p| p.name == "grade").unwrap();
-    assert_eq!(grade.values, vec![1.5; 5], "a feature's attribute on each vertex");
+    let grade = o[0]
+        .properties()
+        .iter()
+        .find(|p| p.name == "grade")
+        .unwrap();
+    assert_eq!(
+        grade.values,
+        vec![1.5; 5],
+        "a feature's attribute on each vertex"
+    );
 }
 
 #[test]
@@ -280,7 +306,12 @@ fn crlf_csv_errors_report_the_files_own_line_numbers() {
     let dir = tempfile::tempdir().unwrap();
     // The bad dip (120) is on line 4 of the file, whatever the line ending: a comment,
     // the header, one good row, the bad row.
-    let rows = ["# survey 2024", "x,y,dip,dip_direction", "1,2,30,90", "3,4,120,90"];
+    let rows = [
+        "# survey 2024",
+        "x,y,dip,dip_direction",
+        "1,2,30,90",
+        "3,4,120,90",
+    ];
     for (eol, name) in [("\n", "lf"), ("\r\n", "crlf"), ("\r", "cr")] {
         let p = dir.path().join(format!("{name}.csv"));
         fs::write(&p, rows.join(eol) + eol).unwrap();
@@ -288,21 +319,25 @@ fn crlf_csv_errors_report_the_files_own_line_numbers() {
             .unwrap_err()
             .to_string();
         assert!(
-            e.contains(&format!("{name}.csv, line 4")) && e.contains("\"dip\"") && e.contains("120"),
+            e.contains(&format!("{name}.csv, line 4"))
+                && e.contains("\"dip\"")
+                && e.contains("120"),
             "{name}: {e}"
         );
         // Rows read fine carry their line too.
         let ok = rows[..3].join(eol) + eol;
         fs::write(&p, ok).unwrap();
         let s = read_stations_csv(&p, &StationOptions::new()).unwrap();
-        assert_eq!(s[0].source.to_string(), format!("{}, line 3", p.display()), "{name}");
+        assert_eq!(
+            s[0].source.to_string(),
+            format!("{}, line 3", p.display()),
+            "{name}"
+        );
     }
 }
 
 fn asc(dir: &Path, name: &str, ncols: usize, nrows: usize, values: bool) -> PathBuf {
-    let mut s = format!(
-        "ncols {ncols}\nnrows {nrows}\nxllcorner 0\nyllcorner 0\ncellsize 1\n"
-    );
+    let mut s = format!("ncols {ncols}\nnrows {nrows}\nxllcorner 0\nyllcorner 0\ncellsize 1\n");
     if values {
         for _ in 0..nrows {
             s.push_str(&vec!["1"; ncols].join(" "));
@@ -331,15 +366,23 @@ fn dem_over_a_limit_is_refused_from_its_header_before_allocating() {
         (DemLimits::default().with_max_dimension(19), "limit of 19"),
         (DemLimits::default().with_max_file_bytes(10), "limit of 10"),
     ] {
-        let m = Dem::read_with_limits(&small, &limits).unwrap_err().to_string();
-        assert!(m.contains("small.asc") && m.contains(want), "{limits:?}: {m}");
+        let m = Dem::read_with_limits(&small, &limits)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            m.contains("small.asc") && m.contains(want),
+            "{limits:?}: {m}"
+        );
     }
     // Exactly at the limits it reads.
     let full = asc(dir.path(), "full.asc", 20, 20, true);
     let limits = DemLimits::default()
         .with_max_cells(400)
         .with_max_dimension(20);
-    assert_eq!(Dem::read_with_limits(&full, &limits).unwrap().data.len(), 400);
+    assert_eq!(
+        Dem::read_with_limits(&full, &limits).unwrap().data.len(),
+        400
+    );
     // GeoTIFF: the dimensions are checked before the image is decoded.
     let d = Dem::read_path(&full).unwrap();
     let tif = dir.path().join("full.tif");

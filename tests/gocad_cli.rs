@@ -1,6 +1,6 @@
 //! `georibbon convert` and `georibbon diff` end to end, through the binary.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use georibbon::gocad::{self, Object, TSurf};

@@ -13,8 +13,7 @@ use georibbon::pipeline::{self, Config, NoProgress, OrientationSource};
 
 /// A file of the map set; call only after [`common::realdata`] gave `Some`.
 fn gemgis(name: &str) -> PathBuf {
-    common::realdata_file(&format!("map/gemgis_example01_local/{name}"))
-        .expect("real data present")
+    common::realdata_file(&format!("map/gemgis_example01_local/{name}")).expect("real data present")
 }
 
 fn config(out: &std::path::Path) -> Config {

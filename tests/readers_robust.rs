@@ -153,16 +153,26 @@ fn shapefiles(dir: &Path) -> Vec<(Vec<u8>, Vec<u8>)> {
             None,
         )
         .unwrap();
-        out.push((std::fs::read(&p).unwrap(), std::fs::read(p.with_extension("dbf")).unwrap()));
+        out.push((
+            std::fs::read(&p).unwrap(),
+            std::fs::read(p.with_extension("dbf")).unwrap(),
+        ));
         let p = dir.join(format!("s{k}.shp"));
         let zz = z.then_some(5.0);
         gis::write_stations_shp(
             &p,
-            &[st("s1", zz, 30.0, 120.0), st("s2", zz, 60.0, 355.5), st("s3", zz, 0.0, 0.0)],
+            &[
+                st("s1", zz, 30.0, 120.0),
+                st("s2", zz, 60.0, 355.5),
+                st("s3", zz, 0.0, 0.0),
+            ],
             None,
         )
         .unwrap();
-        out.push((std::fs::read(&p).unwrap(), std::fs::read(p.with_extension("dbf")).unwrap()));
+        out.push((
+            std::fs::read(&p).unwrap(),
+            std::fs::read(p.with_extension("dbf")).unwrap(),
+        ));
     }
     out
 }
@@ -298,8 +308,15 @@ fn csv_readers_survive_mutations() {
 #[test]
 fn orientation_parser_survives_mutations() {
     let seeds = [
-        "120/45", "45/120", "N30E/45SE", "S10W 80 NW OT", "030/60 overturned", "359.9,0",
-        "N90W/90N", "270/5 o", "090°/12°",
+        "120/45",
+        "45/120",
+        "N30E/45SE",
+        "S10W 80 NW OT",
+        "030/60 overturned",
+        "359.9,0",
+        "N90W/90N",
+        "270/5 o",
+        "090°/12°",
     ];
     let notations = [
         Notation::DipDirectionDip,
@@ -330,10 +347,15 @@ fn dem_seeds(dir: &Path) -> (Vec<u8>, Vec<u8>) {
         dx: 25.0,
         dy: -25.0,
     };
-    let d = Dem::new(6, 4, t, (0..24).map(|i| 300.0 + f64::from(i) * 0.5).collect())
-        .unwrap()
-        .with_nodata(Some(-9999.0))
-        .with_epsg(Some(28350));
+    let d = Dem::new(
+        6,
+        4,
+        t,
+        (0..24).map(|i| 300.0 + f64::from(i) * 0.5).collect(),
+    )
+    .unwrap()
+    .with_nodata(Some(-9999.0))
+    .with_epsg(Some(28350));
     let (a, g) = (dir.join("d.asc"), dir.join("d.tif"));
     d.write_asc(&a).unwrap();
     d.write_geotiff(&g).unwrap();

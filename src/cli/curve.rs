@@ -151,7 +151,11 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, GisErro
         Some(name) => Some(t.require_column(Some(name), &[], "weight")?),
         None => t.column("w"),
     };
-    let (it, ib, ic) = (t.column("tension"), t.column("bias"), t.column("continuity"));
+    let (it, ib, ic) = (
+        t.column("tension"),
+        t.column("bias"),
+        t.column("continuity"),
+    );
     let mut n = Nodes {
         points: Vec::new(),
         weights: iw.map(|_| Vec::new()),
@@ -161,8 +165,11 @@ fn read_nodes(path: &Path, weight_column: Option<&str>) -> Result<Nodes, GisErro
         lines: Vec::new(),
     };
     for r in 0..t.rows.len() {
-        n.points
-            .push(DVec3::new(t.number(r, ix)?, t.number(r, iy)?, t.number(r, iz)?));
+        n.points.push(DVec3::new(
+            t.number(r, ix)?,
+            t.number(r, iy)?,
+            t.number(r, iz)?,
+        ));
         for (idx, col) in [
             (iw, &mut n.weights),
             (it, &mut n.tension),

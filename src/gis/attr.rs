@@ -160,13 +160,13 @@ mod tests {
     #[test]
     fn numeric_columns_types_no_data_and_repeats() {
         let t = |s: &str| AttrValue::Text(s.into());
-        let r1 = vec![
+        let r1 = [
             ("x".to_string(), t("1")),
             ("grade".to_string(), t("2.5")),
             ("name".to_string(), t("a")),
             ("ok".to_string(), AttrValue::Bool(true)),
         ];
-        let r2 = vec![
+        let r2 = [
             ("x".to_string(), t("2")),
             ("grade".to_string(), AttrValue::Null),
             ("name".to_string(), t("7")),

@@ -285,10 +285,7 @@ pub fn read_stations_csv_from<R: Read>(
 }
 
 /// Stations from the rows of a table.
-fn stations_from_table(
-    table: &CsvTable,
-    opts: &StationOptions,
-) -> Result<Vec<Station>, GisError> {
+fn stations_from_table(table: &CsvTable, opts: &StationOptions) -> Result<Vec<Station>, GisError> {
     let map = FieldMap::resolve(&table.path, &table.names, opts, true)?;
     (0..table.rows.len())
         .map(|index| build_station(&map, table.attrs(index), None, table.at(index), index))

@@ -4,7 +4,12 @@
 //!
 //! Conventions: coordinates are `f64`, x = east, y = north, z = up, in the units of the
 //! input files (no reprojection yet). Feature indices are 0-based (as in QGIS and GDAL
-//! for Shapefiles); CSV line numbers are 1-based with the header on line 1.
+//! for Shapefiles); CSV line numbers are 1-based, counted from the file's first line
+//! whatever its line endings.
+//!
+//! One reader per format: [`read_shapefile`] (all Shapefile uses), [`CsvTable`] (all
+//! CSV uses), [`Dem::read_path`]. The readers take streams too (errors then name
+//! `(file unknown)`); the path forms attach the file with [`GisError::in_file`].
 //!
 //! The file formats and field-name conventions are specified in `formats/stations.md`
 //! and `formats/dem.md`.

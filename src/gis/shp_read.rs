@@ -141,7 +141,10 @@ fn le_i32(b: &[u8], at: usize) -> i32 {
 /// this reader does not know.
 fn content_needed(c: &[u8]) -> Result<usize, String> {
     if c.len() < 4 {
-        return Err(format!("the record has {} bytes of content, fewer than its shape type's 4", c.len()));
+        return Err(format!(
+            "the record has {} bytes of content, fewer than its shape type's 4",
+            c.len()
+        ));
     }
     let ty = le_i32(c, 0);
     let counts = |at: usize| -> Result<(usize, usize), String> {
@@ -205,7 +208,10 @@ fn check_shp(path: &Path, b: &[u8]) -> Result<usize, GisError> {
         return Err(damaged(
             path,
             None,
-            format!("not a .shp file (file code {}, expected 9994)", be_i32(b, 0)),
+            format!(
+                "not a .shp file (file code {}, expected 9994)",
+                be_i32(b, 0)
+            ),
         ));
     }
     let declared = be_i32(b, 24);
@@ -252,8 +258,7 @@ fn check_shp(path: &Path, b: &[u8]) -> Result<usize, GisError> {
                 ),
             ));
         }
-        let need = content_needed(&b[at + 8..stop])
-            .map_err(|m| damaged(path, Some(feature), m))?;
+        let need = content_needed(&b[at + 8..stop]).map_err(|m| damaged(path, Some(feature), m))?;
         if need > len {
             return Err(damaged(
                 path,
@@ -277,13 +282,20 @@ fn check_shp(path: &Path, b: &[u8]) -> Result<usize, GisError> {
     Ok(declared)
 }
 
+/// The header's shape type, extent and z range, and the shapes of a `.shp`.
+type ShpContent = (String, [f64; 4], Option<[f64; 2]>, Vec<Shape>);
+
+/// A DBF record in field order.
+type Record = Vec<(String, AttrValue)>;
+
 /// The shapes of a checked `.shp`.
-fn decode_shp(path: &Path, b: &[u8]) -> Result<(String, [f64; 4], Option<[f64; 2]>, Vec<Shape>), GisError> {
+fn decode_shp(path: &Path, b: &[u8]) -> Result<ShpContent, GisError> {
     let end = check_shp(path, b)?;
-    let mut rd = ShapeReader::new(Cursor::new(&b[..end])).map_err(|source| GisError::Shapefile {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let mut rd =
+        ShapeReader::new(Cursor::new(&b[..end])).map_err(|source| GisError::Shapefile {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let h = *rd.header();
     let mut shapes = Vec::new();
     for (k, s) in rd.iter_shapes().enumerate() {
@@ -313,12 +325,15 @@ fn decode_dbf(
     path: &Path,
     b: &[u8],
     n: usize,
-) -> Result<(Vec<FieldSummary>, Vec<Vec<(String, AttrValue)>>), GisError> {
+) -> Result<(Vec<FieldSummary>, Vec<Record>), GisError> {
     if b.len() < 32 {
         return Err(damaged(
             path,
             None,
-            format!("truncated in the header: the file has {} bytes, a .dbf header has at least 32", b.len()),
+            format!(
+                "truncated in the header: the file has {} bytes, a .dbf header has at least 32",
+                b.len()
+            ),
         ));
     }
     let records = u32::from_le_bytes([b[4], b[5], b[6], b[7]]) as usize;
@@ -328,10 +343,13 @@ fn decode_dbf(
         return Err(damaged(
             path,
             None,
-            format!("truncated in the header: it needs {header} bytes, the file has {}", b.len()),
+            format!(
+                "truncated in the header: it needs {header} bytes, the file has {}",
+                b.len()
+            ),
         ));
     }
-    let held = if size == 0 { records } else { (b.len() - header) / size };
+    let held = (b.len() - header).checked_div(size).unwrap_or(records);
     if records > held {
         return Err(damaged(
             path,
@@ -374,7 +392,13 @@ fn decode_dbf(
         .collect();
     let mut out = Vec::with_capacity(records);
     for (k, r) in rd.iter_records_as::<OrderedRecord>().enumerate() {
-        let r = r.map_err(|e| damaged(path, Some(k), format!("the attribute record cannot be read: {e}")))?;
+        let r = r.map_err(|e| {
+            damaged(
+                path,
+                Some(k),
+                format!("the attribute record cannot be read: {e}"),
+            )
+        })?;
         out.push(r.0.into_iter().map(|(n, v)| (n, to_attr(v))).collect());
     }
     if out.len() != n {
@@ -423,24 +447,25 @@ fn geometry(shp: &Path, feature: usize, shape: Shape) -> Result<Geometry, GisErr
             .collect::<Result<_, _>>()?;
         Ok(Geometry::Points(v))
     };
-    let lines = |parts: Vec<Vec<(f64, f64, Option<f64>)>>, rings: bool| -> Result<Geometry, GisError> {
-        if parts.is_empty() {
-            return Err(bad(None, "has no parts".into()));
-        }
-        let mut out = Vec::with_capacity(parts.len());
-        for (p, pts) in parts.into_iter().enumerate() {
-            if pts.is_empty() {
-                return Err(bad(Some(p), "is empty (no vertices)".into()));
+    let lines =
+        |parts: Vec<Vec<(f64, f64, Option<f64>)>>, rings: bool| -> Result<Geometry, GisError> {
+            if parts.is_empty() {
+                return Err(bad(None, "has no parts".into()));
             }
-            out.push(
-                pts.into_iter()
-                    .enumerate()
-                    .map(|(i, q)| vertex(shp, feature, Some(p), i, q))
-                    .collect::<Result<_, _>>()?,
-            );
-        }
-        Ok(Geometry::Lines { parts: out, rings })
-    };
+            let mut out = Vec::with_capacity(parts.len());
+            for (p, pts) in parts.into_iter().enumerate() {
+                if pts.is_empty() {
+                    return Err(bad(Some(p), "is empty (no vertices)".into()));
+                }
+                out.push(
+                    pts.into_iter()
+                        .enumerate()
+                        .map(|(i, q)| vertex(shp, feature, Some(p), i, q))
+                        .collect::<Result<_, _>>()?,
+                );
+            }
+            Ok(Geometry::Lines { parts: out, rings })
+        };
     let xy = |p: &shapefile::Point| (p.x, p.y, None);
     let xym = |p: &shapefile::PointM| (p.x, p.y, None);
     let xyz = |p: &shapefile::PointZ| (p.x, p.y, Some(p.z));
@@ -455,12 +480,48 @@ fn geometry(shp: &Path, feature: usize, shape: Shape) -> Result<Geometry, GisErr
         Shape::Multipoint(m) => points(m.points().iter().map(xy).collect()),
         Shape::MultipointM(m) => points(m.points().iter().map(xym).collect()),
         Shape::MultipointZ(m) => points(m.points().iter().map(xyz).collect()),
-        Shape::Polyline(l) => lines(l.parts().iter().map(|q| q.iter().map(xy).collect()).collect(), false),
-        Shape::PolylineM(l) => lines(l.parts().iter().map(|q| q.iter().map(xym).collect()).collect(), false),
-        Shape::PolylineZ(l) => lines(l.parts().iter().map(|q| q.iter().map(xyz).collect()).collect(), false),
-        Shape::Polygon(g) => lines(g.rings().iter().map(|r| r.points().iter().map(xy).collect()).collect(), true),
-        Shape::PolygonM(g) => lines(g.rings().iter().map(|r| r.points().iter().map(xym).collect()).collect(), true),
-        Shape::PolygonZ(g) => lines(g.rings().iter().map(|r| r.points().iter().map(xyz).collect()).collect(), true),
+        Shape::Polyline(l) => lines(
+            l.parts()
+                .iter()
+                .map(|q| q.iter().map(xy).collect())
+                .collect(),
+            false,
+        ),
+        Shape::PolylineM(l) => lines(
+            l.parts()
+                .iter()
+                .map(|q| q.iter().map(xym).collect())
+                .collect(),
+            false,
+        ),
+        Shape::PolylineZ(l) => lines(
+            l.parts()
+                .iter()
+                .map(|q| q.iter().map(xyz).collect())
+                .collect(),
+            false,
+        ),
+        Shape::Polygon(g) => lines(
+            g.rings()
+                .iter()
+                .map(|r| r.points().iter().map(xy).collect())
+                .collect(),
+            true,
+        ),
+        Shape::PolygonM(g) => lines(
+            g.rings()
+                .iter()
+                .map(|r| r.points().iter().map(xym).collect())
+                .collect(),
+            true,
+        ),
+        Shape::PolygonZ(g) => lines(
+            g.rings()
+                .iter()
+                .map(|r| r.points().iter().map(xyz).collect())
+                .collect(),
+            true,
+        ),
         Shape::Multipatch(_) => Err(GisError::UnsupportedShape {
             path: shp.to_path_buf(),
             feature: Some(feature),
@@ -477,10 +538,15 @@ pub(crate) struct Decoded {
     pub z_range: Option<[f64; 2]>,
     pub shapes: Vec<Shape>,
     pub fields: Vec<FieldSummary>,
-    pub records: Vec<Vec<(String, AttrValue)>>,
+    pub records: Vec<Record>,
 }
 
-pub(crate) fn decode(shp_path: &Path, shp: &[u8], dbf_path: &Path, dbf: &[u8]) -> Result<Decoded, GisError> {
+pub(crate) fn decode(
+    shp_path: &Path,
+    shp: &[u8],
+    dbf_path: &Path,
+    dbf: &[u8],
+) -> Result<Decoded, GisError> {
     let (shape_type, extent, z_range, shapes) = decode_shp(shp_path, shp)?;
     let (fields, records) = decode_dbf(shp_path, dbf_path, dbf, shapes.len())?;
     Ok(Decoded {
@@ -617,7 +683,9 @@ pub fn traces_from_table(t: &ShapeTable, opts: &TraceOptions) -> Result<Vec<Trac
                     feature: Some(feature),
                     found: match g {
                         Geometry::Points(_) => t.shape_type.clone(),
-                        Geometry::Lines { .. } => format!("{} (polygon rings refused by the options)", t.shape_type),
+                        Geometry::Lines { .. } => {
+                            format!("{} (polygon rings refused by the options)", t.shape_type)
+                        }
                     },
                     expected: "Polyline, PolylineZ, PolylineM (or Polygon rings)",
                 })

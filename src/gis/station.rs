@@ -93,28 +93,14 @@ impl StationOptions {
     /// Names tried for the id.
     pub const ID_NAMES: &'static [&'static str] = &["id", "name", "station", "station_id"];
     /// Names tried for x.
-    pub const X_NAMES: &'static [&'static str] = &[
-        "x",
-        "easting",
-        "east",
-        "utm_e",
-        "utm_x",
-        "lon",
-        "longitude",
-    ];
+    pub const X_NAMES: &'static [&'static str] =
+        &["x", "easting", "east", "utm_e", "utm_x", "lon", "longitude"];
     /// Names tried for y.
     pub const Y_NAMES: &'static [&'static str] = &[
-        "y",
-        "northing",
-        "north",
-        "utm_n",
-        "utm_y",
-        "lat",
-        "latitude",
+        "y", "northing", "north", "utm_n", "utm_y", "lat", "latitude",
     ];
     /// Names tried for z.
-    pub const Z_NAMES: &'static [&'static str] =
-        &["z", "elevation", "elev", "altitude", "height"];
+    pub const Z_NAMES: &'static [&'static str] = &["z", "elevation", "elev", "altitude", "height"];
 
     /// Options with every field detected.
     pub fn new() -> Self {

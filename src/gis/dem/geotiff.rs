@@ -79,13 +79,12 @@ pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, 
             ))
         }
     }
-    let f64v =
-        |tag: Tag, dec: &mut Decoder<R>| -> Result<Option<Vec<f64>>, GisError> {
-            match dec.find_tag(tag).map_err(&te)? {
-                Some(v) => Ok(Some(v.into_f64_vec().map_err(&te)?)),
-                None => Ok(None),
-            }
-        };
+    let f64v = |tag: Tag, dec: &mut Decoder<R>| -> Result<Option<Vec<f64>>, GisError> {
+        match dec.find_tag(tag).map_err(&te)? {
+            Some(v) => Ok(Some(v.into_f64_vec().map_err(&te)?)),
+            None => Ok(None),
+        }
+    };
     let scale = f64v(Tag::ModelPixelScaleTag, &mut dec)?;
     let tie = f64v(Tag::ModelTiepointTag, &mut dec)?;
     let mtx = f64v(Tag::ModelTransformationTag, &mut dec)?;
