@@ -30,7 +30,7 @@ pub struct Trace {
     pub z: Option<Vec<f64>>,
 }
 
-/// Options for [`read_traces`].
+/// Options for [`super::read_traces`].
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub struct TraceOptions {
