@@ -401,3 +401,45 @@ fn dem_over_a_limit_is_refused_from_its_header_before_allocating() {
     .to_string();
     assert!(m.starts_with("(file unknown)"), "{m}");
 }
+
+#[test]
+fn multipoint_south_of_the_equator_reads_as_points() {
+    // A Multipoint record has no part count: its point count follows the bounding box,
+    // whose last double (ymax < 0 here) must not be taken for a count.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("mp.shp");
+    let pts = vec![
+        shapefile::Point::new(115.5, -32.25),
+        shapefile::Point::new(116.0, -31.5),
+        shapefile::Point::new(117.25, -30.75),
+    ];
+    {
+        let (shp, shx) = (
+            fs::File::create(&p).unwrap(),
+            fs::File::create(p.with_extension("shx")).unwrap(),
+        );
+        let mut w = shapefile::ShapeWriter::with_shx(shp, shx);
+        w.write_shape(&shapefile::Multipoint::new(pts.clone()))
+            .unwrap();
+        w.finalize().unwrap();
+    }
+    let one = dir.path().join("one.shp");
+    gis::write_traces(&one, &[trace("m", &[(0.0, 0.0), (1.0, 1.0)])], None).unwrap();
+    fs::copy(one.with_extension("dbf"), p.with_extension("dbf")).unwrap();
+    let t = read_shapefile(&p).unwrap();
+    let want: Vec<gis::Vertex> = pts
+        .iter()
+        .map(|q| gis::Vertex {
+            x: q.x,
+            y: q.y,
+            z: None,
+        })
+        .collect();
+    assert_eq!(t.features[0].geometry, gis::Geometry::Points(want));
+    let out = dir.path().join("mp.vs");
+    let (ok, err) = run_cli(&["convert", p.to_str().unwrap(), out.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let o = georibbon::gocad::read_path(&out).unwrap();
+    assert_eq!(o[0].vertex_count(), 3);
+    assert_eq!(o[0].points()[2].y, -30.75);
+}

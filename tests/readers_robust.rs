@@ -174,6 +174,45 @@ fn shapefiles(dir: &Path) -> Vec<(Vec<u8>, Vec<u8>)> {
             std::fs::read(p.with_extension("dbf")).unwrap(),
         ));
     }
+    // A Polygon (two rings) and a MultipointZ, written by the shapefile crate, each with
+    // a one-record table.
+    let one = dir.join("one.shp");
+    gis::write_traces(&one, &[tr("r", false, &[(0.0, 0.0), (1.0, 1.0)])], None).unwrap();
+    let dbf = std::fs::read(one.with_extension("dbf")).unwrap();
+    let pt = shapefile::Point::new;
+    let ring = |d: f64| {
+        vec![
+            pt(d, d),
+            pt(d, 10.0 - d),
+            pt(10.0 - d, 10.0 - d),
+            pt(10.0 - d, d),
+            pt(d, d),
+        ]
+    };
+    let poly = shapefile::Polygon::with_rings(vec![
+        shapefile::PolygonRing::Outer(ring(0.0)),
+        shapefile::PolygonRing::Inner(ring(3.0).into_iter().rev().collect()),
+    ]);
+    let mpz = shapefile::MultipointZ::new(vec![
+        shapefile::PointZ::new(115.5, -32.25, 10.0, 0.0),
+        shapefile::PointZ::new(116.0, -31.5, 12.5, 0.0),
+    ]);
+    for name in ["poly.shp", "mpz.shp"] {
+        let p = dir.join(name);
+        let mut w = shapefile::ShapeWriter::with_shx(
+            std::fs::File::create(&p).unwrap(),
+            std::fs::File::create(p.with_extension("shx")).unwrap(),
+        );
+        if name == "poly.shp" {
+            w.write_shape(&poly).unwrap();
+        } else {
+            w.write_shape(&mpz).unwrap();
+        }
+        w.finalize().unwrap();
+        let shp = std::fs::read(&p).unwrap();
+        read_shapefile_from(&shp[..], &dbf[..]).expect("seed reads");
+        out.push((shp, dbf.clone()));
+    }
     out
 }
 

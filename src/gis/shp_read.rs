@@ -160,6 +160,17 @@ fn content_needed(c: &[u8]) -> Result<usize, String> {
         }
         Ok((np as usize, nv as usize))
     };
+    // A Multipoint has no part count: its point count follows the bounding box.
+    let points = |at: usize| -> Result<usize, String> {
+        if c.len() < at + 4 {
+            return Err(format!(
+                "the record has {} bytes, too few for a shape of type {ty}",
+                c.len()
+            ));
+        }
+        usize::try_from(le_i32(c, at))
+            .map_err(|_| format!("negative point count {}", le_i32(c, at)))
+    };
     let z = |nv: usize| 16 + 8 * nv;
     Ok(match ty {
         0 => 4,
@@ -174,12 +185,9 @@ fn content_needed(c: &[u8]) -> Result<usize, String> {
             let (np, nv) = counts(36)?;
             44 + 4 * np + 16 * nv + z(nv)
         }
-        8 | 28 => {
-            let (_, nv) = counts(32)?;
-            40 + 16 * nv
-        }
+        8 | 28 => 40 + 16 * points(36)?,
         18 => {
-            let (_, nv) = counts(32)?;
+            let nv = points(36)?;
             40 + 16 * nv + z(nv)
         }
         31 => {
