@@ -564,3 +564,84 @@ fn pipeline_run_skips_wraps_and_splits_with_one_warning_each() {
         );
     }
 }
+
+/// Stations in longitude/latitude tie to projected traces as if they had been given in
+/// the traces' CRS: the same pairs, distances to 1e-6 m. A geographic model CRS (the
+/// stations' own, when the traces have none) is refused, naming it.
+#[test]
+fn cli_tie_reprojects_lon_lat_stations_into_the_traces_crs() {
+    let d = data(11);
+    let mga = gis::Crs::from_epsg(28350).unwrap();
+    let wgs = gis::Crs::from_epsg(4326).unwrap();
+    let to_ll = gis::Transform::new(&mga, &wgs).unwrap();
+    let text = std::fs::read_to_string(&d.stations).unwrap();
+    let mut ll = String::new();
+    for (i, line) in text.lines().enumerate() {
+        if i == 0 {
+            ll.push_str(line);
+        } else {
+            let mut c: Vec<String> = line.split(',').map(String::from).collect();
+            let (lon, lat) = to_ll
+                .apply(c[1].parse().unwrap(), c[2].parse().unwrap())
+                .unwrap();
+            c[1] = lon.to_string();
+            c[2] = lat.to_string();
+            ll.push_str(&c.join(","));
+        }
+        ll.push('\n');
+    }
+    let st_ll = d.dir.join("stations_ll.csv");
+    std::fs::write(&st_ll, ll).unwrap();
+    let (a, b) = (d.dir.join("a.csv"), d.dir.join("b.csv"));
+    let base = |st: &Path, out: &Path| {
+        vec![
+            "tie".to_string(),
+            "--traces".into(),
+            d.traces.display().to_string(),
+            "--stations".into(),
+            st.display().to_string(),
+            "--buffer".into(),
+            "60".into(),
+            "--all".into(),
+            "-o".into(),
+            out.display().to_string(),
+        ]
+    };
+    let o = run(&base(&d.stations, &a)
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mut args = base(&st_ll, &b);
+    args.extend(["--traces-crs", "EPSG:28350", "--stations-crs", "EPSG:4326"].map(String::from));
+    let o = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let ((ha, ra), (hb, rb)) = (read_csv(&a), read_csv(&b));
+    assert_eq!(ha, hb);
+    assert!(ra.len() > 10, "{} ties", ra.len());
+    assert_eq!(ra.len(), rb.len(), "same number of ties");
+    for (x, y) in ra.iter().zip(&rb) {
+        assert_eq!(x[..4], y[..4], "same station, trace, part, piece");
+        for col in [4, 5, 8, 9] {
+            let (p, q): (f64, f64) = (x[col].parse().unwrap(), y[col].parse().unwrap());
+            assert!(
+                (p - q).abs() < 1e-6,
+                "{}: {p} vs {q} ({x:?} / {y:?})",
+                HEADER[col]
+            );
+        }
+    }
+    // The traces have no CRS and the stations are in degrees: the model would be
+    // geographic.
+    let c = d.dir.join("c.csv");
+    let mut args = base(&st_ll, &c);
+    args.extend(["--stations-crs", "EPSG:4326"].map(String::from));
+    let o = run(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("EPSG:4326") && err.contains("geographic"),
+        "{err}"
+    );
+    assert!(!c.exists(), "nothing written");
+}

@@ -9,7 +9,7 @@ use georibbon::gis::{self, Tie, TieOptions, TiePoint, Trace};
 use georibbon::pipeline::{self, Config};
 use glam::DVec3;
 
-use super::run::{DrapeFlags, StationFields};
+use super::run::{CrsArgs, DrapeFlags, StationFields};
 
 /// Arguments of `georibbon tie`.
 #[derive(Debug, clap::Args)]
@@ -43,6 +43,10 @@ pub struct TieArgs {
     /// How the DEM is sampled (with --dem).
     #[command(flatten)]
     pub drape: DrapeFlags,
+    /// Coordinate systems of the inputs and of the model (without --dem, the model CRS
+    /// is the traces').
+    #[command(flatten)]
+    pub crs: CrsArgs,
     /// Output CSV, one row per tie (formats/ties.md).
     #[arg(short, long, value_name = "TIES.csv")]
     pub output: PathBuf,
@@ -72,8 +76,12 @@ pub const HEADER: [&str; 13] = [
     "foot_z",
 ];
 
-fn lines_of(a: &TieArgs, traces: &[Trace]) -> Result<Vec<TieLine>> {
-    let Some(dem_path) = &a.dem else {
+fn lines_of(
+    a: &TieArgs,
+    traces: &[Trace],
+    dem: Option<&(georibbon::gis::Dem, pipeline::Georef)>,
+) -> Result<Vec<TieLine>> {
+    let (Some(dem_path), Some((dem, georef))) = (&a.dem, dem) else {
         return Ok(traces
             .iter()
             .enumerate()
@@ -84,7 +92,6 @@ fn lines_of(a: &TieArgs, traces: &[Trace]) -> Result<Vec<TieLine>> {
             })
             .collect());
     };
-    let dem = pipeline::read_dem(dem_path)?;
     let mut cfg = Config::new(a.traces.clone(), dem_path.clone(), 0.0);
     cfg.drape.spacing = a.spacing;
     a.drape.apply(&mut cfg);
@@ -92,16 +99,18 @@ fn lines_of(a: &TieArgs, traces: &[Trace]) -> Result<Vec<TieLine>> {
     let mut out = Vec::new();
     let mut dropped = 0;
     for (trace, t) in traces.iter().enumerate() {
-        let d = gis::drape_parts(&dem, &t.line, &opts).with_context(|| {
-            format!(
-                "draping trace {:?} ({}, feature {} part {}) on the DEM {}",
-                t.id,
-                a.traces.display(),
-                t.feature,
-                t.part,
-                dem_path.display()
-            )
-        })?;
+        let d = georef
+            .drape(dem, &t.line, &opts, a.spacing)
+            .with_context(|| {
+                format!(
+                    "draping trace {:?} ({}, feature {} part {}) on the DEM {}",
+                    t.id,
+                    a.traces.display(),
+                    t.feature,
+                    t.part,
+                    dem_path.display()
+                )
+            })?;
         dropped += d.dropped;
         for (piece, points) in d.parts.into_iter().enumerate() {
             out.push(TieLine {
@@ -136,9 +145,37 @@ pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
     let mut inputs = vec![&a.traces, &a.stations];
     inputs.extend(a.dem.as_ref());
     pipeline::check_not_input(&a.output, &inputs)?;
-    let traces = gis::read_traces(&a.traces, &a.fields.trace_options())?;
-    let (stations, report) = pipeline::read_stations(&a.stations, &a.fields.station_options())?;
-    let lines = lines_of(a, &traces)?;
+    // The CRSs first, before any reading: the model CRS is the DEM's (or --model-crs);
+    // without a DEM, the traces'.
+    let mut cfg = Config::new(a.traces.clone(), a.dem.clone().unwrap_or_default(), 0.0);
+    a.crs.apply(&mut cfg);
+    let crs = cfg.inputs.crs_inputs();
+    let dem = match &a.dem {
+        Some(p) => {
+            let dem = pipeline::read_dem(p)?;
+            let g = pipeline::Georef::new(&crs, &dem, p, &a.traces, Some(&a.stations))?;
+            Some((dem, g))
+        }
+        None => None,
+    };
+    let map_only;
+    let georef = match &dem {
+        Some((_, g)) => g,
+        None => {
+            map_only = pipeline::Georef::without_dem(&crs, &a.traces, Some(&a.stations))?;
+            &map_only
+        }
+    };
+    if !quiet {
+        for w in &georef.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    let mut traces = gis::read_traces_from(&a.traces, &a.fields.trace_options())?;
+    georef.reproject_traces(&a.traces, &mut traces)?;
+    let (mut stations, report) = pipeline::read_stations(&a.stations, &a.fields.station_options())?;
+    georef.reproject_stations(&mut stations)?;
+    let lines = lines_of(a, &traces, dem.as_ref())?;
     let points: Vec<TiePoint> = stations
         .iter()
         .map(|s| {

@@ -110,6 +110,8 @@ impl Inputs {
             dem: self.dem_crs.clone(),
             model: self.model_crs.clone(),
             trust: !self.crs_check,
+            traces_layer: self.traces_layer.clone(),
+            stations_layer: self.stations_layer.clone(),
         }
     }
 

@@ -26,6 +26,10 @@ pub struct CrsInputs {
     /// `false`: trust the inputs (no check, no reprojection; the old `crs_check =
     /// false`).
     pub trust: bool,
+    /// The layer of a multi-layer traces source (its CRS is the layer's).
+    pub traces_layer: Option<String>,
+    /// The layer of a multi-layer stations source.
+    pub stations_layer: Option<String>,
 }
 
 /// The CRSs of a run and the transformations into the model CRS.
@@ -79,14 +83,46 @@ fn point_err(
     PipelineError::Crs { what, source, hint }
 }
 
-/// An input's CRS: the override, else its `.prj`, else none.
-fn input_crs(path: &Path, over: Option<&str>, key: &str) -> Result<Option<Crs>, PipelineError> {
+/// An input's CRS: the override, else its `.prj` (an OGR source's layer CRS), else none.
+fn input_crs(
+    path: &Path,
+    over: Option<&str>,
+    key: &str,
+    layer: Option<&str>,
+) -> Result<Option<Crs>, PipelineError> {
     match over {
         Some(t) => Crs::parse(t)
             .map(Some)
             .map_err(|e| crs_err(format!("{key} = {t:?} (for {})", path.display()), e)),
+        None if gis::is_ogr_source(path) => Ok(gis::vector_crs(path, layer)?),
         None => Crs::beside_strict(path)
             .map_err(|e| crs_err(format!("the CRS of {}", path.display()), e)),
+    }
+}
+
+/// The transformation of an input into the model CRS (`None`: the identity, or an
+/// input without a CRS, which is assumed to be in the model CRS with a warning).
+fn to_model(
+    p: &Path,
+    c: &Option<Crs>,
+    role: &str,
+    model: &Crs,
+    warnings: &mut Vec<String>,
+) -> Result<Option<gis::Transform>, PipelineError> {
+    match c {
+        None => {
+            warnings.push(format!(
+                "{} has no CRS (no .prj): its {role} are assumed to be in the model CRS {}",
+                p.display(),
+                model.label()
+            ));
+            Ok(None)
+        }
+        Some(c) => {
+            let t = gis::Transform::new(c, model)
+                .map_err(|e| crs_err(format!("{role} {}", p.display()), e))?;
+            Ok((!t.is_identity()).then_some(t))
+        }
     }
 }
 
@@ -150,7 +186,88 @@ fn utm_hint(dem: &Dem) -> String {
     )
 }
 
+/// The CRSs of the traces and the stations (overrides, `.prj` files, OGR layers).
+fn inputs_crs(
+    crs: &CrsInputs,
+    traces: &Path,
+    stations: Option<&Path>,
+) -> Result<(Option<Crs>, Option<Crs>), PipelineError> {
+    let tr = input_crs(
+        traces,
+        crs.traces.as_deref(),
+        "traces_crs",
+        crs.traces_layer.as_deref(),
+    )?;
+    let st = match stations {
+        Some(p) => input_crs(
+            p,
+            crs.stations.as_deref(),
+            "stations_crs",
+            crs.stations_layer.as_deref(),
+        )?,
+        None => None,
+    };
+    Ok((tr, st))
+}
+
 impl Georef {
+    /// The CRSs of a run without a DEM (`tie` in map view): the model CRS is the one
+    /// given, else the traces' (else the stations'), and must be projected; the other
+    /// input is reprojected into it.
+    pub fn without_dem(
+        crs: &CrsInputs,
+        traces: &Path,
+        stations: Option<&Path>,
+    ) -> Result<Georef, PipelineError> {
+        let mut g = Georef {
+            model: None,
+            dem: None,
+            traces: None,
+            stations: None,
+            traces_geographic: false,
+            stations_geographic: false,
+            to_dem: None,
+            cell: 1.0,
+            warnings: Vec::new(),
+        };
+        if crs.trust {
+            g.model = crs.model.as_deref().and_then(|t| Crs::parse(t).ok());
+            return Ok(g);
+        }
+        let (tr_c, st_c) = inputs_crs(crs, traces, stations)?;
+        let (model, whose) = match &crs.model {
+            Some(t) => (
+                Some(Crs::parse(t).map_err(|e| crs_err(format!("model_crs = {t:?}"), e))?),
+                None,
+            ),
+            None => match (&tr_c, &st_c, stations) {
+                (Some(c), _, _) => (Some(c.clone()), Some(traces)),
+                (None, Some(c), Some(p)) => (Some(c.clone()), Some(p)),
+                _ => (None, None),
+            },
+        };
+        let Some(model) = model else {
+            return Ok(g);
+        };
+        if model.is_geographic() {
+            return Err(PipelineError::GeographicModel {
+                crs: model.label(),
+                chosen: true,
+                hint: whose
+                    .map(|p| format!(" (it is the CRS of {})", p.display()))
+                    .unwrap_or_default(),
+            });
+        }
+        g.traces = to_model(traces, &tr_c, "traces", &model, &mut g.warnings)?;
+        if let Some(p) = stations {
+            g.stations = to_model(p, &st_c, "stations", &model, &mut g.warnings)?;
+        }
+        g.traces_geographic = tr_c.as_ref().is_some_and(Crs::is_geographic);
+        g.stations_geographic = st_c.as_ref().is_some_and(Crs::is_geographic);
+        g.model = Some(model);
+        Ok(g)
+    }
+
     /// Read the CRS of every input and make the transformations into the model CRS.
     /// Inputs without a CRS are taken to be in the model CRS, with a warning.
     pub fn new(
@@ -182,11 +299,7 @@ impl Georef {
             return Ok(g);
         }
         let dem_c = dem_crs(dem, dem_path, crs.dem.as_deref())?;
-        let tr_c = input_crs(traces, crs.traces.as_deref(), "traces_crs")?;
-        let st_c = match stations {
-            Some(p) => input_crs(p, crs.stations.as_deref(), "stations_crs")?,
-            None => None,
-        };
+        let (tr_c, st_c) = inputs_crs(crs, traces, stations)?;
         let model = match &crs.model {
             Some(t) => Some(Crs::parse(t).map_err(|e| crs_err(format!("model_crs = {t:?}"), e))?),
             None => dem_c.clone(),
@@ -220,30 +333,9 @@ impl Georef {
             }
             return Ok(g);
         };
-        let model_label = model.label();
-        let mut tf = |p: &Path,
-                      c: &Option<Crs>,
-                      role: &str|
-         -> Result<Option<gis::Transform>, PipelineError> {
-            match c {
-                None => {
-                    g.warnings.push(format!(
-                        "{} has no CRS (no .prj): its {role} are assumed to be in the model \
-                         CRS {model_label}",
-                        p.display()
-                    ));
-                    Ok(None)
-                }
-                Some(c) => {
-                    let t = gis::Transform::new(c, &model)
-                        .map_err(|e| crs_err(format!("{role} {}", p.display()), e))?;
-                    Ok((!t.is_identity()).then_some(t))
-                }
-            }
-        };
-        let t_tr = tf(traces, &tr_c, "traces")?;
+        let t_tr = to_model(traces, &tr_c, "traces", &model, &mut g.warnings)?;
         let t_st = match stations {
-            Some(p) => tf(p, &st_c, "stations")?,
+            Some(p) => to_model(p, &st_c, "stations", &model, &mut g.warnings)?,
             None => None,
         };
         g.traces = t_tr;

@@ -461,7 +461,7 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         untied,
         ribbons,
         crs,
-        crs_wkt: dem.crs_wkt.clone(),
+        crs_wkt: georef.model.as_ref().map(|c| c.wkt.clone()),
         skeleton,
         warnings,
     })
