@@ -81,6 +81,11 @@ pub struct DiffArgs {
     /// Tolerance in metres for vertex positions (and property values).
     #[arg(long, default_value_t = 0.0)]
     pub tol: f64,
+    /// Compare geometry only: skip header entries, geology keywords, property class
+    /// headers, unmodelled lines, REGION lines and atom-region indicators,
+    /// BSTONE/BORDER, and property units/classes/kinds/subclasses/legal ranges.
+    #[arg(long)]
+    pub ignore_metadata: bool,
 }
 
 fn ext(p: &Path) -> String {
@@ -99,7 +104,8 @@ fn is_gocad_ext(e: &str) -> bool {
 
 /// Read a GOCAD file with its warnings.
 pub(crate) fn read_gocad(path: &Path, quiet: bool) -> anyhow::Result<Vec<Object>> {
-    let out = super::gocad_info::read_file(path)?;
+    let out = gocad::read_path_with(path, &gocad::ReadOptions::default())
+        .with_context(|| format!("reading {}", path.display()))?;
     if !quiet {
         for w in &out.warnings {
             eprintln!("warning: {}: {w}", path.display());
@@ -578,7 +584,13 @@ pub fn run_diff(args: &DiffArgs, quiet: bool) -> anyhow::Result<ExitCode> {
     }
     let a = read_gocad(&args.a, quiet)?;
     let b = read_gocad(&args.b, quiet)?;
-    let d = gocad::diff(&a, &b, args.tol);
+    let d = gocad::diff_with(
+        &a,
+        &b,
+        &gocad::DiffOptions::default()
+            .with_tol(args.tol)
+            .with_ignore_metadata(args.ignore_metadata),
+    );
     for x in &d {
         println!("{x}");
     }

@@ -1,27 +1,16 @@
 //! The text `georibbon info FILE` prints for a GOCAD file.
 
 use std::fmt::Write as _;
-use std::io::BufReader;
 use std::path::Path;
 
 use anyhow::Context;
-use georibbon::gocad::{self, Object, ReadOptions, ReadOutput};
-
-/// Read the GOCAD file at `path` (objects and warnings), errors naming the file.
-pub(crate) fn read_file(path: &Path) -> anyhow::Result<ReadOutput> {
-    let f = std::fs::File::open(path).with_context(|| format!("opening {}", path.display()))?;
-    gocad::read(
-        BufReader::with_capacity(1 << 18, f),
-        &ReadOptions::default(),
-    )
-    .map_err(|e| e.with_path(path))
-    .with_context(|| format!("reading {}", path.display()))
-}
+use georibbon::gocad::{self, Object, ReadOptions};
 
 /// Describe every object of the GOCAD file at `path`: kind, name, parts, counts,
 /// extent, CRS, properties, geology keywords, and the reader's warnings.
 pub fn describe(path: &Path) -> anyhow::Result<String> {
-    let out = read_file(path)?;
+    let out = gocad::read_path_with(path, &ReadOptions::default())
+        .with_context(|| format!("reading {}", path.display()))?;
     let mut s = String::new();
     let _ = writeln!(
         s,

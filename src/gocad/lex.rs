@@ -146,8 +146,13 @@ pub(crate) fn text_value(rest: &str) -> String {
 }
 
 /// Quote a token for writing when it is empty or has whitespace or quotes at risk.
+///
+/// A token holding a double quote is written as it is (it cannot be quoted; the writer
+/// checks that it needs no quotes).
 pub(crate) fn quote_token(s: &str) -> String {
-    if s.is_empty() || s.bytes().any(is_ws) || s.starts_with('"') {
+    if s.contains('"') {
+        s.to_string()
+    } else if s.is_empty() || s.bytes().any(is_ws) || s.starts_with('"') {
         format!("\"{s}\"")
     } else {
         s.to_string()
@@ -157,8 +162,11 @@ pub(crate) fn quote_token(s: &str) -> String {
 /// Quote a whole-line value for writing: always when it contains whitespace (names
 /// like `"SKUA Local"`, as GOCAD itself writes them), and whenever reading it back as
 /// a rest-of-line would not give it back (empty, leading quote).
+/// A value holding a double quote is written as it is (see [`quote_token`]).
 pub(crate) fn quote_value(s: &str) -> String {
-    if s.is_empty() || s.bytes().any(is_ws) || s.starts_with('"') {
+    if s.contains('"') {
+        s.to_string()
+    } else if s.is_empty() || s.bytes().any(is_ws) || s.starts_with('"') {
         format!("\"{s}\"")
     } else {
         s.to_string()
@@ -169,7 +177,9 @@ pub(crate) fn quote_value(s: &str) -> String {
 /// quoted only when reading it back would not give it back.
 pub(crate) fn quote_rest(s: &str) -> String {
     let trimmed = s.trim_matches(|c: char| c.is_ascii() && is_ws(c as u8));
-    if s.is_empty() || trimmed.len() != s.len() || s.starts_with('"') {
+    if s.contains('"') {
+        s.to_string()
+    } else if s.is_empty() || trimmed.len() != s.len() || s.starts_with('"') {
         format!("\"{s}\"")
     } else {
         s.to_string()

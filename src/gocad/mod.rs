@@ -1,7 +1,7 @@
 //! GOCAD ASCII: read and write `VSet`, `PLine` and `TSurf` objects without losing
 //! anything.
 //!
-//! The reader ([`read`], [`read_path`], [`Reader`]) streams its input line by line and
+//! The reader ([`read`], [`read_path`], [`read_path_with`], [`Reader`]) streams its input line by line and
 //! accepts what real exports contain (see `formats/gocad.md` for the grammar and every
 //! quirk); the writer ([`write()`], [`write_path`]) is deterministic, writes 1-based ids
 //! and shortest-round-trip full-precision floats, so `read(write(x)) == x`.
@@ -31,13 +31,13 @@ mod model;
 mod read;
 mod write;
 
-pub use diff::{diff, Difference};
+pub use diff::{diff, diff_with, DiffOptions, Difference};
 pub use model::{
     AtomRegionIndicator, Border, CoordinateSystem, Header, ILine, Metadata, Object, PLine,
     Property, PropertyClassHeader, Region, Regions, TFace, TSurf, VSet, ZPositive, DEFAULT_KIND,
     DEFAULT_NO_DATA, DEFAULT_SUBCLASS, DEFAULT_UNIT,
 };
-pub use read::{read, read_path, Reader};
+pub use read::{read, read_path, read_path_with, Reader};
 pub use write::{format_f64, write, write_path};
 
 /// Errors of reading or writing GOCAD ASCII.

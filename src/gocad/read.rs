@@ -1,7 +1,6 @@
 //! The GOCAD ASCII reader: a streaming, byte-level line scanner (hand-written) with a
 //! fast float parser (`lexical-core`). See `formats/gocad.md` for what it accepts.
 
-use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufRead, BufReader};
 use std::path::Path;
@@ -15,9 +14,21 @@ use super::model::{
 };
 use super::{GocadError, ReadOptions, ReadOutput, Warning};
 
+mod ids;
+mod props;
+
+use ids::IdMap;
+use props::PropDecl;
+
 /// Read every object of the file at `path` with default options (warnings dropped;
-/// use [`read`] or [`Reader`] to see them). Errors name the file.
+/// use [`read_path_with`] to see them). Errors name the file.
 pub fn read_path(path: &Path) -> Result<Vec<Object>, GocadError> {
+    read_path_with(path, &ReadOptions::default()).map(|o| o.objects)
+}
+
+/// Read every object of the file at `path` with `opts`, with the warnings about lines
+/// skipped or read leniently. Errors name the file.
+pub fn read_path_with(path: &Path, opts: &ReadOptions) -> Result<ReadOutput, GocadError> {
     let f = File::open(path).map_err(|e| {
         GocadError::Io(std::io::Error::new(
             e.kind(),
@@ -25,9 +36,7 @@ pub fn read_path(path: &Path) -> Result<Vec<Object>, GocadError> {
         ))
     })?;
     let r = BufReader::with_capacity(1 << 18, f);
-    read(r, &ReadOptions::default())
-        .map(|o| o.objects)
-        .map_err(|e| e.with_path(path))
+    read(r, opts).map_err(|e| e.with_path(path))
 }
 
 /// Read every object of a GOCAD ASCII stream, with the warnings about lines skipped.
@@ -93,67 +102,6 @@ enum Kind {
     VSet,
     PLine,
     TSurf,
-}
-
-/// Map from file ids to vertex indices: dense for compact ids, hashed otherwise.
-#[derive(Debug, Default)]
-struct IdMap {
-    dense: Vec<u32>,
-    sparse: HashMap<u64, usize>,
-}
-
-const NO_INDEX: u32 = u32::MAX;
-
-impl IdMap {
-    /// Insert; `false` if the id is already used.
-    fn insert(&mut self, id: u64, idx: usize, count: usize) -> bool {
-        let dense_ok = idx < NO_INDEX as usize;
-        if (id as usize as u64) == id && (id as usize) < self.dense.len() {
-            let slot = &mut self.dense[id as usize];
-            if *slot != NO_INDEX {
-                return false;
-            }
-            if dense_ok {
-                *slot = idx as u32;
-                return true;
-            }
-        }
-        // Grow the dense table only while ids stay compact (at most ~2x the count).
-        let bound = 2 * count as u64 + 1024;
-        if dense_ok && id <= bound && !self.sparse.contains_key(&id) {
-            let want = ((id as usize) + 1)
-                .max(self.dense.len() * 2)
-                .min(bound as usize + 1);
-            self.dense.resize(want, NO_INDEX);
-            self.dense[id as usize] = idx as u32;
-            return true;
-        }
-        if self.get(id).is_some() {
-            return false;
-        }
-        self.sparse.insert(id, idx);
-        true
-    }
-
-    #[inline]
-    fn get(&self, id: u64) -> Option<usize> {
-        if let Some(&v) = usize::try_from(id).ok().and_then(|i| self.dense.get(i)) {
-            if v != NO_INDEX {
-                return Some(v as usize);
-            }
-        }
-        if self.sparse.is_empty() {
-            None
-        } else {
-            self.sparse.get(&id).copied()
-        }
-    }
-}
-
-/// The declaration lines of properties, kept until the first vertex.
-#[derive(Debug, Default)]
-struct PropDecl {
-    lines: Vec<(String, usize, String)>,
 }
 
 struct Builder {
@@ -268,141 +216,9 @@ impl Builder {
         }
         self.body = true;
         let decl = std::mem::take(&mut self.decl);
-        let find = |k: &str| decl.lines.iter().find(|(key, _, _)| key == k);
-        let verbatim = |k: &str, text: &str| {
-            if text.is_empty() {
-                k.to_string()
-            } else {
-                format!("{k} {text}")
-            }
-        };
-        let Some((_, pline, ptext)) = find("PROPERTIES") else {
-            for (k, l, text) in &decl.lines {
-                warnings.push(Warning {
-                    line: *l,
-                    message: format!("{k} without PROPERTIES; kept verbatim"),
-                });
-                self.meta.extra_lines.push(verbatim(k, text));
-            }
-            return Ok(());
-        };
-        let names = text_tokens(ptext);
-        let n = names.len();
-        let mut props: Vec<Property> = names.iter().map(|s| Property::new(s, 1, vec![])).collect();
-        for (key, line, text) in &decl.lines {
-            let toks = text_tokens(text);
-            let mismatch = |what: &str| {
-                perr(
-                    *line,
-                    format!("{key} {text}").as_bytes(),
-                    format!(
-                        "{} {what} for {n} properties declared by PROPERTIES at line {pline}",
-                        toks.len()
-                    ),
-                )
-            };
-            let lenient = |warnings: &mut Vec<Warning>, meta: &mut Metadata| {
-                warnings.push(Warning {
-                    line: *line,
-                    message: format!(
-                        "{key} has {} entries for {n} properties; kept verbatim",
-                        toks.len()
-                    ),
-                });
-                meta.extra_lines.push(verbatim(key, text));
-            };
-            let opt = |s: &str| (s != "**none**").then(|| s.to_string());
-            match key.as_str() {
-                "PROPERTIES" => {}
-                "ESIZES" => {
-                    if toks.len() != n {
-                        return Err(mismatch("ESIZES"));
-                    }
-                    for (p, t) in props.iter_mut().zip(&toks) {
-                        match parse_u64(t.as_bytes()) {
-                            Some(e) if e >= 1 && e <= opts.limits.max_values_per_vertex as u64 => {
-                                p.esize = e as usize
-                            }
-                            _ => {
-                                return Err(perr(
-                                    *line,
-                                    text.as_bytes(),
-                                    format!(
-                                        "ESIZES entry {t:?} is not a size from 1 to {}",
-                                        opts.limits.max_values_per_vertex
-                                    ),
-                                ))
-                            }
-                        }
-                    }
-                }
-                "NO_DATA_VALUES" => {
-                    if toks.len() != n {
-                        return Err(mismatch("NO_DATA_VALUES"));
-                    }
-                    for (p, t) in props.iter_mut().zip(&toks) {
-                        if t == "**none**" {
-                            continue;
-                        }
-                        match parse_f64(t.as_bytes()) {
-                            Some(v) => p.no_data = Some(v),
-                            None => {
-                                return Err(perr(
-                                    *line,
-                                    text.as_bytes(),
-                                    format!("NO_DATA_VALUES entry {t:?} is not a number"),
-                                ))
-                            }
-                        }
-                    }
-                }
-                "UNITS" | "PROPERTY_CLASSES" | "PROPERTY_KINDS" => {
-                    if toks.len() != n {
-                        lenient(warnings, &mut self.meta);
-                        continue;
-                    }
-                    for (p, t) in props.iter_mut().zip(&toks) {
-                        let v = opt(t);
-                        match key.as_str() {
-                            "UNITS" => p.unit = v,
-                            "PROPERTY_CLASSES" => p.class = v,
-                            _ => p.kind = v,
-                        }
-                    }
-                }
-                "PROP_LEGAL_RANGES" => {
-                    if toks.len() != 2 * n {
-                        lenient(warnings, &mut self.meta);
-                        continue;
-                    }
-                    for (p, t) in props.iter_mut().zip(toks.chunks(2)) {
-                        if t[0] != "**none**" || t[1] != "**none**" {
-                            p.legal_range = Some([t[0].clone(), t[1].clone()]);
-                        }
-                    }
-                }
-                "PROPERTY_SUBCLASSES" => match split_subclasses(&toks, n) {
-                    Some(groups) => {
-                        for (p, g) in props.iter_mut().zip(groups) {
-                            p.subclass = g;
-                        }
-                    }
-                    None => lenient(warnings, &mut self.meta),
-                },
-                _ => {}
-            }
-        }
-        let nvals: usize = props.iter().map(|p| p.esize).sum();
-        if nvals > opts.limits.max_values_per_vertex {
-            return Err(GocadError::LimitExceeded {
-                path: None,
-                line: *pline,
-                what: "values per vertex (sum of ESIZES)",
-                limit: opts.limits.max_values_per_vertex,
-            });
-        }
-        self.nvals = nvals;
-        self.props = props;
+        let d = decl.build(opts, warnings, &mut self.meta.extra_lines)?;
+        self.nvals = d.values_per_vertex;
+        self.props = d.properties;
         Ok(())
     }
 
@@ -583,6 +399,7 @@ impl Builder {
         Ok(())
     }
 
+    /// The vertex indices of the `N` ids that follow the keyword of `line`.
     #[inline]
     fn ids_n<const N: usize>(
         &self,
@@ -592,6 +409,18 @@ impl Builder {
     ) -> Result<[usize; N], GocadError> {
         let mut t = Tokens::new(line);
         t.next();
+        self.ids_from(&mut t, line, lineno, what)
+    }
+
+    /// The vertex indices of the next `N` ids of `t` (tokens of `line`).
+    #[inline]
+    fn ids_from<const N: usize>(
+        &self,
+        t: &mut Tokens<'_>,
+        line: &[u8],
+        lineno: usize,
+        what: &str,
+    ) -> Result<[usize; N], GocadError> {
         let mut out = [0usize; N];
         for (k, o) in out.iter_mut().enumerate() {
             let tok = t.next().ok_or_else(|| {
@@ -618,6 +447,73 @@ impl Builder {
         Ok(out)
     }
 
+    /// `TRGL a b c`.
+    #[inline]
+    fn triangle(
+        &mut self,
+        line: &[u8],
+        lineno: usize,
+        opts: &ReadOptions,
+    ) -> Result<(), GocadError> {
+        if self.kind != Kind::TSurf {
+            return Err(perr(
+                lineno,
+                line,
+                format!("TRGL in a {}", self.kind_name()),
+            ));
+        }
+        let tr = self.ids_n::<3>(line, lineno, "TRGL")?;
+        self.element_limit(lineno, opts)?;
+        if self.tfaces.is_empty() {
+            self.part_for_vertex();
+        }
+        if let Some(p) = self.tfaces.last_mut() {
+            p.triangles.push(tr);
+        }
+        Ok(())
+    }
+
+    /// `SEG a b`.
+    #[inline]
+    fn segment(
+        &mut self,
+        line: &[u8],
+        lineno: usize,
+        opts: &ReadOptions,
+    ) -> Result<(), GocadError> {
+        if self.kind != Kind::PLine {
+            return Err(perr(lineno, line, format!("SEG in a {}", self.kind_name())));
+        }
+        let s = self.ids_n::<2>(line, lineno, "SEG")?;
+        self.element_limit(lineno, opts)?;
+        if self.ilines.is_empty() {
+            self.part_for_vertex();
+        }
+        if let Some(p) = self.ilines.last_mut() {
+            p.segments.push(s);
+        }
+        Ok(())
+    }
+
+    /// `BORDER <own id> <vertex id> <vertex id>` (the border's own id is not kept).
+    fn border(&mut self, line: &[u8], lineno: usize) -> Result<(), GocadError> {
+        if self.kind != Kind::TSurf {
+            return Err(perr(
+                lineno,
+                line,
+                format!("BORDER in a {}", self.kind_name()),
+            ));
+        }
+        let mut t = Tokens::new(line);
+        t.next();
+        if t.next().and_then(parse_u64).is_none() {
+            return Err(perr(lineno, line, "BORDER id missing or not an integer"));
+        }
+        let [from, to] = self.ids_from::<2>(&mut t, line, lineno, "BORDER")?;
+        self.borders.push(Border { from, to });
+        Ok(())
+    }
+
     fn element_limit(&mut self, lineno: usize, opts: &ReadOptions) -> Result<(), GocadError> {
         self.elements += 1;
         if self.elements > opts.limits.max_elements {
@@ -632,46 +528,34 @@ impl Builder {
     }
 }
 
-/// Split `PROPERTY_SUBCLASSES` tokens into one group per property: each group is a
-/// subclass word (`QUANTITY` + type, `LINEARFUNCTION` + type + 2 numbers, `**none**`)
-/// or, for other words, an equal share of the tokens.
-fn split_subclasses(toks: &[String], n: usize) -> Option<Vec<Option<Vec<String>>>> {
-    let mut out = Vec::with_capacity(n);
-    let mut i = 0;
-    let mut known = true;
-    while i < toks.len() && out.len() < n {
-        let arity = match toks[i].to_ascii_uppercase().as_str() {
-            "**NONE**" => 0,
-            "QUANTITY" => 1,
-            "LINEARFUNCTION" => 3,
-            _ => {
-                known = false;
-                break;
-            }
-        };
-        if i + arity >= toks.len() {
-            known = false;
-            break;
+/// The one parse path of the geometry lines, `VRTX`/`PVRTX`, `TRGL` and `SEG`, used
+/// both for lines parsed in place in the input buffer and for lines copied out of it.
+/// `Ok(false)`, with nothing done, for any other keyword.
+#[inline]
+fn geometry_line(
+    b: &mut Builder,
+    kw: &[u8],
+    line: &[u8],
+    lineno: usize,
+    opts: &ReadOptions,
+    warnings: &mut Vec<Warning>,
+) -> Result<bool, GocadError> {
+    match kw {
+        b"VRTX" | b"PVRTX" => {
+            b.start_body(opts, warnings)?;
+            b.vertex(line, lineno, kw == b"PVRTX", opts, warnings)?;
         }
-        if toks[i] == "**none**" {
-            out.push(None);
-        } else {
-            out.push(Some(toks[i..=i + arity].to_vec()));
+        b"TRGL" => {
+            b.start_body(opts, warnings)?;
+            b.triangle(line, lineno, opts)?;
         }
-        i += arity + 1;
+        b"SEG" => {
+            b.start_body(opts, warnings)?;
+            b.segment(line, lineno, opts)?;
+        }
+        _ => return Ok(false),
     }
-    if known && out.len() == n && i == toks.len() {
-        return Some(out);
-    }
-    if n > 0 && !toks.is_empty() && toks.len() % n == 0 {
-        let k = toks.len() / n;
-        return Some(
-            toks.chunks(k)
-                .map(|c| (c != ["**none**"]).then(|| c.to_vec()))
-                .collect(),
-        );
-    }
-    None
+    Ok(true)
 }
 
 fn keyword(line: &[u8]) -> &[u8] {
@@ -687,6 +571,10 @@ fn is_comment_or_blank(line: &[u8]) -> bool {
 fn key_value_sep(s: &str) -> Option<(String, String, String)> {
     let (k, v) = s.split_once(':')?;
     let key = k.trim();
+    if key.is_empty() || key == "}" || key.starts_with('#') {
+        // Not a key (it would read back as no entry, the block's end or a comment).
+        return None;
+    }
     let value = v.trim();
     let before = &k[k.trim_end().len()..];
     let after = &v[..v.len() - v.trim_start().len()];
@@ -1010,51 +898,15 @@ impl<R: BufRead> Reader<R> {
                 });
             }
             let kw = keyword(&self.line);
-            // Hot path first.
-            match kw {
-                b"VRTX" | b"PVRTX" => {
-                    b.start_body(&opts, &mut self.warnings)?;
-                    let with_props = kw == b"PVRTX";
-                    b.vertex(
-                        &self.line,
-                        self.lineno,
-                        with_props,
-                        &opts,
-                        &mut self.warnings,
-                    )?;
-                    continue;
-                }
-                b"TRGL" => {
-                    if kind != Kind::TSurf {
-                        return Err(self.err(format!("TRGL in a {}", b.kind_name())));
-                    }
-                    b.start_body(&opts, &mut self.warnings)?;
-                    let tr = b.ids_n::<3>(&self.line, self.lineno, "TRGL")?;
-                    b.element_limit(self.lineno, &opts)?;
-                    if b.tfaces.is_empty() {
-                        b.part_for_vertex();
-                    }
-                    if let Some(p) = b.tfaces.last_mut() {
-                        p.triangles.push(tr);
-                    }
-                    continue;
-                }
-                b"SEG" => {
-                    if kind != Kind::PLine {
-                        return Err(self.err(format!("SEG in a {}", b.kind_name())));
-                    }
-                    b.start_body(&opts, &mut self.warnings)?;
-                    let s = b.ids_n::<2>(&self.line, self.lineno, "SEG")?;
-                    b.element_limit(self.lineno, &opts)?;
-                    if b.ilines.is_empty() {
-                        b.part_for_vertex();
-                    }
-                    if let Some(p) = b.ilines.last_mut() {
-                        p.segments.push(s);
-                    }
-                    continue;
-                }
-                _ => {}
+            if geometry_line(
+                &mut b,
+                kw,
+                &self.line,
+                self.lineno,
+                &opts,
+                &mut self.warnings,
+            )? {
+                continue;
             }
             if is_comment_or_blank(&self.line) {
                 continue;
@@ -1092,23 +944,8 @@ impl<R: BufRead> Reader<R> {
                     b.bstones.push(v);
                 }
                 b"BORDER" => {
-                    if kind != Kind::TSurf {
-                        return Err(self.err(format!("BORDER in a {}", b.kind_name())));
-                    }
                     b.start_body(&opts, &mut self.warnings)?;
-                    // BORDER <own id> <vertex id> <vertex id>
-                    let mut t = Tokens::new(&self.line);
-                    t.next();
-                    if t.next().and_then(parse_u64).is_none() {
-                        return Err(self.err("BORDER id missing or not an integer"));
-                    }
-                    let rest = t.rest();
-                    let mut l2 = b"BORDER ".to_vec();
-                    l2.extend_from_slice(rest);
-                    let [from, to] = b
-                        .ids_n::<2>(&l2, self.lineno, "BORDER")
-                        .map_err(|_| self.err("BORDER needs two known vertex ids"))?;
-                    b.borders.push(Border { from, to });
+                    b.border(&self.line, self.lineno)?;
                 }
                 b"GOCAD" => {
                     return Err(self.err(format!(
@@ -1123,14 +960,12 @@ impl<R: BufRead> Reader<R> {
         }
     }
 
-    /// The hot path: a `VRTX`/`PVRTX`/`TRGL`/`SEG` line that lies whole in the input
-    /// buffer is parsed in place, without copying it. `false` when the next line is
-    /// anything else (or not whole in the buffer); nothing is consumed then.
+    /// The hot path: a geometry line (`VRTX`/`PVRTX`/`TRGL`/`SEG`) that lies whole in
+    /// the input buffer is handed to [`geometry_line`] in place, without copying it.
+    /// `false` when the next line is anything else (or not whole in the buffer);
+    /// nothing is consumed then, and the line is read by the general path.
     #[inline]
     fn fast_line(&mut self, b: &mut Builder, opts: &ReadOptions) -> Result<bool, GocadError> {
-        if !b.body {
-            return Ok(false);
-        }
         if self.skip_lf {
             // The LF of a CRLF pair.
             match self.r.fill_buf() {
@@ -1143,7 +978,7 @@ impl<R: BufRead> Reader<R> {
         }
         let buf = match self.r.fill_buf() {
             Ok(buf) => buf,
-            Err(_) => return Ok(false), // the slow path reports it
+            Err(_) => return Ok(false), // the general path reports it
         };
         let Some(i) = memchr::memchr2(b'\n', b'\r', buf) else {
             return Ok(false);
@@ -1153,26 +988,8 @@ impl<R: BufRead> Reader<R> {
         }
         let line = &buf[..i];
         let lineno = self.lineno + 1;
-        let kw = keyword(line);
-        match (kw, b.kind) {
-            (b"VRTX" | b"PVRTX", _) => {
-                b.vertex(line, lineno, kw == b"PVRTX", opts, &mut self.warnings)?;
-            }
-            (b"TRGL", Kind::TSurf) if !b.tfaces.is_empty() => {
-                let tr = b.ids_n::<3>(line, lineno, "TRGL")?;
-                b.element_limit(lineno, opts)?;
-                if let Some(p) = b.tfaces.last_mut() {
-                    p.triangles.push(tr);
-                }
-            }
-            (b"SEG", Kind::PLine) if !b.ilines.is_empty() => {
-                let sg = b.ids_n::<2>(line, lineno, "SEG")?;
-                b.element_limit(lineno, opts)?;
-                if let Some(p) = b.ilines.last_mut() {
-                    p.segments.push(sg);
-                }
-            }
-            _ => return Ok(false),
+        if !geometry_line(b, keyword(line), line, lineno, opts, &mut self.warnings)? {
+            return Ok(false);
         }
         let cr = buf[i] == b'\r';
         self.r.consume(i + 1);
@@ -1194,11 +1011,10 @@ impl<R: BufRead> Reader<R> {
             match keyword(&self.line) {
                 b"END_ATOM_REGION_INDICATORS" => break,
                 b"ARI" => {
-                    let [v] = b.ids_n::<1>(&self.line, self.lineno, "ARI")?;
-                    b.element_limit(self.lineno, &opts)?;
                     let mut t = Tokens::new(&self.line);
                     t.next();
-                    t.next();
+                    let [v] = b.ids_from::<1>(&mut t, &self.line, self.lineno, "ARI")?;
+                    b.element_limit(self.lineno, &opts)?;
                     let rest = String::from_utf8_lossy(trim(t.rest())).into_owned();
                     out.push(AtomRegionIndicator::new(v, &rest));
                 }
@@ -1307,18 +1123,10 @@ impl<R: BufRead> Reader<R> {
             return Ok(());
         }
         match key.as_str() {
-            "PROPERTIES"
-            | "ESIZES"
-            | "NO_DATA_VALUES"
-            | "UNITS"
-            | "PROPERTY_CLASSES"
-            | "PROPERTY_KINDS"
-            | "PROPERTY_SUBCLASSES"
-            | "PROP_LEGAL_RANGES" => {
-                if b.decl.lines.iter().any(|(k, _, _)| *k == key) {
+            k if props::KEYWORDS.contains(&k) => {
+                if !b.decl.push(k, self.lineno, &rest) {
                     return Err(self.err(format!("{key} given twice")));
                 }
-                b.decl.lines.push((key, self.lineno, rest));
             }
             "GEOLOGICAL_FEATURE" => b.meta.geological_feature = Some(text_value(&rest)),
             "GEOLOGICAL_TYPE" => b.meta.geological_type = Some(text_value(&rest)),
@@ -1378,21 +1186,6 @@ mod tests {
     }
 
     #[test]
-    fn idmap_dense_and_sparse_agree() {
-        let mut m = IdMap::default();
-        let ids = [0u64, 1, 5, 1_000_000_000_000, 7, 3, 2_000];
-        for (i, &id) in ids.iter().enumerate() {
-            assert!(m.insert(id, i, i), "insert {id}");
-        }
-        for (i, &id) in ids.iter().enumerate() {
-            assert_eq!(m.get(id), Some(i), "id {id}");
-            assert!(!m.insert(id, 99, 99), "duplicate {id} accepted");
-        }
-        assert_eq!(m.get(4), None);
-        assert_eq!(m.get(u64::MAX), None);
-    }
-
-    #[test]
     fn reader_minimal_tsurf() {
         let out = rd("GOCAD TSurf 1\nHEADER {\nname:t\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 0 1 0\nTRGL 1 2 3\nEND\n").unwrap();
         let Object::TSurf(t) = &out.objects[0] else {
@@ -1404,17 +1197,55 @@ mod tests {
         assert_eq!(t.parts[0].vertices, 0..3);
     }
 
+    /// A TSurf with properties, two parts, an ATOM, CRLF endings and a BORDER.
+    const MIXED: &str = "GOCAD TSurf 1\r\nHEADER {\r\nname:t\r\n}\r\nPROPERTIES a\r\n\
+        TFACE\r\nPVRTX 10 0 0 0 1.5\r\nPVRTX 20 1 0 0 2.5\nPVRTX 30 0 1 0 -3\r\n\
+        TRGL 10 20 30\r\nTFACE\nPVRTX 40 1 1 0 4\nATOM 41 20\nTRGL 41 40 30\n\
+        BSTONE 10\nBORDER 99 10 20\nEND\n";
+
     #[test]
-    fn split_subclasses_known_and_equal_share() {
-        let t = |s: &str| s.split(' ').map(String::from).collect::<Vec<_>>();
-        let g = split_subclasses(&t("QUANTITY Float LINEARFUNCTION Float 1 0"), 2).unwrap();
-        assert_eq!(g[0].as_deref(), Some(&t("QUANTITY Float")[..]));
-        assert_eq!(g[1].as_deref(), Some(&t("LINEARFUNCTION Float 1 0")[..]));
-        // Unknown arity: an equal share per property.
-        let g = split_subclasses(&t("FOO a FOO b"), 2).unwrap();
-        assert_eq!(g[1].as_deref(), Some(&t("FOO b")[..]));
-        assert!(split_subclasses(&t("A B C"), 2).is_none());
-        // Found by cargo fuzz: an empty PROPERTY_SUBCLASSES line divided by zero.
-        assert!(split_subclasses(&[], 1).is_none());
+    fn in_place_and_copied_lines_read_the_same() {
+        // Capacity 1..: the geometry lines are rarely whole in the buffer, so most go
+        // through the copying path; the default capacity parses them in place.
+        let want = rd(MIXED).unwrap();
+        let Object::TSurf(t) = &want.objects[0] else {
+            panic!("not a TSurf")
+        };
+        assert_eq!(t.points.len(), 4);
+        assert_eq!(t.parts[1].triangles, vec![[1, 3, 2]]);
+        assert_eq!(t.properties[0].values, vec![1.5, 2.5, -3.0, 4.0]);
+        assert_eq!(t.borders, vec![Border { from: 0, to: 1 }]);
+        for cap in [1usize, 2, 7, 16, 33, 64] {
+            let r = BufReader::with_capacity(cap, MIXED.as_bytes());
+            let got = read(r, &ReadOptions::default()).unwrap();
+            assert_eq!(got, want, "buffer capacity {cap}");
+        }
+        // Errors name the same line whichever path parsed it.
+        let bad = MIXED.replace("TRGL 41 40 30", "TRGL 41 40 31");
+        for cap in [1usize, 8, 1 << 16] {
+            let e = read(
+                BufReader::with_capacity(cap, bad.as_bytes()),
+                &ReadOptions::default(),
+            )
+            .unwrap_err();
+            assert!(
+                matches!(&e, GocadError::Parse { line: 14, text, .. } if text == "TRGL 41 40 31"),
+                "capacity {cap}: {e}"
+            );
+        }
+    }
+
+    #[test]
+    fn border_errors_name_the_unknown_vertex_of_the_real_line() {
+        let bad = MIXED.replace("BORDER 99 10 20", "BORDER 99 10 77");
+        let e = rd(&bad).unwrap_err().to_string();
+        assert!(
+            e.contains("BORDER names unknown vertex id 77") && e.contains("`BORDER 99 10 77`"),
+            "{e}"
+        );
+        let e = rd(&MIXED.replace("BORDER 99 10 20", "BORDER x 10 20"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("BORDER id missing"), "{e}");
     }
 }
