@@ -231,6 +231,13 @@ impl Property {
     pub fn get(&self, i: usize) -> Option<&[f64]> {
         self.values.get(i * self.esize..(i + 1) * self.esize)
     }
+
+    /// The name of the property's class as a `PROPERTY_CLASS_HEADER` line spells it:
+    /// the class (the property's name when it has none), trimmed (gOcad writes
+    /// `PROPERTY_CLASSES " default property"` and `PROPERTY_CLASS_HEADER default property {`).
+    pub fn class_name(&self) -> &str {
+        self.class.as_deref().unwrap_or(&self.name).trim()
+    }
 }
 
 /// A `PROPERTY_CLASS_HEADER name { ... }` block: display and unit metadata of a class.
@@ -262,6 +269,66 @@ impl PropertyClassHeader {
     pub fn separator(&self, key: &str) -> &str {
         separator_of(&self.separators, key, ": ")
     }
+
+    /// The block the writer gives a property whose class has none: `kind: <kind>` and
+    /// `unit: <unit>` (the values of `PROPERTY_KINDS` and `UNITS`, gOcad's defaults
+    /// [`DEFAULT_KIND`] and [`DEFAULT_UNIT`] when unset; trimmed, an empty one left
+    /// out), as gOcad writes them (`PROPERTY_CLASS_HEADER vector3d {` `kind: Length`
+    /// `unit: m` `}`).
+    pub fn default_for(p: &Property) -> Self {
+        let mut c = PropertyClassHeader::new(p.class_name());
+        for (k, v) in [
+            ("kind", p.kind.as_deref().unwrap_or(DEFAULT_KIND)),
+            ("unit", p.unit.as_deref().unwrap_or(DEFAULT_UNIT)),
+        ] {
+            if !v.trim().is_empty() {
+                c.entries.push((k.to_string(), v.trim().to_string()));
+            }
+        }
+        c
+    }
+}
+
+/// The property declaration keywords, in gOcad's order; the writer writes all of them
+/// for an object with properties.
+pub(crate) const DECLARATION_KEYWORDS: [&str; 8] = [
+    "PROPERTIES",
+    "PROP_LEGAL_RANGES",
+    "NO_DATA_VALUES",
+    "PROPERTY_CLASSES",
+    "PROPERTY_KINDS",
+    "PROPERTY_SUBCLASSES",
+    "ESIZES",
+    "UNITS",
+];
+
+/// Whether the unmodelled `line` is a property declaration that the writer's complete
+/// declaration set replaces: a declaration line the reader could not match to the
+/// properties (kept verbatim), in an object that has properties. Written as well, it
+/// would give its keyword twice.
+pub(crate) fn superseded_declaration(line: &str, has_properties: bool) -> bool {
+    has_properties
+        && line
+            .split_ascii_whitespace()
+            .next()
+            .is_some_and(|k| DECLARATION_KEYWORDS.contains(&k))
+}
+
+/// The class headers the writer adds after `have`: one [`PropertyClassHeader::default_for`]
+/// per class of `props` (in property order, each class once) that `have` lacks.
+pub(crate) fn missing_class_headers(
+    props: &[Property],
+    have: &[PropertyClassHeader],
+) -> Vec<PropertyClassHeader> {
+    let mut out: Vec<PropertyClassHeader> = Vec::new();
+    for p in props {
+        let name = p.class_name();
+        let known = |c: &PropertyClassHeader| c.name.trim() == name;
+        if !have.iter().any(known) && !out.iter().any(known) {
+            out.push(PropertyClassHeader::default_for(p));
+        }
+    }
+    out
 }
 
 fn separator_of<'a>(seps: &'a [(String, String)], key: &str, default: &'a str) -> &'a str {
@@ -608,7 +675,10 @@ pub enum Object {
 
 impl Object {
     /// The object with gOcad's defaults filled into every property
-    /// ([`Property::with_gocad_defaults`]), its recorded separator spellings reduced
+    /// ([`Property::with_gocad_defaults`]), a default class header for each property
+    /// without one ([`PropertyClassHeader::default_for`], after the existing ones),
+    /// unmodelled property declaration lines dropped when it has properties (the
+    /// complete set written replaces them), its recorded separator spellings reduced
     /// to the ones a file keeps (defaults, unused keys and trailing spaces before an
     /// empty value dropped), and an empty `TSurf::regions` made `None`: what reading
     /// its written file gives back.
@@ -621,11 +691,18 @@ impl Object {
         for p in props.iter_mut() {
             *p = p.clone().with_gocad_defaults();
         }
-        let (header, meta) = match &mut self {
-            Object::VSet(o) => (&mut o.header, &mut o.meta),
-            Object::PLine(o) => (&mut o.header, &mut o.meta),
-            Object::TSurf(o) => (&mut o.header, &mut o.meta),
+        let (header, meta, props) = match &mut self {
+            Object::VSet(o) => (&mut o.header, &mut o.meta, &o.properties),
+            Object::PLine(o) => (&mut o.header, &mut o.meta, &o.properties),
+            Object::TSurf(o) => (&mut o.header, &mut o.meta, &o.properties),
         };
+        // A property without a class header gets the writer's default one.
+        let missing = missing_class_headers(props, &meta.class_headers);
+        meta.class_headers.extend(missing);
+        // Declaration lines kept verbatim give way to the complete set written.
+        let has_properties = !props.is_empty();
+        meta.extra_lines
+            .retain(|l| !superseded_declaration(l, has_properties));
         let name = header.name.clone();
         let values: Vec<(String, String)> = std::iter::once(("name".to_string(), name))
             .chain(header.entries.iter().cloned())

@@ -7,10 +7,10 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::lex::{quote_rest, quote_token, quote_value};
+use super::lex::{is_ws, quote_rest, quote_token, quote_value};
 use super::model::{
-    CoordinateSystem, Metadata, Object, Property, Regions, TFace, ZPositive, DEFAULT_KIND,
-    DEFAULT_NO_DATA, DEFAULT_SUBCLASS, DEFAULT_UNIT,
+    missing_class_headers, superseded_declaration, CoordinateSystem, Metadata, Object, Property,
+    Regions, TFace, ZPositive, DEFAULT_KIND, DEFAULT_NO_DATA, DEFAULT_SUBCLASS, DEFAULT_UNIT,
 };
 use super::GocadError;
 
@@ -130,12 +130,35 @@ fn invalid(o: &Object, message: String) -> GocadError {
     }
 }
 
-fn check_text(o: &Object, what: &str, s: &str, token: bool) -> Result<(), GocadError> {
+/// How a text is written, for [`check_text`].
+#[derive(Clone, Copy, PartialEq)]
+enum Spelling {
+    /// As it is (header and class-header entries, extra lines, regions).
+    Verbatim,
+    /// One token, quoted when it needs it (`quote_token`); read back by `text_tokens`.
+    Token,
+    /// A rest-of-line value, quoted when it needs it (`quote_value`, `quote_rest`);
+    /// read back by `text_value`.
+    Value,
+}
+
+fn check_text(o: &Object, what: &str, s: &str, how: Spelling) -> Result<(), GocadError> {
     if s.contains(['\n', '\r']) {
         return Err(invalid(o, format!("{what} {s:?} contains a line break")));
     }
-    if token && s.contains('"') {
-        return Err(invalid(o, format!("{what} {s:?} contains a double quote")));
+    // A double quote cannot stand inside quotes; a text holding one is written
+    // unquoted, which reads back the same only if it needs no quotes.
+    if how != Spelling::Verbatim && s.contains('"') {
+        let unquoted_ok = match how {
+            Spelling::Token => !s.bytes().any(is_ws),
+            _ => s.trim_matches(|c: char| c.is_ascii() && is_ws(c as u8)) == s,
+        };
+        if s.starts_with('"') || !unquoted_ok {
+            return Err(invalid(
+                o,
+                format!("{what} {s:?} contains a double quote and would need quotes"),
+            ));
+        }
     }
     Ok(())
 }
@@ -143,10 +166,10 @@ fn check_text(o: &Object, what: &str, s: &str, token: bool) -> Result<(), GocadE
 fn validate(o: &Object) -> Result<(), GocadError> {
     let n = o.vertex_count();
     let h = o.header();
-    check_text(o, "header name", &h.name, false)?;
+    check_text(o, "header name", &h.name, Spelling::Verbatim)?;
     for (k, v) in &h.entries {
-        check_text(o, "header key", k, false)?;
-        check_text(o, "header value", v, false)?;
+        check_text(o, "header key", k, Spelling::Verbatim)?;
+        check_text(o, "header value", v, Spelling::Verbatim)?;
         if k.contains(':') || k.trim().is_empty() || k.trim() != k || k == "}" || k.starts_with('#')
         {
             return Err(invalid(o, format!("header key {k:?} cannot be written")));
@@ -167,16 +190,16 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         }
     }
     if let Some(c) = o.crs() {
-        check_text(o, "CRS name", &c.name, true)?;
+        check_text(o, "CRS name", &c.name, Spelling::Value)?;
         for s in c.axis_name.iter().chain(c.axis_unit.iter()) {
-            check_text(o, "CRS axis", s, true)?;
+            check_text(o, "CRS axis", s, Spelling::Token)?;
         }
         for s in c.projection.iter().chain(c.datum.iter()) {
-            check_text(o, "CRS value", s, true)?;
+            check_text(o, "CRS value", s, Spelling::Value)?;
         }
         for (k, v) in &c.extra {
-            check_text(o, "CRS key", k, true)?;
-            check_text(o, "CRS value", v, false)?;
+            check_text(o, "CRS key", k, Spelling::Verbatim)?;
+            check_text(o, "CRS value", v, Spelling::Verbatim)?;
         }
     }
     let m = o.meta();
@@ -186,26 +209,26 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         .chain(m.geological_type.iter())
         .chain(m.stratigraphic_position.iter())
     {
-        check_text(o, "geology keyword", s, true)?;
+        check_text(o, "geology keyword", s, Spelling::Value)?;
     }
     for s in &m.extra_lines {
-        check_text(o, "extra line", s, false)?;
+        check_text(o, "extra line", s, Spelling::Verbatim)?;
         if s.trim().is_empty() || s.trim_start().starts_with('#') || s.trim() != s {
             // It would read back as a blank or comment line, or trimmed.
             return Err(invalid(o, format!("extra line {s:?} cannot be written")));
         }
     }
     for c in &m.class_headers {
-        check_text(o, "property class header", &c.name, false)?;
+        check_text(o, "property class header", &c.name, Spelling::Verbatim)?;
         for (k, v) in &c.entries {
-            check_text(o, "property class key", k, false)?;
+            check_text(o, "property class key", k, Spelling::Verbatim)?;
             if k.contains(':') || k.trim() != k || k.is_empty() || k.starts_with('#') || k == "}" {
                 return Err(invalid(
                     o,
                     format!("property class key {k:?} cannot be written"),
                 ));
             }
-            check_text(o, "property class value", v, false)?;
+            check_text(o, "property class value", v, Spelling::Verbatim)?;
         }
     }
     for (i, p) in o.points().iter().enumerate() {
@@ -214,7 +237,7 @@ fn validate(o: &Object) -> Result<(), GocadError> {
         }
     }
     for p in o.properties() {
-        check_text(o, "property name", &p.name, true)?;
+        check_text(o, "property name", &p.name, Spelling::Token)?;
         if p.esize == 0 {
             return Err(invalid(o, format!("property '{}' has esize 0", p.name)));
         }
@@ -254,7 +277,7 @@ fn validate(o: &Object) -> Result<(), GocadError> {
             .chain(p.subclass.iter().flatten())
             .chain(p.legal_range.iter().flatten())
         {
-            check_text(o, "property attribute", s, true)?;
+            check_text(o, "property attribute", s, Spelling::Token)?;
         }
     }
     let ranges: Vec<std::ops::Range<usize>> = match o {
@@ -344,14 +367,14 @@ fn validate_regions(o: &Object, r: &Regions, parts: &[TFace]) -> Result<(), Goca
         ));
     };
     for g in &r.regions {
-        check_text(o, "region name", &g.name, false)?;
-        check_text(o, "region text", &g.rest, false)?;
+        check_text(o, "region name", &g.name, Spelling::Verbatim)?;
+        check_text(o, "region text", &g.rest, Spelling::Verbatim)?;
         if g.name.is_empty() || g.name.contains(char::is_whitespace) || g.rest.trim() != g.rest {
             return Err(invalid(o, format!("region {:?} cannot be written", g.name)));
         }
     }
     for a in r.indicators.iter().flatten() {
-        check_text(o, "region indicator", &a.rest, false)?;
+        check_text(o, "region indicator", &a.rest, Spelling::Verbatim)?;
         if a.rest.trim() != a.rest {
             return Err(invalid(
                 o,
@@ -384,7 +407,7 @@ fn write_crs<W: Write>(out: &mut Out<'_, W>, c: &CoordinateSystem) -> Result<(),
     let three = |a: &[String; 3], quoted: bool| {
         a.iter()
             .map(|s| {
-                if quoted {
+                if quoted && !s.contains('"') {
                     format!("\"{s}\"")
                 } else {
                     quote_token(s)
@@ -474,7 +497,11 @@ fn write_properties<W: Write>(out: &mut Out<'_, W>, props: &[Property]) -> Resul
     })
 }
 
-fn write_meta_head<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), GocadError> {
+fn write_meta_head<W: Write>(
+    out: &mut Out<'_, W>,
+    m: &Metadata,
+    has_properties: bool,
+) -> Result<(), GocadError> {
     if let Some(s) = &m.geological_feature {
         out.text(&format!("GEOLOGICAL_FEATURE {}", quote_value(s)))?;
     }
@@ -485,13 +512,23 @@ fn write_meta_head<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), G
         out.text(&format!("STRATIGRAPHIC_POSITION {}", quote_rest(s)))?;
     }
     for l in &m.extra_lines {
-        out.text(l)?;
+        // A declaration line kept verbatim gives way to the complete set written below.
+        if !superseded_declaration(l, has_properties) {
+            out.text(l)?;
+        }
     }
     Ok(())
 }
 
-fn write_class_headers<W: Write>(out: &mut Out<'_, W>, m: &Metadata) -> Result<(), GocadError> {
-    for c in &m.class_headers {
+/// The class headers as read (or built), then a default one for each property whose
+/// class has none.
+fn write_class_headers<W: Write>(
+    out: &mut Out<'_, W>,
+    m: &Metadata,
+    props: &[Property],
+) -> Result<(), GocadError> {
+    let missing = missing_class_headers(props, &m.class_headers);
+    for c in m.class_headers.iter().chain(&missing) {
         out.text(&format!("PROPERTY_CLASS_HEADER {} {{", c.name))?;
         for (k, v) in &c.entries {
             out.text(&format!("{k}{}{v}", c.separator(k)))?;
@@ -614,9 +651,9 @@ fn write_object<W: Write>(out: &mut Out<'_, W>, o: &Object) -> Result<(), GocadE
     if let Some(c) = o.crs() {
         write_crs(out, c)?;
     }
-    write_meta_head(out, o.meta())?;
+    write_meta_head(out, o.meta(), !o.properties().is_empty())?;
     write_properties(out, o.properties())?;
-    write_class_headers(out, o.meta())?;
+    write_class_headers(out, o.meta(), o.properties())?;
     let zsign = match o.crs().map(|c| c.zpositive) {
         Some(ZPositive::Depth) => -1.0,
         _ => 1.0,

@@ -14,6 +14,10 @@ UNITS none none
 PROPERTY_CLASS_HEADER vector3d {
 kind: Length
 }
+PROPERTY_CLASS_HEADER spaced name {
+kind: unknown
+unit: none
+}
 TFACE
 PVRTX 1 0 0 0 0 0 1 1
 PVRTX 2 1 0 0 0 0 1 2
