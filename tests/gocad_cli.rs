@@ -65,13 +65,13 @@ fn cli_diff_finds_each_change_and_accepts_renumbering() {
     moved.points[2].z += 0.5;
     let (code, out) = diff_files(dir.path(), &a, &moved);
     assert_eq!(code, 1, "{out}");
-    assert!(out.contains("vertex 2 moved by 5.0"), "{out}");
+    assert!(out.contains("vertex 3 moved by 5.0"), "{out}");
 
     let mut flipped = a.clone();
     flipped.parts[0].triangles[0] = [0, 2, 1];
     let (code, out) = diff_files(dir.path(), &a, &flipped);
     assert_eq!(code, 1);
-    assert!(out.contains("triangle 0 [0, 1, 2] is flipped"), "{out}");
+    assert!(out.contains("triangle 1 (TRGL 1 2 3) is flipped"), "{out}");
 
     let mut renamed = a.clone();
     renamed.properties[0].name = "dip_deg".into();

@@ -10,7 +10,7 @@ use glam::DVec3;
 use rstar::primitives::GeomWithData;
 use rstar::RTree;
 
-use super::model::{Object, Property};
+use super::model::{Metadata, Object, Property, PropertyClassHeader, Regions};
 
 /// At most this many differences of one kind are listed per object; the rest are
 /// counted in one summary line.
@@ -60,24 +60,66 @@ impl Out {
     }
 }
 
+/// What [`diff_with`] compares and how closely.
+#[derive(Debug, Clone, PartialEq, Default)]
+#[non_exhaustive]
+pub struct DiffOptions {
+    /// Tolerance in metres for vertex positions (and property values). Default 0.
+    pub tol: f64,
+    /// Skip what is not geometry: header entries, geology keywords, property class
+    /// headers, unmodelled lines, `REGION` lines and atom-region indicators,
+    /// `BSTONE`/`BORDER`, and the property declarations other than element size and
+    /// no-data value (unit, class, kind, subclass, legal range). The coordinate system,
+    /// vertices, parts, triangles, segments and property values are still compared.
+    pub ignore_metadata: bool,
+}
+
+impl DiffOptions {
+    /// Set the tolerance in metres.
+    pub fn with_tol(mut self, tol: f64) -> Self {
+        self.tol = tol;
+        self
+    }
+    /// Skip the metadata (see [`DiffOptions::ignore_metadata`]).
+    pub fn with_ignore_metadata(mut self, yes: bool) -> Self {
+        self.ignore_metadata = yes;
+        self
+    }
+}
+
+/// Compare `a` with `b`, everything, within `tol` metres: [`diff_with`] with
+/// [`DiffOptions::with_tol`].
+pub fn diff(a: &[Object], b: &[Object], tol: f64) -> Vec<Difference> {
+    diff_with(a, b, &DiffOptions::default().with_tol(tol))
+}
+
 /// Compare `a` with `b`.
 ///
 /// Objects are paired by kind and name (in order, for repeated names). Within a pair:
-/// header entries (as a key → value map), CRS, geology keywords; vertices within `tol`
+/// header entries (as a key → value map), CRS, geology keywords, property class
+/// headers (by class name, entry by entry), unmodelled lines; vertices within `tol`
 /// metres (first in order, else by nearest position, so a renumbered or reordered copy
 /// agrees); triangles as oriented cycles and segments as unordered pairs of matched
 /// vertices (vertices at the same position within `tol` are interchangeable), so a
-/// flipped triangle is reported as such; parts, `BSTONE`s and `BORDER`s; properties by
-/// name, with element size, no-data value, unit, class and values within `tol`.
+/// flipped triangle is reported as such; parts, `BSTONE`s and `BORDER`s; `REGION`
+/// lines and atom-region indicators; properties by name, with element size, no-data
+/// value, unit, class, kind, subclass, legal range and values within `tol`.
+/// [`DiffOptions::ignore_metadata`] leaves out what is not geometry.
+///
+/// Messages speak GOCAD ids: a vertex is named by its 1-based place in the object's
+/// file order (`vertex 3`), which is its `VRTX` id in files georibbon writes (ids
+/// 1, 2, ... in order); triangles and segments by their 1-based number and their
+/// `TRGL`/`SEG` line in those ids (`triangle 1 (TRGL 1 2 3)`).
 ///
 /// An empty result means the files agree.
-pub fn diff(a: &[Object], b: &[Object], tol: f64) -> Vec<Difference> {
+pub fn diff_with(a: &[Object], b: &[Object], opts: &DiffOptions) -> Vec<Difference> {
     // A tolerance beyond any coordinate range would overflow tol²; cap it.
-    let tol = if tol.is_finite() {
-        tol.clamp(0.0, 1e150)
+    let tol = if opts.tol.is_finite() {
+        opts.tol.clamp(0.0, 1e150)
     } else {
         0.0
     };
+    let meta = !opts.ignore_metadata;
     let mut out = Out {
         object: String::new(),
         list: Vec::new(),
@@ -94,7 +136,7 @@ pub fn diff(a: &[Object], b: &[Object], tol: f64) -> Vec<Difference> {
             Some(j) => {
                 used[j] = true;
                 out.object = format!("{} '{}'", oa.kind(), oa.name());
-                diff_object(oa, &b[j], tol, &mut out);
+                diff_object(oa, &b[j], tol, meta, &mut out);
             }
             None => {
                 out.object = String::new();
@@ -111,7 +153,27 @@ pub fn diff(a: &[Object], b: &[Object], tol: f64) -> Vec<Difference> {
     out.list
 }
 
-fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
+/// `TRGL a b c` / `SEG a b` in 1-based ids.
+fn element(kw: &str, v: &[usize]) -> String {
+    let mut s = kw.to_string();
+    for i in v {
+        s.push_str(&format!(" {}", i + 1));
+    }
+    s
+}
+
+fn diff_object(a: &Object, b: &Object, tol: f64, meta: bool, out: &mut Out) {
+    if meta {
+        diff_header(a, b, out);
+    }
+    diff_crs(a, b, out);
+    if meta {
+        diff_meta(a.meta(), b.meta(), out);
+    }
+    diff_geometry(a, b, tol, meta, out);
+}
+
+fn diff_header(a: &Object, b: &Object, out: &mut Out) {
     // Header: key -> value, order-insensitive.
     let ha: BTreeMap<&str, &str> = a
         .header()
@@ -137,6 +199,9 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
             out.push(format!("header key '{k}' only in the second"));
         }
     }
+}
+
+fn diff_crs(a: &Object, b: &Object, out: &mut Out) {
     match (a.crs(), b.crs()) {
         (None, None) => {}
         (Some(_), None) => out.push("coordinate system only in the first".into()),
@@ -172,7 +237,9 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
             }
         }
     }
-    let (ma, mb) = (a.meta(), b.meta());
+}
+
+fn diff_meta(ma: &Metadata, mb: &Metadata, out: &mut Out) {
     for (k, x, y) in [
         (
             "GEOLOGICAL_FEATURE",
@@ -190,17 +257,72 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
             out.push(format!("{k}: {x:?} vs {y:?}"));
         }
     }
-    if ma.class_headers != mb.class_headers {
-        out.push("PROPERTY_CLASS_HEADER blocks differ".into());
+    diff_class_headers(&ma.class_headers, &mb.class_headers, out);
+    let only = |x: &[String], y: &[String]| -> Vec<String> {
+        x.iter().filter(|l| !y.contains(l)).cloned().collect()
+    };
+    let (oa, ob) = (
+        only(&ma.extra_lines, &mb.extra_lines),
+        only(&mb.extra_lines, &ma.extra_lines),
+    );
+    out.push_many(
+        "unmodelled lines only in the first",
+        oa.iter()
+            .map(|l| format!("unmodelled line only in the first: `{l}`"))
+            .collect(),
+    );
+    out.push_many(
+        "unmodelled lines only in the second",
+        ob.iter()
+            .map(|l| format!("unmodelled line only in the second: `{l}`"))
+            .collect(),
+    );
+    if oa.is_empty() && ob.is_empty() && ma.extra_lines != mb.extra_lines {
+        out.push("unmodelled lines in another order".into());
     }
-    if ma.extra_lines != mb.extra_lines {
-        out.push(format!(
-            "unmodelled lines differ ({} vs {})",
-            ma.extra_lines.len(),
-            mb.extra_lines.len()
-        ));
-    }
+}
 
+/// Class headers by name; entries by key (in order when a key is repeated).
+fn diff_class_headers(a: &[PropertyClassHeader], b: &[PropertyClassHeader], out: &mut Out) {
+    for ca in a {
+        let Some(cb) = b.iter().find(|c| c.name == ca.name) else {
+            out.push(format!(
+                "PROPERTY_CLASS_HEADER '{}' only in the first",
+                ca.name
+            ));
+            continue;
+        };
+        let n = &ca.name;
+        for (k, va) in &ca.entries {
+            match cb.entries.iter().find(|(kb, _)| kb == k) {
+                None => out.push(format!(
+                    "PROPERTY_CLASS_HEADER '{n}': key '{k}' only in the first"
+                )),
+                Some((_, vb)) if vb != va => out.push(format!(
+                    "PROPERTY_CLASS_HEADER '{n}' '{k}': '{va}' vs '{vb}'"
+                )),
+                _ => {}
+            }
+        }
+        for (k, _) in &cb.entries {
+            if !ca.entries.iter().any(|(ka, _)| ka == k) {
+                out.push(format!(
+                    "PROPERTY_CLASS_HEADER '{n}': key '{k}' only in the second"
+                ));
+            }
+        }
+    }
+    for cb in b {
+        if !a.iter().any(|c| c.name == cb.name) {
+            out.push(format!(
+                "PROPERTY_CLASS_HEADER '{}' only in the second",
+                cb.name
+            ));
+        }
+    }
+}
+
+fn diff_geometry(a: &Object, b: &Object, tol: f64, meta: bool, out: &mut Out) {
     // Vertices.
     let (pa, pb) = (a.points(), b.points());
     if pa.len() != pb.len() {
@@ -223,7 +345,8 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
                 for (k, (x, y)) in ta.parts.iter().zip(&tb.parts).enumerate() {
                     if x.triangles.len() != y.triangles.len() {
                         out.push(format!(
-                            "TFACE {k}: {} triangles vs {}",
+                            "TFACE {}: {} triangles vs {}",
+                            k + 1,
                             x.triangles.len(),
                             y.triangles.len()
                         ));
@@ -257,11 +380,16 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
                             Some(k) if *k > 0 => {
                                 *k -= 1;
                                 flipped.push(format!(
-                                    "triangle {n} {:?} is flipped (opposite winding) in the second",
-                                    t
+                                    "triangle {} ({}) is flipped (opposite winding) in the second",
+                                    n + 1,
+                                    element("TRGL", t)
                                 ));
                             }
-                            _ => missing.push(format!("triangle {n} {t:?} not in the second")),
+                            _ => missing.push(format!(
+                                "triangle {} ({}) not in the second",
+                                n + 1,
+                                element("TRGL", t)
+                            )),
                         }
                     }
                 }
@@ -275,41 +403,15 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
             if extra > 0 && unmatched_a == 0 {
                 out.push(format!("{extra} triangles only in the second"));
             }
-            let bs_a: Vec<Option<usize>> = {
-                let mut v: Vec<_> = ta.bstones.iter().map(|&i| map_a(i)).collect();
-                v.sort();
-                v
-            };
-            let bs_b: Vec<Option<usize>> = {
-                let mut v: Vec<_> = tb.bstones.iter().map(|&i| Some(class[i])).collect();
-                v.sort();
-                v
-            };
-            if bs_a != bs_b {
-                out.push(format!(
-                    "BSTONEs differ ({} vs {})",
-                    ta.bstones.len(),
-                    tb.bstones.len()
-                ));
-            }
-            let mut br_a: Vec<_> = ta
-                .borders
-                .iter()
-                .map(|x| (map_a(x.from), map_a(x.to)))
-                .collect();
-            let mut br_b: Vec<_> = tb
-                .borders
-                .iter()
-                .map(|x| (Some(class[x.from]), Some(class[x.to])))
-                .collect();
-            br_a.sort();
-            br_b.sort();
-            if br_a != br_b {
-                out.push(format!(
-                    "BORDERs differ ({} vs {})",
-                    ta.borders.len(),
-                    tb.borders.len()
-                ));
+            if meta {
+                diff_marks(ta, tb, &map_a, &class, out);
+                diff_regions(
+                    ta.regions.as_ref(),
+                    tb.regions.as_ref(),
+                    &map_a,
+                    &class,
+                    out,
+                );
             }
         }
         (Object::PLine(la), Object::PLine(lb)) => {
@@ -328,12 +430,20 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
             let mut missing = Vec::new();
             for (n, s) in la.parts.iter().flat_map(|p| &p.segments).enumerate() {
                 let (Some(x), Some(y)) = (map_a(s[0]), map_a(s[1])) else {
-                    missing.push(format!("segment {n} {s:?} uses unmatched vertices"));
+                    missing.push(format!(
+                        "segment {} ({}) uses unmatched vertices",
+                        n + 1,
+                        element("SEG", s)
+                    ));
                     continue;
                 };
                 match count.get_mut(&[x.min(y), x.max(y)]) {
                     Some(k) if *k > 0 => *k -= 1,
-                    _ => missing.push(format!("segment {n} {s:?} not in the second")),
+                    _ => missing.push(format!(
+                        "segment {} ({}) not in the second",
+                        n + 1,
+                        element("SEG", s)
+                    )),
                 }
             }
             out.push_many("missing segments", missing);
@@ -345,7 +455,128 @@ fn diff_object(a: &Object, b: &Object, tol: f64, out: &mut Out) {
         _ => {}
     }
 
-    diff_properties(a.properties(), b.properties(), &m, tol, out);
+    diff_properties(a.properties(), b.properties(), &m, tol, meta, out);
+}
+
+/// `BSTONE`s and `BORDER`s through the vertex matching, named by 1-based ids of the
+/// object they are in.
+fn diff_marks(
+    ta: &super::model::TSurf,
+    tb: &super::model::TSurf,
+    map_a: &dyn Fn(usize) -> Option<usize>,
+    class: &[usize],
+    out: &mut Out,
+) {
+    // Multisets of matched classes; what is left over on either side is reported.
+    let mut count: HashMap<Option<usize>, isize> = HashMap::new();
+    for &i in &tb.bstones {
+        *count.entry(Some(class[i])).or_default() += 1;
+    }
+    let mut only_a = Vec::new();
+    for &i in &ta.bstones {
+        match count.get_mut(&map_a(i)) {
+            Some(k) if *k > 0 => *k -= 1,
+            _ => only_a.push(format!("BSTONE {} only in the first", i + 1)),
+        }
+    }
+    out.push_many("BSTONEs only in the first", only_a);
+    let mut only_b = Vec::new();
+    for &i in &tb.bstones {
+        if let Some(k) = count.get_mut(&Some(class[i])) {
+            if *k > 0 {
+                *k -= 1;
+                only_b.push(format!("BSTONE {} only in the second", i + 1));
+            }
+        }
+    }
+    out.push_many("BSTONEs only in the second", only_b);
+    let mut count: HashMap<(Option<usize>, Option<usize>), isize> = HashMap::new();
+    for x in &tb.borders {
+        *count
+            .entry((Some(class[x.from]), Some(class[x.to])))
+            .or_default() += 1;
+    }
+    let mut only_a = Vec::new();
+    for x in &ta.borders {
+        match count.get_mut(&(map_a(x.from), map_a(x.to))) {
+            Some(k) if *k > 0 => *k -= 1,
+            _ => only_a.push(format!(
+                "BORDER {} {} only in the first",
+                x.from + 1,
+                x.to + 1
+            )),
+        }
+    }
+    out.push_many("BORDERs only in the first", only_a);
+    let mut only_b = Vec::new();
+    for x in &tb.borders {
+        if let Some(k) = count.get_mut(&(Some(class[x.from]), Some(class[x.to]))) {
+            if *k > 0 {
+                *k -= 1;
+                only_b.push(format!(
+                    "BORDER {} {} only in the second",
+                    x.from + 1,
+                    x.to + 1
+                ));
+            }
+        }
+    }
+    out.push_many("BORDERs only in the second", only_b);
+}
+
+/// `REGION` lines (in order) and atom-region indicators (through the vertex matching).
+fn diff_regions(
+    a: Option<&Regions>,
+    b: Option<&Regions>,
+    map_a: &dyn Fn(usize) -> Option<usize>,
+    class: &[usize],
+    out: &mut Out,
+) {
+    let empty = Regions::default();
+    let (ra, rb) = (a.unwrap_or(&empty), b.unwrap_or(&empty));
+    let line = |g: &super::model::Region| {
+        if g.rest.is_empty() {
+            format!("REGION {}", g.name)
+        } else {
+            format!("REGION {} {}", g.name, g.rest)
+        }
+    };
+    if ra.regions != rb.regions {
+        let la: Vec<String> = ra.regions.iter().map(line).collect();
+        let lb: Vec<String> = rb.regions.iter().map(line).collect();
+        out.push(format!("REGION lines differ: {la:?} vs {lb:?}"));
+    } else if !ra.regions.is_empty() && ra.part != rb.part {
+        out.push(format!(
+            "REGION lines after TFACE {} vs {}",
+            ra.part + 1,
+            rb.part + 1
+        ));
+    }
+    match (&ra.indicators, &rb.indicators) {
+        (None, None) => {}
+        (Some(_), None) => out.push("atom-region indicator block only in the first".into()),
+        (None, Some(_)) => out.push("atom-region indicator block only in the second".into()),
+        (Some(ia), Some(ib)) => {
+            let mut count: HashMap<(Option<usize>, &str), isize> = HashMap::new();
+            for x in ib {
+                *count
+                    .entry((Some(class[x.vertex]), x.rest.as_str()))
+                    .or_default() += 1;
+            }
+            let mut only_a = Vec::new();
+            for x in ia {
+                match count.get_mut(&(map_a(x.vertex), x.rest.as_str())) {
+                    Some(k) if *k > 0 => *k -= 1,
+                    _ => only_a.push(format!("ARI {} {} only in the first", x.vertex + 1, x.rest)),
+                }
+            }
+            out.push_many("atom-region indicators only in the first", only_a);
+            let left: isize = count.values().filter(|&&k| k > 0).sum();
+            if left > 0 {
+                out.push(format!("{left} atom-region indicators only in the second"));
+            }
+        }
+    }
 }
 
 /// Rotate an oriented triangle so its smallest index comes first.
@@ -410,7 +641,8 @@ fn match_vertices(pa: &[DVec3], pb: &[DVec3], tol: f64, out: &mut Out) -> Matchi
                 .iter()
                 .map(|&i| {
                     format!(
-                        "vertex {i} moved by {:.6e} m: ({}, {}, {}) vs ({}, {}, {})",
+                        "vertex {} moved by {:.6e} m: ({}, {}, {}) vs ({}, {}, {})",
+                        i + 1,
                         pa[i].distance(pb[i]),
                         pa[i].x,
                         pa[i].y,
@@ -435,10 +667,16 @@ fn match_vertices(pa: &[DVec3], pb: &[DVec3], tol: f64, out: &mut Out) -> Matchi
                 .map(|c| pa[i].distance(pb[c.data]));
             match near {
                 Some(d) => format!(
-                    "vertex {i} ({}, {}, {}) has no counterpart within {tol} m (nearest {d:.6e} m)",
-                    pa[i].x, pa[i].y, pa[i].z
+                    "vertex {} ({}, {}, {}) has no counterpart within {tol} m (nearest {d:.6e} m)",
+                    i + 1,
+                    pa[i].x,
+                    pa[i].y,
+                    pa[i].z
                 ),
-                None => format!("vertex {i} has no counterpart (second has no vertices)"),
+                None => format!(
+                    "vertex {} has no counterpart (second has no vertices)",
+                    i + 1
+                ),
             }
         })
         .collect();
@@ -475,7 +713,14 @@ fn coincident_classes(p: &[DVec3], tol: f64) -> Vec<usize> {
         .collect()
 }
 
-fn diff_properties(a: &[Property], b: &[Property], m: &Matching, tol: f64, out: &mut Out) {
+fn diff_properties(
+    a: &[Property],
+    b: &[Property],
+    m: &Matching,
+    tol: f64,
+    meta: bool,
+    out: &mut Out,
+) {
     for pa in a {
         let Some(pb) = b.iter().find(|p| p.name == pa.name) else {
             out.push(format!("property '{}' only in the first", pa.name));
@@ -495,13 +740,27 @@ fn diff_properties(a: &[Property], b: &[Property], m: &Matching, tol: f64, out: 
                 pa.no_data, pb.no_data
             ));
         }
-        for (what, x, y) in [
-            ("unit", &pa.unit, &pb.unit),
-            ("class", &pa.class, &pb.class),
-            ("kind", &pa.kind, &pb.kind),
-        ] {
-            if x != y {
-                out.push(format!("property '{n}': {what} {x:?} vs {y:?}"));
+        if meta {
+            for (what, x, y) in [
+                ("unit", &pa.unit, &pb.unit),
+                ("class", &pa.class, &pb.class),
+                ("kind", &pa.kind, &pb.kind),
+            ] {
+                if x != y {
+                    out.push(format!("property '{n}': {what} {x:?} vs {y:?}"));
+                }
+            }
+            if pa.subclass != pb.subclass {
+                out.push(format!(
+                    "property '{n}': subclass {:?} vs {:?}",
+                    pa.subclass, pb.subclass
+                ));
+            }
+            if pa.legal_range != pb.legal_range {
+                out.push(format!(
+                    "property '{n}': legal range {:?} vs {:?}",
+                    pa.legal_range, pb.legal_range
+                ));
             }
         }
         let mut bad = Vec::new();
@@ -515,7 +774,7 @@ fn diff_properties(a: &[Property], b: &[Property], m: &Matching, tol: f64, out: 
                 .zip(vb)
                 .any(|(x, y)| !((x - y).abs() <= tol || x == y))
             {
-                bad.push(format!("property '{n}' vertex {i}: {va:?} vs {vb:?}"));
+                bad.push(format!("property '{n}' vertex {}: {va:?} vs {vb:?}", i + 1));
             }
         }
         out.push_many("property value differences", bad);
@@ -572,7 +831,7 @@ mod tests {
         assert!(diff(&[a.clone().into()], &[b.clone().into()], 0.02).is_empty());
         let d = diff(&[a.into()], &[b.into()], 0.001);
         assert!(
-            d.iter().any(|x| x.message.contains("vertex 2 moved")),
+            d.iter().any(|x| x.message.contains("vertex 3 moved")),
             "{d:?}"
         );
     }
