@@ -1,7 +1,9 @@
 //! GOCAD ASCII write/read throughput on the W4 grid TSurf (the Python peers' workload:
 //! 1000 x ny cells, 2 triangles per cell, x = 500000 + 10 i, y = 6000000 + 10 j,
 //! z = -1000 + 50 sin(x/700) cos(y/900) + 0.001 (x - 500000)), shortest-round-trip
-//! floats. Sizes: a map sheet (1e4 triangles) and the peers' 1e6.
+//! floats. Sizes: a map sheet (1e4 triangles) and the peers' 1e6. The `*_props` cases
+//! add two per-vertex properties (`dip`, `azimuth`: the full declaration set and class
+//! headers, and two values on every `PVRTX` line).
 //!
 //! `cargo bench --bench gocad_io` ; set `GOCAD_BENCH_DIR` (default /tmp) for the
 //! file-based cases.
@@ -40,6 +42,19 @@ fn grid(t: usize) -> TSurf {
     TSurf::from_triangles("x", pts, tris)
 }
 
+/// The grid with two properties: `dip` (degrees, from the grid's slope) and `azimuth`.
+fn grid_props(t: usize) -> TSurf {
+    let mut g = grid(t);
+    let n = g.points.len();
+    let dip: Vec<f64> = (0..n).map(|i| (i % 9001) as f64 * 0.01).collect();
+    let az: Vec<f64> = (0..n).map(|i| (i * 7 % 3600) as f64 * 0.1).collect();
+    g.add_property("dip", 1, dip).unwrap();
+    g.add_property("azimuth", 1, az).unwrap();
+    g.properties[0].unit = Some("deg".into());
+    g.properties[1].unit = Some("deg".into());
+    g
+}
+
 fn bench(c: &mut Criterion) {
     let dir = PathBuf::from(std::env::var("GOCAD_BENCH_DIR").unwrap_or_else(|_| "/tmp".into()));
     let mut g = c.benchmark_group("gocad_tsurf");
@@ -67,6 +82,20 @@ fn bench(c: &mut Criterion) {
             b.iter(|| gocad::read_path(black_box(p)).unwrap())
         });
         let _ = std::fs::remove_file(&path);
+        let objs = vec![Object::TSurf(grid_props(t))];
+        let mut bytes = Vec::new();
+        gocad::write(&mut bytes, &objs).unwrap();
+        g.throughput(Throughput::Bytes(bytes.len() as u64));
+        g.bench_with_input(BenchmarkId::new("write_mem_props", t), &objs, |b, o| {
+            let mut buf = Vec::with_capacity(bytes.len());
+            b.iter(|| {
+                buf.clear();
+                gocad::write(&mut buf, black_box(o)).unwrap();
+            })
+        });
+        g.bench_with_input(BenchmarkId::new("read_mem_props", t), &bytes, |b, s| {
+            b.iter(|| gocad::read(black_box(&s[..]), &ReadOptions::default()).unwrap())
+        });
     }
     g.finish();
 }
@@ -108,19 +137,32 @@ fn simple() {
     });
     let back = gocad::read_path(&path).unwrap();
     assert_eq!(back, objs, "round trip");
+    let objs_p = vec![Object::TSurf(grid_props(t))];
+    let mut bytes_p = Vec::new();
+    gocad::write(&mut bytes_p, &objs_p).unwrap();
+    let mut buf_p = Vec::with_capacity(bytes_p.len());
+    let w_props = best(&mut || {
+        buf_p.clear();
+        gocad::write(&mut buf_p, &objs_p).unwrap();
+    });
+    let r_props = best(&mut || {
+        black_box(gocad::read(&bytes_p[..], &ReadOptions::default()).unwrap());
+    });
     println!(
         "file {} bytes, {} vertices, {t} triangles, dir {}",
         bytes.len(),
         objs[0].vertex_count(),
         dir.display()
     );
-    for (what, s) in [
-        ("write_mem", w_mem),
-        ("write_path", w_path),
-        ("read_mem", r_mem),
-        ("read_path", r_path),
+    for (what, s, size) in [
+        ("write_mem", w_mem, size),
+        ("write_path", w_path, size),
+        ("read_mem", r_mem, size),
+        ("read_path", r_path, size),
+        ("write_mem_props", w_props, bytes_p.len() as f64),
+        ("read_mem_props", r_props, bytes_p.len() as f64),
     ] {
-        println!("{what:10} {:8.4} s {:8.1} MB/s", s, size / s / 1e6);
+        println!("{what:15} {:8.4} s {:8.1} MB/s", s, size / s / 1e6);
     }
     let _ = std::fs::remove_file(&path);
 }

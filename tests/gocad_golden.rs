@@ -136,7 +136,34 @@ fn golden_tsurf_parts_borders_vector_property_and_second_object() {
 }
 
 #[test]
-fn golden_parts_use_ilines() {
-    // Sanity: the model types used above are the public ones.
-    let _ = ILine::new(0..0, vec![]);
+fn golden_pline_explicit_ilines() {
+    // Parts built as `ILine`s: one ILINE keyword per part, each owning the vertices of
+    // its range; a segment back into an earlier part goes through an ATOM; a part
+    // without segments (a lone vertex) stays a part.
+    let mut l = PLine::new("ilines");
+    l.points = vec![
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(1.0, 0.0, 0.0),
+        DVec3::new(0.0, 2.0, 0.0),
+        DVec3::new(1.0, 2.0, 0.5),
+        DVec3::new(5.0, 5.0, 5.0),
+    ];
+    l.parts = vec![
+        ILine::new(0..2, vec![[0, 1]]),
+        ILine::new(2..4, vec![[2, 3], [3, 1]]),
+        ILine::new(4..5, vec![]),
+    ];
+    let objs = [Object::PLine(l.clone())];
+    check("golden_pline_ilines.pl", &objs);
+    let text = std::fs::read_to_string(golden("golden_pline_ilines.pl")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.iter().filter(|s| **s == "ILINE").count(), 3, "{text}");
+    // Part 1 names vertex 1 (id 2) through an ATOM with the next free id, 5.
+    assert!(lines.contains(&"ATOM 5 2"), "{text}");
+    assert!(lines.contains(&"SEG 4 5"), "{text}");
+    let back = gocad::read(text.as_bytes(), &ReadOptions::default()).unwrap();
+    let Object::PLine(r) = &back.objects[0] else {
+        panic!("not a PLine: {:?}", back.objects[0])
+    };
+    assert_eq!(r.parts, l.parts, "{text}");
 }

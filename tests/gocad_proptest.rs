@@ -282,10 +282,18 @@ proptest! {
                 toks.join(" ").into_bytes()
             }
         };
-        // Any outcome but a panic is fine; a successful read must be writable again.
+        // Any outcome but a panic is fine; a successful read must be writable again,
+        // and the rewrite reads back to what was read (with gOcad's defaults filled in).
         if let Ok(out) = gocad::read(&corrupted[..], &ReadOptions::default()) {
+            let text = String::from_utf8_lossy(&corrupted).into_owned();
             let mut again = Vec::new();
-            let _ = gocad::write(&mut again, &out.objects);
+            let w = gocad::write(&mut again, &out.objects);
+            prop_assert!(w.is_ok(), "read but not writable: {:?}\n{}", w.err(), text);
+            let back = gocad::read(&again[..], &ReadOptions::default());
+            prop_assert!(back.is_ok(), "rewrite unreadable: {:?}\n{}", back.as_ref().err(), text);
+            let want: Vec<Object> =
+                out.objects.into_iter().map(Object::with_gocad_defaults).collect();
+            prop_assert_eq!(back.unwrap().objects, want, "input:\n{}", text);
         }
     }
 }
@@ -387,14 +395,19 @@ fn corruption_long_loop_never_panics() {
         match gocad::read(&bad[..], &ReadOptions::default()) {
             Ok(out) => {
                 ok += 1;
+                // Not every corrupted read is writable here (a `VRTX` without values
+                // in an object with properties and no no-data value reads as NaN,
+                // which the writer refuses); what is written must read back.
                 let mut w = Vec::new();
                 if gocad::write(&mut w, &out.objects).is_ok() {
                     let back = gocad::read(&w[..], &ReadOptions::default())
                         .unwrap_or_else(|e| panic!("case {k}: rewrite unreadable: {e}"));
-                    assert_eq!(
-                        back.objects, out.objects,
-                        "case {k}: rewrite changed the objects"
-                    );
+                    let want: Vec<Object> = out
+                        .objects
+                        .into_iter()
+                        .map(Object::with_gocad_defaults)
+                        .collect();
+                    assert_eq!(back.objects, want, "case {k}: rewrite changed the objects");
                 }
             }
             Err(_) => err += 1,
