@@ -42,12 +42,14 @@ fn grid(t: usize) -> TSurf {
     TSurf::from_triangles("x", pts, tris)
 }
 
-/// The grid with two properties: `dip` (degrees, from the grid's slope) and `azimuth`.
+/// The grid with two properties, `dip` (0.01 degree steps) and `azimuth` (0.1 degree
+/// steps), as measured values read from text are: the doubles nearest to those decimals
+/// (`k / 100.0`, not `k * 0.01`, which gives `0.07 * 3 = 0.21000000000000002`).
 fn grid_props(t: usize) -> TSurf {
     let mut g = grid(t);
     let n = g.points.len();
-    let dip: Vec<f64> = (0..n).map(|i| (i % 9001) as f64 * 0.01).collect();
-    let az: Vec<f64> = (0..n).map(|i| (i * 7 % 3600) as f64 * 0.1).collect();
+    let dip: Vec<f64> = (0..n).map(|i| (i % 9001) as f64 / 100.0).collect();
+    let az: Vec<f64> = (0..n).map(|i| (i * 7 % 3600) as f64 / 10.0).collect();
     g.add_property("dip", 1, dip).unwrap();
     g.add_property("azimuth", 1, az).unwrap();
     g.properties[0].unit = Some("deg".into());

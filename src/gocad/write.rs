@@ -34,6 +34,39 @@ pub fn format_f64(v: f64, out: &mut Vec<u8>) {
         push_u64(v.abs() as u64, out);
         return;
     }
+    // Up to three decimals (values parsed from text such as `45.5`, `-0.25`, `12.345`):
+    // m = round(v * 1000) with m / 1000 == v means the decimal m·10⁻³ reads back as v
+    // (IEEE division rounds the exact quotient as a decimal parser rounds the text).
+    // Below 1e12, v's round-trip interval is narrower than 10⁻³ and v * 1000 < 2^53
+    // is computed within far less than 0.5, so that decimal, with its trailing zeros
+    // dropped, is the one shortest round-trip text: what ryu prints.
+    let a = v.abs();
+    if (1e-3..1e12).contains(&a) {
+        let m = (a * 1000.0).round();
+        if m / 1000.0 == a {
+            if v < 0.0 {
+                out.push(b'-');
+            }
+            let m = m as u64;
+            push_u64(m / 1000, out);
+            let mut frac = m % 1000;
+            let mut digits = 3;
+            while digits > 1 && frac % 10 == 0 {
+                frac /= 10;
+                digits -= 1;
+            }
+            out.push(b'.');
+            let d = [
+                (frac / 100) as u8,
+                (frac / 10 % 10) as u8,
+                (frac % 10) as u8,
+            ];
+            for &c in &d[3 - digits..] {
+                out.push(b'0' + c);
+            }
+            return;
+        }
+    }
     let mut b = ryu::Buffer::new();
     let s = b.format_finite(v).as_bytes();
     let s = s.strip_suffix(b".0").unwrap_or(s);
@@ -781,6 +814,58 @@ mod tests {
         }
         assert_eq!(fmt(0.1), "0.1");
         assert_eq!(fmt(6_074_550.224_121_094), "6074550.224121094");
+    }
+
+    #[test]
+    fn format_f64_short_decimals_print_what_ryu_prints() {
+        // Values with 1 to 3 decimals (parsed from text, so the nearest doubles), near
+        // misses (`0.1 * 7`), tiny and huge values, and random bit patterns: the fast
+        // path for short decimals must print exactly ryu's shortest text.
+        let mut x: u64 = 0x2545_F491_4F6C_DD1D;
+        let mut next = || {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            x
+        };
+        let mut cases: Vec<f64> = vec![
+            0.001,
+            0.01,
+            0.1,
+            0.5,
+            0.7000000000000001,
+            12.34,
+            12.340000000000002,
+            -0.25,
+            999.999,
+            1000.001,
+            0.0015,
+            0.0009999,
+            999_999_999_999.999,
+            1e12 - 0.5,
+            1e12 + 0.5,
+            123456.789,
+            -6074550.225,
+        ];
+        for _ in 0..200_000 {
+            let r = next();
+            let k = 10f64.powi((r % 4) as i32);
+            let int = (r >> 8) % 10u64.pow(((r >> 4) % 13) as u32);
+            let text = format!("{}", int as f64 / k);
+            cases.push(text.parse().unwrap());
+            cases.push(-(int as f64) / k);
+            cases.push((r >> 20) as f64 * 0.001);
+            let bits = f64::from_bits(next());
+            if bits.is_finite() {
+                cases.push(bits);
+            }
+        }
+        for v in cases {
+            let mut r = ryu::Buffer::new();
+            let s = r.format_finite(v);
+            let want = s.strip_suffix(".0").unwrap_or(s);
+            assert_eq!(fmt(v), want, "{v:e}");
+        }
     }
 
     #[test]
