@@ -18,6 +18,62 @@ PROPERTY_KINDS unknown unknown unknown unknown unknown unknown unknown unknown u
 PROPERTY_SUBCLASSES QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float QUANTITY Float
 ESIZES 1 1 1 1 1 1 1 1 1 1 1 1 1 1
 UNITS none none none none none none none none none none none none none none
+PROPERTY_CLASS_HEADER dip {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER dip_azimuth {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER polarity {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER offset {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER given_dip {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER given_dip_azimuth {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER station_index {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER trace_index {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER arc_length {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER attr_x {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER attr_y {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER attr_dip {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER attr_dip_direction {
+kind: unknown
+unit: none
+}
+PROPERTY_CLASS_HEADER attr_overturned {
+kind: unknown
+unit: none
+}
 PVRTX 1 500201.5827075406 4104017.8432804644 1195.410940447056 59.99999999999999 131.30000000000004 1 51.51247791812295 60 131.3 0 0 251.7335863512248 500201.5827075406 4104017.8432804644 60 131.3 0
 PVRTX 2 500511.2640266594 4104347.5700835553 1186.6133904693377 29.800000000000004 173.7 1 58.35186755275744 29.8 173.7 1 0 691.3524805399584 500511.2640266594 4104347.5700835553 29.8 173.7 0
 PVRTX 3 500991.3152254772 4104236.2708669053 1210.5386824402945 23.400000000000002 223.6 1 42.01226950561683 23.4 223.6 2 0 1157.3154960242912 500991.3152254772 4104236.2708669053 23.4 223.6 0
