@@ -60,7 +60,7 @@ fn gemgis_ribbons_from_stations_keep_the_stations_orientation() {
         !model
             .warnings
             .iter()
-            .any(|w| w.contains("departs") || w.contains("opposite")),
+            .any(|w| w.message.contains("departs") || w.message.contains("opposite")),
         "{:?}",
         model.warnings
     );
@@ -127,7 +127,8 @@ fn gemgis_ribbons_from_geometry_alone_find_the_layers_plane() {
                 model
                     .warnings
                     .iter()
-                    .any(|w| w.contains(&format!("{:?}", t.trace.id)) && w.contains("no ribbon")),
+                    .any(|w| w.message.contains(&format!("{:?}", t.trace.id))
+                        && w.message.contains("no ribbon")),
                 "trace {} has no ribbon and no warning: {:?}",
                 t.trace.id,
                 model.warnings

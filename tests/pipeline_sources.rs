@@ -156,7 +156,7 @@ fn fault_attribute_placeholders_mean_no_value() {
         model
             .warnings
             .iter()
-            .any(|w| w.contains("F2") && w.contains("no ribbon")),
+            .any(|w| w.message.contains("F2") && w.message.contains("no ribbon")),
         "{:?}",
         model.warnings
     );

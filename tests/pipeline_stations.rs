@@ -86,7 +86,7 @@ fn uneven_stations_never_overshoot_and_c2_is_warned_about_with_the_place() {
         .iter()
         .all(|o| !o.is_overturned()));
     assert!(
-        !model.warnings.iter().any(|w| w.contains("departs")),
+        !model.warnings.iter().any(|w| w.message.contains("departs")),
         "{:?}",
         model.warnings
     );
@@ -102,10 +102,10 @@ fn uneven_stations_never_overshoot_and_c2_is_warned_about_with_the_place() {
     let w = model
         .warnings
         .iter()
-        .find(|w| w.contains("departs"))
+        .find(|w| w.message.contains("departs"))
         .unwrap_or_else(|| panic!("no departure warning: {:?}", model.warnings));
     assert!(
-        w.contains("\"T\"") && w.contains("300.0") && w.contains("10000.0"),
+        w.message.contains("\"T\"") && w.message.contains("300.0") && w.message.contains("10000.0"),
         "{w}"
     );
 }
@@ -179,7 +179,10 @@ fn horizontal_station_extends_across_the_trace_and_is_reported() {
         assert!((d.y.abs() - 200.0).abs() < 1e-9, "column {c}: {d}");
     }
     assert!(
-        model.warnings.iter().any(|w| w.contains("horizontal")),
+        model
+            .warnings
+            .iter()
+            .any(|w| w.message.contains("horizontal")),
         "{:?}",
         model.warnings
     );
@@ -212,16 +215,16 @@ fn neighbouring_ribbons_with_opposite_polarity_are_reported_and_aligned() {
     let dir = tempfile::tempdir().expect("tmp");
     let mut cfg = three_neighbours(dir.path(), "90,270,0");
     let model = pipeline::build(&cfg, &mut NoProgress).expect("build");
-    let opposite: Vec<&String> = model
+    let opposite: Vec<&pipeline::Warning> = model
         .warnings
         .iter()
-        .filter(|w| w.contains("opposite way-up polarity"))
+        .filter(|w| w.message.contains("opposite way-up polarity"))
         .collect();
     assert_eq!(opposite.len(), 2, "A-B and B-C: {:?}", model.warnings);
     assert!(
         opposite
             .iter()
-            .all(|w| w.contains("\"B\"") && w.contains("near (")),
+            .all(|w| w.message.contains("\"B\"") && w.message.contains("near (")),
         "{opposite:?}"
     );
     cfg.neighbours.align = true;

@@ -26,6 +26,10 @@ pub struct Cli {
     /// Print nothing but errors (no progress bars, no summaries).
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// List every warning (by default more than three of one kind are summarised in
+    /// one line with their count).
+    #[arg(long, short, global = true, conflicts_with = "quiet")]
+    pub verbose: bool,
     /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
@@ -71,16 +75,18 @@ pub enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Run(a) => run::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
-        Command::Drape(a) => run::drape(a, cli.quiet).map(|()| ExitCode::SUCCESS),
-        Command::Ribbon(a) => run::ribbon(a, cli.quiet).map(|()| ExitCode::SUCCESS),
-        Command::Tie(a) => tie::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Run(a) => run::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
+        Command::Drape(a) => run::drape(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
+        Command::Ribbon(a) => run::ribbon(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
+        Command::Tie(a) => tie::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
         Command::Curve(a) => curve::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Diff(a) => convert::run_diff(a, cli.quiet),
         Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
-        Command::Skeleton(a) => skeleton::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Skeleton(a) => {
+            skeleton::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
+        }
         Command::Render(a) => render::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Completions(a) => completions::completions(a).map(|()| ExitCode::SUCCESS),
         Command::Man(a) => completions::man(a, cli.quiet).map(|()| ExitCode::SUCCESS),

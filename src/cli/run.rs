@@ -6,7 +6,9 @@ use anyhow::{Context, Result};
 use georibbon::gis::{InvalidStations, Outside, Sampling, StationOptions, TraceOptions};
 use georibbon::gocad::{self, Object, PLine};
 use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
-use georibbon::pipeline::{self, Config, OrientationPriority, Progress, Report};
+use georibbon::pipeline::{
+    self, Config, OrientationPriority, Progress, Report, Warning, WarningKind,
+};
 use georibbon::ribbon::{Sweep, WidthMode};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -18,6 +20,10 @@ pub struct RunArgs {
     /// Write the outputs into this folder instead of the file's `output.dir`.
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
+    /// Also write the run's report as JSON: counts, files written, every warning with
+    /// its kind, every untied station (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Arguments of `georibbon drape`.
@@ -50,6 +56,10 @@ pub struct DrapeArgs {
     /// Coordinate systems of the inputs and of the model.
     #[command(flatten)]
     pub crs: CrsArgs,
+    /// Also write a JSON report: counts, files written, every warning with its kind
+    /// (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// The draping options on the command line (`drape`, `ribbon`, `tie`).
@@ -233,6 +243,10 @@ pub struct RibbonArgs {
     /// Also write the draped traces as a GOCAD PLine.
     #[arg(long, value_name = "OUT.pl")]
     pub traces_out: Option<PathBuf>,
+    /// Also write a JSON report: counts, files written, every warning with its kind,
+    /// every untied station (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
     /// How the DEM is sampled.
     #[command(flatten)]
     pub drape: DrapeFlags,
@@ -357,14 +371,76 @@ impl Drop for Bars {
     }
 }
 
-pub(crate) fn print_report(r: &Report, quiet: bool) {
+/// More warnings of one kind than this are summarised in one line (unless --verbose).
+pub(crate) const MAX_EACH: usize = 3;
+
+/// Print warnings on stderr, `warning: ` first: each, or with more than [`MAX_EACH`] of
+/// one kind and not `verbose`, one line with their count.
+pub(crate) fn print_warnings(warnings: &[Warning], verbose: bool) {
+    for l in pipeline::summarise(warnings, verbose, MAX_EACH) {
+        eprintln!("warning: {l}");
+    }
+}
+
+/// Some messages as warnings of one kind.
+pub(crate) fn of_kind(kind: WarningKind, messages: &[String]) -> Vec<Warning> {
+    messages
+        .iter()
+        .map(|m| Warning::new(kind, m.clone()))
+        .collect()
+}
+
+/// Refuse a `--report` path that is not `.json` or is one of the inputs.
+pub(crate) fn check_report_path(report: Option<&PathBuf>, inputs: &[&PathBuf]) -> Result<()> {
+    let Some(p) = report else {
+        return Ok(());
+    };
+    if !p
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+    {
+        anyhow::bail!(
+            "--report {}: the report is JSON; name it with the extension .json",
+            p.display()
+        );
+    }
+    pipeline::check_not_input(p, inputs)?;
+    if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+        if !dir.is_dir() {
+            anyhow::bail!(
+                "--report {}: the folder {} does not exist (create it first)",
+                p.display(),
+                dir.display()
+            );
+        }
+    }
+    if p.is_dir() {
+        anyhow::bail!("--report {}: is a folder, not a file", p.display());
+    }
+    Ok(())
+}
+
+/// Write `--report` (when given): the report of `command` as JSON, listing itself among
+/// the outputs; the path is added to `r.outputs`.
+pub(crate) fn write_report(r: &mut Report, report: Option<&PathBuf>, command: &str) -> Result<()> {
+    let Some(p) = report else {
+        return Ok(());
+    };
+    r.outputs.push(p.clone());
+    let bytes = r.to_json_bytes(command);
+    georibbon::fsutil::write_atomic::<std::io::Error, _>(p, |f| {
+        std::io::Write::write_all(f, &bytes)
+    })
+    .with_context(|| format!("writing the report {}", p.display()))?;
+    Ok(())
+}
+
+pub(crate) fn print_report(r: &Report, quiet: bool, verbose: bool) {
     // --quiet prints nothing but errors.
     if quiet {
         return;
     }
-    for w in &r.warnings {
-        eprintln!("warning: {w}");
-    }
+    print_warnings(&r.warnings, verbose);
     let stations = if r.tied + r.untied > 0 {
         format!(
             "{} stations tied ({} outside every buffer), ",
@@ -396,17 +472,19 @@ pub(crate) fn print_report(r: &Report, quiet: bool) {
 }
 
 /// Run `georibbon run`.
-pub fn run(a: &RunArgs, quiet: bool) -> Result<()> {
+pub fn run(a: &RunArgs, quiet: bool, verbose: bool) -> Result<()> {
+    check_report_path(a.report.as_ref(), &[&a.pipeline])?;
     let mut bars = Bars::new(quiet);
-    let r = pipeline::run(&a.pipeline, a.out_dir.as_deref(), &mut bars)
+    let mut r = pipeline::run(&a.pipeline, a.out_dir.as_deref(), &mut bars)
         .with_context(|| format!("running pipeline {}", a.pipeline.display()))?;
     drop(bars);
-    print_report(&r, quiet);
+    write_report(&mut r, a.report.as_ref(), "run")?;
+    print_report(&r, quiet, verbose);
     Ok(())
 }
 
 /// Run `georibbon drape`.
-pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
+pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
     let mut opts = TraceOptions::new();
     if let Some(f) = &a.id_field {
         opts = opts.with_id_field(f.clone());
@@ -415,6 +493,7 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         opts = opts.with_layer(l.clone());
     }
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
+    check_report_path(a.report.as_ref(), &[&a.traces, &a.dem])?;
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), 0.0);
     cfg.drape.spacing = a.spacing;
     a.drape.apply(&mut cfg);
@@ -428,11 +507,10 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         &cfg.drape_options(),
     )?;
     if !quiet {
-        for w in &georef.warnings {
-            eprintln!("warning: {w}");
-        }
+        print_warnings(&of_kind(WarningKind::Crs, &georef.warnings), verbose);
     }
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
+    let mut outputs = vec![a.output.clone()];
     let is_shp = a
         .output
         .extension()
@@ -447,6 +525,12 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         let prj = georef.model.as_ref().map(|c| c.wkt.as_str());
         georibbon::gis::write_traces(&a.output, &records, prj)
             .with_context(|| format!("writing {}", a.output.display()))?;
+        for ext in ["shx", "dbf", "prj", "cpg"] {
+            let p = a.output.with_extension(ext);
+            if p.exists() {
+                outputs.push(p);
+            }
+        }
     } else {
         let name = a
             .traces
@@ -458,22 +542,39 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
         gocad::write_path(&a.output, &[Object::PLine(pl)])
             .with_context(|| format!("writing {}", a.output.display()))?;
     }
+    let drape_warnings = of_kind(WarningKind::Drape, &report.messages());
+    let mut warnings = of_kind(WarningKind::Crs, &georef.warnings);
+    warnings.extend(drape_warnings.iter().cloned());
+    let mut rep = Report {
+        traces: lines.len(),
+        tied: 0,
+        untied: 0,
+        ribbons: 0,
+        triangles: 0,
+        sources: Vec::new(),
+        surface_triangles: 0,
+        outputs,
+        warnings,
+        untied_ids: Vec::new(),
+    };
+    write_report(&mut rep, a.report.as_ref(), "drape")?;
     if !quiet {
-        for w in report.messages() {
-            eprintln!("warning: {w}");
-        }
+        print_warnings(&drape_warnings, verbose);
         let n: usize = lines.iter().map(Vec::len).sum();
         println!(
             "{} traces draped ({n} vertices); wrote {}",
             lines.len(),
             a.output.display()
         );
+        if let Some(p) = &a.report {
+            println!("wrote {}", p.display());
+        }
     }
     Ok(())
 }
 
 /// Run `georibbon ribbon`.
-pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
+pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width.unwrap_or(0.0));
     if let (Some(st), Some(buffer)) = (&a.stations, a.buffer) {
         cfg = cfg.with_stations(st.clone(), buffer);
@@ -504,6 +605,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.neighbours.distance = a.neighbour_distance;
     cfg.neighbours.align = a.align_neighbours;
     cfg.check()?;
+    check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
@@ -529,7 +631,8 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     }
     let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
     drop(bars);
-    let report = Report::new(&model, outputs);
-    print_report(&report, quiet);
+    let mut report = Report::new(&model, outputs);
+    write_report(&mut report, a.report.as_ref(), "ribbon")?;
+    print_report(&report, quiet, verbose);
     Ok(())
 }

@@ -9,7 +9,7 @@ use georibbon::gocad::Object;
 use georibbon::pipeline::{self, Config, Report, SkeletonConfig};
 use georibbon::skeleton::RibKind;
 
-use super::run::{print_report, Bars, StationFields};
+use super::run::{check_report_path, print_report, write_report, Bars, StationFields};
 
 /// Arguments of `georibbon skeleton`.
 #[derive(Debug, clap::Args)]
@@ -86,10 +86,14 @@ pub struct SkeletonArgs {
     /// Also write the ribbons as a GOCAD TSurf.
     #[arg(long, value_name = "RIBBONS.ts")]
     pub ribbons_out: Option<PathBuf>,
+    /// Also write a JSON report: counts, files written, every warning with its kind,
+    /// every untied station (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Run `georibbon skeleton`.
-pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
+pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width)
         .with_stations(a.stations.clone(), a.buffer);
     cfg.inputs.traces_layer = a.layer.clone();
@@ -108,6 +112,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     cfg.skeleton = Some(sk);
     cfg.dsi.enabled = !a.no_dsi;
     cfg.check()?;
+    check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
@@ -131,7 +136,8 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     }
     let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
     drop(bars);
-    let report = Report::new(&model, outputs);
-    print_report(&report, quiet);
+    let mut report = Report::new(&model, outputs);
+    write_report(&mut report, a.report.as_ref(), "skeleton")?;
+    print_report(&report, quiet, verbose);
     Ok(())
 }

@@ -6,10 +6,12 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use georibbon::gis::{self, Tie, TieOptions, TiePoint, Trace};
-use georibbon::pipeline::{self, Config};
+use georibbon::pipeline::{self, Config, Report, Warning, WarningKind};
 use glam::DVec3;
 
-use super::run::{CrsArgs, DrapeFlags, StationFields};
+use super::run::{
+    check_report_path, of_kind, print_warnings, write_report, CrsArgs, DrapeFlags, StationFields,
+};
 
 /// Arguments of `georibbon tie`.
 #[derive(Debug, clap::Args)]
@@ -50,6 +52,10 @@ pub struct TieArgs {
     /// Output CSV, one row per tie (formats/ties.md).
     #[arg(short, long, value_name = "TIES.csv")]
     pub output: PathBuf,
+    /// Also write a JSON report: counts, files written, every warning with its kind,
+    /// every untied station (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// One line the stations are tied to: a trace part, or one piece of it.
@@ -80,6 +86,7 @@ fn lines_of(
     a: &TieArgs,
     traces: &[Trace],
     dem: Option<&(georibbon::gis::Dem, pipeline::Georef)>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Vec<TieLine>> {
     let (Some(dem_path), Some((dem, georef))) = (&a.dem, dem) else {
         return Ok(traces
@@ -121,9 +128,10 @@ fn lines_of(
         }
     }
     if dropped > 0 {
-        eprintln!(
-            "warning: {dropped} trace piece(s) of fewer than 2 points on valid DEM cells dropped"
-        );
+        warnings.push(Warning::new(
+            WarningKind::Drape,
+            format!("{dropped} trace piece(s) of fewer than 2 points on valid DEM cells dropped"),
+        ));
     }
     Ok(out)
 }
@@ -133,7 +141,7 @@ fn num(v: f64) -> String {
 }
 
 /// Run `georibbon tie`.
-pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
+pub fn run(a: &TieArgs, quiet: bool, verbose: bool) -> Result<()> {
     if !(a.buffer.is_finite() && a.buffer > 0.0) {
         bail!("--buffer {}: must be a distance > 0 metres", a.buffer);
     }
@@ -145,6 +153,7 @@ pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
     let mut inputs = vec![&a.traces, &a.stations];
     inputs.extend(a.dem.as_ref());
     pipeline::check_not_input(&a.output, &inputs)?;
+    check_report_path(a.report.as_ref(), &inputs)?;
     // The CRSs first, before any reading: the model CRS is the DEM's (or --model-crs);
     // without a DEM, the traces'.
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone().unwrap_or_default(), 0.0);
@@ -167,15 +176,15 @@ pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
         }
     };
     if !quiet {
-        for w in &georef.warnings {
-            eprintln!("warning: {w}");
-        }
+        print_warnings(&of_kind(WarningKind::Crs, &georef.warnings), verbose);
     }
+    // The warnings after the CRS ones (printed now, before any reading), for the end.
+    let mut warnings = Vec::new();
     let mut traces = gis::read_traces_from(&a.traces, &a.fields.trace_options())?;
     georef.reproject_traces(&a.traces, &mut traces)?;
     let (mut stations, report) = pipeline::read_stations(&a.stations, &a.fields.station_options())?;
     georef.reproject_stations(&mut stations)?;
-    let lines = lines_of(a, &traces, dem.as_ref())?;
+    let lines = lines_of(a, &traces, dem.as_ref(), &mut warnings)?;
     let points: Vec<TiePoint> = stations
         .iter()
         .map(|s| {
@@ -203,12 +212,16 @@ pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
     let mut w = csv::Writer::from_writer(Vec::new());
     w.write_record(HEADER)?;
     let (mut n_rows, mut n_tied) = (0usize, 0usize);
+    let mut untied_ids = Vec::new();
     for (i, (st, st_ties)) in stations.iter().zip(&ties).enumerate() {
         n_tied += usize::from(!st_ties.is_empty());
         let station_id = match &a.fields.station_id_field {
             Some(_) => st.id.clone(),
             None => report.records[i].to_string(),
         };
+        if st_ties.is_empty() {
+            untied_ids.push(station_id.clone());
+        }
         for t in st_ties {
             let Tie {
                 trace: li,
@@ -246,16 +259,36 @@ pub fn run(a: &TieArgs, quiet: bool) -> Result<()> {
     let bytes = w.into_inner().context("building the ties CSV")?;
     georibbon::fsutil::write_atomic::<std::io::Error, _>(&a.output, |f| f.write_all(&bytes))
         .with_context(|| format!("writing {}", a.output.display()))?;
+    warnings.extend(of_kind(
+        WarningKind::Stations,
+        &report.messages(&a.stations),
+    ));
+    let mut all = of_kind(WarningKind::Crs, &georef.warnings);
+    all.extend(warnings.iter().cloned());
+    let mut rep = Report {
+        traces: traces.len(),
+        tied: n_tied,
+        untied: stations.len() - n_tied,
+        ribbons: 0,
+        triangles: 0,
+        sources: Vec::new(),
+        surface_triangles: 0,
+        outputs: vec![a.output.clone()],
+        warnings: all,
+        untied_ids,
+    };
+    write_report(&mut rep, a.report.as_ref(), "tie")?;
     if !quiet {
-        for m in report.messages(&a.stations) {
-            eprintln!("warning: {m}");
-        }
+        print_warnings(&warnings, verbose);
         println!(
             "{} stations: {n_tied} tied ({n_rows} ties), {} outside every buffer; wrote {}",
             stations.len(),
             stations.len() - n_tied,
             a.output.display()
         );
+        if let Some(p) = &a.report {
+            println!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

@@ -422,6 +422,10 @@ pub struct OutputConfig {
     /// PolylineZ Shapefile of the draped traces (default empty: not written).
     #[serde(default)]
     pub traces_shp: String,
+    /// JSON report of the run: counts, the files written, every warning with its kind,
+    /// every untied station (default empty: not written).
+    #[serde(default)]
+    pub report: String,
     /// The formats every output is written in: `gocad` (the names above) and any of
     /// `obj`, `vtk`, `vtp`, `ply`, `dxf`, `glb`, `csv` (the same names with that
     /// extension). Default `["gocad"]`.
@@ -479,6 +483,7 @@ impl Default for OutputConfig {
             stations_csv: default_stations_csv(),
             stations_shp: String::new(),
             traces_shp: String::new(),
+            report: String::new(),
             formats: default_formats(),
         }
     }
@@ -586,6 +591,16 @@ impl Config {
                      written)"
                 )));
             }
+        }
+        let is_json = Path::new(&self.output.report)
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if !self.output.report.is_empty() && !is_json {
+            return Err(msg(format!(
+                "output.report = {:?}: the report is JSON and must end in .json (or be empty: \
+                 not written)",
+                self.output.report
+            )));
         }
         match (&self.inputs.stations, &self.tie) {
             (Some(_), None) => {

@@ -22,6 +22,7 @@ mod config;
 mod georef;
 mod output;
 mod stages;
+mod warning;
 
 pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
@@ -39,6 +40,7 @@ pub use stages::{
     DrapedTrace, Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress,
     TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
+pub use warning::{summarise, Warning, WarningKind};
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.
 #[derive(Debug, thiserror::Error)]

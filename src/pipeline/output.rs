@@ -438,8 +438,10 @@ pub struct Report {
     pub surface_triangles: usize,
     /// Files written.
     pub outputs: Vec<PathBuf>,
-    /// Notes for the user.
-    pub warnings: Vec<String>,
+    /// Notes for the user, each with its kind.
+    pub warnings: Vec<super::Warning>,
+    /// The ids of the stations not tied.
+    pub untied_ids: Vec<String>,
 }
 
 /// Run a pipeline file. `out_dir` overrides `output.dir`.
@@ -528,6 +530,15 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             prj,
         )?);
     }
+    if !out.report.is_empty() {
+        // The report lists every file written, itself last, and is staged with them.
+        let path = out.dir.join(&out.report);
+        let mut paths: Vec<PathBuf> = planned.iter().map(|(p, _)| p.clone()).collect();
+        paths.extend(files.iter().map(|(p, _)| p.clone()));
+        paths.push(path.clone());
+        let bytes = Report::new(&model, paths).to_json_bytes("run");
+        files.push((path, bytes));
+    }
     let outputs = write_outputs_and_files(planned, files, &inputs, progress)?;
     Ok(Report::new(&model, outputs))
 }
@@ -555,7 +566,42 @@ impl Report {
                 .map_or(0, |s| s.surface.triangles.len()),
             outputs,
             warnings: model.warnings.clone(),
+            untied_ids: model.untied.clone(),
         }
+    }
+
+    /// The report as JSON (see formats/report.md): the `command` that ran, `counts`,
+    /// `outputs` (the files written), `warnings` (each with its `kind` and `message`)
+    /// and `untied_stations` (their ids).
+    pub fn to_json(&self, command: &str) -> serde_json::Value {
+        let sources: serde_json::Map<String, serde_json::Value> = self
+            .sources
+            .iter()
+            .map(|(s, n)| (s.name().to_string(), serde_json::Value::from(*n)))
+            .collect();
+        serde_json::json!({
+            "georibbon": env!("CARGO_PKG_VERSION"),
+            "command": command,
+            "counts": {
+                "traces": self.traces,
+                "tied": self.tied,
+                "untied": self.untied,
+                "ribbons": self.ribbons,
+                "triangles": self.triangles,
+                "sources": sources,
+                "surface_triangles": self.surface_triangles,
+            },
+            "outputs": self.outputs.iter().map(|p| p.display().to_string()).collect::<Vec<_>>(),
+            "warnings": self.warnings,
+            "untied_stations": self.untied_ids,
+        })
+    }
+
+    /// [`Report::to_json`] as pretty-printed text with a final newline.
+    pub fn to_json_bytes(&self, command: &str) -> Vec<u8> {
+        let mut b = serde_json::to_vec_pretty(&self.to_json(command)).unwrap_or_default();
+        b.push(b'\n');
+        b
     }
 }
 

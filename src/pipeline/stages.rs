@@ -7,6 +7,7 @@ use glam::DVec3;
 use super::config::OrientationPriority;
 use super::config::SkeletonConfig;
 use super::georef::{gocad_crs_of, CrsInputs, Georef};
+use super::warning::{Warning, WarningKind};
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
 use crate::gis::{
@@ -223,7 +224,7 @@ pub struct Model {
     /// The skeleton and its surface, with `[skeleton]`.
     pub skeleton: Option<ModelSkeleton>,
     /// Notes for the user (traces without stations, polarity conflicts, ...).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
 }
 
 /// The skeleton of one horizon and its (smoothed) surface.
@@ -364,8 +365,17 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     } else {
         None
     };
-    let mut warnings = georef.warnings.clone();
-    warnings.extend(drape_report.messages());
+    let mut warnings: Vec<Warning> = georef
+        .warnings
+        .iter()
+        .map(|m| Warning::new(WarningKind::Crs, m.clone()))
+        .collect();
+    warnings.extend(
+        drape_report
+            .messages()
+            .into_iter()
+            .map(|m| Warning::new(WarningKind::Drape, m)),
+    );
     let (tied, untied) = match &cfg.inputs.stations {
         Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress, &mut warnings)?,
         None => (Vec::new(), Vec::new()),
@@ -447,11 +457,14 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         }
     }
     if !untied.is_empty() {
-        warnings.push(format!(
-            "{} station(s) farther than {} m from every trace were not used: {}",
-            untied.len(),
-            cfg.tie.as_ref().map_or(0.0, |t| t.buffer),
-            untied.join(", ")
+        warnings.push(Warning::new(
+            WarningKind::Untied,
+            format!(
+                "{} station(s) farther than {} m from every trace were not used: {}",
+                untied.len(),
+                cfg.tie.as_ref().map_or(0.0, |t| t.buffer),
+                untied.join(", ")
+            ),
         ));
     }
     let crs = georef.model.as_ref().and_then(gocad_crs_of);
@@ -526,7 +539,7 @@ fn skeleton_of(
     traces: &[DrapedTrace],
     horizon: &[Option<String>],
     ribbons: &[ModelRibbon],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<ModelSkeleton, PipelineError> {
     let what = match &sk.horizon {
         Some(h) => format!("horizon {h:?}"),
@@ -628,26 +641,42 @@ fn skeleton_of(
         source,
     })?;
     if let Some(e) = &skeleton.axis_estimate {
-        warnings.push(format!(
-            "skeleton of {what}: estimated axis {:.1}/{:.1} (trend/plunge) from the ribbons' \
+        warnings.push(Warning::new(
+            WarningKind::SkeletonEstimate,
+            format!(
+                "skeleton of {what}: estimated axis {:.1}/{:.1} (trend/plunge) from the ribbons' \
              normals; cylindricity {:.3} (eigenvalues {:.4}, {:.4}, {:.4})",
-            e.axis.trend_deg,
-            e.axis.plunge_deg,
-            e.cylindricity,
-            e.eigenvalues[0],
-            e.eigenvalues[1],
-            e.eigenvalues[2]
+                e.axis.trend_deg,
+                e.axis.plunge_deg,
+                e.cylindricity,
+                e.eigenvalues[0],
+                e.eigenvalues[1],
+                e.eigenvalues[2]
+            ),
         ));
     }
     if sk.depth_line.is_none() {
-        warnings.push(format!(
-            "skeleton of {what}: the depth line is estimated from the limbs' dips (an \
+        warnings.push(Warning::new(
+            WarningKind::SkeletonEstimate,
+            format!(
+                "skeleton of {what}: the depth line is estimated from the limbs' dips (an \
              interpretation: give [skeleton] depth_line where a section or a geologist \
              says where the structure bottoms out)"
+            ),
         ));
     }
     for issue in &skeleton.issues {
-        warnings.push(format!("skeleton of {what}: {issue}"));
+        use crate::skeleton::SkeletonIssue as I;
+        let kind = match issue {
+            I::TooFewCuts { .. }
+            | I::OneLimb { .. }
+            | I::LimbsApart { .. }
+            | I::RaysDiverge { .. }
+            | I::DepthAbove { .. }
+            | I::DepthLineMisses { .. } => WarningKind::SkeletonPlaneSkipped,
+            _ => WarningKind::Skeleton,
+        };
+        warnings.push(Warning::new(kind, format!("skeleton of {what}: {issue}")));
     }
     let skin = TriMesh::new(
         skeleton.skin.points.clone(),
@@ -683,12 +712,17 @@ fn tie_all(
     georef: &Georef,
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let (mut stations, report) = read_stations(path, &sopts)?;
-    warnings.extend(report.messages(path));
+    warnings.extend(
+        report
+            .messages(path)
+            .into_iter()
+            .map(|m| Warning::new(WarningKind::Stations, m)),
+    );
     georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
     progress.stage("tying stations", stations.len() as u64);
@@ -750,7 +784,7 @@ impl TraceAttributes {
     fn read(
         cfg: &Config,
         traces: &[DrapedTrace],
-        warnings: &mut Vec<String>,
+        warnings: &mut Vec<Warning>,
     ) -> Result<Self, PipelineError> {
         let tc = &cfg.traces;
         let n = traces.len();
@@ -797,13 +831,16 @@ impl TraceAttributes {
                         );
                     }
                     (None, None) => {}
-                    (Some(_), None) | (None, Some(_)) => warnings.push(format!(
-                        "trace {:?} ({}): {} has a value but {} has none: its attributes give \
+                    (Some(_), None) | (None, Some(_)) => warnings.push(Warning::new(
+                        WarningKind::TraceAttributes,
+                        format!(
+                            "trace {:?} ({}): {} has a value but {} has none: its attributes give \
                          no orientation",
-                        t.trace.id,
-                        rd.at(),
-                        if dip.is_some() { dip_f } else { az_f },
-                        if dip.is_some() { az_f } else { dip_f },
+                            t.trace.id,
+                            rd.at(),
+                            if dip.is_some() { dip_f } else { az_f },
+                            if dip.is_some() { az_f } else { dip_f },
+                        ),
                     )),
                 }
             }
@@ -929,7 +966,7 @@ fn orient_trace(
     attribute: Option<Orientation>,
     geometry: Option<&GeometryOptions>,
     along: &AlongOptions,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Option<Oriented>, PipelineError> {
     let at = polyline_arc_lengths(&t.points);
     let n = at.len();
@@ -967,20 +1004,26 @@ fn orient_trace(
         let fits = fit_plane_windows(&t.points, g).map_err(orient_err)?;
         let samples = window_controls(&fits);
         if samples.is_empty() {
-            warnings.push(format!(
-                "trace {:?}: no {} m window of it defines a plane (the trace is too \
+            warnings.push(Warning::new(
+                WarningKind::NoPlane,
+                format!(
+                    "trace {:?}: no {} m window of it defines a plane (the trace is too \
                  straight there; planarity below {}): no ribbon",
-                t.trace.id, g.window, g.min_planarity
+                    t.trace.id, g.window, g.min_planarity
+                ),
             ));
             return Ok(None);
         }
         let undefined = fits.iter().filter(|f| f.orientation.is_none()).count();
         if undefined > 0 {
-            warnings.push(format!(
-                "trace {:?}: {undefined} of its {n} vertices have no well-defined {} m \
+            warnings.push(Warning::new(
+                WarningKind::StraightWindows,
+                format!(
+                    "trace {:?}: {undefined} of its {n} vertices have no well-defined {} m \
                  window (too straight); their orientation is interpolated from the \
                  neighbouring windows (see the ribbon's quality and control_distance)",
-                t.trace.id, g.window
+                    t.trace.id, g.window
+                ),
             ));
         }
         let quality = fits
@@ -1008,25 +1051,31 @@ fn orient_trace(
             (None, Some(f)) => format!("no value in {f:?}"),
             (None, None) => "no orientation".into(),
         };
-        warnings.push(format!(
-            "trace {:?} has {why}: no ribbon ([orient] from_geometry = true, or \
+        warnings.push(Warning::new(
+            WarningKind::NoOrientation,
+            format!(
+                "trace {:?} has {why}: no ribbon ([orient] from_geometry = true, or \
              --from-geometry, derives one from its shape)",
-            t.trace.id
+                t.trace.id
+            ),
         ));
         return Ok(None);
     };
     let orientations = interpolate_along(&at, &samples, along).map_err(orient_err)?;
     for d in departures(&at, &samples, &orientations, DEPARTURE_WARN_DEG) {
-        warnings.push(format!(
-            "trace {:?}: the {} interpolation departs {:.1} degrees from the range of the \
+        warnings.push(Warning::new(
+            WarningKind::InterpolationDeparts,
+            format!(
+                "trace {:?}: the {} interpolation departs {:.1} degrees from the range of the \
              controls at s = {:.1} and {:.1} m (worst at s = {:.1} m); the default \
              `spherical` interpolation stays within it",
-            t.trace.id,
-            interpolation_name(cfg.orient.interpolation),
-            d.excess_deg,
-            d.before,
-            d.after,
-            d.s
+                t.trace.id,
+                interpolation_name(cfg.orient.interpolation),
+                d.excess_deg,
+                d.before,
+                d.after,
+                d.s
+            ),
         ));
     }
     let control_distance = control_distances(&at, &controls);
@@ -1053,7 +1102,7 @@ fn ribbon_of(
     width: f64,
     oriented: Oriented,
     ti: usize,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<ModelRibbon, PipelineError> {
     let up = cfg.ribbon.up_width;
     let extent = match (up > 0.0, width > 0.0) {
@@ -1074,48 +1123,63 @@ fn ribbon_of(
         }
     })?;
     if !r.upward_columns.is_empty() {
-        warnings.push(format!(
-            "ribbon of trace {id:?} points upward at {} of its {} vertices: the stations' \
+        warnings.push(Warning::new(
+            WarningKind::PointsUpward,
+            format!(
+                "ribbon of trace {id:?} points upward at {} of its {} vertices: the stations' \
              polarity disagrees along it (an overturned station not marked as such?)",
-            r.upward_columns.len(),
-            r.columns
+                r.upward_columns.len(),
+                r.columns
+            ),
         ));
     }
     if !r.horizontal_columns.is_empty() {
-        warnings.push(format!(
-            "ribbon of trace {id:?}: the plane is horizontal at {} of its {} vertices (a \
+        warnings.push(Warning::new(
+            WarningKind::Horizontal,
+            format!(
+                "ribbon of trace {id:?}: the plane is horizontal at {} of its {} vertices (a \
              dip of 0 has no dip direction): extended across the trace, horizontally, there",
-            r.horizontal_columns.len(),
-            r.columns
+                r.horizontal_columns.len(),
+                r.columns
+            ),
         ));
     }
     if !r.capped_columns.is_empty() {
-        warnings.push(format!(
-            "ribbon of trace {id:?}: the plane is too gently dipping at {} of its {} vertices \
+        warnings.push(Warning::new(
+            WarningKind::RowsCapped,
+            format!(
+                "ribbon of trace {id:?}: the plane is too gently dipping at {} of its {} vertices \
              to reach {width} m depth within the length limit; those rows stop short",
-            r.capped_columns.len(),
-            r.columns
+                r.capped_columns.len(),
+                r.columns
+            ),
         ));
     }
     let mut trimmed = None;
     if cfg.ribbon.trim_folds {
         let rep = trim_folds(&mut r);
         if rep.triangles_removed > 0 {
-            warnings.push(format!(
-                "ribbon of trace {id:?}: trimmed {} overlapping triangles ({:.0} m²) where it \
+            warnings.push(Warning::new(
+                WarningKind::FoldsTrimmed,
+                format!(
+                    "ribbon of trace {id:?}: trimmed {} overlapping triangles ({:.0} m²) where it \
                  folded over itself",
-                rep.triangles_removed, rep.area_removed
+                    rep.triangles_removed, rep.area_removed
+                ),
             ));
         }
         trimmed = Some(rep);
     } else if !r.folded_triangles.is_empty() {
-        warnings.push(format!(
-            "ribbon of trace {id:?}: {} of its {} triangles fold over (face away from the \
+        warnings.push(Warning::new(
+            WarningKind::FoldOver,
+            format!(
+                "ribbon of trace {id:?}: {} of its {} triangles fold over (face away from the \
              way-up side), where the trace doubles back across the dip or the orientations' \
              polarity disagrees; kept ([ribbon] trim_folds = true, or --trim-folds, removes \
              them; see formats/pipeline.md)",
-            r.folded_triangles.len(),
-            r.triangles.len()
+                r.folded_triangles.len(),
+                r.triangles.len()
+            ),
         ));
     }
     Ok(ModelRibbon {
@@ -1137,7 +1201,7 @@ fn compare_neighbour_ribbons(
     traces: &[DrapedTrace],
     horizon: &[Option<String>],
     ribbons: &mut [ModelRibbon],
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<(), PipelineError> {
     let mut names: Vec<&str> = Vec::new();
     let groups: Vec<usize> = ribbons
@@ -1162,23 +1226,26 @@ fn compare_neighbour_ribbons(
         })?;
     let id = |i: usize| &traces[ribbons[i].trace].trace.id;
     for p in pairs.iter().filter(|p| !p.agree) {
-        warnings.push(format!(
-            "ribbons of traces {:?} and {:?} (same {field} {:?}) have opposite way-up \
+        warnings.push(Warning::new(
+            WarningKind::OppositePolarity,
+            format!(
+                "ribbons of traces {:?} and {:?} (same {field} {:?}) have opposite way-up \
              polarity where they come within {:.0} m of each other, near ({:.1}, {:.1}, \
              {:.1}){}",
-            id(p.a),
-            id(p.b),
-            names[groups[p.a]],
-            p.distance,
-            p.at.x,
-            p.at.y,
-            p.at.z,
-            if cfg.neighbours.align {
-                ""
-            } else {
-                " ([neighbours] align = true, or --align-neighbours, flips the one its \
+                id(p.a),
+                id(p.b),
+                names[groups[p.a]],
+                p.distance,
+                p.at.x,
+                p.at.y,
+                p.at.z,
+                if cfg.neighbours.align {
+                    ""
+                } else {
+                    " ([neighbours] align = true, or --align-neighbours, flips the one its \
                  neighbours contradict)"
-            }
+                }
+            ),
         ));
     }
     if cfg.neighbours.align {
@@ -1186,10 +1253,13 @@ fn compare_neighbour_ribbons(
         for i in align_neighbours(&pairs, ribbons.len(), &locked) {
             ribbons[i].ribbon.flip_polarity();
             ribbons[i].flipped = true;
-            warnings.push(format!(
-                "ribbon of trace {:?}: polarity flipped to agree with the majority of its \
+            warnings.push(Warning::new(
+                WarningKind::PolarityFlipped,
+                format!(
+                    "ribbon of trace {:?}: polarity flipped to agree with the majority of its \
                  neighbours",
-                traces[ribbons[i].trace].trace.id
+                    traces[ribbons[i].trace].trace.id
+                ),
             ));
         }
     }
