@@ -99,13 +99,6 @@ fn ext(p: &Path) -> String {
         .to_ascii_lowercase()
 }
 
-fn is_gocad_ext(e: &str) -> bool {
-    matches!(
-        e,
-        "ts" | "pl" | "vs" | "gp" | "gocad" | "so" | "tsurf" | "pline" | "vset"
-    )
-}
-
 /// Read a GOCAD file with its warnings.
 pub(crate) fn read_gocad(path: &Path, quiet: bool) -> anyhow::Result<Vec<Object>> {
     let out = gocad::read_path_with(path, &gocad::ReadOptions::default())
@@ -136,11 +129,11 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             }
         }
     }
-    let out_ext = ext(&args.output);
-    if is_gocad_ext(&out_ext) {
+    let format = export::check_output(&args.output, &objects, &export::Format::ALL)?;
+    if format == export::Format::Gocad {
         gocad::write_path(&args.output, &objects)
             .with_context(|| format!("writing {}", args.output.display()))?;
-    } else if out_ext == "glb" {
+    } else if format == export::Format::Glb {
         if let Some(name) = &args.color_by {
             let known = objects.iter().any(|o| {
                 o.properties()
@@ -162,17 +155,12 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             export::write_glb(w, &objects, &opts)
         })
         .with_context(|| format!("writing {}", args.output.display()))?;
-    } else if export::Format::from_path(&args.output).is_some() {
+    } else {
         if args.color_by.is_some() {
             bail!("--color-by applies to .glb output only");
         }
         export::write_path(&args.output, &objects)
             .with_context(|| format!("writing {}", args.output.display()))?;
-    } else {
-        bail!(
-            "{}: unknown output format '.{out_ext}' (use .ts .pl .vs .gp, .obj, .vtk, .vtp, .ply, .dxf, .glb or .csv)",
-            args.output.display()
-        );
     }
     if !quiet {
         let v: usize = objects.iter().map(Object::vertex_count).sum();

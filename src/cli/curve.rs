@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use clap::ValueEnum;
+use georibbon::export::{self, Format};
 use georibbon::gis::{CsvOptions, CsvTable, GisError};
 use georibbon::gocad;
 use glam::DVec3;
@@ -397,19 +398,18 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
         (None, None) => bail!("give --samples N or --tolerance T"),
     };
     let out = &args.output;
-    let ext = out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
+    let format = export::check_output_name(out, &["PLine"], &[Format::Csv, Format::Gocad])?;
+    if let Some(vs) = &args.nodes_out {
+        export::check_output_name(vs, &["VSet"], &[Format::Gocad])?;
+    }
     let name = out
         .file_stem()
         .and_then(|s| s.to_str())
         .unwrap_or("curve")
         .to_string();
-    match ext.as_deref() {
-        Some("csv") => write_csv(out, &samples),
-        Some("pl") => write_gocad_pline(out, &name, &samples, curve.is_closed()),
-        _ => bail!("output {} must end in .csv or .pl", out.display()),
+    match format {
+        Format::Csv => write_csv(out, &samples),
+        _ => write_gocad_pline(out, &name, &samples, curve.is_closed()),
     }
     .with_context(|| format!("writing {}", out.display()))?;
     if let Some(vs) = &args.nodes_out {

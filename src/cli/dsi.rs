@@ -6,6 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use georibbon::export::{self, Format};
 use georibbon::gocad::{self, Object};
 use georibbon::surface::{
     dsi, Constraint, DsiOptions, Fixed, Solver, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT,
@@ -118,8 +119,12 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             rep.residual
         ));
     }
-    gocad::write_path(&args.output, &objects)
-        .with_context(|| format!("writing {}", args.output.display()))?;
+    match export::check_output(&args.output, &objects, &Format::ALL)? {
+        Format::Gocad => gocad::write_path(&args.output, &objects)
+            .with_context(|| format!("writing {}", args.output.display()))?,
+        _ => export::write_path(&args.output, &objects)
+            .with_context(|| format!("writing {}", args.output.display()))?,
+    }
     if !quiet {
         for l in &lines {
             eprintln!("{l}");

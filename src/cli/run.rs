@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, Result};
+use georibbon::export;
 use georibbon::gis::{InvalidStations, Outside, Sampling, StationOptions, TraceOptions};
 use georibbon::gocad::{self, Object, PLine};
 use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
@@ -493,6 +494,18 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
         opts = opts.with_layer(l.clone());
     }
     pipeline::check_not_input(&a.output, &[&a.traces, &a.dem])?;
+    let is_shp = a
+        .output
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("shp"));
+    let format = if is_shp {
+        None
+    } else {
+        Some(
+            export::check_output_name(&a.output, &["PLine"], &export::Format::ALL)
+                .map_err(|e| e.also_supported(".shp"))?,
+        )
+    };
     check_report_path(a.report.as_ref(), &[&a.traces, &a.dem])?;
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), 0.0);
     cfg.drape.spacing = a.spacing;
@@ -511,10 +524,6 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
     }
     let lines: Vec<_> = traces.iter().map(|t| t.points.clone()).collect();
     let mut outputs = vec![a.output.clone()];
-    let is_shp = a
-        .output
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("shp"));
     if is_shp {
         // A PolylineZ Shapefile with the traces' attributes and the model CRS as `.prj`.
         let inputs = [&a.traces, &a.dem];
@@ -539,8 +548,13 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
             .unwrap_or_else(|| "traces".into());
         let mut pl = PLine::from_polylines(&name, &lines);
         pl.crs = georef.model.as_ref().and_then(pipeline::gocad_crs_of);
-        gocad::write_path(&a.output, &[Object::PLine(pl)])
-            .with_context(|| format!("writing {}", a.output.display()))?;
+        let objs = [Object::PLine(pl)];
+        match format {
+            Some(export::Format::Gocad) | None => gocad::write_path(&a.output, &objs)
+                .with_context(|| format!("writing {}", a.output.display()))?,
+            Some(_) => export::write_path(&a.output, &objs)
+                .with_context(|| format!("writing {}", a.output.display()))?,
+        }
     }
     let drape_warnings = of_kind(WarningKind::Drape, &report.messages());
     let mut warnings = of_kind(WarningKind::Crs, &georef.warnings);
@@ -606,6 +620,17 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
     cfg.neighbours.align = a.align_neighbours;
     cfg.check()?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
+    let named = [
+        (Some(&a.output), "TSurf"),
+        (a.stations_out.as_ref(), "VSet"),
+        (a.traces_out.as_ref(), "PLine"),
+        (a.solids_out.as_ref(), "TSurf"),
+    ];
+    for (p, kind) in named {
+        if let Some(p) = p {
+            export::check_output_name(p, &[kind], &export::Format::ALL)?;
+        }
+    }
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;

@@ -113,6 +113,17 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     cfg.dsi.enabled = !a.no_dsi;
     cfg.check()?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
+    let named = [
+        (Some(&a.output), "TSurf"),
+        (a.ribs_out.as_ref(), "PLine"),
+        (a.depth_line_out.as_ref(), "PLine"),
+        (a.ribbons_out.as_ref(), "TSurf"),
+    ];
+    for (p, kind) in named {
+        if let Some(p) = p {
+            georibbon::export::check_output_name(p, &[kind], &georibbon::export::Format::ALL)?;
+        }
+    }
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;

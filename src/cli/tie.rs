@@ -154,6 +154,8 @@ pub fn run(a: &TieArgs, quiet: bool, verbose: bool) -> Result<()> {
     inputs.extend(a.dem.as_ref());
     pipeline::check_not_input(&a.output, &inputs)?;
     check_report_path(a.report.as_ref(), &inputs)?;
+    // The ties are a CSV table.
+    georibbon::export::check_output_name(&a.output, &[], &[georibbon::export::Format::Csv])?;
     // The CRSs first, before any reading: the model CRS is the DEM's (or --model-crs);
     // without a DEM, the traces'.
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone().unwrap_or_default(), 0.0);

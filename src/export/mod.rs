@@ -53,6 +53,144 @@ pub enum ExportError {
         /// The path given.
         path: String,
     },
+    /// An output's extension names no format this output is written in.
+    #[error(
+        "{}: {} names no format this output is written in; name it with one of: {supported}",
+        path.display(),
+        if extension.is_empty() { "no extension".to_string() } else { format!("the extension .{extension}") }
+    )]
+    UnsupportedExtension {
+        /// The output path.
+        path: std::path::PathBuf,
+        /// Its extension (empty when it has none).
+        extension: String,
+        /// The extensions this output may have (`.ts, .gp, .gocad, .obj, ...`).
+        supported: String,
+    },
+    /// A GOCAD extension naming another kind of object than the output holds.
+    #[error(
+        "{}: .{extension} is the GOCAD extension of a {named}, but this output holds {holds}: \
+         name it .{expected} (or .gp / .gocad, which hold any kind)",
+        path.display()
+    )]
+    GocadKindMismatch {
+        /// The output path.
+        path: std::path::PathBuf,
+        /// Its extension (`pl`).
+        extension: String,
+        /// The object kind that extension names (`PLine`).
+        named: &'static str,
+        /// What the output holds (`TSurf objects`).
+        holds: String,
+        /// The extension to use (`ts`; `gp` for a mix of kinds).
+        expected: &'static str,
+    },
+}
+
+impl ExportError {
+    /// An [`ExportError::UnsupportedExtension`] with `extensions` (`.shp`) added to the
+    /// supported ones, for a caller that writes those itself; other errors unchanged.
+    pub fn also_supported(self, extensions: &str) -> Self {
+        match self {
+            ExportError::UnsupportedExtension {
+                path,
+                extension,
+                supported,
+            } => ExportError::UnsupportedExtension {
+                path,
+                extension,
+                supported: format!("{supported}, {extensions}"),
+            },
+            other => other,
+        }
+    }
+}
+
+/// The GOCAD extensions of one object kind: `.vs` VSet, `.pl` PLine, `.ts` TSurf.
+pub const GOCAD_KIND_EXTENSIONS: [(&str, &str); 3] =
+    [("vs", "VSet"), ("pl", "PLine"), ("ts", "TSurf")];
+
+/// The GOCAD extensions that hold objects of any kind.
+pub const GOCAD_ANY_EXTENSIONS: [&str; 2] = ["gp", "gocad"];
+
+/// Check the name of an output that holds objects of `kinds` (GOCAD type words, `VSet`,
+/// `PLine`, `TSurf`, as [`Object::kind`] gives them; empty when not yet known), written
+/// in one of the `allowed` formats: returns the format its extension names. A GOCAD
+/// extension must match the kind (`.vs`, `.pl`, `.ts`; `.gp` and `.gocad` hold any);
+/// an extension naming no allowed format is refused with the list of those that are.
+/// Every command that writes GOCAD objects checks its outputs with this.
+pub fn check_output_name(
+    path: &Path,
+    kinds: &[&str],
+    allowed: &[Format],
+) -> Result<Format, ExportError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or_default()
+        .to_ascii_lowercase();
+    let format = Format::from_path(path).filter(|f| allowed.contains(f));
+    let Some(format) = format else {
+        let mut supported: Vec<String> = Vec::new();
+        for f in allowed {
+            if *f == Format::Gocad {
+                let mut own: Vec<&str> = GOCAD_KIND_EXTENSIONS
+                    .iter()
+                    .filter(|(_, k)| kinds.is_empty() || kinds.contains(k))
+                    .map(|(e, _)| *e)
+                    .collect();
+                if own.len() > 1 && !kinds.is_empty() {
+                    own.clear();
+                }
+                own.extend(GOCAD_ANY_EXTENSIONS);
+                supported.extend(own.iter().map(|e| format!(".{e}")));
+            } else {
+                supported.push(format!(".{}", f.extension(&[])));
+            }
+        }
+        return Err(ExportError::UnsupportedExtension {
+            path: path.to_path_buf(),
+            extension: ext,
+            supported: supported.join(", "),
+        });
+    };
+    if format == Format::Gocad {
+        if let Some((_, named)) = GOCAD_KIND_EXTENSIONS.iter().find(|(e, _)| *e == ext) {
+            let mut distinct: Vec<&str> = Vec::new();
+            for k in kinds {
+                if !distinct.contains(k) {
+                    distinct.push(k);
+                }
+            }
+            if distinct.iter().any(|k| k != named) {
+                let expected = match distinct.as_slice() {
+                    [one] => GOCAD_KIND_EXTENSIONS
+                        .iter()
+                        .find(|(_, k)| k == one)
+                        .map_or("gp", |(e, _)| *e),
+                    _ => "gp",
+                };
+                return Err(ExportError::GocadKindMismatch {
+                    path: path.to_path_buf(),
+                    extension: ext,
+                    named,
+                    holds: format!("{} objects", distinct.join(" and ")),
+                    expected,
+                });
+            }
+        }
+    }
+    Ok(format)
+}
+
+/// [`check_output_name`] for some objects.
+pub fn check_output(
+    path: &Path,
+    objects: &[Object],
+    allowed: &[Format],
+) -> Result<Format, ExportError> {
+    let kinds: Vec<&str> = objects.iter().map(Object::kind).collect();
+    check_output_name(path, &kinds, allowed)
 }
 
 /// An output format.
@@ -92,6 +230,18 @@ pub enum Format {
 }
 
 impl Format {
+    /// Every format, GOCAD first.
+    pub const ALL: [Format; 8] = [
+        Format::Gocad,
+        Format::Obj,
+        Format::Vtk,
+        Format::Vtp,
+        Format::Ply,
+        Format::Dxf,
+        Format::Glb,
+        Format::Csv,
+    ];
+
     /// The file extension this format is written with (`ts`, `pl` or `vs` for GOCAD,
     /// by the kind of the first object; `gp` for a mix of kinds).
     pub fn extension(self, objects: &[Object]) -> &'static str {

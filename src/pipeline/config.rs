@@ -468,6 +468,15 @@ fn default_stations_csv() -> String {
     "stations_tied.csv".into()
 }
 
+/// An output-name error's text without the file name it starts with (the caller names
+/// the key and the file).
+fn strip_path(e: &crate::export::ExportError, file: &str) -> String {
+    let text = e.to_string();
+    text.strip_prefix(&format!("{file}: "))
+        .map(str::to_string)
+        .unwrap_or(text)
+}
+
 impl Default for OutputConfig {
     fn default() -> Self {
         Self {
@@ -590,6 +599,26 @@ impl Config {
                     "{key} = {file:?}: a Shapefile output must end in .shp (or be empty: not \
                      written)"
                 )));
+            }
+        }
+        let o = &self.output;
+        for (key, file, kind) in [
+            ("output.stations", &o.stations, "VSet"),
+            ("output.traces", &o.traces, "PLine"),
+            ("output.ribbons", &o.ribbons, "TSurf"),
+            ("output.solids", &o.solids, "TSurf"),
+            ("output.surface", &o.surface, "TSurf"),
+            ("output.ribs", &o.ribs, "PLine"),
+            ("output.rib_nodes", &o.rib_nodes, "VSet"),
+            ("output.depth_line", &o.depth_line, "PLine"),
+        ] {
+            if !file.is_empty() {
+                crate::export::check_output_name(
+                    Path::new(file),
+                    &[kind],
+                    &crate::export::Format::ALL,
+                )
+                .map_err(|e| msg(format!("{key} = {file:?}: {}", strip_path(&e, file))))?;
             }
         }
         let is_json = Path::new(&self.output.report)

@@ -232,6 +232,10 @@ pub enum PipelineError {
         /// What went wrong.
         source: gocad::GocadError,
     },
+    /// An output's name does not say what it holds (see
+    /// [`crate::export::check_output_name`]).
+    #[error(transparent)]
+    OutputName(crate::export::ExportError),
     /// Writing an output file in an export format failed.
     #[error("writing {}: {source}", path.display())]
     Export {

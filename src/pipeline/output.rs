@@ -659,7 +659,12 @@ pub fn write_outputs_and_files(
     for (p, _) in &files {
         check_not_input(p, &all_inputs)?;
     }
-    for (p, _) in &planned {
+    let mut formats = Vec::with_capacity(planned.len());
+    for (p, objs) in &planned {
+        formats.push(
+            crate::export::check_output(p, objs, &crate::export::Format::ALL)
+                .map_err(PipelineError::OutputName)?,
+        );
         check_not_input(p, inputs)?;
         if p.is_dir() {
             return Err(PipelineError::Io {
@@ -683,23 +688,23 @@ pub fn write_outputs_and_files(
         .map(|p| p.0.clone())
         .or_else(|| files.first().map(|f| f.0.clone()))
         .unwrap_or_default();
-    for (p, objs) in &planned {
+    for ((p, objs), format) in planned.iter().zip(formats) {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
                 path: dir.to_path_buf(),
                 source,
             })?;
         }
-        match crate::export::Format::from_path(p) {
-            Some(f) if f != crate::export::Format::Gocad => staged
-                .stage::<crate::export::ExportError, _>(p, |w| crate::export::write(w, objs, f))
-                .map_err(|source| PipelineError::Export {
+        match format {
+            crate::export::Format::Gocad => staged
+                .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+                .map_err(|source| PipelineError::Write {
                     path: p.clone(),
                     source,
                 })?,
-            _ => staged
-                .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
-                .map_err(|source| PipelineError::Write {
+            f => staged
+                .stage::<crate::export::ExportError, _>(p, |w| crate::export::write(w, objs, f))
+                .map_err(|source| PipelineError::Export {
                     path: p.clone(),
                     source,
                 })?,
