@@ -265,7 +265,7 @@ fn skeleton_refuses_mismatched_outputs() {
 }
 
 #[test]
-fn dsi_and_convert_refuse_a_tsurf_under_pl_and_convert_writes_vtk() {
+fn dsi_and_convert_refuse_a_tsurf_under_pl_and_write_vtp_and_vtk() {
     let tmp = tempfile::tempdir().unwrap();
     let surf = golden("surface.ts");
     let out = tmp.path().join("d.pl");
@@ -275,6 +275,16 @@ fn dsi_and_convert_refuse_a_tsurf_under_pl_and_convert_writes_vtk() {
         tmp.path(),
         &[],
     );
+    // dsi writes the export format its extension names.
+    let out = tmp.path().join("d.vtp");
+    ok(&["-q", "dsi", s(&surf), "-o", s(&out)]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("<VTKFile type=\"PolyData\""),
+        "{}",
+        &text[..80]
+    );
+    std::fs::remove_file(&out).unwrap();
     let out = tmp.path().join("x.pl");
     refused(
         &["convert", s(&surf), s(&out)],

@@ -79,6 +79,8 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             }
         );
     }
+    // The output's name is checked before the smoothing (DSI does not change the kinds).
+    let format = export::check_output(&args.output, &objects, &Format::ALL)?;
     let constraints = match &args.constraints {
         Some(p) => read_constraints(p)?
             .into_iter()
@@ -119,7 +121,7 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             rep.residual
         ));
     }
-    match export::check_output(&args.output, &objects, &Format::ALL)? {
+    match format {
         Format::Gocad => gocad::write_path(&args.output, &objects)
             .with_context(|| format!("writing {}", args.output.display()))?,
         _ => export::write_path(&args.output, &objects)
