@@ -7,15 +7,48 @@ use std::path::Path;
 
 /// A temporary file in the folder of `path` (so the final rename stays on one file
 /// system), named `.georibbon-*.tmp`; removed when dropped unless persisted.
+///
+/// The errors speak of the destination, never of the temporary file (whose name means
+/// nothing to a user): a missing folder is named, a destination that is a folder is
+/// refused, and a failure to create the temporary file says why in the folder's terms.
+/// The caller names `path` itself.
 fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    if path.is_dir() {
+        return Err(io::Error::new(
+            io::ErrorKind::IsADirectory,
+            "is a folder, not a file: give a file name for the output",
+        ));
+    }
+    if !dir.is_dir() {
+        let what = if dir.exists() {
+            "is not a folder"
+        } else {
+            "does not exist (create it first)"
+        };
+        return Err(io::Error::new(
+            io::ErrorKind::NotFound,
+            format!("cannot write: the folder {} {what}", dir.display()),
+        ));
+    }
     tempfile::Builder::new()
         .prefix(".georibbon-")
         .suffix(".tmp")
         .tempfile_in(dir)
+        .map_err(|e| {
+            // tempfile's error names the temporary file; keep only the cause.
+            let kind = e.kind();
+            io::Error::new(
+                kind,
+                format!(
+                    "cannot create a file in its folder: {}",
+                    io::Error::from(kind)
+                ),
+            )
+        })
 }
 
 /// Write `path` atomically: `fill` writes the whole content into a buffered writer on a

@@ -114,7 +114,7 @@ fn trace_off_the_dem_is_named() {
     );
     run_fails(
         tmp.path(),
-        &["bad_trace", "traces.shp", "feature 0", "dem.tif"],
+        &["bad_trace", "traces.shp", "feature 1", "dem.tif"],
     );
 }
 
@@ -140,7 +140,7 @@ fn empty_trace_is_named() {
     let mut w = shapefile::ShapeWriter::from_path(&path).unwrap();
     w.write_shape(&shape).unwrap();
     drop(w);
-    run_fails(tmp.path(), &["traces.shp", "feature 0", "distinct"]);
+    run_fails(tmp.path(), &["traces.shp", "feature 1", "distinct"]);
 }
 
 #[test]

@@ -148,7 +148,7 @@ fn bad_fault_input_is_refused_with_one_clear_message() {
         d,
         &[
             "faults.shp",
-            "feature 1",
+            "feature 2",
             "\"dip\"",
             "\"abc\"",
             "not a number",
@@ -192,7 +192,7 @@ fn bad_fault_input_is_refused_with_one_clear_message() {
         d,
         &[
             "faults.shp",
-            "feature 1",
+            "feature 2",
             "\"width\"",
             "F2",
             "every trace needs a width",

@@ -123,13 +123,13 @@ fn truncated_shp_names_the_file_and_the_feature() {
         (0, "truncated in the header"),
         (50, "truncated in the header"),
         (99, "truncated in the header"),
-        (starts[0] + 4, "feature 0"),
-        (starts[0] + 20, "feature 0"),
-        (starts[1] + 8, "feature 1"),
-        (starts[2] - 1, "feature 1"),
-        (starts[2], "feature 2"),
-        (starts[2] + 30, "feature 2"),
-        (bytes.len() - 1, "feature 2"),
+        (starts[0] + 4, "feature 1"),
+        (starts[0] + 20, "feature 1"),
+        (starts[1] + 8, "feature 2"),
+        (starts[2] - 1, "feature 2"),
+        (starts[2], "feature 3"),
+        (starts[2] + 30, "feature 3"),
+        (bytes.len() - 1, "feature 3"),
     ];
     for (k, (cut, want)) in cuts.into_iter().enumerate() {
         let case = format!("cut{k}");
@@ -169,11 +169,11 @@ fn dbf_with_fewer_records_names_the_feature_without_one() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("short_dbf.shp, feature 2")
+        e.contains("short_dbf.shp, feature 3")
             && e.contains("short_dbf.dbf holds 2 records for the 3 shapes"),
         "{e}"
     );
-    assert_refused(dir.path(), &p, "shp", "feature 2", "short_dbf");
+    assert_refused(dir.path(), &p, "shp", "feature 3", "short_dbf");
 
     // A .dbf whose header says 3 records but whose last record is cut off.
     let p = three_traces(dir.path(), "cut_dbf");
@@ -184,10 +184,10 @@ fn dbf_with_fewer_records_names_the_feature_without_one() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("cut_dbf.dbf, feature 2") && e.contains("truncated"),
+        e.contains("cut_dbf.dbf, feature 3") && e.contains("truncated"),
         "{e}"
     );
-    assert_refused(dir.path(), &p, "dbf", "feature 2", "cut_dbf");
+    assert_refused(dir.path(), &p, "dbf", "feature 3", "cut_dbf");
 }
 
 #[test]
@@ -203,7 +203,7 @@ fn null_shape_is_an_error_naming_the_feature_in_every_reader() {
         None,
     )
     .unwrap();
-    // Replace feature 1 by a null shape (record content: shape type 0).
+    // Replace the second feature (feature 2 to a user) by a null shape (record content: shape type 0).
     let bytes = fs::read(&two).unwrap();
     let starts = record_starts(&bytes);
     let mut shp = bytes[..starts[1]].to_vec();
@@ -218,7 +218,7 @@ fn null_shape_is_an_error_naming_the_feature_in_every_reader() {
     fs::copy(two.with_extension("dbf"), p.with_extension("dbf")).unwrap();
     let e = read_shapefile(&p).unwrap_err().to_string();
     assert!(
-        e.contains("with_null.shp, feature 1") && e.contains("null shape"),
+        e.contains("with_null.shp, feature 2") && e.contains("null shape"),
         "{e}"
     );
     for (what, e) in [
@@ -230,14 +230,14 @@ fn null_shape_is_an_error_naming_the_feature_in_every_reader() {
     ] {
         let e = e.to_string();
         assert!(
-            e.contains("feature 1") && e.contains("null shape"),
+            e.contains("feature 2") && e.contains("null shape"),
             "{what}: {e}"
         );
     }
     let out = dir.path().join("o.pl");
     let (ok, err) = run_cli(&["convert", p.to_str().unwrap(), out.to_str().unwrap()]);
     assert!(
-        !ok && err.contains("feature 1") && err.contains("null shape"),
+        !ok && err.contains("feature 2") && err.contains("null shape"),
         "{err}"
     );
     assert!(!out.exists());

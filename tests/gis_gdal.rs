@@ -327,8 +327,8 @@ fn gpkg_traces_equal_the_shapefile_traces() {
     assert_eq!(shp.len(), 3, "{shp:?}");
     assert_eq!(gpkg.len(), shp.len());
     for (g, s) in gpkg.iter().zip(&shp) {
-        // GeoPackage FIDs start at 1, Shapefile features at 0: the numbers of each file.
-        assert_eq!(g.feature, s.feature + 1, "{g:?} vs {s:?}");
+        // Both number features by their position in the file (not the GeoPackage FID).
+        assert_eq!(g.feature, s.feature, "{g:?} vs {s:?}");
         let g = Trace {
             feature: s.feature,
             ..g.clone()
@@ -730,7 +730,7 @@ fn ogr_errors_name_file_layer_feature_and_field() {
             "expected Point",
         ],
     );
-    // A null geometry (the second feature, FID 1 in GeoJSON).
+    // A null geometry: the second feature (FID 1 in GeoJSON), feature 2 to a user.
     let gj = d.p("null.geojson");
     std::fs::write(
         &gj,
@@ -743,7 +743,7 @@ fn ogr_errors_name_file_layer_feature_and_field() {
         gis::read_stations_from(&gj, &StationOptions::new())
             .expect_err("null")
             .to_string(),
-        &["null.geojson", "feature 1", "no geometry"],
+        &["null.geojson", "feature 2", "no geometry"],
     );
     // A missing named field lists the layer's fields.
     check(

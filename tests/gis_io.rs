@@ -281,7 +281,7 @@ fn shapefile_dip_120_names_feature() {
         .to_string();
     assert!(
         m.contains("st.shp")
-            && m.contains("feature 2")
+            && m.contains("feature 3")
             && m.contains("S2")
             && m.contains("\"dip\"")
             && m.contains("120"),
@@ -358,8 +358,8 @@ fn degenerate_trace_names_feature_and_part() {
     );
     assert!(
         m.contains("deg.shp")
-            && m.contains("feature 1")
-            && m.contains("part 0")
+            && m.contains("feature 2")
+            && m.contains("part 1")
             && m.contains("2 distinct"),
         "{m}"
     );

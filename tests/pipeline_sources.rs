@@ -184,7 +184,7 @@ fn bad_trace_attribute_is_named_and_nothing_is_written() {
     let e = run_err(&cfg);
     for want in [
         "faults.shp",
-        "feature 1",
+        "feature 2",
         "F2",
         "\"dip\"",
         "\"abc\"",
@@ -249,7 +249,7 @@ fn width_field_per_trace_and_missing_width_is_an_error() {
     }];
     gis::write_traces(&p, &ts2, None).expect("write");
     let e = run_err(&cfg);
-    for want in ["feature 1", "\"width\"", "B"] {
+    for want in ["feature 2", "\"width\"", "B"] {
         assert!(e.contains(want), "missing {want:?} in: {e}");
     }
 }
@@ -327,7 +327,7 @@ fn a_field_the_traces_lack_is_named_with_the_fields_they_have() {
     let e = run_err(&cfg);
     for want in [
         "faults.shp",
-        "feature 0",
+        "feature 1",
         "no field \"Dip_Angle\"",
         "dip, dip_dir",
     ] {

@@ -94,20 +94,62 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// The error and its causes joined by ": ", each cause once: the library's errors
+/// The error and its causes joined by ": ", each said once: the library's errors
 /// already say their cause in their own message, so a cause whose text the message so
-/// far holds is not repeated.
+/// far holds is not repeated; and a context that only says "reading FILE" (or writing,
+/// running pipeline) is dropped when the error under it names FILE itself, so a file is
+/// named once.
 fn message(e: &anyhow::Error) -> String {
+    let texts: Vec<String> = e.chain().map(|c| c.to_string()).collect();
     let mut out = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if out.contains(&text) {
+    for (k, text) in texts.iter().enumerate() {
+        if out.contains(text.as_str()) {
+            continue;
+        }
+        if texts[k + 1..]
+            .iter()
+            .any(|deeper| only_names_files_in(text, deeper))
+        {
             continue;
         }
         if !out.is_empty() {
             out.push_str(": ");
         }
-        out.push_str(&text);
+        out.push_str(text);
     }
     out
+}
+
+/// Whether `context` is "reading FILE", "writing FILE" or "running pipeline FILE" and
+/// `deeper` names FILE.
+fn only_names_files_in(context: &str, deeper: &str) -> bool {
+    ["reading ", "writing ", "running pipeline "]
+        .iter()
+        .filter_map(|verb| context.strip_prefix(verb))
+        .any(|file| !file.is_empty() && deeper.contains(file))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::message;
+
+    #[test]
+    fn a_file_is_named_once() {
+        let e = anyhow::anyhow!("/d/st.csv, line 138: value \"x\" is not a number")
+            .context("reading /d/st.csv");
+        assert_eq!(
+            message(&e),
+            "/d/st.csv, line 138: value \"x\" is not a number"
+        );
+        // A context whose file the cause does not name is kept.
+        let e = anyhow::anyhow!("unexpected end of data").context("reading /d/a.ts");
+        assert_eq!(message(&e), "reading /d/a.ts: unexpected end of data");
+        // A cause the message already holds is not repeated.
+        let io = std::io::Error::from(std::io::ErrorKind::NotFound);
+        let e = anyhow::Error::new(io).context(format!(
+            "/d/x.shp: {}",
+            std::io::Error::from(std::io::ErrorKind::NotFound)
+        ));
+        assert_eq!(message(&e), "/d/x.shp: entity not found");
+    }
 }

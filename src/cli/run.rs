@@ -472,8 +472,28 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
+/// The ribbon's extent in the command line's terms (the rule of `[ribbon] width` and
+/// `up_width`): each a distance >= 0 metres, together > 0 unless `--width-field` gives
+/// each trace's.
+fn check_widths(a: &RibbonArgs) -> Result<()> {
+    let width = a.width.unwrap_or(0.0);
+    for (flag, v) in [("--width", width), ("--up-width", a.up_width)] {
+        if !(v.is_finite() && v >= 0.0) {
+            anyhow::bail!("{flag} {v}: must be a distance >= 0 metres");
+        }
+    }
+    if a.width_field.is_none() && width + a.up_width <= 0.0 {
+        anyhow::bail!(
+            "--width {width}: the ribbon must have a width: give --width > 0 metres (or \
+             --up-width > 0 for a ribbon reaching only up-dip, or --width-field NAME)"
+        );
+    }
+    Ok(())
+}
+
 /// Run `georibbon ribbon`.
 pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
+    check_widths(a)?;
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width.unwrap_or(0.0));
     if let (Some(st), Some(buffer)) = (&a.stations, a.buffer) {
         cfg = cfg.with_stations(st.clone(), buffer);

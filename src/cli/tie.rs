@@ -106,8 +106,8 @@ fn lines_of(
                     "draping trace {:?} ({}, feature {} part {}) on the DEM {}",
                     t.id,
                     a.traces.display(),
-                    t.feature,
-                    t.part,
+                    t.feature + 1,
+                    t.part + 1,
                     dem_path.display()
                 )
             })?;

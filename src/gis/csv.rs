@@ -167,23 +167,45 @@ impl CsvTable {
             let line = e.position().map(|p| line_of(text, p.byte() as usize));
             err(line, e)
         };
-        let names: Vec<String> = rdr
-            .headers()
-            .map_err(at_err)?
-            .iter()
-            .map(str::to_string)
-            .collect();
+        // Byte records, decoded here: a cell that is not UTF-8 (a Latin-1 'é' from an
+        // old spreadsheet export) is refused naming its line and column, not read
+        // lossily (a changed id would silently tie nothing).
+        let header = rdr.byte_headers().map_err(at_err)?.clone();
+        let header_line = header
+            .position()
+            .map(|p| line_of(text, p.byte() as usize))
+            .unwrap_or(1);
+        let decode = |line: u64, k: usize, cell: &[u8], names: &[String]| {
+            std::str::from_utf8(cell)
+                .map(str::to_string)
+                .map_err(|_| GisError::NotUtf8 {
+                    path: path.clone(),
+                    line,
+                    column: names
+                        .get(k)
+                        .cloned()
+                        .unwrap_or_else(|| format!("{}", k + 1)),
+                    shown: String::from_utf8_lossy(cell).into_owned(),
+                })
+        };
+        let mut names: Vec<String> = Vec::with_capacity(header.len());
+        for (k, cell) in header.iter().enumerate() {
+            let n = decode(header_line, k, cell, &names)?;
+            names.push(n);
+        }
         let mut rows = Vec::new();
-        for rec in rdr.records() {
+        for rec in rdr.byte_records() {
             let rec = rec.map_err(at_err)?;
             let line = rec
                 .position()
                 .map(|p| line_of(text, p.byte() as usize))
                 .unwrap_or(0);
-            rows.push(CsvRow {
-                line,
-                cells: rec.iter().map(str::to_string).collect(),
-            });
+            let cells = rec
+                .iter()
+                .enumerate()
+                .map(|(k, c)| decode(line, k, c, &names))
+                .collect::<Result<Vec<_>, _>>()?;
+            rows.push(CsvRow { line, cells });
         }
         Ok(CsvTable { path, names, rows })
     }

@@ -18,7 +18,9 @@ pub struct SourceRef {
 /// The position of a record inside its file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Location {
-    /// A Shapefile feature (record), 0-based as in QGIS and GDAL.
+    /// A Shapefile feature (record). Stored 0-based (the record's index in the file);
+    /// displayed 1-based (`feature 1` is the first record), as a user counts the rows of
+    /// the attribute table.
     Feature(usize),
     /// A CSV line, 1-based; the header is line 1.
     Line(u64),
@@ -46,7 +48,7 @@ impl SourceRef {
 impl fmt::Display for Location {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Location::Feature(i) => write!(f, "feature {i}"),
+            Location::Feature(i) => write!(f, "feature {}", i + 1),
             Location::Line(l) => write!(f, "line {l}"),
             Location::Index(i) => write!(f, "item {i}"),
         }
@@ -121,35 +123,46 @@ pub enum GisError {
     },
     /// A file is cut short or disagrees with its sidecar (a truncated `.shp` or `.dbf`, a
     /// `.dbf` with another number of records than the `.shp` has shapes).
-    #[error("{}{}: {message}", fmt_path(.path), .feature.map(|f| format!(", feature {f}")).unwrap_or_default())]
+    #[error("{}{}: {message}", fmt_path(.path), .feature.map(|f| format!(", feature {}", f + 1)).unwrap_or_default())]
     Damaged {
         /// The damaged file.
         path: PathBuf,
-        /// The first feature (0-based) that cannot be read, when known.
+        /// The first feature that cannot be read, when known (0-based; printed 1-based).
         feature: Option<usize>,
         /// What is wrong.
         message: String,
     },
     /// The Shapefile holds a geometry type this reader does not take.
-    #[error("{}: {}holds {found} geometry, expected {expected}", fmt_path(.path), .feature.map(|f| format!("feature {f} ")).unwrap_or_default())]
+    #[error("{}: {}holds {found} geometry, expected {expected}", fmt_path(.path), .feature.map(|f| format!("feature {} ", f + 1)).unwrap_or_default())]
     UnsupportedShape {
         /// The `.shp` file.
         path: PathBuf,
-        /// The feature, when one feature differs from the file's type.
+        /// The feature, when one feature differs from the file's type (0-based; printed
+        /// 1-based).
         feature: Option<usize>,
         /// The shape type found.
         found: String,
         /// What was expected.
         expected: &'static str,
     },
+    /// A file given as stations holds lines or polygons, not points.
+    #[error("{}: stations must be points, but the file holds {found} geometry ({features} feature(s)); give the stations' Point file (a line or polygon file is read with --traces or [inputs] traces)", fmt_path(.path))]
+    StationsNotPoints {
+        /// The file.
+        path: PathBuf,
+        /// The file's shape type ("Polyline", "Polygon", ...).
+        found: String,
+        /// How many features it holds.
+        features: usize,
+    },
     /// A geometry is unusable: an empty part, fewer than 2 distinct vertices, a NaN.
-    #[error("{}, feature {feature}{}: {reason}", fmt_path(.path), .part.map(|p| format!(" part {p}")).unwrap_or_default())]
+    #[error("{}, feature {}{}: {reason}", fmt_path(.path), .feature + 1, .part.map(|p| format!(" part {}", p + 1)).unwrap_or_default())]
     BadGeometry {
         /// The file.
         path: PathBuf,
-        /// The feature (0-based).
+        /// The feature (0-based; printed 1-based).
         feature: usize,
-        /// The part of a multipart feature (0-based), when relevant.
+        /// The part of a multipart feature (0-based; printed 1-based), when relevant.
         part: Option<usize>,
         /// What is wrong.
         reason: String,
@@ -218,6 +231,18 @@ pub enum GisError {
         /// The parser's error.
         #[source]
         source: ::csv::Error,
+    },
+    /// A CSV cell is not UTF-8 text (a Latin-1 or Windows-1252 export).
+    #[error("{}, line {line}, column \"{column}\": the text is not UTF-8 (it reads as {shown:?}); save the file as UTF-8 (\"CSV UTF-8\" in a spreadsheet, or iconv -f latin1 -t utf-8)", fmt_path(.path))]
+    NotUtf8 {
+        /// The file.
+        path: PathBuf,
+        /// The line (1-based).
+        line: u64,
+        /// The column's name (its 1-based number in the header itself).
+        column: String,
+        /// The cell read lossily, the bytes that are not UTF-8 shown as U+FFFD.
+        shown: String,
     },
     /// A DEM file is malformed (bad header, wrong number of values, bad tags).
     #[error("{}:{} invalid DEM: {message}", fmt_path(.path), fmt_line(.line))]
@@ -300,6 +325,14 @@ pub enum GisError {
         /// The extensions that are understood.
         expected: &'static str,
     },
+    /// A file given as a DEM is a table, vector or GOCAD file, not a raster.
+    #[error("{}: a {what} is not a DEM; give a raster grid (.asc, .tif or .tiff; other rasters with the gdal feature)", fmt_path(.path))]
+    NotARaster {
+        /// The file.
+        path: PathBuf,
+        /// What it is ("CSV table", "Shapefile", ...).
+        what: &'static str,
+    },
     /// The file needs GDAL/OGR but this build has no `gdal` feature.
     #[error("{}: reading {what} needs GDAL, but georibbon was built without the gdal feature (cargo build --features gdal)", fmt_path(.path))]
     NeedsGdal {
@@ -359,11 +392,13 @@ impl GisError {
             }
             GisError::Shapefile { path: p, .. }
             | GisError::UnsupportedShape { path: p, .. }
+            | GisError::StationsNotPoints { path: p, .. }
             | GisError::BadGeometry { path: p, .. }
             | GisError::MissingField { path: p, .. }
             | GisError::NoField { path: p, .. }
             | GisError::Damaged { path: p, .. }
             | GisError::Csv { path: p, .. }
+            | GisError::NotUtf8 { path: p, .. }
             | GisError::Dem { path: p, .. }
             | GisError::Tiff { path: p, .. }
             | GisError::Unsupported { path: p, .. }
@@ -373,6 +408,7 @@ impl GisError {
             | GisError::Layer { path: p, .. }
             | GisError::NoFeatures { path: p }
             | GisError::NeedsGdal { path: p, .. }
+            | GisError::NotARaster { path: p, .. }
             | GisError::Io { path: p, .. } => fill(p),
             GisError::Drape { .. } | GisError::InvalidInput { .. } => {}
         }

@@ -3,9 +3,9 @@
 //! at a time, with the same rules as the Shapefile readers (the trace id and part rules
 //! of [`super::read_traces`], the field rules of [`super::StationOptions`]).
 //!
-//! Feature numbers are the features' FIDs as stored in the source (GeoPackage FIDs
-//! usually start at 1, Shapefile and GeoJSON ones at 0), falling back to the 0-based
-//! reading index where the driver has none. In messages the source is named
+//! Feature numbers are the features' 0-based positions in the layer (not their FIDs,
+//! which start at 1 in a GeoPackage), printed 1-based in messages as for a Shapefile:
+//! "feature 1" is the first row of the attribute table. In messages the source is named
 //! `file|layername=NAME` (the GDAL/QGIS notation) when it has several layers or a
 //! layer was chosen.
 
@@ -178,7 +178,10 @@ fn read_features(src: &Source) -> Result<(Vec<String>, Vec<Feat>), GisError> {
             .map(|(j, n)| (n.clone(), to_attr(f.field(j).ok().flatten())))
             .collect();
         out.push(Feat {
-            number: f.fid().map_or(i, |id| id as usize),
+            // The position in the layer (0-based, printed 1-based), not the FID: a
+            // GeoPackage's FIDs start at 1, a GeoJSON's at 0; the position is the row a
+            // user counts in QGIS's attribute table, as for a Shapefile.
+            number: i,
             attrs,
             // gdal 0.19 hands a null geometry over as a geometry with a null handle, on
             // which GDAL reports "empty" and refuses to export: tell it from an empty one.

@@ -18,10 +18,11 @@ pub struct Trace {
     /// The id: the id field's value if configured or present, else `feature{N}`; a
     /// multipart feature's parts get `.{part}` appended (`feature3.0`, `feature3.1`).
     pub id: String,
-    /// The feature number in the file: the 0-based record index of a Shapefile, the
-    /// FID of an OGR source (GeoPackage FIDs usually start at 1).
+    /// The feature's position in the file, 0-based: the record index of a Shapefile, the
+    /// feature's position in an OGR layer (not its FID). Messages print it 1-based.
     pub feature: usize,
-    /// The part index (0-based) within the feature (ring index for polygons).
+    /// The part index (0-based; messages print it 1-based) within the feature (ring
+    /// index for polygons).
     pub part: usize,
     /// The feature's DBF record in field order.
     pub attrs: Vec<(String, AttrValue)>,

@@ -389,7 +389,7 @@ fn decode_dbf(
         path: path.to_path_buf(),
         source: shapefile::Error::DbaseError(e),
     })?;
-    let fields = rd
+    let fields: Vec<FieldSummary> = rd
         .fields()
         .iter()
         .map(|fi| FieldSummary {
@@ -400,13 +400,7 @@ fn decode_dbf(
         .collect();
     let mut out = Vec::with_capacity(records);
     for (k, r) in rd.iter_records_as::<OrderedRecord>().enumerate() {
-        let r = r.map_err(|e| {
-            damaged(
-                path,
-                Some(k),
-                format!("the attribute record cannot be read: {e}"),
-            )
-        })?;
+        let r = r.map_err(|e| damaged(path, Some(k), unreadable_cell(b, &fields, k, &e)))?;
         out.push(r.0.into_iter().map(|(n, v)| (n, to_attr(v))).collect());
     }
     if out.len() != n {
@@ -417,6 +411,37 @@ fn decode_dbf(
         ));
     }
     Ok((fields, out))
+}
+
+/// What is wrong with record `k` of the `.dbf` bytes `b`, in the user's terms: the field,
+/// its type, and the text the cell holds ("field \"dip\" (Numeric) holds \"steep\", which
+/// is not a number"), not the decoder's own record and field indices (0-based).
+fn unreadable_cell(b: &[u8], fields: &[FieldSummary], k: usize, e: &dbase::Error) -> String {
+    use dbase::ErrorKind as K;
+    let what = match e.kind() {
+        K::ParseFloatError(_) | K::ParseIntError(_) => "which is not a number",
+        K::InvalidDate(_) => "which is not a date (YYYYMMDD)",
+        K::InvalidTime(_) => "which is not a time",
+        K::StringDecodeError(_) => "which is not text in the file's encoding (see its .cpg)",
+        K::IoError(_) => return "the attribute record is cut short (truncated .dbf)".into(),
+        _ => "which cannot be read",
+    };
+    let Some(j) = e.field_index().map(|i| i.0).filter(|&j| j < fields.len()) else {
+        return format!("the attribute record cannot be read ({})", e.kind());
+    };
+    let f = &fields[j];
+    let cell = (|| {
+        let header = u16::from_le_bytes([*b.get(8)?, *b.get(9)?]) as usize;
+        let record = u16::from_le_bytes([*b.get(10)?, *b.get(11)?]) as usize;
+        let start =
+            header + k * record + 1 + fields[..j].iter().map(|f| f.length as usize).sum::<usize>();
+        let raw = b.get(start..start + f.length as usize)?;
+        Some(String::from_utf8_lossy(raw).trim().to_string())
+    })();
+    match cell {
+        Some(c) => format!("field \"{}\" ({}) holds {c:?}, {what}", f.name, f.kind),
+        None => format!("field \"{}\" ({}): a value {what}", f.name, f.kind),
+    }
 }
 
 fn vertex(
@@ -431,7 +456,10 @@ fn vertex(
             path: shp.to_path_buf(),
             feature,
             part,
-            reason: format!("vertex {i} has a non-finite coordinate ({x}, {y}, {z:?})"),
+            reason: format!(
+                "vertex {} has a non-finite coordinate ({x}, {y}, {z:?})",
+                i + 1
+            ),
         });
     }
     Ok(Vertex { x, y, z })
@@ -831,6 +859,15 @@ fn stations_from_table_report(
     opts: &StationOptions,
 ) -> Result<(Vec<Station>, StationReport), GisError> {
     let path = t.path.as_path();
+    // The geometry first: a line file given as stations is the wrong file, whatever its
+    // fields (a Multipoint is checked feature by feature below).
+    if !t.shape_type.starts_with("Point") && !t.shape_type.starts_with("Multipoint") {
+        return Err(GisError::StationsNotPoints {
+            path: path.to_path_buf(),
+            found: t.shape_type.clone(),
+            features: t.features.len(),
+        });
+    }
     let names: Vec<String> = t.fields.iter().map(|f| f.name.clone()).collect();
     let map = FieldMap::resolve(path, &names, opts, false)?;
     let mut out = Vec::new();

@@ -484,6 +484,60 @@ impl Default for OutputConfig {
     }
 }
 
+/// A TOML error in one paragraph: `line L, column C: what` (1-based, from the error's
+/// span) with, for an unknown key, the nearest known one ("did you mean ...?"); not the
+/// parser's multi-line snippet.
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    let what = e.message().trim_end().replace('\n', " ");
+    let Some(span) = e.span() else {
+        return what;
+    };
+    let before = &text[..span.start.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    let hint = unknown_key_hint(&what);
+    format!("line {line}, column {column}: {what}{hint}")
+}
+
+/// For serde's "unknown field `x`, expected one of `a`, `b`": "; did you mean `b`?" when
+/// a known key is within two edits of `x`.
+fn unknown_key_hint(what: &str) -> String {
+    let Some(rest) = what.strip_prefix("unknown field `") else {
+        return String::new();
+    };
+    let Some((key, known)) = rest.split_once('`') else {
+        return String::new();
+    };
+    let best = known
+        .split('`')
+        .skip(1)
+        .step_by(2)
+        .map(|k| (edit_distance(key, k), k))
+        .min();
+    match best {
+        Some((d, k)) if d <= 2 => format!("; did you mean `{k}`?"),
+        _ => String::new(),
+    }
+}
+
+/// The Levenshtein distance between two short strings (in chars).
+fn edit_distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for j in 0..b.len() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != b[j]))
+                .min(row[j] + 1)
+                .min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
 impl Config {
     /// A configuration with the given inputs and down-dip width, and defaults for
     /// everything else (for callers that build it in code, like the CLI's `ribbon`);
@@ -549,7 +603,7 @@ impl Config {
     pub fn from_toml(text: &str, path: &Path) -> Result<Self, PipelineError> {
         let cfg: Config = toml::from_str(text).map_err(|e| PipelineError::Config {
             path: path.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+            message: toml_message(text, &e),
         })?;
         cfg.validate(path)?;
         Ok(cfg)

@@ -380,11 +380,12 @@ impl Georef {
                 let (x, y) = t.apply(c.x, c.y).map_err(|e| {
                     point_err(
                         format!(
-                            "trace {:?} ({}, feature {} part {} vertex {i})",
+                            "trace {:?} ({}, feature {} part {} vertex {})",
                             tr.id,
                             path.display(),
-                            tr.feature,
-                            tr.part
+                            tr.feature + 1,
+                            tr.part + 1,
+                            i + 1
                         ),
                         e,
                         self.traces_geographic,

@@ -293,8 +293,8 @@ pub fn drape_traces_in(
                 source_ref: format!(
                     "{}, feature {} part {}",
                     traces_path.display(),
-                    t.feature,
-                    t.part
+                    t.feature + 1,
+                    t.part + 1
                 ),
                 dem: dem_path.to_path_buf(),
                 source,
@@ -845,8 +845,8 @@ impl FieldReader<'_> {
         format!(
             "{}, feature {} part {}",
             self.path.display(),
-            self.trace.feature,
-            self.trace.part
+            self.trace.feature + 1,
+            self.trace.part + 1
         )
     }
 
@@ -1237,7 +1237,8 @@ fn tie_stations(
             Some(f) => attr_text(&t.trace.attrs, f).ok_or_else(|| {
                 bad(format!(
                     "trace_field {f:?}: trace {:?} (feature {}) has no such field",
-                    t.trace.id, t.trace.feature
+                    t.trace.id,
+                    t.trace.feature + 1
                 ))
             })?,
         };

@@ -220,6 +220,14 @@ pub struct Dem {
     pub epsg: Option<u32>,
 }
 
+/// A file given as the DEM that is plainly not a raster (by its extension).
+fn not_a_raster(path: &Path, what: &'static str) -> GisError {
+    GisError::NotARaster {
+        path: path.to_path_buf(),
+        what,
+    }
+}
+
 impl Dem {
     /// A DEM from its parts, checked: sizes > 0, `data.len() == ncols * nrows`, `dx > 0`,
     /// `dy < 0`, finite transform.
@@ -327,6 +335,10 @@ impl Dem {
         let dem = match ext.as_str() {
             "asc" => ascii::read(open()?, limits).at(path)?,
             "tif" | "tiff" => geotiff::read(open()?, limits).at(path)?,
+            "csv" | "tsv" => return Err(not_a_raster(path, "CSV table")),
+            "shp" | "shx" | "dbf" => return Err(not_a_raster(path, "Shapefile")),
+            "geojson" | "json" | "kml" | "gml" => return Err(not_a_raster(path, "vector file")),
+            "ts" | "pl" | "vs" | "gp" => return Err(not_a_raster(path, "GOCAD object file")),
             _ => return Self::read_gdal(path),
         };
         dem.with_prj_beside(path)

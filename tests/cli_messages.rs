@@ -1,0 +1,508 @@
+//! The messages a user reads when an input is broken: each case runs the real
+//! `georibbon` binary on a copy of the demo with one thing broken, and checks the one
+//! message it prints: exit status 2, the file named exactly once, the place 1-based
+//! (feature, line) where there is one, no Rust debug text, no temporary file names, no
+//! phrase said twice, and no output written.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use georibbon::gis::{self, AttrValue, Trace};
+
+/// A copy of the demo inputs in a fresh folder.
+fn demo() -> tempfile::TempDir {
+    // Not tempfile's default `.tmp` prefix: the messages must hold no `.tmp`.
+    let tmp = tempfile::Builder::new()
+        .prefix("georibbon-msgs-")
+        .tempdir()
+        .expect("tempdir");
+    common::copy_demo(tmp.path());
+    tmp
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+/// A phrase of at least 20 characters said twice: a `": "`-separated segment of the
+/// message (at least 20 characters) that occurs again in another segment, or text
+/// `X: X` with `X` at least 20 characters long. Returns the phrase.
+fn doubled_phrase(msg: &str) -> Option<String> {
+    const MIN: usize = 20;
+    let segs: Vec<&str> = msg.split(": ").map(str::trim).collect();
+    for (i, a) in segs.iter().enumerate() {
+        if a.chars().count() < MIN {
+            continue;
+        }
+        for (j, b) in segs.iter().enumerate() {
+            if i != j && b.contains(a) {
+                return Some((*a).to_string());
+            }
+        }
+    }
+    let chars: Vec<char> = msg.chars().collect();
+    for p in 0..chars.len().saturating_sub(1) {
+        if chars[p] != ':' || chars[p + 1] != ' ' {
+            continue;
+        }
+        let mut len = MIN;
+        while len <= p && p + 2 + len <= chars.len() {
+            if chars[p - len..p] == chars[p + 2..p + 2 + len] {
+                return Some(chars[p - len..p].iter().collect());
+            }
+            len += 1;
+        }
+    }
+    None
+}
+
+#[test]
+fn doubled_phrase_finds_what_it_should_and_nothing_else() {
+    assert_eq!(
+        doubled_phrase(
+            "x.shp: No such file or directory (os error 2): No such file or directory (os error 2)"
+        ),
+        Some("No such file or directory (os error 2)".into())
+    );
+    assert_eq!(
+        doubled_phrase("reading /tmp/abc/stations.csv: /tmp/abc/stations.csv: line 138: bad"),
+        Some("/tmp/abc/stations.csv".into())
+    );
+    assert_eq!(
+        doubled_phrase("failed to fill whole buffer: failed to fill whole buffer"),
+        Some("failed to fill whole buffer".into())
+    );
+    assert_eq!(
+        doubled_phrase("/tmp/a/traces.shp, feature 2: value \"steep\" is not a number"),
+        None
+    );
+}
+
+/// What a broken run must print, and where it must not write.
+struct Want<'a> {
+    /// Paths that must each appear exactly once in the message.
+    files: Vec<PathBuf>,
+    /// Further texts the message must hold (the place, the field, the value, the cause).
+    holds: &'a [&'a str],
+    /// Paths that must not exist after the run (the outputs).
+    absent: Vec<PathBuf>,
+}
+
+/// Run `args`, check the message against every rule and `want`; return the message.
+fn fails(args: &[&str], want: Want) -> String {
+    let out = common::georibbon(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    let ctx = format!("georibbon {}\nstderr: {stderr}", args.join(" "));
+    assert_eq!(out.status.code(), Some(2), "exit status: {ctx}");
+    // The message: from "error: " to the end (warnings may come before it), one line.
+    let at = stderr
+        .find("error: ")
+        .unwrap_or_else(|| panic!("no error line: {ctx}"));
+    let msg = stderr[at..].trim_end();
+    assert!(!msg.contains('\n'), "the message is one paragraph: {ctx}");
+    for f in &want.files {
+        let name = s(f);
+        assert_eq!(
+            msg.matches(name).count(),
+            1,
+            "the file {name} must be named exactly once: {ctx}"
+        );
+    }
+    for h in want.holds {
+        assert!(msg.contains(h), "the message lacks {h:?}: {ctx}");
+    }
+    for debug in ["{", "Error {", "kind:", "Some(", "RecordIndex", "panicked"] {
+        assert!(!msg.contains(debug), "debug text {debug:?}: {ctx}");
+    }
+    for tmp in [".georibbon-", ".tmp"] {
+        assert!(!msg.contains(tmp), "temporary file name {tmp:?}: {ctx}");
+    }
+    if let Some(p) = doubled_phrase(msg) {
+        panic!("the phrase {p:?} is said twice: {ctx}");
+    }
+    for a in &want.absent {
+        assert!(
+            !a.exists(),
+            "{} was written despite the error: {ctx}",
+            a.display()
+        );
+    }
+    println!("{msg}");
+    msg.to_string()
+}
+
+/// `ribbon` on the demo inputs in `d` with `extra` arguments, writing `out`.
+fn ribbon_args<'a>(d: &'a Path, stations: &'a str, out: &'a str) -> Vec<String> {
+    vec![
+        "ribbon".into(),
+        "--traces".into(),
+        s(&d.join("traces.shp")).into(),
+        "--dem".into(),
+        s(&d.join("dem.tif")).into(),
+        "--stations".into(),
+        stations.into(),
+        "--buffer".into(),
+        "100".into(),
+        "--width".into(),
+        "400".into(),
+        "-o".into(),
+        out.into(),
+    ]
+}
+
+fn strs(v: &[String]) -> Vec<&str> {
+    v.iter().map(String::as_str).collect()
+}
+
+#[test]
+fn missing_traces_file() {
+    let tmp = demo();
+    let d = tmp.path();
+    let traces = d.join("nothere.shp");
+    let out = d.join("o.pl");
+    fails(
+        &[
+            "drape",
+            "--traces",
+            s(&traces),
+            "--dem",
+            s(&d.join("dem.tif")),
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![traces.clone()],
+            holds: &["No such file or directory"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn empty_shp_file() {
+    let tmp = demo();
+    let d = tmp.path();
+    std::fs::write(d.join("traces.shp"), b"").unwrap();
+    let out = d.join("o.pl");
+    fails(
+        &[
+            "drape",
+            "--traces",
+            s(&d.join("traces.shp")),
+            "--dem",
+            s(&d.join("dem.tif")),
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![d.join("traces.shp")],
+            holds: &["header"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn truncated_shp_file() {
+    let tmp = demo();
+    let d = tmp.path();
+    let p = d.join("traces.shp");
+    let bytes = std::fs::read(&p).unwrap();
+    // Past the 100-byte header and the first record header: inside feature 1.
+    std::fs::write(&p, &bytes[..100 + 8 + 20]).unwrap();
+    let out = d.join("o.ts");
+    let st = d.join("stations.csv");
+    let args = ribbon_args(d, s(&st), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![p.clone()],
+            holds: &["feature 1", "truncated"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+/// The byte offset of field `name` within a record of the `.dbf` (after the deletion
+/// flag), its length, the header length and the record length.
+fn dbf_field(dbf: &[u8], name: &str) -> (usize, usize, usize, usize) {
+    let header = u16::from_le_bytes([dbf[8], dbf[9]]) as usize;
+    let record = u16::from_le_bytes([dbf[10], dbf[11]]) as usize;
+    let mut off = 1;
+    let mut k = 32;
+    while dbf[k] != 0x0d {
+        let desc = &dbf[k..k + 32];
+        let end = desc[..11].iter().position(|&b| b == 0).unwrap_or(11);
+        let len = desc[16] as usize;
+        if &desc[..end] == name.as_bytes() {
+            return (off, len, header, record);
+        }
+        off += len;
+        k += 32;
+    }
+    panic!("no field {name} in the .dbf");
+}
+
+#[test]
+fn text_in_the_numeric_dip_field_of_a_dbf() {
+    let tmp = demo();
+    let d = tmp.path();
+    let dbf_path = d.join("stations.dbf");
+    let mut dbf = std::fs::read(&dbf_path).unwrap();
+    let (off, len, header, record) = dbf_field(&dbf, "dip");
+    // Record 3 (0-based 2): feature 3 to a user.
+    let at = header + 2 * record + off;
+    let text = format!("{:>len$}", "steep");
+    dbf[at..at + len].copy_from_slice(text.as_bytes());
+    std::fs::write(&dbf_path, &dbf).unwrap();
+    let out = d.join("o.ts");
+    let st = d.join("stations.shp");
+    let args = ribbon_args(d, s(&st), s(&out));
+    let msg = fails(
+        &strs(&args),
+        Want {
+            // The message names the .dbf (where the value is), not the .shp as well.
+            files: vec![dbf_path],
+            holds: &["feature 3", "\"dip\"", "steep"],
+            absent: vec![out.clone()],
+        },
+    );
+    assert!(!msg.contains("DbaseError"), "{msg}");
+}
+
+#[test]
+fn lines_given_as_stations() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let lines = d.join("traces.shp");
+    let mut args = ribbon_args(d, s(&lines), s(&out));
+    // The traces are the demo's; the stations file is a second copy of them.
+    let copy = d.join("lines.shp");
+    for ext in ["shp", "shx", "dbf", "prj"] {
+        std::fs::copy(lines.with_extension(ext), copy.with_extension(ext)).unwrap();
+    }
+    args[6] = s(&copy).into();
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![copy],
+            holds: &["stations must be points", "Polyline"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn polygons_given_as_stations() {
+    let tmp = demo();
+    let d = tmp.path();
+    let poly = d.join("areas.shp");
+    let ring = geo::LineString::from(vec![
+        (501_000.0, 4_101_000.0),
+        (502_000.0, 4_101_000.0),
+        (502_000.0, 4_102_000.0),
+        (501_000.0, 4_101_000.0),
+    ]);
+    let t = Trace {
+        id: "area".into(),
+        feature: 0,
+        part: 0,
+        attrs: vec![("name".into(), AttrValue::Text("area".into()))],
+        line: ring,
+        z: None,
+    };
+    gis::write_traces(&poly, &[t], None).unwrap();
+    // The traces writer writes a Polyline; make the file's shape type Polygon (5) in the
+    // .shp's header and its record, as a GIS would write a closed area.
+    let mut b = std::fs::read(&poly).unwrap();
+    b[32..36].copy_from_slice(&5i32.to_le_bytes());
+    b[108..112].copy_from_slice(&5i32.to_le_bytes());
+    std::fs::write(&poly, &b).unwrap();
+    let mut x = std::fs::read(poly.with_extension("shx")).unwrap();
+    x[32..36].copy_from_slice(&5i32.to_le_bytes());
+    std::fs::write(poly.with_extension("shx"), &x).unwrap();
+    let out = d.join("o.ts");
+    let args = ribbon_args(d, s(&poly), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![poly],
+            holds: &["stations must be points", "Polygon"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn station_csv_in_latin1_is_refused_naming_the_line() {
+    let tmp = demo();
+    let d = tmp.path();
+    let p = d.join("stations.csv");
+    let text = std::fs::read_to_string(&p).unwrap();
+    let mut bytes = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        if k == 3 {
+            // Line 4: the id S003 becomes "S003\xe9" (Latin-1 'é').
+            let (id, rest) = line.split_once(',').unwrap();
+            bytes.extend_from_slice(id.as_bytes());
+            bytes.push(0xe9);
+            bytes.push(b',');
+            bytes.extend_from_slice(rest.as_bytes());
+        } else {
+            bytes.extend_from_slice(line.as_bytes());
+        }
+        bytes.push(b'\n');
+    }
+    std::fs::write(&p, &bytes).unwrap();
+    let out = d.join("o.ts");
+    let args = ribbon_args(d, s(&p), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![p.clone()],
+            holds: &["line 4", "UTF-8"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn output_folder_missing() {
+    // `tie` writes into an existing folder only (as GDAL's tools do): the message names
+    // the missing folder, not the hidden temporary file it would have written first.
+    let tmp = demo();
+    let d = tmp.path();
+    let folder = d.join("no").join("such");
+    let out = folder.join("ties.csv");
+    let named = format!("the folder {} does not exist", s(&folder));
+    fails(
+        &[
+            "tie",
+            "--traces",
+            s(&d.join("traces.shp")),
+            "--stations",
+            s(&d.join("stations.csv")),
+            "--buffer",
+            "100",
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![out.clone()],
+            holds: &[&named],
+            absent: vec![d.join("no")],
+        },
+    );
+}
+
+#[test]
+fn output_folder_cannot_be_made() {
+    // `ribbon` makes a missing output folder, but not under a file.
+    let tmp = demo();
+    let d = tmp.path();
+    let folder = d.join("stations.csv").join("sub");
+    let out = folder.join("x.ts");
+    let st = d.join("stations.csv");
+    let args = ribbon_args(d, s(&st), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![],
+            holds: &["stations.csv/sub", "ot a directory"],
+            absent: vec![folder],
+        },
+    );
+}
+
+#[test]
+fn output_path_is_a_folder() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("a_folder.ts");
+    std::fs::create_dir(&out).unwrap();
+    let st = d.join("stations.csv");
+    let args = ribbon_args(d, s(&st), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![out.clone()],
+            holds: &["is a folder"],
+            absent: vec![],
+        },
+    );
+    assert_eq!(
+        std::fs::read_dir(&out).unwrap().count(),
+        0,
+        "nothing written into the folder"
+    );
+}
+
+#[test]
+fn width_zero_is_refused_in_command_line_terms() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let st = d.join("stations.csv");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args[10] = "0".into();
+    let msg = fails(
+        &strs(&args),
+        Want {
+            files: vec![],
+            holds: &["--width 0", "> 0"],
+            absent: vec![out.clone()],
+        },
+    );
+    assert!(!msg.contains("pipeline file"), "{msg}");
+}
+
+#[test]
+fn pipeline_with_a_typo_in_a_key() {
+    let tmp = demo();
+    let d = tmp.path();
+    let p = d.join("pipeline.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    std::fs::write(
+        &p,
+        text.replace("row_spacing = 50.0", "row_spaceing = 50.0"),
+    )
+    .unwrap();
+    fails(
+        &["run", s(&p)],
+        Want {
+            files: vec![p.clone()],
+            holds: &[
+                "line 44, column 1",
+                "unknown field `row_spaceing`",
+                "did you mean `row_spacing`?",
+            ],
+            absent: vec![d.join("out")],
+        },
+    );
+}
+
+#[test]
+fn dem_that_is_a_csv() {
+    let tmp = demo();
+    let d = tmp.path();
+    let dem = d.join("stations.csv");
+    let out = d.join("o.pl");
+    fails(
+        &[
+            "drape",
+            "--traces",
+            s(&d.join("traces.shp")),
+            "--dem",
+            s(&dem),
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![dem.clone()],
+            holds: &["DEM"],
+            absent: vec![out.clone()],
+        },
+    );
+}
