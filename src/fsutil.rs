@@ -31,7 +31,7 @@ fn temp_beside(path: &Path) -> io::Result<tempfile::NamedTempFile> {
         };
         return Err(io::Error::new(
             io::ErrorKind::NotFound,
-            format!("cannot write: the folder {} {what}", dir.display()),
+            format!("the folder {} {what}", dir.display()),
         ));
     }
     tempfile::Builder::new()
