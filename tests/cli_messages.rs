@@ -506,3 +506,178 @@ fn dem_that_is_a_csv() {
         },
     );
 }
+
+/// `drape` of `traces` on `dem` into `d/o.pl`, which must not be written.
+fn drape_fails(d: &Path, traces: &Path, dem: &Path, want_files: Vec<PathBuf>, holds: &[&str]) {
+    let out = d.join("o.pl");
+    fails(
+        &[
+            "drape",
+            "--traces",
+            s(traces),
+            "--dem",
+            s(dem),
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: want_files,
+            holds,
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn truncated_geotiff_dem() {
+    let tmp = demo();
+    let d = tmp.path();
+    let dem = d.join("dem.tif");
+    let bytes = std::fs::read(&dem).unwrap();
+    std::fs::write(&dem, &bytes[..1000]).unwrap();
+    let msg_holds = ["cut short"];
+    drape_fails(
+        d,
+        &d.join("traces.shp"),
+        &dem,
+        vec![dem.clone()],
+        &msg_holds,
+    );
+}
+
+#[test]
+fn csv_given_as_traces() {
+    let tmp = demo();
+    let d = tmp.path();
+    let st = d.join("stations.csv");
+    drape_fails(
+        d,
+        &st,
+        &d.join("dem.tif"),
+        vec![st.clone()],
+        &["traces cannot be read from a CSV table", ".shp"],
+    );
+}
+
+#[test]
+fn empty_station_csv() {
+    let tmp = demo();
+    let d = tmp.path();
+    let st = d.join("stations.csv");
+    std::fs::write(&st, b"").unwrap();
+    let out = d.join("o.ts");
+    let args = ribbon_args(d, s(&st), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &["empty", "header row"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn missing_shx_beside_the_traces() {
+    let tmp = demo();
+    let d = tmp.path();
+    std::fs::remove_file(d.join("traces.shx")).unwrap();
+    let traces = d.join("traces.shp");
+    drape_fails(
+        d,
+        &traces,
+        &d.join("dem.tif"),
+        vec![traces.clone(), d.join("traces.shx")],
+        &["missing"],
+    );
+}
+
+#[test]
+fn points_given_as_traces() {
+    let tmp = demo();
+    let d = tmp.path();
+    let st = d.join("stations.shp");
+    drape_fails(
+        d,
+        &st,
+        &d.join("dem.tif"),
+        vec![st.clone()],
+        &["feature 1", "Point", "Polyline"],
+    );
+}
+
+#[test]
+fn ribbon_without_an_orientation_source_speaks_flags() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let msg = fails(
+        &[
+            "ribbon",
+            "--traces",
+            s(&d.join("traces.shp")),
+            "--dem",
+            s(&d.join("dem.tif")),
+            "--width",
+            "400",
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![],
+            holds: &["--stations", "--trace-dip-field", "--from-geometry"],
+            absent: vec![out.clone()],
+        },
+    );
+    assert!(
+        !msg.contains("inputs.stations") && !msg.contains("pipeline file"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn bad_number_in_a_station_csv_names_the_file_once() {
+    let tmp = demo();
+    let d = tmp.path();
+    let st = d.join("stations.csv");
+    let text = std::fs::read_to_string(&st).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    // Line 7: the dip cell (the 4th column) becomes "steep".
+    let mut cells: Vec<String> = lines[6].split(',').map(String::from).collect();
+    cells[3] = "steep".into();
+    lines[6] = cells.join(",");
+    std::fs::write(&st, lines.join("\n") + "\n").unwrap();
+    let out = d.join("ties.csv");
+    fails(
+        &[
+            "tie",
+            "--traces",
+            s(&d.join("traces.shp")),
+            "--stations",
+            s(&st),
+            "--buffer",
+            "100",
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![st.clone()],
+            holds: &["line 7", "\"dip\"", "\"steep\"", "not a number"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn missing_pipeline_file() {
+    let tmp = demo();
+    let p = tmp.path().join("nothere.toml");
+    fails(
+        &["run", s(&p)],
+        Want {
+            files: vec![p.clone()],
+            holds: &["No such file or directory"],
+            absent: vec![tmp.path().join("out")],
+        },
+    );
+}

@@ -472,15 +472,23 @@ pub fn drape(a: &DrapeArgs, quiet: bool) -> Result<()> {
     Ok(())
 }
 
-/// The ribbon's extent in the command line's terms (the rule of `[ribbon] width` and
-/// `up_width`): each a distance >= 0 metres, together > 0 unless `--width-field` gives
-/// each trace's.
+/// The checks of [`Config::check`] whose messages would name pipeline keys, in the
+/// command line's terms: the ribbon's extent (the rule of `[ribbon] width` and
+/// `up_width`: each a distance >= 0 metres, together > 0 unless `--width-field` gives
+/// each trace's) and an orientation source.
 fn check_widths(a: &RibbonArgs) -> Result<()> {
     let width = a.width.unwrap_or(0.0);
     for (flag, v) in [("--width", width), ("--up-width", a.up_width)] {
         if !(v.is_finite() && v >= 0.0) {
             anyhow::bail!("{flag} {v}: must be a distance >= 0 metres");
         }
+    }
+    if a.stations.is_none() && a.trace_dip_field.is_none() && !a.from_geometry {
+        anyhow::bail!(
+            "no orientation source: give --stations FILE --buffer M, --trace-dip-field \
+             NAME with --trace-dip-direction-field NAME (or --trace-strike-field NAME), or \
+             --from-geometry"
+        );
     }
     if a.width_field.is_none() && width + a.up_width <= 0.0 {
         anyhow::bail!(

@@ -193,6 +193,15 @@ impl CsvTable {
             let n = decode(header_line, k, cell, &names)?;
             names.push(n);
         }
+        if names.iter().all(|n| n.is_empty()) {
+            return Err(GisError::Damaged {
+                path: path.clone(),
+                feature: None,
+                message: "the file is empty; a CSV file needs a header row naming its columns \
+                          (e.g. id,x,y,dip,dip_direction)"
+                    .into(),
+            });
+        }
         let mut rows = Vec::new();
         for rec in rdr.byte_records() {
             let rec = rec.map_err(at_err)?;

@@ -325,13 +325,18 @@ pub enum GisError {
         /// The extensions that are understood.
         expected: &'static str,
     },
-    /// A file given as a DEM is a table, vector or GOCAD file, not a raster.
-    #[error("{}: a {what} is not a DEM; give a raster grid (.asc, .tif or .tiff; other rasters with the gdal feature)", fmt_path(.path))]
-    NotARaster {
+    /// A file given for a role holds another kind of data (a CSV table as the DEM, a
+    /// raster as the traces).
+    #[error("{}: {role} cannot be read from a {found}; give {expected}", fmt_path(.path))]
+    WrongFileKind {
         /// The file.
         path: PathBuf,
-        /// What it is ("CSV table", "Shapefile", ...).
-        what: &'static str,
+        /// What the file is, by its extension ("CSV table", "Shapefile", ...).
+        found: &'static str,
+        /// What it was given as ("the DEM", "traces").
+        role: &'static str,
+        /// What that role takes.
+        expected: &'static str,
     },
     /// The file needs GDAL/OGR but this build has no `gdal` feature.
     #[error("{}: reading {what} needs GDAL, but georibbon was built without the gdal feature (cargo build --features gdal)", fmt_path(.path))]
@@ -408,7 +413,7 @@ impl GisError {
             | GisError::Layer { path: p, .. }
             | GisError::NoFeatures { path: p }
             | GisError::NeedsGdal { path: p, .. }
-            | GisError::NotARaster { path: p, .. }
+            | GisError::WrongFileKind { path: p, .. }
             | GisError::Io { path: p, .. } => fill(p),
             GisError::Drape { .. } | GisError::InvalidInput { .. } => {}
         }

@@ -64,6 +64,21 @@ pub fn read_traces_from(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, 
         #[cfg(not(feature = "gdal"))]
         return Err(needs_gdal(path));
     }
+    let found = match ext(path).as_str() {
+        "csv" | "tsv" | "txt" => Some("CSV table"),
+        "asc" | "tif" | "tiff" => Some("raster"),
+        "ts" | "pl" | "vs" | "gp" => Some("GOCAD object file"),
+        _ => None,
+    };
+    if let Some(found) = found {
+        return Err(GisError::WrongFileKind {
+            path: path.to_path_buf(),
+            found,
+            role: "traces",
+            expected: "a line or polygon Shapefile (.shp; with the gdal feature also a \
+                       GeoPackage, GeoJSON or other OGR layer)",
+        });
+    }
     check_single_layer(path, layer)?;
     super::read_traces(path, opts)
 }

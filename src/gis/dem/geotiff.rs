@@ -31,9 +31,19 @@ const PROJECTED_CS_TYPE: u16 = 3072;
 const RASTER_PIXEL_IS_POINT: u16 = 2;
 
 fn tiff_err(path: &Path) -> impl Fn(tiff::TiffError) -> GisError + '_ {
-    move |source| GisError::Tiff {
-        path: path.to_path_buf(),
-        source,
+    move |source| match source {
+        // The decoder's "failed to fill whole buffer" in the user's terms.
+        tiff::TiffError::IoError(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+            GisError::Damaged {
+                path: path.to_path_buf(),
+                feature: None,
+                message: "the TIFF file is cut short (truncated, or not completely copied)".into(),
+            }
+        }
+        source => GisError::Tiff {
+            path: path.to_path_buf(),
+            source,
+        },
     }
 }
 

@@ -221,10 +221,12 @@ pub struct Dem {
 }
 
 /// A file given as the DEM that is plainly not a raster (by its extension).
-fn not_a_raster(path: &Path, what: &'static str) -> GisError {
-    GisError::NotARaster {
+fn not_a_raster(path: &Path, found: &'static str) -> GisError {
+    GisError::WrongFileKind {
         path: path.to_path_buf(),
-        what,
+        found,
+        role: "the DEM",
+        expected: "a raster grid (.asc, .tif or .tiff; other rasters with the gdal feature)",
     }
 }
 
