@@ -681,3 +681,37 @@ fn missing_pipeline_file() {
         },
     );
 }
+
+#[test]
+fn tie_station_field_matching_no_trace_says_so_with_examples() {
+    let tmp = demo();
+    let d = tmp.path();
+    let p = d.join("pipeline.toml");
+    let text = std::fs::read_to_string(&p).unwrap();
+    // The stations' `near` holds trace ids (top_B.1, ...); the traces' `horizon` holds
+    // horizon names (top_A, ..., fault): no value matches.
+    let text = text.replace(
+        "# station_field = \"near\"\n# trace_field = \"name\"",
+        "station_field = \"near\"\ntrace_field = \"horizon\"",
+    );
+    assert!(
+        text.contains("\ntrace_field = \"horizon\""),
+        "demo pipeline changed"
+    );
+    std::fs::write(&p, text).unwrap();
+    let msg = fails(
+        &["run", s(&p)],
+        Want {
+            files: vec![],
+            holds: &[
+                "tie.station_field \"near\"",
+                "no station's value matches a trace's \"horizon\" value",
+                "stations have \"",
+                ".1\"",
+                "traces have \"fault\", \"top_A\", \"top_B\"",
+            ],
+            absent: vec![d.join("out")],
+        },
+    );
+    assert!(!msg.contains("lies within"), "{msg}");
+}

@@ -178,6 +178,27 @@ pub enum PipelineError {
         /// A suggestion.
         hint: String,
     },
+    /// `[tie] station_field` is set and none of its values is a trace's id (or
+    /// `trace_field` value), so no station can be tied.
+    #[error(
+        "tie.station_field {station_field:?}: no station's value matches {}; stations have \
+         {station_values}, traces have {trace_values}; check the field names and that the \
+         values are written alike",
+        match trace_field {
+            Some(f) => format!("a trace's {f:?} value (tie.trace_field)"),
+            None => "a trace id".to_string(),
+        }
+    )]
+    TieKeysUnmatched {
+        /// The stations' field.
+        station_field: String,
+        /// The traces' field (`None`: the trace id).
+        trace_field: Option<String>,
+        /// Some of the stations' values, quoted.
+        station_values: String,
+        /// Some of the traces' keys, quoted.
+        trace_values: String,
+    },
     /// No station was within the buffer of any trace.
     #[error(
         "none of the {stations} stations lies within {buffer} m of a trace: no ribbon can be \

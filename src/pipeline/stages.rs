@@ -366,13 +366,21 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     };
     let mut warnings = georef.warnings.clone();
     warnings.extend(drape_report.messages());
-    let (tied, untied) = match &cfg.inputs.stations {
+    let (tied, untied, unmatched) = match &cfg.inputs.stations {
         Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress, &mut warnings)?,
-        None => (Vec::new(), Vec::new()),
+        None => (Vec::new(), Vec::new(), None),
     };
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
+    let other_orientation = attrs.orientation.iter().any(Option::is_some) || geometry.is_some();
+    if let Some(u) = unmatched {
+        if other_orientation {
+            warnings.push(format!("no station was tied: {u}"));
+        } else {
+            return Err(u);
+        }
+    }
     if let (Some(tie), true) = (&cfg.tie, tied.is_empty()) {
-        if attrs.orientation.iter().all(Option::is_none) && geometry.is_none() {
+        if !other_orientation {
             return Err(PipelineError::NothingTied {
                 stations: untied.len(),
                 buffer: tie.buffer,
@@ -684,7 +692,7 @@ fn tie_all(
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
     warnings: &mut Vec<String>,
-) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
+) -> Result<(Vec<TiedStation>, Vec<String>, Option<PipelineError>), PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let (mut stations, report) = read_stations(path, &sopts)?;
@@ -692,7 +700,7 @@ fn tie_all(
     georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
     progress.stage("tying stations", stations.len() as u64);
-    let ties = tie_stations(cfg, traces, &stations)?;
+    let (ties, unmatched) = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
     for (i, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
@@ -730,7 +738,7 @@ fn tie_all(
             station: st,
         });
     }
-    Ok((tied, untied))
+    Ok((tied, untied, unmatched))
 }
 
 /// Values meaning "no value" in a trace's attribute fields, besides an empty cell:
@@ -1213,21 +1221,25 @@ fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> 
         .map(|(_, v)| v.to_string().trim().to_string())
 }
 
+/// The ties of [`tie_stations`], and [`PipelineError::TieKeysUnmatched`] when
+/// `[tie] station_field` is set and none of its values is a trace's key.
+type StationTies = (Vec<Option<gis::Tie>>, Option<PipelineError>);
+
 /// Tie each station to the nearest trace within the buffer, restricted to the traces
 /// whose key matches the station's when `[tie] station_field` is set.
 fn tie_stations(
     cfg: &Config,
     traces: &[DrapedTrace],
     stations: &[Station],
-) -> Result<Vec<Option<gis::Tie>>, PipelineError> {
+) -> Result<StationTies, PipelineError> {
     let lines: Vec<Vec<DVec3>> = traces.iter().map(|t| t.points.clone()).collect();
     let xy: Vec<(f64, f64)> = stations.iter().map(|s| (s.x, s.y)).collect();
     let Some(tc) = &cfg.tie else {
-        return Ok(vec![None; stations.len()]);
+        return Ok((vec![None; stations.len()], None));
     };
     let opts = TieOptions::new(tc.buffer);
     let Some(sfield) = &tc.station_field else {
-        return Ok(gis::tie(&lines, &xy, &opts));
+        return Ok((gis::tie(&lines, &xy, &opts), None));
     };
     let bad = PipelineError::Tie;
     let mut trace_keys = Vec::with_capacity(traces.len());
@@ -1258,6 +1270,18 @@ fn tie_stations(
     let mut keys: Vec<&String> = station_keys.iter().collect();
     keys.sort();
     keys.dedup();
+    let unmatched =
+        (!stations.is_empty() && !keys.iter().any(|k| trace_keys.contains(k))).then(|| {
+            let mut tkeys: Vec<&String> = trace_keys.iter().collect();
+            tkeys.sort();
+            tkeys.dedup();
+            PipelineError::TieKeysUnmatched {
+                station_field: sfield.clone(),
+                trace_field: tc.trace_field.clone(),
+                station_values: examples(&keys),
+                trace_values: examples(&tkeys),
+            }
+        });
     for key in keys {
         let tsel: Vec<usize> = (0..traces.len())
             .filter(|&i| &trace_keys[i] == key)
@@ -1277,5 +1301,18 @@ fn tie_stations(
             });
         }
     }
-    Ok(out)
+    Ok((out, unmatched))
+}
+
+/// Up to three of the non-empty `values`, quoted, with how many there are.
+fn examples(values: &[&String]) -> String {
+    let values: Vec<&&String> = values.iter().filter(|v| !v.is_empty()).collect();
+    if values.is_empty() {
+        return "only empty values".into();
+    }
+    let mut s: Vec<String> = values.iter().take(3).map(|v| format!("{v:?}")).collect();
+    if values.len() > 3 {
+        s.push(format!("... ({} distinct values)", values.len()));
+    }
+    s.join(", ")
 }
