@@ -715,3 +715,50 @@ fn tie_station_field_matching_no_trace_says_so_with_examples() {
     );
     assert!(!msg.contains("lies within"), "{msg}");
 }
+
+#[test]
+fn shared_trace_ids_give_unique_object_names_and_one_note() {
+    let tmp = demo();
+    let d = tmp.path();
+    let p = d.join("traces.shp");
+    let prj = std::fs::read_to_string(d.join("traces.prj")).unwrap();
+    let mut ts = gis::read_traces(&p, &gis::TraceOptions::new()).unwrap();
+    assert!(ts.len() >= 3, "{} demo traces", ts.len());
+    for t in &mut ts {
+        for (n, v) in &mut t.attrs {
+            // `id` is the first of the detected id names (id, name, trace_id).
+            if n == "id" {
+                *v = AttrValue::Text("Jeerinah Formation".into());
+            }
+        }
+    }
+    gis::write_traces(&p, &ts, Some(&prj)).unwrap();
+    let out = d.join("o.ts");
+    let st = d.join("stations.csv");
+    let args = ribbon_args(d, s(&st), s(&out));
+    let run = common::georibbon(&strs(&args));
+    let stderr = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{stderr}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let names: Vec<&str> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("name:"))
+        .collect();
+    let mut unique = names.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), names.len(), "names not unique: {names:?}");
+    assert_eq!(names.len(), ts.len(), "one ribbon per trace: {names:?}");
+    // Stable: each name carries its trace's 1-based feature number.
+    for n in &names {
+        assert!(
+            n.starts_with("Jeerinah Formation (feature ") && n.ends_with(")_ribbon"),
+            "{n}"
+        );
+    }
+    assert_eq!(
+        stderr.matches("shared by several ribbons").count(),
+        1,
+        "one note: {stderr}"
+    );
+}

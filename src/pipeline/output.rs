@@ -121,6 +121,58 @@ pub struct SkeletonObjects {
     pub depth_line: PLine,
 }
 
+/// The GOCAD object names of the ribbons (before `_ribbon` / `_solid`): each trace's id,
+/// made unique where several ribbons share one (traces with the same id-field value) by
+/// the trace's 1-based feature number, `ID (feature N)`, then if need be `#2`, `#3`...
+/// in model order. Also gives the note saying so (`None` when every id is unique).
+pub(crate) fn ribbon_names(ids: &[(&str, usize)]) -> (Vec<String>, Option<String>) {
+    use std::collections::{BTreeMap, HashSet};
+    let mut count: BTreeMap<&str, usize> = BTreeMap::new();
+    for (id, _) in ids {
+        *count.entry(id).or_default() += 1;
+    }
+    let mut taken: HashSet<String> = ids
+        .iter()
+        .filter(|(id, _)| count[id] == 1)
+        .map(|(id, _)| id.to_string())
+        .collect();
+    let mut names = Vec::with_capacity(ids.len());
+    for (id, feature) in ids {
+        if count[id] == 1 {
+            names.push(id.to_string());
+            continue;
+        }
+        let base = format!("{id} (feature {})", feature + 1);
+        let mut name = base.clone();
+        let mut k = 2;
+        while !taken.insert(name.clone()) {
+            name = format!("{base}#{k}");
+            k += 1;
+        }
+        names.push(name);
+    }
+    let shared: Vec<String> = count
+        .iter()
+        .filter(|(_, &n)| n > 1)
+        .map(|(id, n)| format!("{id:?} x{n}"))
+        .collect();
+    let note = (!shared.is_empty()).then(|| {
+        let example = ids
+            .iter()
+            .zip(&names)
+            .find(|((id, _), _)| count[id] > 1)
+            .map(|(_, n)| n.clone())
+            .unwrap_or_default();
+        format!(
+            "{} trace id(s) are shared by several ribbons ({}): their GOCAD objects are \
+             named with the feature number to keep names unique, e.g. \"{example}_ribbon\"",
+            shared.len(),
+            shared.join(", ")
+        )
+    });
+    (names, note)
+}
+
 /// The GOCAD objects of a model.
 pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError> {
     let mut vs = VSet::new(
@@ -192,9 +244,17 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
     pl.crs = model.crs.clone();
     let mut surfs = Vec::new();
     let mut solids = Vec::new();
-    for mr in &model.ribbons {
+    let ids: Vec<(&str, usize)> = model
+        .ribbons
+        .iter()
+        .map(|mr| {
+            let t = &model.traces[mr.trace].trace;
+            (t.id.as_str(), t.feature)
+        })
+        .collect();
+    let (names, _) = ribbon_names(&ids);
+    for (mr, id) in model.ribbons.iter().zip(&names) {
         let r = &mr.ribbon;
-        let id = &model.traces[mr.trace].trace.id;
         let mut ts = TSurf::from_triangles(
             &format!("{id}_ribbon"),
             r.points.clone(),
@@ -718,4 +778,36 @@ fn canonical(p: &Path) -> Option<PathBuf> {
         }
     }
     std::fs::canonicalize(&norm).ok()
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::ribbon_names;
+
+    #[test]
+    fn shared_ids_get_the_feature_number_and_one_note() {
+        let ids = [("A", 0), ("J", 3), ("B", 1), ("J", 7), ("J", 7)];
+        let (names, note) = ribbon_names(&ids);
+        assert_eq!(
+            names,
+            [
+                "A",
+                "J (feature 4)",
+                "B",
+                "J (feature 8)",
+                "J (feature 8)#2"
+            ],
+            "{ids:?}"
+        );
+        let note = note.expect("a note");
+        assert!(
+            note.contains("1 trace id(s)") && note.contains("\"J\" x3"),
+            "{note}"
+        );
+        assert!(note.contains("\"J (feature 4)_ribbon\""), "{note}");
+        // Unique ids stay as they are, with no note.
+        let (names, note) = ribbon_names(&[("A", 0), ("B", 1)]);
+        assert_eq!(names, ["A", "B"]);
+        assert!(note.is_none());
+    }
 }

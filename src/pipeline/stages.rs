@@ -462,6 +462,16 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             untied.join(", ")
         ));
     }
+    let ids: Vec<(&str, usize)> = ribbons
+        .iter()
+        .map(|mr| {
+            let t = &traces[mr.trace].trace;
+            (t.id.as_str(), t.feature)
+        })
+        .collect();
+    if let (_, Some(note)) = super::output::ribbon_names(&ids) {
+        warnings.push(note);
+    }
     let crs = georef.model.as_ref().and_then(gocad_crs_of);
     Ok(Model {
         traces,
