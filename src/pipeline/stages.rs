@@ -694,6 +694,10 @@ fn skeleton_of(
 }
 
 /// Read the stations, drape them and tie them to the traces: (tied, untied ids).
+/// The tied stations, the ids of the untied ones, and the error saying that no
+/// `[tie] station_field` value matched a trace (see [`tie_stations`]).
+type TieOutcome = (Vec<TiedStation>, Vec<String>, Option<PipelineError>);
+
 fn tie_all(
     cfg: &Config,
     path: &Path,
@@ -702,7 +706,7 @@ fn tie_all(
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
     warnings: &mut Vec<String>,
-) -> Result<(Vec<TiedStation>, Vec<String>, Option<PipelineError>), PipelineError> {
+) -> Result<TieOutcome, PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let (mut stations, report) = read_stations(path, &sopts)?;
