@@ -762,3 +762,22 @@ fn shared_trace_ids_give_unique_object_names_and_one_note() {
         "one note: {stderr}"
     );
 }
+
+#[test]
+fn buffer_zero_names_the_flag_not_the_pipeline_key() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let st = d.join("stations.csv");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args[8] = "0".into();
+    let msg = fails(
+        &strs(&args),
+        Want {
+            files: vec![],
+            holds: &["--buffer 0: must be a distance > 0 metres"],
+            absent: vec![out.clone()],
+        },
+    );
+    assert!(!msg.contains("tie.buffer"), "{msg}");
+}

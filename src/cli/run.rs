@@ -499,6 +499,39 @@ fn check_widths(a: &RibbonArgs) -> Result<()> {
     Ok(())
 }
 
+/// The pipeline keys of [`Config::check`]'s messages and the flags that set them (the
+/// `ribbon` and `skeleton` commands' names).
+const KEY_FLAGS: [(&str, &str); 11] = [
+    ("tie.buffer", "--buffer"),
+    ("ribbon.width", "--width"),
+    ("ribbon.up_width", "--up-width"),
+    ("ribbon.row_spacing", "--row-spacing"),
+    ("ribbon.thickness", "--thickness"),
+    ("drape.spacing", "--spacing"),
+    ("drape.z_offset", "--z-offset"),
+    ("orient.window", "--window"),
+    ("orient.decay_distance", "--decay-distance"),
+    ("neighbours.distance", "--neighbour-distance"),
+    ("skeleton.slice_spacing", "--slice-spacing"),
+];
+
+/// An options error of a configuration built from the command line, naming the flag
+/// (`--buffer 0: must be a distance > 0 metres`) instead of the pipeline key
+/// (`tie.buffer = 0`) where the message starts with one.
+pub(crate) fn in_flag_terms(e: pipeline::PipelineError) -> anyhow::Error {
+    match e {
+        pipeline::PipelineError::Options { message } => {
+            let flagged = KEY_FLAGS.iter().find_map(|(key, flag)| {
+                message
+                    .strip_prefix(&format!("{key} = "))
+                    .map(|rest| format!("{flag} {rest}"))
+            });
+            anyhow::anyhow!(flagged.unwrap_or_else(|| format!("invalid options: {message}")))
+        }
+        other => other.into(),
+    }
+}
+
 /// Run `georibbon ribbon`.
 pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     check_widths(a)?;
@@ -531,7 +564,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool) -> Result<()> {
     cfg.orient.window = a.window;
     cfg.neighbours.distance = a.neighbour_distance;
     cfg.neighbours.align = a.align_neighbours;
-    cfg.check()?;
+    cfg.check().map_err(in_flag_terms)?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;

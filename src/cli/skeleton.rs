@@ -107,7 +107,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool) -> Result<()> {
     sk.rib = a.rib;
     cfg.skeleton = Some(sk);
     cfg.dsi.enabled = !a.no_dsi;
-    cfg.check()?;
+    cfg.check().map_err(super::run::in_flag_terms)?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
