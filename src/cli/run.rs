@@ -587,8 +587,69 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
     Ok(())
 }
 
+/// The checks of [`Config::check`] whose messages would name pipeline keys, in the
+/// command line's terms: the ribbon's extent (the rule of `[ribbon] width` and
+/// `up_width`: each a distance >= 0 metres, together > 0 unless `--width-field` gives
+/// each trace's) and an orientation source.
+fn check_widths(a: &RibbonArgs) -> Result<()> {
+    let width = a.width.unwrap_or(0.0);
+    for (flag, v) in [("--width", width), ("--up-width", a.up_width)] {
+        if !(v.is_finite() && v >= 0.0) {
+            anyhow::bail!("{flag} {v}: must be a distance >= 0 metres");
+        }
+    }
+    if a.stations.is_none() && a.trace_dip_field.is_none() && !a.from_geometry {
+        anyhow::bail!(
+            "no orientation source: give --stations FILE --buffer M, --trace-dip-field \
+             NAME with --trace-dip-direction-field NAME (or --trace-strike-field NAME), or \
+             --from-geometry"
+        );
+    }
+    if a.width_field.is_none() && width + a.up_width <= 0.0 {
+        anyhow::bail!(
+            "--width {width}: the ribbon must have a width: give --width > 0 metres (or \
+             --up-width > 0 for a ribbon reaching only up-dip, or --width-field NAME)"
+        );
+    }
+    Ok(())
+}
+
+/// The pipeline keys of [`Config::check`]'s messages and the flags that set them (the
+/// `ribbon` and `skeleton` commands' names).
+const KEY_FLAGS: [(&str, &str); 11] = [
+    ("tie.buffer", "--buffer"),
+    ("ribbon.width", "--width"),
+    ("ribbon.up_width", "--up-width"),
+    ("ribbon.row_spacing", "--row-spacing"),
+    ("ribbon.thickness", "--thickness"),
+    ("drape.spacing", "--spacing"),
+    ("drape.z_offset", "--z-offset"),
+    ("orient.window", "--window"),
+    ("orient.decay_distance", "--decay-distance"),
+    ("neighbours.distance", "--neighbour-distance"),
+    ("skeleton.slice_spacing", "--slice-spacing"),
+];
+
+/// An options error of a configuration built from the command line, naming the flag
+/// (`--buffer 0: must be a distance > 0 metres`) instead of the pipeline key
+/// (`tie.buffer = 0`) where the message starts with one.
+pub(crate) fn in_flag_terms(e: pipeline::PipelineError) -> anyhow::Error {
+    match e {
+        pipeline::PipelineError::Options { message } => {
+            let flagged = KEY_FLAGS.iter().find_map(|(key, flag)| {
+                message
+                    .strip_prefix(&format!("{key} = "))
+                    .map(|rest| format!("{flag} {rest}"))
+            });
+            anyhow::anyhow!(flagged.unwrap_or_else(|| format!("invalid options: {message}")))
+        }
+        other => other.into(),
+    }
+}
+
 /// Run `georibbon ribbon`.
 pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
+    check_widths(a)?;
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone(), a.width.unwrap_or(0.0));
     if let (Some(st), Some(buffer)) = (&a.stations, a.buffer) {
         cfg = cfg.with_stations(st.clone(), buffer);
@@ -618,7 +679,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
     cfg.orient.window = a.window;
     cfg.neighbours.distance = a.neighbour_distance;
     cfg.neighbours.align = a.align_neighbours;
-    cfg.check()?;
+    cfg.check().map_err(in_flag_terms)?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let named = [
         (Some(&a.output), "TSurf"),

@@ -111,7 +111,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     sk.rib = a.rib;
     cfg.skeleton = Some(sk);
     cfg.dsi.enabled = !a.no_dsi;
-    cfg.check()?;
+    cfg.check().map_err(super::run::in_flag_terms)?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let named = [
         (Some(&a.output), "TSurf"),

@@ -294,8 +294,8 @@ pub fn drape_traces_in(
                 source_ref: format!(
                     "{}, feature {} part {}",
                     traces_path.display(),
-                    t.feature,
-                    t.part
+                    t.feature + 1,
+                    t.part + 1
                 ),
                 dem: dem_path.to_path_buf(),
                 source,
@@ -376,13 +376,24 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             .into_iter()
             .map(|m| Warning::new(WarningKind::Drape, m)),
     );
-    let (tied, untied) = match &cfg.inputs.stations {
+    let (tied, untied, unmatched) = match &cfg.inputs.stations {
         Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress, &mut warnings)?,
-        None => (Vec::new(), Vec::new()),
+        None => (Vec::new(), Vec::new(), None),
     };
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
+    let other_orientation = attrs.orientation.iter().any(Option::is_some) || geometry.is_some();
+    if let Some(u) = unmatched {
+        if other_orientation {
+            warnings.push(Warning::new(
+                WarningKind::Untied,
+                format!("no station was tied: {u}"),
+            ));
+        } else {
+            return Err(u);
+        }
+    }
     if let (Some(tie), true) = (&cfg.tie, tied.is_empty()) {
-        if attrs.orientation.iter().all(Option::is_none) && geometry.is_none() {
+        if !other_orientation {
             return Err(PipelineError::NothingTied {
                 stations: untied.len(),
                 buffer: tie.buffer,
@@ -466,6 +477,16 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
                 untied.join(", ")
             ),
         ));
+    }
+    let ids: Vec<(&str, usize)> = ribbons
+        .iter()
+        .map(|mr| {
+            let t = &traces[mr.trace].trace;
+            (t.id.as_str(), t.feature)
+        })
+        .collect();
+    if let (_, Some(note)) = super::output::ribbon_names(&ids) {
+        warnings.push(Warning::new(WarningKind::Names, note));
     }
     let crs = georef.model.as_ref().and_then(gocad_crs_of);
     Ok(Model {
@@ -705,6 +726,10 @@ fn skeleton_of(
 }
 
 /// Read the stations, drape them and tie them to the traces: (tied, untied ids).
+/// The tied stations, the ids of the untied ones, and the error saying that no
+/// `[tie] station_field` value matched a trace (see [`tie_stations`]).
+type TieOutcome = (Vec<TiedStation>, Vec<String>, Option<PipelineError>);
+
 fn tie_all(
     cfg: &Config,
     path: &Path,
@@ -713,7 +738,7 @@ fn tie_all(
     traces: &[DrapedTrace],
     progress: &mut dyn Progress,
     warnings: &mut Vec<Warning>,
-) -> Result<(Vec<TiedStation>, Vec<String>), PipelineError> {
+) -> Result<TieOutcome, PipelineError> {
     progress.stage("reading stations", 0);
     let sopts = cfg.station_options();
     let (mut stations, report) = read_stations(path, &sopts)?;
@@ -726,7 +751,7 @@ fn tie_all(
     georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
     progress.stage("tying stations", stations.len() as u64);
-    let ties = tie_stations(cfg, traces, &stations)?;
+    let (ties, unmatched) = tie_stations(cfg, traces, &stations)?;
     let mut tied = Vec::new();
     let mut untied = Vec::new();
     for (i, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
@@ -764,7 +789,7 @@ fn tie_all(
             station: st,
         });
     }
-    Ok((tied, untied))
+    Ok((tied, untied, unmatched))
 }
 
 /// Values meaning "no value" in a trace's attribute fields, besides an empty cell:
@@ -882,8 +907,8 @@ impl FieldReader<'_> {
         format!(
             "{}, feature {} part {}",
             self.path.display(),
-            self.trace.feature,
-            self.trace.part
+            self.trace.feature + 1,
+            self.trace.part + 1
         )
     }
 
@@ -1283,21 +1308,25 @@ fn attr_text(attrs: &[(String, gis::AttrValue)], field: &str) -> Option<String> 
         .map(|(_, v)| v.to_string().trim().to_string())
 }
 
+/// The ties of [`tie_stations`], and [`PipelineError::TieKeysUnmatched`] when
+/// `[tie] station_field` is set and none of its values is a trace's key.
+type StationTies = (Vec<Option<gis::Tie>>, Option<PipelineError>);
+
 /// Tie each station to the nearest trace within the buffer, restricted to the traces
 /// whose key matches the station's when `[tie] station_field` is set.
 fn tie_stations(
     cfg: &Config,
     traces: &[DrapedTrace],
     stations: &[Station],
-) -> Result<Vec<Option<gis::Tie>>, PipelineError> {
+) -> Result<StationTies, PipelineError> {
     let lines: Vec<Vec<DVec3>> = traces.iter().map(|t| t.points.clone()).collect();
     let xy: Vec<(f64, f64)> = stations.iter().map(|s| (s.x, s.y)).collect();
     let Some(tc) = &cfg.tie else {
-        return Ok(vec![None; stations.len()]);
+        return Ok((vec![None; stations.len()], None));
     };
     let opts = TieOptions::new(tc.buffer);
     let Some(sfield) = &tc.station_field else {
-        return Ok(gis::tie(&lines, &xy, &opts));
+        return Ok((gis::tie(&lines, &xy, &opts), None));
     };
     let bad = PipelineError::Tie;
     let mut trace_keys = Vec::with_capacity(traces.len());
@@ -1307,7 +1336,8 @@ fn tie_stations(
             Some(f) => attr_text(&t.trace.attrs, f).ok_or_else(|| {
                 bad(format!(
                     "trace_field {f:?}: trace {:?} (feature {}) has no such field",
-                    t.trace.id, t.trace.feature
+                    t.trace.id,
+                    t.trace.feature + 1
                 ))
             })?,
         };
@@ -1327,6 +1357,18 @@ fn tie_stations(
     let mut keys: Vec<&String> = station_keys.iter().collect();
     keys.sort();
     keys.dedup();
+    let unmatched =
+        (!stations.is_empty() && !keys.iter().any(|k| trace_keys.contains(k))).then(|| {
+            let mut tkeys: Vec<&String> = trace_keys.iter().collect();
+            tkeys.sort();
+            tkeys.dedup();
+            PipelineError::TieKeysUnmatched {
+                station_field: sfield.clone(),
+                trace_field: tc.trace_field.clone(),
+                station_values: examples(&keys),
+                trace_values: examples(&tkeys),
+            }
+        });
     for key in keys {
         let tsel: Vec<usize> = (0..traces.len())
             .filter(|&i| &trace_keys[i] == key)
@@ -1346,5 +1388,18 @@ fn tie_stations(
             });
         }
     }
-    Ok(out)
+    Ok((out, unmatched))
+}
+
+/// Up to three of the non-empty `values`, quoted, with how many there are.
+fn examples(values: &[&String]) -> String {
+    let values: Vec<&&String> = values.iter().filter(|v| !v.is_empty()).collect();
+    if values.is_empty() {
+        return "only empty values".into();
+    }
+    let mut s: Vec<String> = values.iter().take(3).map(|v| format!("{v:?}")).collect();
+    if values.len() > 3 {
+        s.push(format!("... ({} distinct values)", values.len()));
+    }
+    s.join(", ")
 }

@@ -44,6 +44,8 @@ pub enum WarningKind {
     SkeletonPlaneSkipped,
     /// Other issues of the skeleton's construction (ribs, planes that intersect).
     Skeleton,
+    /// Output objects renamed so that their names are unique in a file.
+    Names,
 }
 
 impl WarningKind {
@@ -75,6 +77,7 @@ impl WarningKind {
             WarningKind::SkeletonEstimate => "estimates of the skeleton's axis or depth line",
             WarningKind::SkeletonPlaneSkipped => "slicing planes of the skeleton skipped (no rib)",
             WarningKind::Skeleton => "issues of the skeleton's ribs and planes",
+            WarningKind::Names => "object names made unique",
         }
     }
 }
