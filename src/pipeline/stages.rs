@@ -1199,9 +1199,8 @@ fn ribbon_of(
             WarningKind::FoldOver,
             format!(
                 "ribbon of trace {id:?}: {} of its {} triangles fold over (face away from the \
-             way-up side), where the trace doubles back across the dip or the orientations' \
-             polarity disagrees; kept ([ribbon] trim_folds = true, or --trim-folds, removes \
-             them; see formats/pipeline.md)",
+             way-up side); kept ([ribbon] trim_folds = true, or --trim-folds, removes them; \
+             formats/pipeline.md lists what makes a ribbon fold)",
                 r.folded_triangles.len(),
                 r.triangles.len()
             ),
