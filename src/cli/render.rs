@@ -10,7 +10,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use anyhow::{bail, Context};
-use georibbon::export::viridis;
+use georibbon::export::{property_range, usable, viridis};
 use georibbon::gis::Dem;
 use georibbon::gocad::Object;
 use glam::DVec3;
@@ -198,26 +198,6 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
     Ok(out)
 }
 
-fn property_range(objects: &[Object], name: &str) -> Option<(f64, f64)> {
-    let mut lo = f64::INFINITY;
-    let mut hi = f64::NEG_INFINITY;
-    for o in objects {
-        if let Some(p) = o
-            .properties()
-            .iter()
-            .find(|p| p.name == name && p.esize == 1)
-        {
-            for &v in &p.values {
-                if v.is_finite() && p.no_data.is_none_or(|nd| v != nd) {
-                    lo = lo.min(v);
-                    hi = hi.max(v);
-                }
-            }
-        }
-    }
-    (lo <= hi).then_some((lo, hi))
-}
-
 /// The colour of each vertex of `o` by the `--color-by` property, if it has it.
 fn vertex_colours(
     o: &Object,
@@ -233,9 +213,7 @@ fn vertex_colours(
     Some(
         (0..o.vertex_count())
             .map(|i| match p.values.get(i) {
-                Some(&v) if v.is_finite() && p.no_data.is_none_or(|nd| v != nd) => {
-                    viridis((v - lo) / span)
-                }
+                Some(&v) if usable(p, v) => viridis((v - lo) / span),
                 _ => NO_VALUE,
             })
             .collect(),

@@ -178,7 +178,7 @@ fn attribute_name(name: &str) -> String {
 
 /// The value range of property `name` (element size 1) over all objects, ignoring
 /// no-data values and non-finite ones.
-fn property_range(objects: &[Object], name: &str) -> Option<(f64, f64)> {
+pub fn property_range(objects: &[Object], name: &str) -> Option<(f64, f64)> {
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     for o in objects {
@@ -198,7 +198,8 @@ fn find_scalar<'a>(o: &'a Object, name: &str) -> Option<&'a Property> {
         .find(|p| p.name == name && p.esize == 1)
 }
 
-fn usable(p: &Property, v: f64) -> bool {
+/// Whether `v` is a value of `p`: finite and not its no-data value.
+pub fn usable(p: &Property, v: f64) -> bool {
     v.is_finite() && p.no_data.is_none_or(|nd| v != nd)
 }
 

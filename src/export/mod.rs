@@ -23,7 +23,7 @@ mod ply;
 mod vtp;
 
 pub use dxf::write_dxf;
-pub use gltf::{viridis, write_glb, GlbOptions};
+pub use gltf::{property_range, usable, viridis, write_glb, GlbOptions};
 pub use ply::write_ply;
 pub use vtp::write_vtp;
 
