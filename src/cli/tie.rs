@@ -84,6 +84,7 @@ pub const HEADER: [&str; 13] = [
 
 fn lines_of(
     a: &TieArgs,
+    cfg: &Config,
     traces: &[Trace],
     dem: Option<&(georibbon::gis::Dem, pipeline::Georef)>,
     warnings: &mut Vec<Warning>,
@@ -99,9 +100,6 @@ fn lines_of(
             })
             .collect());
     };
-    let mut cfg = Config::new(a.traces.clone(), dem_path.clone(), 0.0);
-    cfg.drape.spacing = a.spacing;
-    a.drape.apply(&mut cfg);
     let opts = cfg.drape_options();
     let mut out = Vec::new();
     let mut dropped = 0;
@@ -158,8 +156,11 @@ pub fn run(a: &TieArgs, quiet: bool, verbose: bool) -> Result<()> {
     georibbon::export::check_output_name(&a.output, &[], &[georibbon::export::Format::Csv])?;
     // The CRSs first, before any reading: the model CRS is the DEM's (or --model-crs);
     // without a DEM, the traces'.
+    // One configuration for the command line's CRS and draping options.
     let mut cfg = Config::new(a.traces.clone(), a.dem.clone().unwrap_or_default(), 0.0);
     a.crs.apply(&mut cfg);
+    cfg.drape.spacing = a.spacing;
+    a.drape.apply(&mut cfg);
     let crs = cfg.inputs.crs_inputs();
     let dem = match &a.dem {
         Some(p) => {
@@ -186,7 +187,7 @@ pub fn run(a: &TieArgs, quiet: bool, verbose: bool) -> Result<()> {
     georef.reproject_traces(&a.traces, &mut traces)?;
     let (mut stations, report) = pipeline::read_stations(&a.stations, &a.fields.station_options())?;
     georef.reproject_stations(&mut stations)?;
-    let lines = lines_of(a, &traces, dem.as_ref(), &mut warnings)?;
+    let lines = lines_of(a, &cfg, &traces, dem.as_ref(), &mut warnings)?;
     let points: Vec<TiePoint> = stations
         .iter()
         .map(|s| {
