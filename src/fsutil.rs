@@ -220,6 +220,60 @@ impl StagedFiles {
     }
 }
 
+/// A writer that passes everything to `inner` and reports the bytes written to
+/// `report`, in steps of at least [`CountingWriter::STEP`] bytes (and the rest on
+/// [`Write::flush`] or when dropped), so a progress bar can show a long write by its
+/// bytes without a call per line.
+pub struct CountingWriter<W: Write, F: FnMut(u64)> {
+    inner: W,
+    report: F,
+    pending: u64,
+}
+
+impl<W: Write, F: FnMut(u64)> CountingWriter<W, F> {
+    /// Bytes gathered before they are reported.
+    pub const STEP: u64 = 64 * 1024;
+
+    /// Count what is written to `inner`.
+    pub fn new(inner: W, report: F) -> Self {
+        CountingWriter {
+            inner,
+            report,
+            pending: 0,
+        }
+    }
+
+    fn report_pending(&mut self) {
+        if self.pending > 0 {
+            (self.report)(self.pending);
+            self.pending = 0;
+        }
+    }
+}
+
+impl<W: Write, F: FnMut(u64)> Write for CountingWriter<W, F> {
+    fn write(&mut self, buf: &[u8]) -> io::Result<usize> {
+        let n = self.inner.write(buf)?;
+        self.pending += n as u64;
+        if self.pending >= Self::STEP {
+            self.report_pending();
+        }
+        Ok(n)
+    }
+
+    fn flush(&mut self) -> io::Result<()> {
+        self.inner.flush()?;
+        self.report_pending();
+        Ok(())
+    }
+}
+
+impl<W: Write, F: FnMut(u64)> Drop for CountingWriter<W, F> {
+    fn drop(&mut self) {
+        self.report_pending();
+    }
+}
+
 /// Temporary files are created private (0600); an output is an ordinary file: keep the
 /// permissions of the file it replaces, else make it readable by all (0644).
 fn set_output_permissions(file: &std::fs::File, dest: &Path) -> io::Result<()> {
@@ -242,6 +296,29 @@ fn set_output_permissions(file: &std::fs::File, dest: &Path) -> io::Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn counting_writer_reports_every_byte_in_steps() {
+        let mut reports: Vec<u64> = Vec::new();
+        let mut out: Vec<u8> = Vec::new();
+        let line = [b'x'; 1000];
+        {
+            let mut w = CountingWriter::new(&mut out, |n| reports.push(n));
+            for _ in 0..200 {
+                w.write_all(&line).unwrap();
+            }
+        }
+        assert_eq!(out.len(), 200_000);
+        assert_eq!(reports.iter().sum::<u64>(), 200_000, "{reports:?}");
+        // 200 kB in steps of >= 64 KiB: three full steps and the rest when dropped.
+        assert_eq!(reports.len(), 4, "{reports:?}");
+        assert!(
+            reports[..3]
+                .iter()
+                .all(|&n| n >= CountingWriter::<Vec<u8>, fn(u64)>::STEP),
+            "{reports:?}"
+        );
+    }
 
     #[test]
     fn write_atomic_failure_leaves_no_file_and_keeps_old_content() {

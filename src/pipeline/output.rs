@@ -741,7 +741,13 @@ pub fn write_outputs_and_files(
             });
         }
     }
-    progress.stage("writing outputs", (planned.len() + files.len()) as u64);
+    // Each file is a stage counted in bytes: "writing out/ribbons.ts (2/5)".
+    let count = planned.len() + files.len();
+    let mut k = 0;
+    let mut stage = |progress: &mut dyn Progress, p: &Path| {
+        k += 1;
+        progress.stage_bytes(&format!("writing {} ({k}/{count})", p.display()));
+    };
     let mut staged = crate::fsutil::StagedFiles::new();
     let first = planned
         .first()
@@ -755,21 +761,27 @@ pub fn write_outputs_and_files(
                 source,
             })?;
         }
+        stage(progress, p);
+        let mut bytes = |n| progress.advance(n);
         match format {
             crate::export::Format::Gocad => staged
-                .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+                .stage::<gocad::GocadError, _>(p, |w| {
+                    gocad::write(&mut crate::fsutil::CountingWriter::new(w, &mut bytes), objs)
+                })
                 .map_err(|source| PipelineError::Write {
                     path: p.clone(),
                     source,
                 })?,
             f => staged
-                .stage::<crate::export::ExportError, _>(p, |w| crate::export::write(w, objs, f))
+                .stage::<crate::export::ExportError, _>(p, |w| {
+                    let mut w = crate::fsutil::CountingWriter::new(w, &mut bytes);
+                    crate::export::write(&mut w, objs, f)
+                })
                 .map_err(|source| PipelineError::Export {
                     path: p.clone(),
                     source,
                 })?,
         }
-        progress.advance(1);
     }
     for (p, bytes) in &files {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -778,13 +790,16 @@ pub fn write_outputs_and_files(
                 source,
             })?;
         }
+        stage(progress, p);
         staged
-            .stage::<std::io::Error, _>(p, |w| std::io::Write::write_all(w, bytes))
+            .stage::<std::io::Error, _>(p, |w| {
+                let mut w = crate::fsutil::CountingWriter::new(w, |n| progress.advance(n));
+                std::io::Write::write_all(&mut w, bytes)
+            })
             .map_err(|source| PipelineError::Io {
                 path: p.clone(),
                 source,
             })?;
-        progress.advance(1);
     }
     staged.commit().map_err(|source| PipelineError::Io {
         path: first,

@@ -32,8 +32,11 @@ use crate::surface::{dsi, DsiOptions, DsiReport, SurfaceError, TriMesh, DEFAULT_
 pub trait Progress {
     /// A stage starts with `total` steps (0 when unknown).
     fn stage(&mut self, _name: &str, _total: u64) {}
-    /// `n` more steps of the current stage are done.
+    /// `n` more steps of the current stage are done (bytes, in a stage started by
+    /// [`Progress::stage_bytes`]).
     fn advance(&mut self, _n: u64) {}
+    /// A stage counted in bytes whose total is not known beforehand (writing a file).
+    fn stage_bytes(&mut self, _name: &str) {}
 }
 
 /// Progress that shows nothing.
