@@ -597,12 +597,30 @@ fn points_given_as_traces() {
     let tmp = demo();
     let d = tmp.path();
     let st = d.join("stations.shp");
-    drape_fails(
-        d,
-        &st,
-        &d.join("dem.tif"),
-        vec![st.clone()],
-        &["feature 1", "Point", "Polyline"],
+    // Symmetric to the stations message: what the role needs, what the file holds.
+    let t = gis::read_shapefile(&st).expect("the demo's stations are a Shapefile");
+    assert!(t.shape_type.starts_with("Point"), "{}", t.shape_type);
+    let records = format!("{} record(s)", t.features.len());
+    let holds = [
+        "traces must be lines (PolylineZ/Polyline",
+        "the file holds points",
+        t.shape_type.as_str(),
+        records.as_str(),
+        "--stations",
+    ];
+    drape_fails(d, &st, &d.join("dem.tif"), vec![st.clone()], &holds);
+    // The same through `ribbon --traces`.
+    let out = d.join("o.ts");
+    let csv = d.join("stations.csv");
+    let mut args = ribbon_args(d, s(&csv), s(&out));
+    args[2] = s(&st).into();
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &holds,
+            absent: vec![out],
+        },
     );
 }
 
@@ -780,4 +798,244 @@ fn buffer_zero_names_the_flag_not_the_pipeline_key() {
         },
     );
     assert!(!msg.contains("tie.buffer"), "{msg}");
+}
+
+/// No pipeline key (`section.key`, `[section] key`) and no "pipeline file" in a message
+/// about command-line options.
+fn assert_no_pipeline_terms(msg: &str) {
+    assert!(!msg.contains("pipeline file"), "{msg}");
+    for section in [
+        "inputs.",
+        "tie.",
+        "ribbon.",
+        "drape.",
+        "orient.",
+        "neighbours.",
+        "skeleton.",
+        "traces.",
+        "[tie]",
+        "[ribbon]",
+        "[traces]",
+        "[skeleton]",
+        "[orient]",
+    ] {
+        assert!(!msg.contains(section), "pipeline key {section:?} in {msg}");
+    }
+}
+
+#[test]
+fn invalid_options_name_their_flags_on_the_command_line() {
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let st = d.join("stations.csv");
+    let cases: [(&[&str], &str); 9] = [
+        (
+            &["--row-spacing", "0"],
+            "--row-spacing 0: must be a distance > 0 metres",
+        ),
+        (
+            &["--up-width=-5"],
+            "--up-width -5: must be a distance >= 0 metres",
+        ),
+        (
+            &["--thickness", "0", "--solids-out", "/nonexistent/s.ts"],
+            "--thickness 0: must be a thickness > 0 metres",
+        ),
+        (
+            &["--neighbour-distance", "0"],
+            "--neighbour-distance 0: must be a distance > 0 metres",
+        ),
+        (
+            &["--extrapolation", "decay"],
+            "--extrapolation \"decay\" needs --decay-distance (metres)",
+        ),
+        (
+            &["--decay-distance", "0"],
+            "--decay-distance 0: must be a distance > 0 metres",
+        ),
+        (
+            &["--from-geometry", "--window", "0"],
+            "--window 0: must be a distance > 0 metres",
+        ),
+        // Checked only once the DEM's cell size is known (while building).
+        (&["--from-geometry", "--window", "5"], "--window 5: "),
+        (
+            &["--z-offset", "inf"],
+            "--z-offset inf: must be a finite number of metres",
+        ),
+    ];
+    for (extra, want) in cases {
+        let mut args = ribbon_args(d, s(&st), s(&out));
+        args.extend(extra.iter().map(|a| a.to_string()));
+        let msg = fails(
+            &strs(&args),
+            Want {
+                files: vec![],
+                holds: &[want],
+                absent: vec![out.clone()],
+            },
+        );
+        let flag = want.split(' ').next().unwrap();
+        assert!(msg.starts_with(&format!("error: {flag}")), "{msg}");
+        assert_no_pipeline_terms(&msg);
+    }
+    // `skeleton` and `drape`.
+    let p = |n: &str| s(&d.join(n)).to_string();
+    let skel = [
+        "skeleton",
+        "--traces",
+        &p("traces.shp"),
+        "--dem",
+        &p("dem.tif"),
+        "--stations",
+        &p("stations.csv"),
+        "--buffer",
+        "100",
+        "--width",
+        "400",
+        "-o",
+        s(&out),
+        "--slices",
+        "1",
+    ];
+    let msg = fails(
+        &skel,
+        Want {
+            files: vec![],
+            holds: &["--slices 1: at least 2 planes make a surface"],
+            absent: vec![out.clone()],
+        },
+    );
+    assert_no_pipeline_terms(&msg);
+    let pl = d.join("o.pl");
+    let drape = [
+        "drape",
+        "--traces",
+        &p("traces.shp"),
+        "--dem",
+        &p("dem.tif"),
+        "-o",
+        s(&pl),
+        "--spacing",
+        "0",
+    ];
+    let msg = fails(
+        &drape,
+        Want {
+            files: vec![],
+            holds: &["--spacing 0: must be a distance > 0 metres"],
+            absent: vec![pl.clone()],
+        },
+    );
+    assert_no_pipeline_terms(&msg);
+}
+
+#[test]
+fn invalid_options_in_a_pipeline_file_name_the_key_and_the_file() {
+    let tmp = demo();
+    let d = tmp.path();
+    let text = std::fs::read_to_string(common::demo_dir().join("pipeline.toml")).unwrap();
+    for (from, to, want) in [
+        (
+            "buffer = 100.0",
+            "buffer = 0.0",
+            "tie.buffer = 0: must be a distance > 0 metres",
+        ),
+        // Checked while building, once the DEM's cell size is known.
+        (
+            "knots = \"arc-length\"",
+            "knots = \"arc-length\"\nfrom_geometry = true\nwindow = 5.0",
+            "orient.window = 5: ",
+        ),
+    ] {
+        assert!(text.contains(from), "the demo pipeline holds {from:?}");
+        let p = d.join("broken.toml");
+        std::fs::write(&p, text.replace(from, to)).unwrap();
+        let out = d.join("out");
+        let named = format!("pipeline file {}: {want}", s(&p));
+        let msg = fails(
+            &["run", s(&p), "--out-dir", s(&out)],
+            Want {
+                files: vec![p.clone()],
+                holds: &[&named],
+                absent: vec![out.clone()],
+            },
+        );
+        assert!(!msg.contains("--"), "no flag for a pipeline key: {msg}");
+        assert!(!msg.contains("invalid options"), "{msg}");
+    }
+}
+
+#[test]
+fn an_input_that_cannot_be_read() {
+    // An unreadable file should be named with the cause. Tests often run as root, whom
+    // permissions do not stop: then chmod 000 proves nothing, and the same I/O error
+    // path (opening the file fails) is exercised with inputs that cannot be opened as a
+    // file whoever runs: a folder given as the stations and as the DEM, and a path
+    // through a file as the traces.
+    let tmp = demo();
+    let d = tmp.path();
+    let out = d.join("o.ts");
+    let locked = d.join("locked.csv");
+    std::fs::copy(d.join("stations.csv"), &locked).unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&locked, std::fs::Permissions::from_mode(0o000)).unwrap();
+    }
+    if std::fs::File::open(&locked).is_err() {
+        let args = ribbon_args(d, s(&locked), s(&out));
+        fails(
+            &strs(&args),
+            Want {
+                files: vec![locked.clone()],
+                holds: &["ermission denied"],
+                absent: vec![out.clone()],
+            },
+        );
+    } else {
+        eprintln!(
+            "{}: readable despite mode 000 (root): not tested",
+            locked.display()
+        );
+    }
+    // A folder as the stations.
+    let folder = d.join("stations_folder.csv");
+    std::fs::create_dir(&folder).unwrap();
+    let args = ribbon_args(d, s(&folder), s(&out));
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![folder.clone()],
+            holds: &["folder"],
+            absent: vec![out.clone()],
+        },
+    );
+    // A folder as the DEM.
+    let dem_folder = d.join("dem_folder.tif");
+    std::fs::create_dir(&dem_folder).unwrap();
+    let st = d.join("stations.csv");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args[4] = s(&dem_folder).into();
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![dem_folder.clone()],
+            holds: &["folder"],
+            absent: vec![out.clone()],
+        },
+    );
+    // A path through a file.
+    let through = d.join("stations.csv").join("traces.shp");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args[2] = s(&through).into();
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![through.clone()],
+            holds: &["ot a directory"],
+            absent: vec![out.clone()],
+        },
+    );
 }

@@ -335,3 +335,170 @@ fn tie_and_drape_write_reports() {
     assert!(err.contains(".json"), "{err}");
     assert!(!tmp.path().join("e.pl").exists());
 }
+
+/// Run `args` (which write `--report rep`), check that the report parses, names the
+/// command, lists the outputs and exactly the warnings `--verbose` printed (non-empty:
+/// each case is built to warn), in order; return those warnings.
+fn report_matches_printed(args: &[&str], rep: &Path, command: &str) -> Vec<(String, String)> {
+    let mut verbose = vec!["--verbose"];
+    verbose.extend_from_slice(args);
+    let (_, stderr) = run(&verbose);
+    let printed = warning_lines(&stderr);
+    assert!(
+        !printed.is_empty(),
+        "georibbon {verbose:?} printed no warning: {stderr}"
+    );
+    let j = read_json(rep);
+    assert_eq!(j["command"], command, "{j}");
+    let listed = warnings_of(&j);
+    let messages: Vec<String> = listed.iter().map(|(_, m)| m.clone()).collect();
+    assert_eq!(messages, printed, "georibbon {verbose:?}: report {j}");
+    let outputs: Vec<&str> = j["outputs"]
+        .as_array()
+        .unwrap_or_else(|| panic!("no outputs: {j}"))
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    assert_eq!(outputs.last(), Some(&rep.to_str().unwrap()), "{j}");
+    // -q prints nothing, and still writes the same report.
+    std::fs::remove_file(rep).unwrap();
+    let mut quiet = vec!["-q"];
+    quiet.extend_from_slice(args);
+    let (stdout, stderr) = run(&quiet);
+    assert!(
+        stdout.is_empty() && stderr.is_empty(),
+        "georibbon {quiet:?}: {stdout:?} {stderr:?}"
+    );
+    assert_eq!(warnings_of(&read_json(rep)), listed, "georibbon {quiet:?}");
+    listed
+}
+
+/// A 3x3 grid TSurf (one interior vertex, lifted) followed by an unknown body keyword
+/// and a Voxet: the reader skips both, each with a warning.
+const WARNING_TSURF: &str = "GOCAD TSurf 1\nHEADER {\nname:grid\n}\nTFACE\n\
+VRTX 1 0 0 0\nVRTX 2 1 0 0\nVRTX 3 2 0 0\nVRTX 4 0 1 0\nVRTX 5 1 1 5\nVRTX 6 2 1 0\n\
+VRTX 7 0 2 0\nVRTX 8 1 2 0\nVRTX 9 2 2 0\n\
+TRGL 1 2 5\nTRGL 1 5 4\nTRGL 2 3 6\nTRGL 2 6 5\nTRGL 4 5 8\nTRGL 4 8 7\nTRGL 5 6 9\nTRGL 5 9 8\n\
+FANCY_THING 3\nEND\nGOCAD Voxet 1\nHEADER {\nname:v\n}\nAXIS_O 0 0 0\nEND\n";
+
+#[test]
+fn dsi_report_lists_the_gocad_reading_warnings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let inp = tmp.path().join("grid.ts");
+    std::fs::write(&inp, WARNING_TSURF).unwrap();
+    let out = tmp.path().join("smooth.ts");
+    let rep = tmp.path().join("dsi.json");
+    let args = [
+        "dsi",
+        inp.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    let listed = report_matches_printed(&args, &rep, "dsi");
+    assert_eq!(listed.len(), 2, "{listed:?}");
+    for (kind, message) in &listed {
+        assert_eq!(kind, "gocad", "{listed:?}");
+        assert!(message.starts_with(inp.to_str().unwrap()), "{listed:?}");
+    }
+    assert!(
+        listed[0].1.contains("line 23") && listed[0].1.contains("FANCY_THING"),
+        "{listed:?}"
+    );
+    assert!(listed[1].1.contains("Voxet"), "{listed:?}");
+    // The surface was smoothed: the lifted interior vertex came down.
+    let text = std::fs::read_to_string(&out).unwrap();
+    let v5 = text
+        .lines()
+        .find(|l| l.starts_with("VRTX 5 ") || l.starts_with("PVRTX 5 "))
+        .unwrap_or_else(|| panic!("no vertex 5: {text}"));
+    let z: f64 = v5.split_whitespace().nth(4).unwrap().parse().unwrap();
+    assert!(z < 5.0, "{v5}");
+}
+
+#[test]
+fn convert_report_lists_fields_not_kept_and_gocad_warnings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("pts.csv");
+    std::fs::write(
+        &csv,
+        "x,y,z,rock,grade\n0,0,1,granite,2.5\n1,0,2,schist,3\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("pts.vs");
+    let rep = tmp.path().join("convert.json");
+    let args = [
+        "convert",
+        csv.to_str().unwrap(),
+        out.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    let listed = report_matches_printed(&args, &rep, "convert");
+    assert_eq!(
+        listed,
+        vec![(
+            "not_numeric".to_string(),
+            "field 'rock' is not numeric; not kept as a property".to_string()
+        )]
+    );
+    assert!(std::fs::read_to_string(&out)
+        .unwrap()
+        .contains("PROPERTIES grade"));
+    // GOCAD input: the reader's warnings.
+    let ts = tmp.path().join("grid.ts");
+    std::fs::write(&ts, WARNING_TSURF).unwrap();
+    let obj = tmp.path().join("grid.obj");
+    let args = [
+        "convert",
+        ts.to_str().unwrap(),
+        obj.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    let listed = report_matches_printed(&args, &rep, "convert");
+    assert_eq!(listed.len(), 2, "{listed:?}");
+    assert!(listed.iter().all(|(k, _)| k == "gocad"), "{listed:?}");
+}
+
+#[test]
+fn curve_report_lists_merged_nodes() {
+    let tmp = tempfile::tempdir().unwrap();
+    let csv = tmp.path().join("nodes.csv");
+    // Lines 3 and 6 of the file repeat the node before them.
+    std::fs::write(
+        &csv,
+        "x,y,z\n0,0,0\n0,0,0\n10,0,0\n20,5,0\n20,5,0.0001\n30,0,0\n",
+    )
+    .unwrap();
+    let out = tmp.path().join("c.csv");
+    let rep = tmp.path().join("curve.json");
+    let args = [
+        "curve",
+        "-i",
+        csv.to_str().unwrap(),
+        "--kind",
+        "c2",
+        "--ends",
+        "natural",
+        "--merge-duplicates",
+        "0.001",
+        "--samples",
+        "11",
+        "-o",
+        out.to_str().unwrap(),
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    let listed = report_matches_printed(&args, &rep, "curve");
+    assert_eq!(listed.len(), 1, "{listed:?}");
+    let (kind, message) = &listed[0];
+    assert_eq!(kind, "merged_nodes");
+    assert!(
+        message.contains("2 node(s)") && message.contains("(lines 3, 6)"),
+        "{message}"
+    );
+    let j = read_json(&rep);
+    assert_eq!(j["outputs"][0], out.to_str().unwrap(), "{j}");
+}

@@ -16,6 +16,7 @@ use anyhow::{bail, Context};
 use georibbon::export;
 use georibbon::gis::{self, StationOptions};
 use georibbon::gocad::{self, CoordinateSystem, Object, PLine, Property, VSet};
+use georibbon::pipeline::{Warning, WarningKind};
 use glam::DVec3;
 
 /// What CSV or Shapefile input becomes.
@@ -73,6 +74,10 @@ pub struct ConvertArgs {
     /// ZPOSITIVE Elevation).
     #[arg(long)]
     pub crs_name: Option<String>,
+    /// Also write a JSON report: the file written and every warning with its kind
+    /// (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Arguments of `georibbon diff`.
@@ -99,26 +104,45 @@ fn ext(p: &Path) -> String {
         .to_ascii_lowercase()
 }
 
-/// Read a GOCAD file with its warnings.
+/// Read a GOCAD file, printing its warnings (unless `quiet`).
 pub(crate) fn read_gocad(path: &Path, quiet: bool) -> anyhow::Result<Vec<Object>> {
+    let mut warnings = Vec::new();
+    let objects = read_gocad_noting(path, &mut warnings)?;
+    if !quiet {
+        super::run::print_warnings(&warnings, true);
+    }
+    Ok(objects)
+}
+
+/// Read a GOCAD file; its warnings (lines skipped or read leniently) are added to
+/// `warnings`, each naming the file and line.
+pub(crate) fn read_gocad_noting(
+    path: &Path,
+    warnings: &mut Vec<Warning>,
+) -> anyhow::Result<Vec<Object>> {
     let out = gocad::read_path_with(path, &gocad::ReadOptions::default())
         .with_context(|| format!("reading {}", path.display()))?;
-    if !quiet {
-        for w in &out.warnings {
-            eprintln!("warning: {}: {w}", path.display());
-        }
-    }
+    warnings.extend(
+        out.warnings
+            .iter()
+            .map(|w| Warning::new(WarningKind::Gocad, format!("{}: {w}", path.display()))),
+    );
     Ok(out.objects)
 }
 
 /// Run `georibbon convert`.
-pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
+pub fn run_convert(args: &ConvertArgs, quiet: bool, verbose: bool) -> anyhow::Result<()> {
+    super::run::check_report_path(args.report.as_ref(), &[&args.input])?;
     let in_ext = ext(&args.input);
+    let mut warnings = Vec::new();
     let mut objects = match in_ext.as_str() {
-        "csv" | "txt" | "tsv" => read_csv(args, quiet)?,
-        "shp" => read_shp(args, quiet)?,
-        _ => read_gocad(&args.input, quiet)?,
+        "csv" | "txt" | "tsv" => read_csv(args, &mut warnings)?,
+        "shp" => read_shp(args, &mut warnings)?,
+        _ => read_gocad_noting(&args.input, &mut warnings)?,
     };
+    if !quiet {
+        super::run::print_warnings(&warnings, verbose);
+    }
     if let Some(c) = &args.crs_name {
         for o in &mut objects {
             let crs = CoordinateSystem::new(c);
@@ -131,8 +155,7 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
     }
     let format = export::check_output(&args.output, &objects, &export::Format::ALL)?;
     if format == export::Format::Gocad {
-        gocad::write_path(&args.output, &objects)
-            .with_context(|| format!("writing {}", args.output.display()))?;
+        super::progress::write_objects(&args.output, &objects, format, quiet)?;
     } else if format == export::Format::Glb {
         if let Some(name) = &args.color_by {
             let known = objects.iter().any(|o| {
@@ -151,17 +174,17 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             color_by: args.color_by.clone(),
             ..Default::default()
         };
-        georibbon::fsutil::write_atomic_streamed(&args.output, |w| {
-            export::write_glb(w, &objects, &opts)
-        })
-        .with_context(|| format!("writing {}", args.output.display()))?;
+        super::progress::write_with_bar(&args.output, quiet, |mut w| {
+            Ok(export::write_glb(&mut w, &objects, &opts)?)
+        })?;
     } else {
         if args.color_by.is_some() {
             bail!("--color-by applies to .glb output only");
         }
-        export::write_path(&args.output, &objects)
-            .with_context(|| format!("writing {}", args.output.display()))?;
+        super::progress::write_objects(&args.output, &objects, format, quiet)?;
     }
+    let mut report = super::run::report_of(vec![args.output.clone()], warnings);
+    super::run::write_report(&mut report, args.report.as_ref(), "convert")?;
     if !quiet {
         let v: usize = objects.iter().map(Object::vertex_count).sum();
         eprintln!(
@@ -169,6 +192,9 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool) -> anyhow::Result<()> {
             objects.len(),
             args.output.display()
         );
+        if let Some(p) = &args.report {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }
@@ -187,13 +213,14 @@ fn default_name(args: &ConvertArgs) -> String {
 fn properties<'a>(
     rows: impl IntoIterator<Item = (&'a [(String, gis::AttrValue)], usize)>,
     skip: &[&str],
-    quiet: bool,
+    warnings: &mut Vec<Warning>,
 ) -> Vec<Property> {
     let p = gis::numeric_columns(rows, skip);
-    if !quiet {
-        for n in &p.not_numeric {
-            eprintln!("note: field '{n}' is not numeric; not kept as a property");
-        }
+    for n in &p.not_numeric {
+        warnings.push(Warning::new(
+            WarningKind::NotNumeric,
+            format!("field '{n}' is not numeric; not kept as a property"),
+        ));
     }
     p.columns
         .into_iter()
@@ -207,7 +234,7 @@ fn properties<'a>(
 
 /// A CSV table (the library's one CSV reader): numeric columns become properties with
 /// the no-data value -99999 for empty cells.
-fn read_csv(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
+fn read_csv(args: &ConvertArgs, warnings: &mut Vec<Warning>) -> anyhow::Result<Vec<Object>> {
     let path = &args.input;
     let mut opts = gis::CsvOptions::new();
     if let Some(d) = args.delimiter {
@@ -241,7 +268,7 @@ fn read_csv(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
         .map(|i| t.names[i].as_str())
         .collect();
     let attrs: Vec<Vec<(String, gis::AttrValue)>> = (0..t.rows.len()).map(|r| t.attrs(r)).collect();
-    let props = properties(attrs.iter().map(|a| (&a[..], 1)), &skip, quiet);
+    let props = properties(attrs.iter().map(|a| (&a[..], 1)), &skip, warnings);
     let name = default_name(args);
     let kind = args.kind.unwrap_or(if li.is_some() {
         InputKind::Pline
@@ -288,7 +315,7 @@ fn read_csv(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
 /// A Shapefile through the library's one reader ([`gis::read_shapefile`]: a null shape
 /// is an error, a polygon ring keeps its closing vertex): points (and Multipoints) to a
 /// VSet, lines and rings to a PLine; numeric attributes become properties.
-fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
+fn read_shp(args: &ConvertArgs, warnings: &mut Vec<Warning>) -> anyhow::Result<Vec<Object>> {
     let path = &args.input;
     let t = gis::read_shapefile(path)?;
     let z0 = args.z_value;
@@ -322,7 +349,7 @@ fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
                 l.push_polyline(&pts);
             }
         }
-        l.properties = properties(counts, &[], quiet);
+        l.properties = properties(counts, &[], warnings);
         l.into()
     } else {
         let mut pts = Vec::new();
@@ -338,7 +365,7 @@ fn read_shp(args: &ConvertArgs, quiet: bool) -> anyhow::Result<Vec<Object>> {
             counts.push((&f.attrs[..], n));
         }
         let mut v = VSet::new(&name, pts);
-        v.properties = properties(counts, &[], quiet);
+        v.properties = properties(counts, &[], warnings);
         v.into()
     };
     Ok(vec![obj])

@@ -10,6 +10,7 @@ use clap::ValueEnum;
 use georibbon::export::{self, Format};
 use georibbon::gis::{CsvOptions, CsvTable, GisError};
 use georibbon::gocad;
+use georibbon::pipeline::{Warning, WarningKind};
 use glam::DVec3;
 
 use georibbon::curve::{
@@ -90,6 +91,10 @@ pub struct CurveArgs {
     /// Also write the nodes and the intermediate Bézier nodes as a GOCAD VSet.
     #[arg(long, value_name = "NODES.vs")]
     pub nodes_out: Option<PathBuf>,
+    /// Also write a JSON report: the files written and every warning with its kind
+    /// (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Fitting and shape options of `georibbon curve`.
@@ -357,13 +362,30 @@ fn build(a: &CurveArgs, n: &Nodes) -> anyhow::Result<Box<dyn ParamCurve>> {
 }
 
 /// Run `georibbon curve`.
-pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
+pub fn run(args: &CurveArgs, quiet: bool, verbose: bool) -> anyhow::Result<()> {
     check_applicable(args)?;
+    super::run::check_report_path(args.report.as_ref(), &[&args.input])?;
     let input = args.input.display().to_string();
     let mut nodes = read_nodes(&args.input, args.opts.weight_column.as_deref())?;
+    let mut warnings = Vec::new();
     if let Some(tol) = args.opts.merge_duplicates {
         let (kept, idx) = merge_duplicate_nodes(&nodes.points, tol, args.closed)
             .with_context(|| format!("merging duplicate nodes of {input}"))?;
+        let merged: Vec<String> = (0..nodes.points.len())
+            .filter(|i| !idx.contains(i))
+            .map(|i| nodes.lines[i].to_string())
+            .collect();
+        if !merged.is_empty() {
+            warnings.push(Warning::new(
+                WarningKind::MergedNodes,
+                format!(
+                    "{input}: {} node(s) within --merge-duplicates {tol} of a neighbouring \
+                     node merged into it (lines {})",
+                    merged.len(),
+                    merged.join(", ")
+                ),
+            ));
+        }
         let pick = |v: &mut Option<Vec<f64>>| {
             if let Some(x) = v {
                 *x = idx.iter().map(|&i| x[i]).collect();
@@ -422,7 +444,12 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
         write_gocad_vset(vs, &vname, &nodes.points, &inter)
             .with_context(|| format!("writing {}", vs.display()))?;
     }
+    let mut outputs = vec![out.clone()];
+    outputs.extend(args.nodes_out.clone());
+    let mut report = super::run::report_of(outputs, warnings);
+    super::run::write_report(&mut report, args.report.as_ref(), "curve")?;
     if !quiet {
+        super::run::print_warnings(&report.warnings, verbose);
         let len = arc_length(curve.as_ref(), 1e-6)?;
         eprintln!(
             "{:?} curve through {} nodes, length {len:.6}: wrote {} samples to {}",
@@ -431,6 +458,9 @@ pub fn run(args: &CurveArgs, quiet: bool) -> anyhow::Result<()> {
             samples.len(),
             out.display()
         );
+        if let Some(p) = &args.report {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
 use georibbon::export::{self, Format};
-use georibbon::gocad::{self, Object};
+use georibbon::gocad::Object;
 use georibbon::surface::{
     dsi, Constraint, DsiOptions, Fixed, Solver, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT,
 };
@@ -44,11 +44,15 @@ pub struct DsiArgs {
     /// The linear solver.
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: Solver,
+    /// Also write a JSON report: the file written and every warning with its kind
+    /// (formats/report.md).
+    #[arg(long, value_name = "FILE.json")]
+    pub report: Option<PathBuf>,
 }
 
 /// Run `georibbon dsi`: read, smooth every TSurf, then write (atomically) only if all
 /// succeeded.
-pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
+pub fn run(args: &DsiArgs, quiet: bool, verbose: bool) -> anyhow::Result<()> {
     let input = args.input.display();
     for (what, w) in [
         ("--data-weight", args.data_weight),
@@ -64,7 +68,14 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             args.output.display()
         );
     }
-    let mut objects = gocad::read_path(&args.input).with_context(|| format!("reading {input}"))?;
+    let mut inputs = vec![&args.input];
+    inputs.extend(args.constraints.as_ref());
+    super::run::check_report_path(args.report.as_ref(), &inputs)?;
+    let mut warnings = Vec::new();
+    let mut objects = super::convert::read_gocad_noting(&args.input, &mut warnings)?;
+    if !quiet {
+        super::run::print_warnings(&warnings, verbose);
+    }
     if !objects.iter().any(|o| matches!(o, Object::TSurf(_))) {
         let found: Vec<String> = objects
             .iter()
@@ -121,12 +132,9 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             rep.residual
         ));
     }
-    match format {
-        Format::Gocad => gocad::write_path(&args.output, &objects)
-            .with_context(|| format!("writing {}", args.output.display()))?,
-        _ => export::write_path(&args.output, &objects)
-            .with_context(|| format!("writing {}", args.output.display()))?,
-    }
+    super::progress::write_objects(&args.output, &objects, format, quiet)?;
+    let mut report = super::run::report_of(vec![args.output.clone()], warnings);
+    super::run::write_report(&mut report, args.report.as_ref(), "dsi")?;
     if !quiet {
         for l in &lines {
             eprintln!("{l}");
@@ -136,6 +144,9 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             objects.len(),
             args.output.display()
         );
+        if let Some(p) = &args.report {
+            eprintln!("wrote {}", p.display());
+        }
     }
     Ok(())
 }

@@ -14,6 +14,7 @@ mod gocad_info;
 mod info;
 mod numfmt;
 mod ogr_info;
+mod progress;
 mod render;
 mod run;
 mod skeleton;
@@ -80,10 +81,12 @@ pub fn main() -> ExitCode {
         Command::Ribbon(a) => run::ribbon(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Tie(a) => tie::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Info(a) => info::run(a).map(|()| ExitCode::SUCCESS),
-        Command::Curve(a) => curve::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
-        Command::Convert(a) => convert::run_convert(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Curve(a) => curve::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
+        Command::Convert(a) => {
+            convert::run_convert(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
+        }
         Command::Diff(a) => convert::run_diff(a, cli.quiet),
-        Command::Dsi(a) => dsi::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Dsi(a) => dsi::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Skeleton(a) => {
             skeleton::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
         }
@@ -94,7 +97,7 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {}", message(&e));
+            eprintln!("error: {}", plain_io_text(&message(&e)));
             ExitCode::from(2)
         }
     }
@@ -126,6 +129,32 @@ fn message(e: &anyhow::Error) -> String {
     out
 }
 
+/// The operating system's error texts in a user's words: `Is a directory (os error
+/// 21)` is "is a folder, not a file", `Not a directory (os error 20)` says that a part
+/// of the path is a file, `Permission denied` says what to check; the ` (os error N)`
+/// codes are dropped.
+fn plain_io_text(msg: &str) -> String {
+    let mut m = msg
+        .replace("Is a directory (os error 21)", "is a folder, not a file")
+        .replace(
+            "Not a directory (os error 20)",
+            "not a directory: a part of the path is a file, not a folder",
+        )
+        .replace(
+            "Permission denied (os error 13)",
+            "Permission denied (check the file's and its folders' permissions)",
+        );
+    while let Some(at) = m.find(" (os error ") {
+        let Some(len) = m[at..].find(')') else { break };
+        let code = &m[at + " (os error ".len()..at + len];
+        if !code.chars().all(|c| c.is_ascii_digit()) {
+            break;
+        }
+        m.replace_range(at..=at + len, "");
+    }
+    m
+}
+
 /// Whether `context` is "reading FILE", "writing FILE" or "running pipeline FILE" and
 /// `deeper` names FILE.
 fn only_names_files_in(context: &str, deeper: &str) -> bool {
@@ -137,7 +166,25 @@ fn only_names_files_in(context: &str, deeper: &str) -> bool {
 
 #[cfg(test)]
 mod tests {
-    use super::message;
+    use super::{message, plain_io_text};
+
+    #[test]
+    fn system_error_texts_in_plain_words() {
+        assert_eq!(
+            plain_io_text("/d/x.shp: No such file or directory (os error 2)"),
+            "/d/x.shp: No such file or directory"
+        );
+        assert_eq!(
+            plain_io_text("/d/dem.tif: TIFF error: Is a directory (os error 21)"),
+            "/d/dem.tif: TIFF error: is a folder, not a file"
+        );
+        assert_eq!(
+            plain_io_text("/d/a.csv/t.shp: Not a directory (os error 20)"),
+            "/d/a.csv/t.shp: not a directory: a part of the path is a file, not a folder"
+        );
+        // Text that only looks like a code is kept.
+        assert_eq!(plain_io_text("value (os error x)"), "value (os error x)");
+    }
 
     #[test]
     fn a_file_is_named_once() {

@@ -5,13 +5,10 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use georibbon::export;
 use georibbon::gis::{InvalidStations, Outside, Sampling, StationOptions, TraceOptions};
-use georibbon::gocad::{self, Object, PLine};
+use georibbon::gocad::{Object, PLine};
 use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
-use georibbon::pipeline::{
-    self, Config, OrientationPriority, Progress, Report, Warning, WarningKind,
-};
+use georibbon::pipeline::{self, Config, OrientationPriority, Report, Warning, WarningKind};
 use georibbon::ribbon::{Sweep, WidthMode};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 /// Arguments of `georibbon run`.
 #[derive(Debug, clap::Args)]
@@ -334,43 +331,7 @@ impl StationFields {
     }
 }
 
-/// Progress bars on stderr (hidden with --quiet or when stderr is not a terminal).
-pub struct Bars {
-    bar: ProgressBar,
-}
-
-impl Bars {
-    /// New bars; `quiet` hides them.
-    pub fn new(quiet: bool) -> Self {
-        let bar = ProgressBar::new(0);
-        if quiet {
-            bar.set_draw_target(ProgressDrawTarget::hidden());
-        }
-        bar.set_style(
-            ProgressStyle::with_template("{spinner} {msg} {pos}/{len}")
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
-        Self { bar }
-    }
-}
-
-impl Progress for Bars {
-    fn stage(&mut self, name: &str, total: u64) {
-        self.bar.set_length(total);
-        self.bar.set_position(0);
-        self.bar.set_message(name.to_string());
-        self.bar.tick();
-    }
-    fn advance(&mut self, n: u64) {
-        self.bar.inc(n);
-    }
-}
-
-impl Drop for Bars {
-    fn drop(&mut self) {
-        self.bar.finish_and_clear();
-    }
-}
+pub use super::progress::Bars;
 
 /// More warnings of one kind than this are summarised in one line (unless --verbose).
 pub(crate) const MAX_EACH: usize = 3;
@@ -389,6 +350,23 @@ pub(crate) fn of_kind(kind: WarningKind, messages: &[String]) -> Vec<Warning> {
         .iter()
         .map(|m| Warning::new(kind, m.clone()))
         .collect()
+}
+
+/// The report of a command that counts no traces, stations nor ribbons (`convert`,
+/// `dsi`, `curve`): its outputs and warnings.
+pub(crate) fn report_of(outputs: Vec<PathBuf>, warnings: Vec<Warning>) -> Report {
+    Report {
+        traces: 0,
+        tied: 0,
+        untied: 0,
+        ribbons: 0,
+        triangles: 0,
+        sources: Vec::new(),
+        surface_triangles: 0,
+        outputs,
+        warnings,
+        untied_ids: Vec::new(),
+    }
 }
 
 /// Refuse a `--report` path that is not `.json` or is one of the inputs.
@@ -477,6 +455,7 @@ pub fn run(a: &RunArgs, quiet: bool, verbose: bool) -> Result<()> {
     check_report_path(a.report.as_ref(), &[&a.pipeline])?;
     let mut bars = Bars::new(quiet);
     let mut r = pipeline::run(&a.pipeline, a.out_dir.as_deref(), &mut bars)
+        .map_err(|e| in_pipeline_terms(e, &a.pipeline))
         .with_context(|| format!("running pipeline {}", a.pipeline.display()))?;
     drop(bars);
     write_report(&mut r, a.report.as_ref(), "run")?;
@@ -484,8 +463,26 @@ pub fn run(a: &RunArgs, quiet: bool, verbose: bool) -> Result<()> {
     Ok(())
 }
 
+/// The draping values of the command line (`drape`, `tie`), under the rules of
+/// `[drape] spacing` and `z_offset`, in flag terms.
+pub(crate) fn check_drape_flags(spacing: Option<f64>, flags: &DrapeFlags) -> Result<()> {
+    if let Some(s) = spacing {
+        if !(s.is_finite() && s > 0.0) {
+            anyhow::bail!("--spacing {s}: must be a distance > 0 metres");
+        }
+    }
+    if !flags.z_offset.is_finite() {
+        anyhow::bail!(
+            "--z-offset {}: must be a finite number of metres",
+            flags.z_offset
+        );
+    }
+    Ok(())
+}
+
 /// Run `georibbon drape`.
 pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
+    check_drape_flags(a.spacing, &a.drape)?;
     let mut opts = TraceOptions::new();
     if let Some(f) = &a.id_field {
         opts = opts.with_id_field(f.clone());
@@ -549,12 +546,8 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
         let mut pl = PLine::from_polylines(&name, &lines);
         pl.crs = georef.model.as_ref().and_then(pipeline::gocad_crs_of);
         let objs = [Object::PLine(pl)];
-        match format {
-            Some(export::Format::Gocad) | None => gocad::write_path(&a.output, &objs)
-                .with_context(|| format!("writing {}", a.output.display()))?,
-            Some(_) => export::write_path(&a.output, &objs)
-                .with_context(|| format!("writing {}", a.output.display()))?,
-        }
+        let format = format.unwrap_or(export::Format::Gocad);
+        super::progress::write_objects(&a.output, &objs, format, quiet)?;
     }
     let drape_warnings = of_kind(WarningKind::Drape, &report.messages());
     let mut warnings = of_kind(WarningKind::Crs, &georef.warnings);
@@ -614,9 +607,12 @@ fn check_widths(a: &RibbonArgs) -> Result<()> {
     Ok(())
 }
 
-/// The pipeline keys of [`Config::check`]'s messages and the flags that set them (the
-/// `ribbon` and `skeleton` commands' names).
-const KEY_FLAGS: [(&str, &str); 11] = [
+/// The pipeline keys the library's option checks ([`Config::check`], and those of
+/// [`pipeline::build`]) name, and the flags of the `ribbon`, `skeleton`, `tie` and
+/// `drape` commands that set them. Keys no command-line flag sets (`dsi.data_weight`,
+/// `skeleton.bezier_weight`, `skeleton.rib_samples`, `output.*`) keep their names.
+pub(crate) const KEY_FLAGS: [(&str, &str); 25] = [
+    ("inputs.stations", "--stations"),
     ("tie.buffer", "--buffer"),
     ("ribbon.width", "--width"),
     ("ribbon.up_width", "--up-width"),
@@ -626,23 +622,84 @@ const KEY_FLAGS: [(&str, &str); 11] = [
     ("drape.z_offset", "--z-offset"),
     ("orient.window", "--window"),
     ("orient.decay_distance", "--decay-distance"),
+    ("orient.extrapolation", "--extrapolation"),
+    ("orient.from_geometry", "--from-geometry"),
     ("neighbours.distance", "--neighbour-distance"),
     ("skeleton.slice_spacing", "--slice-spacing"),
+    ("skeleton.slices", "--slices"),
+    ("skeleton.axis", "--axis"),
+    ("skeleton.slice_curve", "--slice-curve"),
+    ("skeleton.horizon", "--horizon"),
+    ("skeleton.depth_line", "--depth-line"),
+    ("traces.dip_field", "--trace-dip-field"),
+    ("traces.dip_direction_field", "--trace-dip-direction-field"),
+    ("traces.strike_field", "--trace-strike-field"),
+    ("traces.horizon_field", "--horizon-field"),
+    ("traces.width_field", "--width-field"),
+    ("traces.id_field", "--trace-id-field"),
 ];
 
-/// An options error of a configuration built from the command line, naming the flag
-/// (`--buffer 0: must be a distance > 0 metres`) instead of the pipeline key
-/// (`tie.buffer = 0`) where the message starts with one.
+/// A message of the library's option checks in the command line's terms: every pipeline
+/// key (`tie.buffer = 0`, `[traces] dip_field`, `orient.decay_distance`) replaced by its
+/// flag (`--buffer 0`, `--trace-dip-field`, `--decay-distance`), and a section named
+/// alone (`[skeleton]: ...`) dropped.
+pub(crate) fn flag_terms(message: &str) -> String {
+    let mut m = message.to_string();
+    // `[section] name` as `section.name`.
+    for (key, _) in KEY_FLAGS {
+        if let Some((section, name)) = key.split_once('.') {
+            m = m.replace(&format!("[{section}] {name}"), key);
+        }
+    }
+    // Longest keys first, so `traces.dip_field` is not taken for a part of a longer key.
+    let mut table = KEY_FLAGS.to_vec();
+    table.sort_by_key(|(k, _)| std::cmp::Reverse(k.len()));
+    for (key, flag) in table {
+        m = m.replace(&format!("{key} = "), &format!("{flag} "));
+        m = m.replace(key, flag);
+    }
+    for section in [
+        "[skeleton]: ",
+        "[skeleton] ",
+        "[traces] ",
+        "[ribbon] ",
+        "[orient] ",
+    ] {
+        m = m.replace(section, "");
+    }
+    m
+}
+
+/// An options error of a configuration built from the command line in flag terms
+/// ([`flag_terms`]: `--buffer 0: must be a distance > 0 metres`, never the pipeline key
+/// nor "pipeline file"); other errors unchanged.
 pub(crate) fn in_flag_terms(e: pipeline::PipelineError) -> anyhow::Error {
     match e {
         pipeline::PipelineError::Options { message } => {
-            let flagged = KEY_FLAGS.iter().find_map(|(key, flag)| {
-                message
-                    .strip_prefix(&format!("{key} = "))
-                    .map(|rest| format!("{flag} {rest}"))
-            });
-            anyhow::anyhow!(flagged.unwrap_or_else(|| format!("invalid options: {message}")))
+            let m = flag_terms(&message);
+            if m.starts_with("--") {
+                anyhow::anyhow!(m)
+            } else {
+                anyhow::anyhow!("invalid options: {m}")
+            }
         }
+        other => other.into(),
+    }
+}
+
+/// An options error of a configuration read from the pipeline file `path`, naming the
+/// file with the key (`pipeline file p.toml: orient.window = 3: ...`); other errors
+/// unchanged.
+pub(crate) fn in_pipeline_terms(
+    e: pipeline::PipelineError,
+    path: &std::path::Path,
+) -> anyhow::Error {
+    match e {
+        pipeline::PipelineError::Options { message } => pipeline::PipelineError::Config {
+            path: path.to_path_buf(),
+            message,
+        }
+        .into(),
         other => other.into(),
     }
 }
@@ -693,7 +750,7 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
         }
     }
     let mut bars = Bars::new(quiet);
-    let model = pipeline::build(&cfg, &mut bars)?;
+    let model = pipeline::build(&cfg, &mut bars).map_err(in_flag_terms)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
     let inputs = cfg.inputs.paths();
     let mut planned = vec![(
@@ -721,4 +778,136 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
     write_report(&mut report, a.report.as_ref(), "ribbon")?;
     print_report(&report, quiet, verbose);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{flag_terms, KEY_FLAGS};
+
+    /// Keys the option checks may name that no command-line flag sets (a command-line
+    /// configuration always holds a valid default for them; the commands check their
+    /// own output names, so every `output.*` key is empty).
+    const NO_FLAG: [&str; 5] = [
+        "skeleton.bezier_weight",
+        "skeleton.rib_samples",
+        "dsi.data_weight",
+        "tie.station_field",
+        "tie.trace_field",
+    ];
+
+    /// Every `section.key` (and `[section] key`) named in a string of `text`.
+    fn keys_named(text: &str) -> Vec<String> {
+        const SECTIONS: [&str; 10] = [
+            "inputs",
+            "tie",
+            "ribbon",
+            "drape",
+            "orient",
+            "neighbours",
+            "skeleton",
+            "traces",
+            "dsi",
+            "output",
+        ];
+        let mut keys = Vec::new();
+        for line in text.lines().filter(|l| l.contains('"')) {
+            for s in SECTIONS {
+                for pat in [format!("{s}."), format!("[{s}] ")] {
+                    let mut from = 0;
+                    while let Some(at) = line[from..].find(&pat) {
+                        let start = from + at;
+                        from = start + pat.len();
+                        let before = line[..start].chars().last();
+                        if pat.ends_with('.')
+                            && before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_')
+                        {
+                            continue;
+                        }
+                        let name: String = line[from..]
+                            .chars()
+                            .take_while(|c| c.is_ascii_lowercase() || *c == '_')
+                            .collect();
+                        if !name.is_empty() {
+                            keys.push(format!("{s}.{name}"));
+                        }
+                    }
+                }
+            }
+        }
+        keys.sort();
+        keys.dedup();
+        keys
+    }
+
+    #[test]
+    fn every_key_the_option_checks_name_has_its_flag() {
+        // The messages of `Config::validate` and of the stages' option errors.
+        let config = include_str!("../pipeline/config.rs");
+        let start = config.find("fn validate(").expect("Config::validate");
+        let end = start + config[start..].find("\n    }\n").expect("end of validate");
+        let stages = include_str!("../pipeline/stages.rs");
+        let mut named = keys_named(&config[start..end]);
+        named.extend(keys_named(stages).into_iter().filter(|k| {
+            stages.contains(&format!("\"{k} = ")) || stages.contains(&format!("\"[{k}]"))
+        }));
+        assert!(named.len() > 20, "the scan finds the keys: {named:?}");
+        for key in &named {
+            let flagged = KEY_FLAGS.iter().any(|(k, _)| k == key);
+            assert!(
+                flagged || NO_FLAG.contains(&key.as_str()) || key.starts_with("output."),
+                "the option check names {key}: give it its flag in KEY_FLAGS"
+            );
+        }
+    }
+
+    #[test]
+    fn messages_in_flag_terms_name_no_pipeline_key() {
+        let cases = [
+            (
+                "tie.buffer = 0: must be a distance > 0 metres",
+                "--buffer 0: must be a distance > 0 metres",
+            ),
+            (
+                "orient.extrapolation = \"decay\" needs orient.decay_distance (metres)",
+                "--extrapolation \"decay\" needs --decay-distance (metres)",
+            ),
+            (
+                "traces.dip_field needs traces.dip_direction_field or traces.strike_field, and \
+                 they need traces.dip_field",
+                "--trace-dip-field needs --trace-dip-direction-field or --trace-strike-field, \
+                 and they need --trace-dip-field",
+            ),
+            (
+                "give skeleton.slice_spacing or skeleton.slices, not both",
+                "give --slice-spacing or --slices, not both",
+            ),
+            (
+                "[skeleton] horizon needs [traces] horizon_field (the field it is a value of)",
+                "--horizon needs --horizon-field (the field it is a value of)",
+            ),
+            (
+                "skeleton.horizon = \"B\": no trace has that horizon value (the traces have: A)",
+                "--horizon \"B\": no trace has that horizon value (the traces have: A)",
+            ),
+            (
+                "skeleton.slices = 1: at least 2 planes make a surface",
+                "--slices 1: at least 2 planes make a surface",
+            ),
+            (
+                "inputs.stations is given but [tie] buffer is missing",
+                "--stations is given but --buffer is missing",
+            ),
+            (
+                "neighbours.distance = -1: must be a distance > 0 metres",
+                "--neighbour-distance -1: must be a distance > 0 metres",
+            ),
+        ];
+        for (lib, cli) in cases {
+            assert_eq!(flag_terms(lib), cli, "{lib}");
+        }
+        for (key, flag) in KEY_FLAGS {
+            let m = flag_terms(&format!("{key} = 3: bad"));
+            assert_eq!(m, format!("{flag} 3: bad"), "{key}");
+        }
+    }
 }

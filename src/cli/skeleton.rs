@@ -125,7 +125,7 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
         }
     }
     let mut bars = Bars::new(quiet);
-    let model = pipeline::build(&cfg, &mut bars)?;
+    let model = pipeline::build(&cfg, &mut bars).map_err(super::run::in_flag_terms)?;
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
     let Some(sk) = objs.skeleton else {
         anyhow::bail!("no skeleton was built");

@@ -148,6 +148,7 @@ pub fn run(a: &TieArgs, quiet: bool, verbose: bool) -> Result<()> {
             bail!("--max-angle {m}: must be an angle within [0, 90] degrees (strike is axial)");
         }
     }
+    super::run::check_drape_flags(a.spacing, &a.drape)?;
     let mut inputs = vec![&a.traces, &a.stations];
     inputs.extend(a.dem.as_ref());
     pipeline::check_not_input(&a.output, &inputs)?;

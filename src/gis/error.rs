@@ -155,6 +155,16 @@ pub enum GisError {
         /// How many features it holds.
         features: usize,
     },
+    /// A file given as traces holds points, not lines or polygons.
+    #[error("{}: traces must be lines (PolylineZ/Polyline, or Polygon rings), but the file holds points ({found}, {features} record(s)); give the traces' line file (a Point file is read with --stations or [inputs] stations)", fmt_path(.path))]
+    TracesNotLines {
+        /// The file.
+        path: PathBuf,
+        /// The file's shape type ("Point", "PointZ", "Multipoint", ...).
+        found: String,
+        /// How many records it holds.
+        features: usize,
+    },
     /// A geometry is unusable: an empty part, fewer than 2 distinct vertices, a NaN.
     #[error("{}, feature {}{}: {reason}", fmt_path(.path), .feature + 1, .part.map(|p| format!(" part {}", p + 1)).unwrap_or_default())]
     BadGeometry {
@@ -398,6 +408,7 @@ impl GisError {
             GisError::Shapefile { path: p, .. }
             | GisError::UnsupportedShape { path: p, .. }
             | GisError::StationsNotPoints { path: p, .. }
+            | GisError::TracesNotLines { path: p, .. }
             | GisError::BadGeometry { path: p, .. }
             | GisError::MissingField { path: p, .. }
             | GisError::NoField { path: p, .. }

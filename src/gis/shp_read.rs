@@ -690,6 +690,13 @@ fn clean_part(
 /// The traces of a table (see [`read_traces`]).
 pub fn traces_from_table(t: &ShapeTable, opts: &TraceOptions) -> Result<Vec<Trace>, GisError> {
     let path = t.path.as_path();
+    if t.shape_type.starts_with("Point") || t.shape_type.starts_with("Multipoint") {
+        return Err(GisError::TracesNotLines {
+            path: path.to_path_buf(),
+            found: t.shape_type.clone(),
+            features: t.features.len(),
+        });
+    }
     let names: Vec<String> = t.fields.iter().map(|f| f.name.clone()).collect();
     let id_col = trace_id_column(path, &names, opts)?;
     let mut out = Vec::new();
@@ -821,7 +828,7 @@ fn push_parts(
 /// dropped.
 ///
 /// Errors: those of [`read_shapefile`]; a part with fewer than 2 distinct vertices
-/// names the feature and part; a Point file is [`GisError::UnsupportedShape`].
+/// names the feature and part; a Point file is [`GisError::TracesNotLines`].
 pub fn read_traces(path: &Path, opts: &TraceOptions) -> Result<Vec<Trace>, GisError> {
     traces_from_table(&read_shapefile(path)?, opts)
 }

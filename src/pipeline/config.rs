@@ -702,14 +702,14 @@ impl Config {
         let has_attr = t.dip_field.is_some();
         if has_attr != (t.dip_direction_field.is_some() || t.strike_field.is_some()) {
             return Err(msg(
-                "[traces] dip_field needs dip_direction_field or strike_field, and they need \
-                 dip_field"
+                "traces.dip_field needs traces.dip_direction_field or traces.strike_field, and \
+                 they need traces.dip_field"
                     .into(),
             ));
         }
         if t.dip_direction_field.is_some() && t.strike_field.is_some() {
             return Err(msg(
-                "[traces] give dip_direction_field or strike_field, not both".into(),
+                "give traces.dip_direction_field or traces.strike_field, not both".into(),
             ));
         }
         if self.inputs.stations.is_none() && !has_attr && !self.orient.from_geometry {
@@ -763,7 +763,7 @@ impl Config {
                 Axis::parse(a).map_err(|e| msg(format!("skeleton.axis: {e}")))?;
                 if sk.slice_curve.is_some() {
                     return Err(msg(
-                        "[skeleton] give axis or slice_curve, not both: a curve's planes follow \
+                        "give skeleton.axis or skeleton.slice_curve, not both: a curve's planes follow \
                          its own tangent"
                             .into(),
                     ));
@@ -772,7 +772,7 @@ impl Config {
             match (sk.slice_spacing, sk.slices) {
                 (Some(_), Some(_)) => {
                     return Err(msg(
-                        "[skeleton] give slice_spacing or slices, not both".into()
+                        "give skeleton.slice_spacing or skeleton.slices, not both".into(),
                     ))
                 }
                 (Some(d), None) if !(d.is_finite() && d > 0.0) => {

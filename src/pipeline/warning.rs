@@ -46,6 +46,12 @@ pub enum WarningKind {
     Skeleton,
     /// Output objects renamed so that their names are unique in a file.
     Names,
+    /// Lines of a GOCAD input skipped or read leniently.
+    Gocad,
+    /// Attribute fields not kept as properties (not numeric).
+    NotNumeric,
+    /// Curve nodes that coincide, merged into one.
+    MergedNodes,
 }
 
 impl WarningKind {
@@ -78,6 +84,9 @@ impl WarningKind {
             WarningKind::SkeletonPlaneSkipped => "slicing planes of the skeleton skipped (no rib)",
             WarningKind::Skeleton => "issues of the skeleton's ribs and planes",
             WarningKind::Names => "object names made unique",
+            WarningKind::Gocad => "lines of a GOCAD file skipped or read leniently",
+            WarningKind::NotNumeric => "fields not kept as properties (not numeric)",
+            WarningKind::MergedNodes => "duplicate nodes merged",
         }
     }
 }
