@@ -414,6 +414,18 @@ fn output_folder_cannot_be_made() {
             absent: vec![folder],
         },
     );
+    // The folder itself a file: said so, not "File exists".
+    let out = st.join("x.ts");
+    let args = ribbon_args(d, s(&st), s(&out));
+    let msg = fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &["is a file, not a folder"],
+            absent: vec![],
+        },
+    );
+    assert!(!msg.contains("File exists"), "{msg}");
 }
 
 #[test]
@@ -1035,6 +1047,23 @@ fn an_input_that_cannot_be_read() {
         Want {
             files: vec![through.clone()],
             holds: &["ot a directory"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn empty_gocad_file_given_to_convert() {
+    let tmp = demo();
+    let d = tmp.path();
+    let empty = d.join("empty.ts");
+    std::fs::write(&empty, "").unwrap();
+    let out = d.join("e.vtk");
+    fails(
+        &["convert", s(&empty), s(&out)],
+        Want {
+            files: vec![empty.clone()],
+            holds: &["no GOCAD object found", "nothing to convert"],
             absent: vec![out.clone()],
         },
     );

@@ -195,6 +195,20 @@ fn many_warnings_of_one_kind_are_one_line_without_verbose() {
     assert_eq!(lines.len(), expected, "{lines:?}");
     // The demo's 4 ribbons all fold over somewhere, and 40-odd skeleton planes are skipped.
     assert!(summarised >= 2, "{ws:?}");
+    // A fold-over warning says what was measured, and names no cause it did not check
+    // (the causes are listed in formats/pipeline.md).
+    let folds: Vec<&String> = ws
+        .iter()
+        .filter(|(k, _)| k == "fold_over")
+        .map(|(_, m)| m)
+        .collect();
+    assert!(!folds.is_empty(), "{ws:?}");
+    for m in folds {
+        assert!(m.contains(" triangles fold over"), "{m}");
+        for cause in ["valley", "ridge", "because", "caused by"] {
+            assert!(!m.contains(cause), "unchecked cause {cause:?}: {m}");
+        }
+    }
 }
 
 #[test]

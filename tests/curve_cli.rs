@@ -165,7 +165,7 @@ fn curve_cli_bad_input_is_a_clear_error() {
         (
             write(dir, "dup.csv", "x,y,z\n0,0,0\n1,1,1\n1,1,1\n2,0,0\n"),
             vec!["--kind", "c2"],
-            "nodes 1 and 2 coincide",
+            "dup.csv: the nodes on lines 3 and 4 coincide at (1, 1, 1)",
         ),
         (
             write(dir, "abc.csv", "x,y,z\n0,0,0\n1,abc,1\n"),

@@ -140,6 +140,13 @@ pub fn run_convert(args: &ConvertArgs, quiet: bool, verbose: bool) -> anyhow::Re
         "shp" => read_shp(args, &mut warnings)?,
         _ => read_gocad_noting(&args.input, &mut warnings)?,
     };
+    if objects.is_empty() {
+        bail!(
+            "{}: no GOCAD object found (the file is empty or holds only comments): nothing \
+             to convert",
+            args.input.display()
+        );
+    }
     if !quiet {
         super::run::print_warnings(&warnings, verbose);
     }

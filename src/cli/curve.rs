@@ -399,11 +399,22 @@ pub fn run(args: &CurveArgs, quiet: bool, verbose: bool) -> anyhow::Result<()> {
         nodes.points = kept;
     }
     let curve = build(args, &nodes).map_err(|e| {
-        // Name the CSV line of an offending node.
-        if let Some(
-            georibbon::curve::CurveError::NonFiniteNode { index, .. }
-            | georibbon::curve::CurveError::DuplicateNode { index, .. },
-        ) = e.downcast_ref::<georibbon::curve::CurveError>()
+        // Name the CSV lines of offending nodes (the library counts nodes from 0).
+        if let Some(&georibbon::curve::CurveError::DuplicateNode { index, x, y, z }) =
+            e.downcast_ref::<georibbon::curve::CurveError>()
+        {
+            if let (Some(a), Some(b)) = (
+                index.checked_sub(1).and_then(|i| nodes.lines.get(i)),
+                nodes.lines.get(index),
+            ) {
+                return anyhow::anyhow!(
+                    "{input}: the nodes on lines {a} and {b} coincide at ({x}, {y}, {z}); \
+                     remove one, or merge such nodes with --merge-duplicates DIST"
+                );
+            }
+        }
+        if let Some(georibbon::curve::CurveError::NonFiniteNode { index, .. }) =
+            e.downcast_ref::<georibbon::curve::CurveError>()
         {
             if let Some(line) = nodes.lines.get(*index) {
                 return e.context(format!("{input}: node on line {line}"));

@@ -133,7 +133,7 @@ pub fn run(args: &RenderArgs, quiet: bool) -> anyhow::Result<()> {
         if f == &args.output {
             bail!("{}: the picture would overwrite an input", f.display());
         }
-        objects.extend(super::convert::read_gocad(f, true)?);
+        objects.extend(super::convert::read_gocad(f, quiet)?);
     }
     let range = match &args.color_by {
         Some(name) => Some(property_range(&objects, name).with_context(|| {

@@ -49,7 +49,7 @@ pub fn read<R: BufRead>(r: R, opts: &ReadOptions) -> Result<ReadOutput, GocadErr
     if objects.is_empty() && reader.saw_unknown_object == 0 {
         // Empty input (or only comments): no objects, which is what writing an empty
         // list gives; say so.
-        let line = reader.lineno;
+        let line = reader.lineno.max(1);
         reader.warnings.push(Warning {
             line,
             message: "no GOCAD object found".into(),

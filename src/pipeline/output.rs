@@ -756,10 +756,7 @@ pub fn write_outputs_and_files(
         .unwrap_or_default();
     for ((p, objs), format) in planned.iter().zip(formats) {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
+            make_folder(dir)?;
         }
         stage(progress, p);
         let mut bytes = |n| progress.advance(n);
@@ -785,10 +782,7 @@ pub fn write_outputs_and_files(
     }
     for (p, bytes) in &files {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
+            make_folder(dir)?;
         }
         stage(progress, p);
         staged
@@ -805,6 +799,21 @@ pub fn write_outputs_and_files(
         path: first,
         source,
     })
+}
+
+/// Create the output folder `dir` (and its parents); a file in its place is said to
+/// be one (rather than the system's "File exists").
+fn make_folder(dir: &Path) -> Result<(), PipelineError> {
+    let io = |source| PipelineError::Io {
+        path: dir.to_path_buf(),
+        source,
+    };
+    if dir.exists() && !dir.is_dir() {
+        return Err(io(std::io::Error::other(
+            "is a file, not a folder: the output cannot be written into it",
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(io)
 }
 
 /// Refuse to write over an input file (same path after resolving links, and `..` through
