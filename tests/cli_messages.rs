@@ -1068,3 +1068,41 @@ fn empty_gocad_file_given_to_convert() {
         },
     );
 }
+
+#[test]
+fn trace_off_the_dem_names_the_vertex_1_based_and_what_to_do() {
+    // Real data: the gemgis map's traces (local metres near 0) on the West Bijou DEM
+    // (UTM): every vertex is off the DEM.
+    let Some(traces) = common::realdata_file("map/gemgis_example01_local/interfaces1_lines.shp")
+    else {
+        return;
+    };
+    let Some(dem) = common::realdata_file("map/dem_ascii_grid/west_bijou_gully.asc") else {
+        return;
+    };
+    let tmp = demo();
+    let out = tmp.path().join("o.pl");
+    fails(
+        &[
+            "drape",
+            "--no-crs-check",
+            "--traces",
+            s(&traces),
+            "--dem",
+            s(&dem),
+            "-o",
+            s(&out),
+        ],
+        Want {
+            files: vec![traces.clone(), dem.clone()],
+            holds: &[
+                "feature 1 part 1",
+                "input vertex 1:",
+                "is off the DEM",
+                "--outside split",
+                "--outside nearest",
+            ],
+            absent: vec![out.clone()],
+        },
+    );
+}

@@ -516,3 +516,24 @@ fn curve_report_lists_merged_nodes() {
     let j = read_json(&rep);
     assert_eq!(j["outputs"][0], out.to_str().unwrap(), "{j}");
 }
+
+#[test]
+fn info_prints_a_float32_nodata_in_its_shortest_form() {
+    // Real data: the gemgis DEM's GDAL_NODATA is float32 -3.4028230607370965e38.
+    let Some(dem) = common::realdata_file("map/gemgis_example01_local/raster1.tif") else {
+        return;
+    };
+    let (stdout, _) = run(&["info", dem.to_str().unwrap()]);
+    let line = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("nodata:"))
+        .unwrap_or_else(|| panic!("no nodata line: {stdout}"));
+    let value = line.split_whitespace().nth(1).unwrap();
+    assert_eq!(value, "-3.402823e38", "{line}");
+    let cell = stdout
+        .lines()
+        .find(|l| l.trim_start().starts_with("cell size:"))
+        .unwrap_or_else(|| panic!("no cell size line: {stdout}"));
+    // 3.8840115904223 m, to a micrometre in a summary.
+    assert!(cell.contains("3.884012 x 3.884012"), "{cell}");
+}

@@ -246,7 +246,10 @@ fn skeleton_sliced_along_the_trough_curve() {
     args.extend(["--axis".to_string(), "0/10".to_string()]);
     let (code, _, stderr) = run(&args);
     assert_eq!(code, 2, "{stderr}");
-    assert!(stderr.contains("axis or slice_curve"), "{stderr}");
+    assert!(
+        stderr.contains("give --axis or --slice-curve, not both"),
+        "in flag terms: {stderr}"
+    );
 }
 
 fn fails(args: &[String], dir: &Path, wants: &[&str]) {

@@ -189,7 +189,7 @@ fn drape_split_cuts_at_the_edge_of_a_nodata_hole() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("nodata") && e.contains("between input vertices 0 and 1"),
+        e.contains("nodata") && e.contains("between input vertices 1 and 2"),
         "{e}"
     );
     // drape() refuses to return one line for a split one.

@@ -434,10 +434,11 @@ pub(crate) fn print_report(r: &Report, quiet: bool, verbose: bool) {
         .filter(|(_, n)| *n > 0)
         .map(|(s, n)| format!("{n} from {}", s.plural()))
         .collect();
+    let count = |n: usize, one: &str| format!("{n} {one}{}", if n == 1 { "" } else { "s" });
     println!(
-        "{} traces draped, {stations}{} ribbons ({} triangles{}{})",
-        r.traces,
-        r.ribbons,
+        "{} draped, {stations}{} ({} triangles{}{})",
+        count(r.traces, "trace"),
+        count(r.ribbons, "ribbon"),
         r.triangles,
         if sources.is_empty() { "" } else { "; " },
         sources.join(", ")

@@ -116,7 +116,7 @@ impl DrapeOptions {
 /// Where on the input line a draped point lies.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum LinePosition {
-    /// At input vertex `i` (0-based).
+    /// At input vertex `i` (0-based; printed 1-based).
     Vertex(usize),
     /// Strictly between input vertices `i` and `i + 1` (an inserted point).
     Segment(usize),
@@ -125,8 +125,11 @@ pub enum LinePosition {
 impl fmt::Display for LinePosition {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            LinePosition::Vertex(i) => write!(f, "input vertex {i}"),
-            LinePosition::Segment(i) => write!(f, "between input vertices {i} and {}", i + 1),
+            // 1-based, as a GIS shows a line's vertices.
+            LinePosition::Vertex(i) => write!(f, "input vertex {}", i + 1),
+            LinePosition::Segment(i) => {
+                write!(f, "between input vertices {} and {}", i + 1, i + 2)
+            }
         }
     }
 }
@@ -478,7 +481,7 @@ mod tests {
             ),
             "{e}"
         );
-        assert!(e.to_string().contains("input vertex 2"), "{e}");
+        assert!(e.to_string().contains("input vertex 3"), "1-based: {e}");
         let ok = drape_parts(&d, &line, &DrapeOptions::new().with_outside(Outside::Split)).unwrap();
         assert_eq!((ok.parts.len(), ok.cuts, ok.dropped), (1, 1, 0), "{ok:?}");
         let last = ok.parts[0].last().unwrap();

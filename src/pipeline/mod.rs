@@ -42,6 +42,17 @@ pub use stages::{
 };
 pub use warning::{summarise, Warning, WarningKind};
 
+/// What to do about a point that cannot be sampled (off the DEM, or nodata).
+fn outside_hint(e: &gis::DrapeError) -> &'static str {
+    match e {
+        gis::DrapeError::Sample { .. } => {
+            " (--outside split keeps the pieces on valid cells, --outside nearest takes the \
+             nearest valid cell's value; [drape] outside in a pipeline file)"
+        }
+        _ => "",
+    }
+}
+
 /// Errors of the pipeline, each naming the file and the feature, station or key.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -72,7 +83,7 @@ pub enum PipelineError {
     #[error(transparent)]
     Gis(#[from] gis::GisError),
     /// A trace could not be draped on the DEM.
-    #[error("draping trace {trace:?} ({source_ref}) on the DEM {}: {source}", dem.display())]
+    #[error("draping trace {trace:?} ({source_ref}) on the DEM {}: {source}{}", dem.display(), outside_hint(source))]
     Drape {
         /// The trace id.
         trace: String,
