@@ -442,13 +442,18 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
         )?;
     }
     if cfg.ribbon.smooth {
+        progress.stage("smoothing ribbons", ribbons.len() as u64);
         for r in &mut ribbons {
             let id = &traces[r.trace].trace.id;
             smooth_ribbon(cfg, &mut r.ribbon).map_err(|source| PipelineError::Surface {
                 what: format!("the ribbon of trace {id:?}"),
                 source,
             })?;
+            progress.advance(1);
         }
+    }
+    if cfg.skeleton.is_some() {
+        progress.stage("building the skeleton surface", 0);
     }
     let skeleton = match &cfg.skeleton {
         Some(sk) => Some(skeleton_of(
