@@ -537,3 +537,60 @@ fn info_prints_a_float32_nodata_in_its_shortest_form() {
     // 3.8840115904223 m, to a micrometre in a summary.
     assert!(cell.contains("3.884012 x 3.884012"), "{cell}");
 }
+
+#[test]
+fn ribbon_and_skeleton_reports_list_the_warnings_they_print() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::copy_demo(tmp.path());
+    let p = |n: &str| tmp.path().join(n).to_str().unwrap().to_string();
+    let rep = tmp.path().join("r.json");
+    let common_args = [
+        "--traces",
+        &p("traces.shp"),
+        "--stations",
+        &p("stations.csv"),
+        "--dem",
+        &p("dem.tif"),
+        "--buffer",
+        "100",
+        "--width",
+        "400",
+        "--report",
+        rep.to_str().unwrap(),
+    ];
+    let ribbons = p("r.ts");
+    let mut args = vec!["ribbon", "-o", &ribbons];
+    args.extend(common_args);
+    let listed = report_matches_printed(&args, &rep, "ribbon");
+    // The demo's six far stations (S078..S083) are one warning; its ribbons fold over.
+    assert!(
+        listed
+            .iter()
+            .any(|(k, m)| k == "untied" && m.contains("S078")),
+        "{listed:?}"
+    );
+    assert!(listed.iter().any(|(k, _)| k == "fold_over"), "{listed:?}");
+    let surface = p("sk.ts");
+    let depth = p("depth_line.csv");
+    let mut args = vec![
+        "skeleton",
+        "-o",
+        &surface,
+        "--horizon-field",
+        "horizon",
+        "--horizon",
+        "top_A",
+        "--trace-id-field",
+        "name",
+        "--depth-line",
+        &depth,
+    ];
+    args.extend(common_args);
+    let listed = report_matches_printed(&args, &rep, "skeleton");
+    assert!(listed.iter().any(|(k, _)| k == "untied"), "{listed:?}");
+    let j = read_json(&rep);
+    assert!(
+        j["counts"]["surface_triangles"].as_u64().unwrap() > 0,
+        "{j}"
+    );
+}
