@@ -7,12 +7,17 @@
 //! [`Interpolation`]); [`departures`] measures how far any interpolation strays outside
 //! it, and [`control_distances`] how far each position is from its nearest control.
 //!
+//! [`interpolate_scalar`] carries a station's numeric field along the same line
+//! (monotone cubic by default, see [`ScalarInterpolation`]), and
+//! [`interpolate_lineation`] a lineation (plunge/trend, an axial vector) on the sphere.
+//!
 //! Pure geometry: this module knows no files.
 
 mod along;
 mod geometry;
 mod orientation;
 mod parse;
+mod scalar;
 
 pub use along::{
     control_distances, departures, interpolate_along, AlongOptions, Departure, Extrapolation,
@@ -27,6 +32,10 @@ pub use geometry::{
 pub use orientation::{Orientation, VERTICAL_DIP_DEG};
 pub use parse::{
     parse_azimuth_deg, parse_orientation, parse_orientation_angles, GivenOrientation, Notation,
+};
+pub use scalar::{
+    interpolate_lineation, interpolate_scalar, lineation_vector, plunge_trend_deg, LineationSample,
+    ScalarInterpolation, ScalarOptions, ScalarSample,
 };
 
 /// Errors of orientation handling.

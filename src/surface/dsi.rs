@@ -306,11 +306,11 @@ fn fixed_mask(mesh: &TriMesh, opts: &DsiOptions) -> Vec<bool> {
 }
 
 /// A constraint tied to the input surface: the nearest point `Σ_k bary[k] p[tri[k]]`.
-struct Anchor {
-    tri: [usize; 3],
-    bary: [f64; 3],
-    weight: f64,
-    target: DVec3,
+pub(super) struct Anchor {
+    pub(super) tri: [usize; 3],
+    pub(super) bary: [f64; 3],
+    pub(super) weight: f64,
+    pub(super) target: DVec3,
 }
 
 /// A triangle in the R-tree, with its exact point distance.
@@ -401,8 +401,26 @@ fn closest_on_triangle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> ([f64; 3], DVe
 
 fn anchor_constraints(mesh: &TriMesh, constraints: &[Constraint]) -> Vec<Anchor> {
     let active: Vec<&Constraint> = constraints.iter().filter(|c| c.weight > 0.0).collect();
-    if active.is_empty() || mesh.triangles.is_empty() {
-        return Vec::new();
+    let points: Vec<DVec3> = active.iter().map(|c| c.point).collect();
+    locate(mesh, &points)
+        .into_iter()
+        .zip(active)
+        .filter_map(|(at, c)| {
+            at.map(|(tri, bary)| Anchor {
+                tri,
+                bary,
+                weight: c.weight,
+                target: c.point,
+            })
+        })
+        .collect()
+}
+
+/// The nearest point of the mesh to each of `points`: its triangle's vertices and its
+/// barycentric coordinates there (`None` only for a mesh without triangles).
+pub(super) fn locate(mesh: &TriMesh, points: &[DVec3]) -> Vec<Option<([usize; 3], [f64; 3])>> {
+    if points.is_empty() || mesh.triangles.is_empty() {
+        return vec![None; points.len()];
     }
     let objects: Vec<TriangleObject> = mesh
         .triangles
@@ -414,31 +432,23 @@ fn anchor_constraints(mesh: &TriMesh, constraints: &[Constraint]) -> Vec<Anchor>
         })
         .collect();
     let tree = RTree::bulk_load(objects);
-    let mut anchors = Vec::with_capacity(active.len());
-    for c in active {
-        let q = c.point.to_array();
-        // `nearest_neighbor` may miss in rare rounding cases; the iterator does not.
-        let Some(t) = tree
-            .nearest_neighbor(&q)
-            .or_else(|| tree.nearest_neighbor_iter(&q).next())
-        else {
-            continue;
-        };
-        let tri = mesh.triangles[t.index];
-        let [a, b, cc] = t.corners;
-        let (bary, _) = closest_on_triangle(c.point, a, b, cc);
-        anchors.push(Anchor {
-            tri,
-            bary,
-            weight: c.weight,
-            target: c.point,
-        });
-    }
-    anchors
+    points
+        .iter()
+        .map(|p| {
+            let q = p.to_array();
+            // `nearest_neighbor` may miss in rare rounding cases; the iterator does not.
+            let t = tree
+                .nearest_neighbor(&q)
+                .or_else(|| tree.nearest_neighbor_iter(&q).next())?;
+            let [a, b, c] = t.corners;
+            let (bary, _) = closest_on_triangle(*p, a, b, c);
+            Some((mesh.triangles[t.index], bary))
+        })
+        .collect()
 }
 
 /// With a zero data weight, every connected part needs a fixed vertex or an anchor.
-fn check_held(
+pub(super) fn check_held(
     adj: &super::Adjacency,
     fixed: &[bool],
     anchors: &[Anchor],
@@ -484,13 +494,13 @@ fn check_held(
 /// The umbrella's neighbours of each vertex (`rows`: mesh neighbours inside, boundary
 /// neighbours on the boundary) and its transpose (`cols`: the vertices whose umbrella
 /// uses a vertex).
-struct Stencil {
-    rows: super::Adjacency,
-    cols: super::Adjacency,
+pub(super) struct Stencil {
+    pub(super) rows: super::Adjacency,
+    pub(super) cols: super::Adjacency,
 }
 
 impl Stencil {
-    fn new(mesh: &TriMesh, adj: &super::Adjacency) -> Stencil {
+    pub(super) fn new(mesh: &TriMesh, adj: &super::Adjacency) -> Stencil {
         let n = mesh.points.len();
         let mut along: Vec<Vec<usize>> = vec![Vec::new(); n];
         for (a, b) in mesh.boundary_edges() {
@@ -554,7 +564,7 @@ impl Spa {
 
 /// The free-vertex system matrix, symmetric, both triangles stored, in compressed
 /// sparse columns with sorted row indices.
-struct System {
+pub(super) struct System {
     col_ptr: Vec<usize>,
     row_idx: Vec<usize>,
     values: Vec<f64>,
@@ -562,7 +572,7 @@ struct System {
 }
 
 impl System {
-    fn assemble(
+    pub(super) fn assemble(
         mesh: &TriMesh,
         st: &Stencil,
         anchors: &[Anchor],
@@ -705,7 +715,7 @@ impl System {
         free.iter().map(|&v| full[v].to_array()).collect()
     }
 
-    fn len(&self) -> usize {
+    pub(super) fn len(&self) -> usize {
         self.diag.len()
     }
 
@@ -727,7 +737,7 @@ impl System {
 
     /// `max_c |b_c − A x_c| / |b_c|` over the three coordinates (0 where `b_c = 0` and
     /// `x_c = 0`).
-    fn relative_residual(&self, x: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
+    pub(super) fn relative_residual(&self, x: &[[f64; 3]], b: &[[f64; 3]]) -> f64 {
         let mut ax = vec![[0.0; 3]; self.len()];
         self.apply(x, &mut ax);
         let (mut rr, mut bb) = ([0.0f64; 3], [0.0f64; 3]);
@@ -751,7 +761,7 @@ impl System {
 
 /// Sparse Cholesky, or `None` when `may_fall_back` and the factor would not fit in
 /// [`CHOLESKY_MEMORY_LIMIT`] (or its allocation failed).
-fn solve_cholesky(
+pub(super) fn solve_cholesky(
     sys: &System,
     rhs: &[[f64; 3]],
     may_fall_back: bool,
@@ -809,7 +819,7 @@ fn solve_cholesky(
 }
 
 /// Jacobi-preconditioned conjugate gradients, the three coordinates side by side.
-fn solve_cg(
+pub(super) fn solve_cg(
     sys: &System,
     b: &[[f64; 3]],
     opts: &DsiOptions,

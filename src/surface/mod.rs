@@ -7,6 +7,9 @@
 //!   vertices), by a sparse Cholesky factorisation or Jacobi-preconditioned conjugate
 //!   gradients.
 //!
+//! - [`dsi_scalar`]: the same roughness applied to a scalar property on a fixed mesh,
+//!   from scattered soft or hard control values (see its docs).
+//!
 //! Pure geometry: this module knows no files; the `georibbon dsi` subcommand reads and
 //! writes GOCAD TSurfs with [`crate::gocad`].
 //!
@@ -121,11 +124,15 @@
 //! ```
 
 mod dsi;
+mod dsi_scalar;
 mod mesh;
 
 pub use dsi::{
     dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, AUTO_CG_WEIGHT_RATIO,
     CHOLESKY_MEMORY_LIMIT, DEFAULT_DATA_WEIGHT,
+};
+pub use dsi_scalar::{
+    dsi_scalar, ScalarControl, ScalarDsiOptions, ScalarDsiReport, Trend, DEFAULT_CONTROL_WEIGHT,
 };
 pub use mesh::{Adjacency, TriMesh};
 
@@ -227,6 +234,14 @@ pub enum SurfaceError {
         residual: f64,
         /// The tolerance asked for.
         tolerance: f64,
+    },
+    /// A scalar control of [`dsi_scalar`] cannot be used.
+    #[error("control {control}: {message}")]
+    InvalidControl {
+        /// 1-based control number, in the order given.
+        control: usize,
+        /// What is wrong.
+        message: String,
     },
     /// The sparse Cholesky factorisation failed (out of memory, or not positive definite).
     #[error("sparse Cholesky factorisation failed: {message}")]
