@@ -6,7 +6,7 @@ use anyhow::{Context, Result};
 use georibbon::export;
 use georibbon::gis::{InvalidStations, Outside, Sampling, StationOptions, TraceOptions};
 use georibbon::gocad::{self, Object, PLine};
-use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
+use georibbon::orient::{Extrapolation, Interpolation, KnotSpacing, Notation, ScalarInterpolation};
 use georibbon::pipeline::{
     self, Config, OrientationPriority, Progress, Report, Warning, WarningKind,
 };
@@ -235,6 +235,32 @@ pub struct RibbonArgs {
     /// Direction of the ribbon rows within the local plane.
     #[arg(long, value_enum, default_value_t = Sweep::DipVector)]
     pub sweep: Sweep,
+    /// A numeric station field to interpolate along each trace and write as a property
+    /// of its ribbon (`attr_NAME`, constant across the width); repeatable.
+    #[arg(long = "carry-field", value_name = "NAME", requires = "stations")]
+    pub carry_fields: Vec<String>,
+    /// How carried fields are interpolated between stations: monotone cubic (never
+    /// outside the neighbouring stations' values), linear, or the nearest station's.
+    #[arg(long, value_enum, default_value_t = ScalarInterpolation::Pchip)]
+    pub carry_interpolation: ScalarInterpolation,
+    /// Carried fields have the no-data value farther than this from the nearest
+    /// station along the trace, metres (default: no limit).
+    #[arg(long, value_name = "METRES")]
+    pub carry_reach: Option<f64>,
+    /// A lineation to carry: the stations' plunge and trend fields, interpolated on the
+    /// sphere into the ESIZES 3 property `lineation` (and `lineation_plunge`,
+    /// `lineation_trend`).
+    #[arg(
+        long,
+        value_name = "PLUNGE,TREND",
+        value_delimiter = ',',
+        requires = "stations"
+    )]
+    pub carry_lineation: Option<Vec<String>>,
+    /// Write each trace's numeric fields as per-ribbon properties and its text fields
+    /// into the ribbon's GOCAD header (`*georibbon*NAME: value`).
+    #[arg(long)]
+    pub carry_trace_fields: bool,
     /// Output GOCAD TSurf of the ribbons (.ts).
     #[arg(short, long, value_name = "OUT.ts")]
     pub output: PathBuf,
@@ -616,7 +642,8 @@ fn check_widths(a: &RibbonArgs) -> Result<()> {
 
 /// The pipeline keys of [`Config::check`]'s messages and the flags that set them (the
 /// `ribbon` and `skeleton` commands' names).
-const KEY_FLAGS: [(&str, &str); 11] = [
+const KEY_FLAGS: [(&str, &str); 12] = [
+    ("ribbon.carry_reach", "--carry-reach"),
     ("tie.buffer", "--buffer"),
     ("ribbon.width", "--width"),
     ("ribbon.up_width", "--up-width"),
@@ -662,6 +689,18 @@ pub fn ribbon(a: &RibbonArgs, quiet: bool, verbose: bool) -> Result<()> {
     cfg.ribbon.width_mode = a.width_mode;
     cfg.ribbon.trim_folds = a.trim_folds;
     cfg.ribbon.thickness = a.thickness;
+    cfg.ribbon.carry = a.carry_fields.clone();
+    cfg.ribbon.carry_interpolation = a.carry_interpolation;
+    cfg.ribbon.carry_reach = a.carry_reach;
+    if let Some(l) = a.carry_lineation.as_ref().filter(|l| l.len() != 2) {
+        anyhow::bail!(
+            "--carry-lineation {}: give the stations' plunge field and trend field, separated \
+             by a comma (--carry-lineation PLUNGE,TREND)",
+            l.join(",")
+        );
+    }
+    cfg.ribbon.carry_lineation = a.carry_lineation.clone();
+    cfg.ribbon.carry_trace_fields = a.carry_trace_fields;
     a.fields.apply(&mut cfg);
     a.drape.apply(&mut cfg);
     a.crs.apply(&mut cfg);

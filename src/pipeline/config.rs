@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use super::PipelineError;
 use crate::gis::{DrapeOptions, InvalidStations, Outside, Sampling, Spacing, StationOptions};
-use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
+use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation, ScalarInterpolation};
 use crate::ribbon::{Sweep, WidthMode};
 use crate::skeleton::{Axis, RibKind};
 use crate::surface::Fixed;
@@ -291,6 +291,31 @@ pub struct RibbonConfig {
     /// Smooth each ribbon with DSI (border fixed) before it is written.
     #[serde(default)]
     pub smooth: bool,
+    /// Numeric station fields interpolated along each trace and written as per-vertex
+    /// properties of its ribbon (`attr_` + the field name), constant across its width.
+    #[serde(default)]
+    pub carry: Vec<String>,
+    /// How the carried fields are interpolated between stations (default `pchip`).
+    #[serde(default)]
+    pub carry_interpolation: ScalarInterpolation,
+    /// Farther than this along the trace from the nearest station with a value, a
+    /// carried field (and the lineation) has the no-data value, metres (default: no
+    /// limit).
+    pub carry_reach: Option<f64>,
+    /// A lineation to carry: the stations' plunge and trend fields, `["PLUNGE",
+    /// "TREND"]`, interpolated on the sphere into an `ESIZES 3` property.
+    pub carry_lineation: Option<Vec<String>>,
+    /// Write each trace's numeric fields as per-ribbon properties and its text fields
+    /// as `*georibbon*NAME` keys of the ribbon's GOCAD header.
+    #[serde(default)]
+    pub carry_trace_fields: bool,
+}
+
+impl RibbonConfig {
+    /// Whether anything is carried onto the ribbons.
+    pub fn carries(&self) -> bool {
+        !self.carry.is_empty() || self.carry_lineation.is_some() || self.carry_trace_fields
+    }
 }
 
 /// `[skeleton]`: slicing planes along the axis, a depth line, ribs, the skin.
@@ -585,6 +610,11 @@ impl Config {
                 trim_folds: false,
                 thickness: None,
                 smooth: false,
+                carry: Vec::new(),
+                carry_interpolation: ScalarInterpolation::default(),
+                carry_reach: None,
+                carry_lineation: None,
+                carry_trace_fields: false,
             },
             neighbours: NeighboursConfig::default(),
             skeleton: None,
@@ -841,6 +871,32 @@ impl Config {
                 "ribbon.row_spacing",
                 self.ribbon.row_spacing,
                 "must be a distance > 0 metres",
+            ));
+        }
+        if let Some(r) = self.ribbon.carry_reach {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(bad(
+                    "ribbon.carry_reach",
+                    r,
+                    "must be a distance >= 0 metres",
+                ));
+            }
+        }
+        if let Some(l) = &self.ribbon.carry_lineation {
+            if l.len() != 2 {
+                return Err(msg(format!(
+                    "ribbon.carry_lineation = {l:?}: give two station fields, the plunge's and \
+                     the trend's, e.g. [\"PLUNGE\", \"TREND\"]"
+                )));
+            }
+        }
+        if (!self.ribbon.carry.is_empty() || self.ribbon.carry_lineation.is_some())
+            && self.inputs.stations.is_none()
+        {
+            return Err(msg(
+                "ribbon.carry and ribbon.carry_lineation carry station fields: they need \
+                 inputs.stations"
+                    .into(),
             ));
         }
         if let Some(s) = self.drape.spacing {

@@ -18,12 +18,14 @@ use std::path::PathBuf;
 use crate::gis;
 use crate::gocad;
 
+mod carry;
 mod config;
 mod georef;
 mod output;
 mod stages;
 mod warning;
 
+pub use carry::{carried_name, Carried, CarriedProperty, HEADER_PREFIX, LINEATION_PROPERTY};
 pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
     OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
@@ -150,6 +152,33 @@ pub enum PipelineError {
         /// The field asked for.
         field: String,
         /// The fields the trace has.
+        available: Vec<String>,
+    },
+    /// A carried station field (`[ribbon] carry`, `carry_lineation`) holds a value that
+    /// is not what the field is for.
+    #[error(
+        "station {station:?} ({source_ref}), field \"{field}\": value {value:?} is not {expected}"
+    )]
+    StationField {
+        /// The station id.
+        station: String,
+        /// The file and record (1-based).
+        source_ref: String,
+        /// The field.
+        field: String,
+        /// The value as written.
+        value: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// No tied station has a field the configuration names.
+    #[error("{}: no station has a field \"{field}\"; the stations' fields are: {}", path.display(), available.join(", "))]
+    NoStationField {
+        /// The stations file.
+        path: PathBuf,
+        /// The field asked for.
+        field: String,
+        /// The fields the stations have.
         available: Vec<String>,
     },
     /// `[tie] station_field` / `trace_field` name a field a record lacks.

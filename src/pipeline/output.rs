@@ -14,7 +14,7 @@ pub const ATTR_PREFIX: &str = "attr_";
 /// A numeric value of an input field for a GOCAD property: numbers, text that reads as a
 /// finite number (CSV cells), booleans as 1/0; `Some(None)` for an empty cell, `None`
 /// for a value that is not numeric.
-fn numeric_value(v: &AttrValue) -> Option<Option<f64>> {
+pub(crate) fn numeric_value(v: &AttrValue) -> Option<Option<f64>> {
     match v {
         AttrValue::Null => Some(None),
         AttrValue::Number(x) => x.is_finite().then_some(Some(*x)),
@@ -89,6 +89,17 @@ pub fn numeric_attribute_properties(
     }
     out
 }
+
+/// The properties every ribbon TSurf has, in order (carried fields come after them).
+pub const RIBBON_PROPERTIES: [&str; 7] = [
+    "dip",
+    "dip_azimuth",
+    "polarity",
+    "down_dip",
+    "control_distance",
+    "source",
+    "quality",
+];
 
 /// The GOCAD objects of a model.
 #[derive(Debug, Clone)]
@@ -281,6 +292,22 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
         )?;
         ts.add_property("source", 1, per_vertex(&|_| mr.source.code()))?;
         ts.add_property("quality", 1, per_vertex(&|c| mr.quality[c]))?;
+        for p in &mr.carried.properties {
+            let e = p.esize;
+            let values: Vec<f64> = (0..r.columns)
+                .flat_map(|c| {
+                    let v = &p.per_column[c * e..(c + 1) * e];
+                    std::iter::repeat_n(v, r.rows).flatten().copied()
+                })
+                .collect();
+            ts.add_property(&p.name, e, values)?;
+        }
+        for (n, v) in &mr.carried.constants {
+            ts.add_property(n, 1, vec![*v; r.points.len()])?;
+        }
+        for (k, v) in &mr.carried.header {
+            ts.header.set(k, v);
+        }
         ts.crs = model.crs.clone();
         surfs.push(ts);
         if let Some(solid) = &mr.solid {

@@ -203,6 +203,9 @@ pub struct ModelRibbon {
     pub flipped: bool,
     /// The closed slab, when a thickness was asked for.
     pub solid: Option<Solid>,
+    /// The station fields, lineation and trace fields carried onto it (`[ribbon] carry`,
+    /// `carry_lineation`, `carry_trace_fields`).
+    pub carried: super::Carried,
 }
 
 /// What a run produced, in memory.
@@ -446,6 +449,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
                 source,
             })?;
         }
+    }
+    if cfg.ribbon.carries() {
+        super::carry::carry_fields(cfg, &traces, &tied, &mut ribbons, &along, &mut warnings)?;
     }
     let skeleton = match &cfg.skeleton {
         Some(sk) => Some(skeleton_of(
@@ -1216,6 +1222,7 @@ fn ribbon_of(
         trimmed,
         flipped: false,
         solid: None,
+        carried: super::Carried::default(),
     })
 }
 

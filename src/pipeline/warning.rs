@@ -46,6 +46,8 @@ pub enum WarningKind {
     Skeleton,
     /// Output objects renamed so that their names are unique in a file.
     Names,
+    /// A carried station field without a value at some stations or on whole ribbons.
+    CarryMissing,
 }
 
 impl WarningKind {
@@ -78,6 +80,7 @@ impl WarningKind {
             WarningKind::SkeletonPlaneSkipped => "slicing planes of the skeleton skipped (no rib)",
             WarningKind::Skeleton => "issues of the skeleton's ribs and planes",
             WarningKind::Names => "object names made unique",
+            WarningKind::CarryMissing => "carried fields without a value at some stations",
         }
     }
 }
