@@ -247,6 +247,8 @@ fn every_output_kind_written_with_its_manifest() {
             manifest.push(entry(&out, &p, ext, &objects));
         }
     }
+    // Carried station fields, a lineation (ESIZES 3) and trace fields in the header.
+    manifest.push(carried_ribbons(&out));
     // The demo's map traces and stations as GIS files (Shapefile).
     let demo = common::demo_dir();
     let traces =
@@ -296,4 +298,85 @@ fn every_output_kind_written_with_its_manifest() {
         assert!(seen.insert(rel.to_string()), "{rel} listed twice");
         assert!(out.join(rel).is_file(), "{rel} missing");
     }
+}
+
+/// The demo's ribbons with a station field (`attr_thick`, reach 300 m: no-data values
+/// beyond), a lineation (`lineation`, ESIZES 3) and the trace fields carried: its
+/// manifest entry lists each property's size and no-data value and the header keys.
+fn carried_ribbons(out: &Path) -> Value {
+    let dir = out.join("carried");
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = common::demo_dir();
+    let text = std::fs::read_to_string(base.join("stations.csv")).unwrap();
+    let mut csv = String::new();
+    for (i, line) in text.lines().enumerate() {
+        if i == 0 {
+            csv.push_str(&format!("{line},thick,plunge,trend\n"));
+        } else {
+            let (th, pl, tr) = (
+                2.0 + 0.25 * i as f64,
+                (5 * i % 80) as f64,
+                (37 * i % 360) as f64,
+            );
+            csv.push_str(&format!("{line},{th},{pl},{tr}\n"));
+        }
+    }
+    let stations = dir.join("stations.csv");
+    std::fs::write(&stations, csv).unwrap();
+    let mut cfg = pipeline::Config::from_path(&base.join("pipeline.toml")).expect("demo config");
+    cfg.resolve_paths(&base);
+    cfg.inputs.stations = Some(stations);
+    cfg.skeleton = None;
+    cfg.ribbon.carry = vec!["thick".into()];
+    cfg.ribbon.carry_reach = Some(300.0);
+    cfg.ribbon.carry_lineation = Some(vec!["plunge".into(), "trend".into()]);
+    cfg.ribbon.carry_trace_fields = true;
+    let model = pipeline::build(&cfg, &mut NoProgress).expect("carried demo");
+    let objs = pipeline::to_gocad(&model, "carried").unwrap();
+    let objects: Vec<Object> = objs.ribbons.into_iter().map(Object::TSurf).collect();
+    let path = dir.join("ribbons.ts");
+    gocad::write_path(&path, &objects).unwrap();
+    let back = gocad::read_path(&path).unwrap();
+    let Object::TSurf(first) = &back[0] else {
+        panic!("a TSurf")
+    };
+    let mut checks = Vec::new();
+    for name in ["attr_thick", "lineation", "lineation_plunge"] {
+        let p = first
+            .property(name)
+            .unwrap_or_else(|| panic!("{name} in {path:?}"));
+        let values = p.values.len() / p.esize;
+        let no_data = p.no_data.unwrap_or(gocad::DEFAULT_NO_DATA);
+        let missing = (0..values)
+            .filter(|&i| p.values[i * p.esize] == no_data)
+            .count();
+        checks.push(json!({
+            "name": name,
+            "esize": p.esize,
+            "no_data": no_data,
+            "no_data_vertices": missing,
+        }));
+    }
+    assert!(
+        checks[0]["no_data_vertices"].as_u64().unwrap() > 0,
+        "the reach leaves vertices of {:?} without a value",
+        first.header.name
+    );
+    let header: Vec<Value> = first
+        .header
+        .entries
+        .iter()
+        .filter(|(k, _)| k.starts_with(pipeline::HEADER_PREFIX))
+        .map(|(k, v)| json!([k, v]))
+        .collect();
+    assert!(
+        !header.is_empty(),
+        "trace text fields in the header of {path:?}"
+    );
+    let mut e = entry(out, &path, "gocad", &back);
+    e["first_object"] = json!(first.header.name);
+    e["first_points"] = json!(first.points.len());
+    e["property_checks"] = json!(checks);
+    e["header"] = json!(header);
+    e
 }

@@ -349,3 +349,52 @@ fn the_cli_writes_carried_properties_lineation_and_header_keys() {
         "a reach of 300 m leaves some vertices without a value"
     );
 }
+
+#[test]
+fn numeric_trace_fields_are_constant_properties_and_text_fields_header_keys() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::copy_demo(tmp.path());
+    let d = tmp.path();
+    let mut traces =
+        georibbon::gis::read_traces(&d.join("traces.shp"), &georibbon::gis::TraceOptions::new())
+            .unwrap();
+    for t in &mut traces {
+        t.attrs.push((
+            "throw".into(),
+            georibbon::gis::AttrValue::Number(10.0 * (t.feature + 1) as f64),
+        ));
+    }
+    let prj = std::fs::read_to_string(d.join("traces.prj")).unwrap();
+    georibbon::gis::write_traces(&d.join("traces.shp"), &traces, Some(&prj)).unwrap();
+    let mut cfg = config(d, &d.join("stations.csv"));
+    cfg.ribbon.carry_trace_fields = true;
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let objs = pipeline::to_gocad(&model, "t").unwrap();
+    assert!(!objs.ribbons.is_empty());
+    for (ts, mr) in objs.ribbons.iter().zip(&model.ribbons) {
+        let t = &model.traces[mr.trace].trace;
+        let want = 10.0 * (t.feature + 1) as f64;
+        let p = ts.property("attr_throw").expect("attr_throw");
+        assert!(
+            p.values.iter().all(|&v| v == want),
+            "{}: attr_throw should be {want} everywhere",
+            ts.header.name
+        );
+        let horizon = t
+            .attrs
+            .iter()
+            .find(|(n, _)| n == "horizon")
+            .map(|(_, v)| v.to_string())
+            .unwrap();
+        assert_eq!(ts.header.get("*georibbon*horizon"), Some(horizon.as_str()));
+        let kind = t
+            .attrs
+            .iter()
+            .find(|(n, _)| n == "kind")
+            .map(|(_, v)| v.to_string());
+        assert_eq!(ts.header.get("*georibbon*kind"), kind.as_deref());
+        // No text field becomes a property, no number a header key.
+        assert!(ts.property("attr_horizon").is_none());
+        assert!(ts.header.get("*georibbon*throw").is_none());
+    }
+}

@@ -2,6 +2,10 @@
 //! ([`georibbon::surface::dsi`]), optionally pulled toward constraint points from a
 //! GOCAD VSet/PLine or a CSV file with x,y,z columns. Vertices, triangles, properties,
 //! header and CRS are kept; only the positions change.
+//!
+//! With `--property NAME --values POINTS`, the geometry is kept and a scalar property is
+//! interpolated over every TSurf from the control values instead
+//! ([`georibbon::surface::dsi_scalar`]).
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +13,8 @@ use anyhow::{bail, Context};
 use georibbon::export::{self, Format};
 use georibbon::gocad::{self, Object};
 use georibbon::surface::{
-    dsi, Constraint, DsiOptions, Fixed, Solver, SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT,
+    dsi, dsi_scalar, Constraint, DsiOptions, Fixed, ScalarControl, ScalarDsiOptions, Solver,
+    SurfaceError, TriMesh, DEFAULT_DATA_WEIGHT,
 };
 use glam::DVec3;
 
@@ -44,6 +49,34 @@ pub struct DsiArgs {
     /// The linear solver.
     #[arg(long, value_enum, default_value = "auto")]
     pub solver: Solver,
+    /// Interpolate this scalar property over every TSurf from --values (the geometry is
+    /// kept): the same roughness, applied to the property; written as a property of
+    /// that name (replacing one of that name).
+    #[arg(
+        long,
+        value_name = "NAME",
+        requires = "values",
+        conflicts_with = "constraints"
+    )]
+    pub property: Option<String>,
+    /// The control values of --property: a CSV file with x, y, z and a value column, or
+    /// a GOCAD VSet/PLine with a property (named --value-field, default --property).
+    #[arg(long, value_name = "POINTS.(vs|csv)", requires = "property")]
+    pub values: Option<PathBuf>,
+    /// The column or VSet property of --values holding the values (default: --property).
+    #[arg(long, value_name = "FIELD", requires = "property")]
+    pub value_field: Option<String>,
+    /// Weight of each control value (>= 0; larger passes closer to the controls).
+    #[arg(
+        long,
+        value_name = "W",
+        default_value_t = 1.0,
+        allow_hyphen_values = true
+    )]
+    pub value_weight: f64,
+    /// Hard control values: the vertex nearest to each control takes its value exactly.
+    #[arg(long, requires = "property")]
+    pub hard: bool,
 }
 
 /// Run `georibbon dsi`: read, smooth every TSurf, then write (atomically) only if all
@@ -81,6 +114,10 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
     }
     // The output's name is checked before the smoothing (DSI does not change the kinds).
     let format = export::check_output(&args.output, &objects, &Format::ALL)?;
+    if let (Some(name), Some(values)) = (&args.property, &args.values) {
+        let lines = interpolate_property(args, name, values, &mut objects)?;
+        return write(args, format, &objects, &lines, quiet);
+    }
     let constraints = match &args.constraints {
         Some(p) => read_constraints(p)?
             .into_iter()
@@ -121,14 +158,25 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
             rep.residual
         ));
     }
+    write(args, format, &objects, &lines, quiet)
+}
+
+/// Write the objects (atomically) and print what was done.
+fn write(
+    args: &DsiArgs,
+    format: Format,
+    objects: &[Object],
+    lines: &[String],
+    quiet: bool,
+) -> anyhow::Result<()> {
     match format {
-        Format::Gocad => gocad::write_path(&args.output, &objects)
+        Format::Gocad => gocad::write_path(&args.output, objects)
             .with_context(|| format!("writing {}", args.output.display()))?,
-        _ => export::write_path(&args.output, &objects)
+        _ => export::write_path(&args.output, objects)
             .with_context(|| format!("writing {}", args.output.display()))?,
     }
     if !quiet {
-        for l in &lines {
+        for l in lines {
             eprintln!("{l}");
         }
         eprintln!(
@@ -138,6 +186,69 @@ pub fn run(args: &DsiArgs, quiet: bool) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// `--property NAME --values POINTS`: DSI of the property over every TSurf.
+fn interpolate_property(
+    args: &DsiArgs,
+    name: &str,
+    values: &Path,
+    objects: &mut [Object],
+) -> anyhow::Result<Vec<String>> {
+    let input = args.input.display();
+    if !(args.value_weight.is_finite() && args.value_weight >= 0.0) {
+        bail!(
+            "--value-weight {}: expected a finite number >= 0",
+            args.value_weight
+        );
+    }
+    let field = args.value_field.as_deref().unwrap_or(name);
+    let read = georibbon::pipeline::read_values(values, field)?;
+    let controls: Vec<ScalarControl> = read
+        .points
+        .iter()
+        .map(|&(p, v)| {
+            if args.hard {
+                ScalarControl::hard(p, v)
+            } else {
+                ScalarControl::soft(p, v)
+            }
+        })
+        .collect();
+    let opts = ScalarDsiOptions::default()
+        .with_control_weight(args.value_weight)
+        .with_solver(args.solver);
+    let mut lines = Vec::new();
+    if read.skipped > 0 {
+        lines.push(format!(
+            "{}: {} point(s) without a value of {field:?} left out",
+            values.display(),
+            read.skipped
+        ));
+    }
+    for o in objects.iter_mut() {
+        let Object::TSurf(ts) = o else { continue };
+        let tname = ts.header.name.clone();
+        let triangles: Vec<[usize; 3]> = ts
+            .parts
+            .iter()
+            .flat_map(|p| p.triangles.iter().copied())
+            .collect();
+        let run = || -> Result<_, SurfaceError> {
+            let mesh = TriMesh::new(ts.points.clone(), triangles)?;
+            dsi_scalar(&mesh, &controls, &opts)
+        };
+        let (v, rep) = run().with_context(|| format!("{input}: TSurf '{tname}'"))?;
+        ts.properties.retain(|p| p.name != name);
+        ts.add_property(name, 1, v)
+            .with_context(|| format!("{input}: TSurf '{tname}'"))?;
+        lines.push(format!(
+            "TSurf '{tname}': {name} from {} soft and {} hard control(s) (farthest {:.3} m \
+             from the surface), RMS misfit {:.3e}, largest {:.3e}",
+            rep.soft, rep.hard, rep.max_distance, rep.rms_misfit, rep.max_misfit
+        ));
+    }
+    Ok(lines)
 }
 
 /// The constraint points: a CSV's x,y,z rows, or the vertices of the VSets and PLines

@@ -23,6 +23,7 @@ mod config;
 mod georef;
 mod output;
 mod stages;
+mod values;
 mod warning;
 
 pub use carry::{carried_name, Carried, CarriedProperty, HEADER_PREFIX, LINEATION_PROPERTY};
@@ -42,6 +43,7 @@ pub use stages::{
     DrapedTrace, Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress,
     TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
+pub use values::{read_values, ValuePoints};
 pub use warning::{summarise, Warning, WarningKind};
 
 /// Errors of the pipeline, each naming the file and the feature, station or key.

@@ -84,6 +84,41 @@ def test_gocad_opens_in_opengeode(f):
         pytest.fail(f"no OpenGeode loader for kind {f['kind']}: {f}")
 
 
+def _carried():
+    return [f for f in _ids("gocad") if f.get("property_checks")]
+
+
+def test_manifest_has_carried_properties():
+    assert _carried(), "the carried-ribbons file (tests/interop_outputs.rs carried_ribbons)"
+
+
+@pytest.mark.parametrize("f", _carried(), ids=lambda f: f["path"])
+def test_carried_properties_open_in_opengeode(f):
+    """Carried station fields, the ESIZES 3 lineation and their no-data values, as
+    OpenGeode-GeosciencesIO reads them: the right names, element sizes, and as many
+    no-data vertices in the first object as our reader counted."""
+    og = opengeode()
+    s = og.load_triangulated_surface3D(str(OUT / f["path"]))
+    m = s.vertex_attribute_manager()
+    by_name = {}
+    for u in m.attribute_ids():
+        g = m.find_generic_attribute(u)
+        by_name.setdefault(g.name(), []).append((u, g))
+    for c in f["property_checks"]:
+        assert c["name"] in by_name, (c, sorted(by_name))
+        u, g = by_name[c["name"]][0]
+        assert g.nb_items() == c["esize"], (c, g.nb_items())
+        if c["esize"] == 1:
+            a = m.find_read_only_attribute_double(u)
+            first = [a.value(i) for i in range(f["first_points"])]
+        else:
+            a = m.find_read_only_attribute_arraydouble3(u)
+            first = [a.value(i)[0] for i in range(f["first_points"])]
+        missing = sum(1 for v in first if v == c["no_data"])
+        assert missing == c["no_data_vertices"], (c, missing)
+    assert f["header"], "trace fields in the header"
+
+
 # --- legacy VTK and VTK XML in VTK itself, and meshio --------------------------------
 
 
