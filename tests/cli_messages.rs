@@ -781,3 +781,154 @@ fn buffer_zero_names_the_flag_not_the_pipeline_key() {
     );
     assert!(!msg.contains("tie.buffer"), "{msg}");
 }
+
+/// The demo's stations CSV in `d` with a column `name` added, `value(row)` in each row
+/// (0-based record), written to `file`; and the CSV line (1-based, the header is line 1)
+/// of the first station the demo ties.
+fn stations_with(
+    d: &Path,
+    file: &str,
+    names: &[&str],
+    value: &dyn Fn(usize) -> Vec<String>,
+) -> (PathBuf, usize) {
+    let st = d.join("stations.csv");
+    let cfg = georibbon::pipeline::Config::new(d.join("traces.shp"), d.join("dem.tif"), 400.0)
+        .with_stations(st.clone(), 100.0);
+    let model = georibbon::pipeline::build(&cfg, &mut georibbon::pipeline::NoProgress).unwrap();
+    let first = model.tied.iter().map(|t| t.index).min().expect("a tied station");
+    let text = std::fs::read_to_string(&st).unwrap();
+    let mut out = String::new();
+    for (i, line) in text.lines().enumerate() {
+        let extra = if i == 0 {
+            names.join(",")
+        } else {
+            value(i - 1).join(",")
+        };
+        out.push_str(&format!("{line},{extra}\n"));
+    }
+    let p = d.join(file);
+    std::fs::write(&p, out).unwrap();
+    (p, first + 2)
+}
+
+#[test]
+fn text_in_a_carried_station_field_names_the_file_line_field_and_value() {
+    let tmp = demo();
+    let d = tmp.path();
+    let (st, line) = stations_with(d, "carry.csv", &["thick"], &|_| vec!["12.5".into()]);
+    // The first tied station's thickness becomes text.
+    let text = std::fs::read_to_string(&st).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[line - 1] = lines[line - 1].replace(",12.5", ",thick?");
+    std::fs::write(&st, lines.join("\n") + "\n").unwrap();
+    let out = d.join("o.ts");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args.extend(["--carry-field".into(), "thick".into()]);
+    let at = format!("line {line}");
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &[&at, "field \"thick\"", "\"thick?\"", "is not a number"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn an_unknown_carried_field_lists_the_stations_fields() {
+    let tmp = demo();
+    let d = tmp.path();
+    let st = d.join("stations.csv");
+    let out = d.join("o.ts");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args.extend(["--carry-field".into(), "thickness".into()]);
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &["no station has a field \"thickness\"", "dip_direction", "near"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn a_plunge_above_90_is_refused_naming_the_station_and_field() {
+    let tmp = demo();
+    let d = tmp.path();
+    let (st, line) = stations_with(d, "lin.csv", &["plg", "trd"], &|_| {
+        vec!["20".into(), "135".into()]
+    });
+    let text = std::fs::read_to_string(&st).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    lines[line - 1] = lines[line - 1].replace(",20,135", ",95,135");
+    std::fs::write(&st, lines.join("\n") + "\n").unwrap();
+    let out = d.join("o.ts");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args.extend(["--carry-lineation".into(), "plg,trd".into()]);
+    let at = format!("line {line}");
+    fails(
+        &strs(&args),
+        Want {
+            files: vec![st.clone()],
+            holds: &[&at, "field \"plg\"", "\"95\"", "a plunge in [0, 90] degrees"],
+            absent: vec![out.clone()],
+        },
+    );
+}
+
+#[test]
+fn a_carried_field_missing_at_some_stations_is_reported_not_fatal() {
+    let tmp = demo();
+    let d = tmp.path();
+    let (st, _) = stations_with(d, "gaps.csv", &["thick"], &|row| {
+        vec![if row % 2 == 0 { String::new() } else { "3".into() }]
+    });
+    let out = d.join("o.ts");
+    let mut args = ribbon_args(d, s(&st), s(&out));
+    args.extend(["--carry-field".into(), "thick".into()]);
+    let o = common::georibbon(&strs(&args));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("warning: carried field \"thick\": ")
+            && stderr.contains("stations tied to a ribbon have no value"),
+        "{stderr}"
+    );
+    assert!(out.is_file());
+}
+
+#[test]
+fn dsi_values_with_text_name_the_file_line_and_column() {
+    let tmp = demo();
+    let d = tmp.path();
+    // A small TSurf and a CSV of control values, one of them text.
+    let ts = d.join("flat.ts");
+    std::fs::write(
+        &ts,
+        "GOCAD TSurf 1\nHEADER {\nname:flat\n}\nTFACE\nVRTX 1 0 0 0\nVRTX 2 10 0 0\n\
+         VRTX 3 0 10 0\nVRTX 4 10 10 0\nTRGL 1 2 4\nTRGL 1 4 3\nEND\n",
+    )
+    .unwrap();
+    let values = d.join("grade.csv");
+    std::fs::write(&values, "x,y,z,grade\n1,1,0,2.5\n9,9,0,high\n").unwrap();
+    let out = d.join("o.ts");
+    fails(
+        &[
+            "dsi",
+            s(&ts),
+            "-o",
+            s(&out),
+            "--property",
+            "grade",
+            "--values",
+            s(&values),
+        ],
+        Want {
+            files: vec![values.clone()],
+            holds: &["line 3", "\"grade\"", "\"high\""],
+            absent: vec![out.clone()],
+        },
+    );
+}
