@@ -275,3 +275,91 @@ fn dsi_cli_bad_input_exits_2_and_writes_nothing() {
         &["refusing to write over the input"],
     );
 }
+
+/// A planar (tilted) 25 x 20 grid at UTM-like coordinates, diagonals at random.
+fn planar_tsurf(rng: &mut SplitMix64) -> TSurf {
+    let (nx, ny) = (25, 20);
+    let origin = DVec3::new(650_000.0, 7_400_000.0, 250.0);
+    let mut points = Vec::new();
+    for j in 0..ny {
+        for i in 0..nx {
+            let (x, y) = (12.0 * i as f64, 12.0 * j as f64);
+            points.push(origin + DVec3::new(x, y, 0.3 * x - 0.1 * y));
+        }
+    }
+    let mut triangles = Vec::new();
+    for j in 0..ny - 1 {
+        for i in 0..nx - 1 {
+            let v = j * nx + i;
+            if rng.uniform() < 0.5 {
+                triangles.push([v, v + 1, v + nx + 1]);
+                triangles.push([v, v + nx + 1, v + nx]);
+            } else {
+                triangles.push([v, v + 1, v + nx]);
+                triangles.push([v + 1, v + nx + 1, v + nx]);
+            }
+        }
+    }
+    TSurf::from_triangles("plane", points, triangles)
+}
+
+#[test]
+fn dsi_cli_property_reproduces_a_linear_field_from_scattered_controls() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut rng = SplitMix64::new(2015);
+    let ts = planar_tsurf(&mut rng);
+    let f = |p: DVec3| 3.5 + 0.012 * (p.x - 650_000.0) - 0.004 * (p.y - 7_400_000.0);
+    let input = d.join("plane.ts");
+    gocad::write_path(&input, &[Object::TSurf(ts.clone())]).unwrap();
+    // 30 controls at random points inside random triangles, and a VSet of the same.
+    let tris = ts.parts[0].triangles.clone();
+    let mut csv = String::from("x,y,z,grade\n");
+    let mut pts = Vec::new();
+    for _ in 0..30 {
+        let t = tris[(rng.uniform() * tris.len() as f64) as usize];
+        let (a, b) = (rng.uniform(), rng.uniform());
+        let (a, b) = if a + b > 1.0 { (1.0 - a, 1.0 - b) } else { (a, b) };
+        let p = ts.points[t[0]] * (1.0 - a - b) + ts.points[t[1]] * a + ts.points[t[2]] * b;
+        csv.push_str(&format!("{:.17},{:.17},{:.17},{:.17}\n", p.x, p.y, p.z, f(p)));
+        pts.push(p);
+    }
+    let values_csv = d.join("grade.csv");
+    std::fs::write(&values_csv, csv).unwrap();
+    let mut vs = VSet::new("controls", pts.clone());
+    vs.add_property("au_ppm", 1, pts.iter().map(|&p| f(p)).collect())
+        .unwrap();
+    let values_vs = d.join("grade.vs");
+    gocad::write_path(&values_vs, &[Object::VSet(vs)]).unwrap();
+    for (values, field) in [(&values_csv, None), (&values_vs, Some("au_ppm"))] {
+        let out = d.join("out.ts");
+        let mut args = vec![
+            "dsi",
+            s(&input),
+            "-o",
+            s(&out),
+            "--property",
+            "grade",
+            "--values",
+            s(values),
+        ];
+        if let Some(f) = field {
+            args.extend(["--value-field", f]);
+        }
+        let log = run_ok(&args);
+        let back = gocad::read_path(&out).unwrap();
+        let Object::TSurf(got) = &back[0] else {
+            panic!("a TSurf")
+        };
+        assert_eq!(got.points, ts.points, "the geometry is kept");
+        let p = got.property("grade").expect("grade property");
+        for (v, (q, val)) in got.points.iter().zip(&p.values).enumerate() {
+            assert!(
+                (val - f(*q)).abs() <= 1e-9,
+                "{}: vertex {v} at {q}: {val} vs {}; {log}",
+                values.display(),
+                f(*q)
+            );
+        }
+    }
+}
