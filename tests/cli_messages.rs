@@ -795,7 +795,12 @@ fn stations_with(
     let cfg = georibbon::pipeline::Config::new(d.join("traces.shp"), d.join("dem.tif"), 400.0)
         .with_stations(st.clone(), 100.0);
     let model = georibbon::pipeline::build(&cfg, &mut georibbon::pipeline::NoProgress).unwrap();
-    let first = model.tied.iter().map(|t| t.index).min().expect("a tied station");
+    let first = model
+        .tied
+        .iter()
+        .map(|t| t.index)
+        .min()
+        .expect("a tied station");
     let text = std::fs::read_to_string(&st).unwrap();
     let mut out = String::new();
     for (i, line) in text.lines().enumerate() {
@@ -847,7 +852,11 @@ fn an_unknown_carried_field_lists_the_stations_fields() {
         &strs(&args),
         Want {
             files: vec![st.clone()],
-            holds: &["no station has a field \"thickness\"", "dip_direction", "near"],
+            holds: &[
+                "no station has a field \"thickness\"",
+                "dip_direction",
+                "near",
+            ],
             absent: vec![out.clone()],
         },
     );
@@ -872,7 +881,12 @@ fn a_plunge_above_90_is_refused_naming_the_station_and_field() {
         &strs(&args),
         Want {
             files: vec![st.clone()],
-            holds: &[&at, "field \"plg\"", "\"95\"", "a plunge in [0, 90] degrees"],
+            holds: &[
+                &at,
+                "field \"plg\"",
+                "\"95\"",
+                "a plunge in [0, 90] degrees",
+            ],
             absent: vec![out.clone()],
         },
     );
@@ -883,7 +897,11 @@ fn a_carried_field_missing_at_some_stations_is_reported_not_fatal() {
     let tmp = demo();
     let d = tmp.path();
     let (st, _) = stations_with(d, "gaps.csv", &["thick"], &|row| {
-        vec![if row % 2 == 0 { String::new() } else { "3".into() }]
+        vec![if row % 2 == 0 {
+            String::new()
+        } else {
+            "3".into()
+        }]
     });
     let out = d.join("o.ts");
     let mut args = ribbon_args(d, s(&st), s(&out));

@@ -398,3 +398,128 @@ fn numeric_trace_fields_are_constant_properties_and_text_fields_header_keys() {
         assert!(ts.header.get("*georibbon*throw").is_none());
     }
 }
+
+#[test]
+fn skeleton_surface_property_reproduces_a_linear_field_from_hard_controls() {
+    let tmp = tempfile::tempdir().unwrap();
+    common::copy_demo(tmp.path());
+    let d = tmp.path();
+    let mut cfg = Config::from_path(&d.join("pipeline.toml")).unwrap();
+    cfg.resolve_paths(d);
+    let first = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let surface = &first
+        .skeleton
+        .as_ref()
+        .expect("the demo's skeleton")
+        .surface;
+    // Hard controls at every 37th vertex: a linear function of map position.
+    let f = |p: glam::DVec3| 2.0 + 0.001 * (p.x - 500_000.0) + 0.0005 * (p.y - 4_100_000.0);
+    let mut csv = String::from("x,y,z,grade\n");
+    let picked: Vec<usize> = (0..surface.points.len()).step_by(37).collect();
+    for &v in &picked {
+        let p = surface.points[v];
+        csv.push_str(&format!(
+            "{:.17},{:.17},{:.17},{:.17}\n",
+            p.x,
+            p.y,
+            p.z,
+            f(p)
+        ));
+    }
+    std::fs::write(d.join("grade.csv"), csv).unwrap();
+    let text = std::fs::read_to_string(d.join("pipeline.toml"))
+        .unwrap()
+        .replace(
+        "[skeleton]\n",
+        "[skeleton]\nproperty = \"grade\"\nproperty_values = \"grade.csv\"\nproperty_hard = true\n",
+    );
+    std::fs::write(d.join("pipeline.toml"), text).unwrap();
+    let mut cfg = Config::from_path(&d.join("pipeline.toml")).unwrap();
+    cfg.resolve_paths(d);
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let sk = model.skeleton.as_ref().unwrap();
+    assert_eq!(sk.surface.points, surface.points, "same surface");
+    let (name, values) = sk.property.as_ref().expect("the surface's property");
+    assert_eq!(name, "grade");
+    for &v in &picked {
+        let want = f(surface.points[v]);
+        assert!(
+            (values[v] - want).abs() <= 1e-9 * want.abs().max(1.0),
+            "hard control at vertex {v}: {} vs {want}",
+            values[v]
+        );
+    }
+    // Between the controls (every 37th vertex) the linear function they sample is
+    // reproduced (its affine trend is removed before the smoothing: the residual is 0).
+    let truth: Vec<f64> = surface.points.iter().map(|&p| f(p)).collect();
+    let (lo, hi) = truth
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let worst = values
+        .iter()
+        .zip(&truth)
+        .map(|(v, t)| (v - t).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "skeleton property: worst error {worst:.3e} over a range of {:.3}",
+        hi - lo
+    );
+    assert!(
+        worst <= 1e-9,
+        "worst error {worst} over a range [{lo}, {hi}]"
+    );
+    let objs = pipeline::to_gocad(&model, "demo").unwrap();
+    let p = objs
+        .skeleton
+        .unwrap()
+        .surface
+        .property("grade")
+        .cloned()
+        .expect("written");
+    assert_eq!(p.values.len(), surface.points.len());
+}
+
+#[test]
+fn the_pipeline_file_reads_the_carry_keys() {
+    let text = r#"
+[inputs]
+traces = "t.shp"
+stations = "s.csv"
+dem = "d.tif"
+[tie]
+buffer = 100.0
+[ribbon]
+width = 300.0
+carry = ["thickness", "grade"]
+carry_interpolation = "linear"
+carry_reach = 250.0
+carry_lineation = ["plunge", "trend"]
+carry_trace_fields = true
+"#;
+    let cfg = Config::from_toml(text, Path::new("p.toml")).unwrap();
+    assert_eq!(cfg.ribbon.carry, ["thickness", "grade"]);
+    assert_eq!(cfg.ribbon.carry_interpolation, ScalarInterpolation::Linear);
+    assert_eq!(cfg.ribbon.carry_reach, Some(250.0));
+    assert_eq!(
+        cfg.ribbon.carry_lineation.as_deref(),
+        Some(&["plunge".to_string(), "trend".to_string()][..])
+    );
+    assert!(cfg.ribbon.carry_trace_fields);
+    let bad = text.replace("carry_reach = 250.0", "carry_reach = -1.0");
+    let e = Config::from_toml(&bad, Path::new("p.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("ribbon.carry_reach = -1"), "{e}");
+    let bad = text.replace("[\"plunge\", \"trend\"]", "[\"plunge\"]");
+    let e = Config::from_toml(&bad, Path::new("p.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("two station fields"), "{e}");
+    let bad = text.replace("\"linear\"", "\"cubic\"");
+    let e = Config::from_toml(&bad, Path::new("p.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("pchip"), "{e}");
+}

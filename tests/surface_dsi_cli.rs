@@ -319,9 +319,19 @@ fn dsi_cli_property_reproduces_a_linear_field_from_scattered_controls() {
     for _ in 0..30 {
         let t = tris[(rng.uniform() * tris.len() as f64) as usize];
         let (a, b) = (rng.uniform(), rng.uniform());
-        let (a, b) = if a + b > 1.0 { (1.0 - a, 1.0 - b) } else { (a, b) };
+        let (a, b) = if a + b > 1.0 {
+            (1.0 - a, 1.0 - b)
+        } else {
+            (a, b)
+        };
         let p = ts.points[t[0]] * (1.0 - a - b) + ts.points[t[1]] * a + ts.points[t[2]] * b;
-        csv.push_str(&format!("{:.17},{:.17},{:.17},{:.17}\n", p.x, p.y, p.z, f(p)));
+        csv.push_str(&format!(
+            "{:.17},{:.17},{:.17},{:.17}\n",
+            p.x,
+            p.y,
+            p.z,
+            f(p)
+        ));
         pts.push(p);
     }
     let values_csv = d.join("grade.csv");

@@ -347,6 +347,19 @@ pub struct SkeletonConfig {
     pub bezier_weight: Option<f64>,
     /// Points per rib (default 41).
     pub rib_samples: Option<usize>,
+    /// A scalar property to interpolate over the surface by DSI from `property_values`
+    /// (written as a property of that name).
+    pub property: Option<String>,
+    /// The control values of `property`: a CSV file with x, y, z and a value column, or
+    /// a GOCAD VSet/PLine with a property (named `property_field`, default `property`).
+    pub property_values: Option<PathBuf>,
+    /// The column or VSet property of `property_values` holding the values.
+    pub property_field: Option<String>,
+    /// Weight of each control value (default 1).
+    pub property_weight: Option<f64>,
+    /// Hard control values: the vertex nearest to each control takes its value.
+    #[serde(default)]
+    pub property_hard: bool,
 }
 
 /// `[dsi]`: smoothing of the skeleton surface.
@@ -824,6 +837,18 @@ impl Config {
                     return Err(bad("skeleton.bezier_weight", w, "must be a weight > 0"));
                 }
             }
+            if sk.property.is_some() != sk.property_values.is_some() {
+                return Err(msg(
+                    "[skeleton] property and property_values go together: the property's \
+                     name and the file of its control values"
+                        .into(),
+                ));
+            }
+            if let Some(w) = sk.property_weight {
+                if !(w.is_finite() && w >= 0.0) {
+                    return Err(bad("skeleton.property_weight", w, "must be a weight >= 0"));
+                }
+            }
             if let Some(n) = sk.rib_samples {
                 if n < 2 {
                     return Err(msg(format!(
@@ -928,9 +953,13 @@ impl Config {
         abs(&mut self.inputs.dem);
         abs(&mut self.output.dir);
         if let Some(sk) = self.skeleton.as_mut() {
-            for d in [sk.depth_line.as_mut(), sk.slice_curve.as_mut()]
-                .into_iter()
-                .flatten()
+            for d in [
+                sk.depth_line.as_mut(),
+                sk.slice_curve.as_mut(),
+                sk.property_values.as_mut(),
+            ]
+            .into_iter()
+            .flatten()
             {
                 abs(d);
             }

@@ -339,6 +339,9 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
                     .collect();
                 surface.add_property("dsi_shift", 1, shift)?;
             }
+            if let Some((n, v)) = &ms.property {
+                surface.add_property(n, 1, v.clone())?;
+            }
             surface.crs = model.crs.clone();
             let rib_lines: Vec<Vec<DVec3>> = sk.ribs.iter().map(|r| r.points.clone()).collect();
             let mut ribs = PLine::from_polylines(&format!("{label}_ribs"), &rib_lines);

@@ -244,6 +244,8 @@ pub struct ModelSkeleton {
     pub surface: TriMesh,
     /// What DSI did, when it ran.
     pub dsi: Option<DsiReport>,
+    /// `[skeleton] property`: its name and one value per vertex of the surface.
+    pub property: Option<(String, Vec<f64>)>,
 }
 
 /// Read the DEM and the traces and drape every trace with `opts`, checking and
@@ -722,12 +724,20 @@ fn skeleton_of(
     } else {
         (skin, None)
     };
+    let property = match (&sk.property, &sk.property_values) {
+        (Some(name), Some(path)) => Some((
+            name.clone(),
+            super::values::surface_property(&surface, sk, name, path, warnings)?,
+        )),
+        _ => None,
+    };
     Ok(ModelSkeleton {
         horizon: sk.horizon.clone(),
         traces: chosen.iter().map(|r| r.trace).collect(),
         skeleton,
         surface,
         dsi: report,
+        property,
     })
 }
 

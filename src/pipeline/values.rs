@@ -5,9 +5,13 @@ use std::path::Path;
 
 use glam::DVec3;
 
-use super::PipelineError;
+use super::warning::{Warning, WarningKind};
+use super::{PipelineError, SkeletonConfig};
 use crate::gis::{CsvOptions, CsvTable, StationOptions};
 use crate::gocad::{self, Object, DEFAULT_NO_DATA};
+use crate::surface::{
+    dsi_scalar, ScalarControl, ScalarDsiOptions, TriMesh, DEFAULT_CONTROL_WEIGHT,
+};
 
 /// Points with a value, read by [`read_values`].
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -110,4 +114,50 @@ pub fn read_values(path: &Path, field: &str) -> Result<ValuePoints, PipelineErro
         });
     }
     Ok(out)
+}
+
+/// `[skeleton] property`: DSI of the property over the skeleton's surface from the
+/// control values in `path` ([`read_values`]), with a warning for values left out and
+/// for controls far from the surface.
+pub(crate) fn surface_property(
+    surface: &TriMesh,
+    sk: &SkeletonConfig,
+    name: &str,
+    path: &Path,
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<f64>, PipelineError> {
+    let field = sk.property_field.as_deref().unwrap_or(name);
+    let read = read_values(path, field)?;
+    if read.skipped > 0 {
+        warnings.push(Warning::new(
+            WarningKind::CarryMissing,
+            format!(
+                "{}: {} point(s) without a value of {field:?} left out of the surface's {name}",
+                path.display(),
+                read.skipped
+            ),
+        ));
+    }
+    let controls: Vec<ScalarControl> = read
+        .points
+        .iter()
+        .map(|&(p, v)| {
+            if sk.property_hard {
+                ScalarControl::hard(p, v)
+            } else {
+                ScalarControl::soft(p, v)
+            }
+        })
+        .collect();
+    let opts = ScalarDsiOptions::default()
+        .with_control_weight(sk.property_weight.unwrap_or(DEFAULT_CONTROL_WEIGHT));
+    let (values, _) =
+        dsi_scalar(surface, &controls, &opts).map_err(|source| PipelineError::Surface {
+            what: format!(
+                "the skeleton surface's property {name:?} from {}",
+                path.display()
+            ),
+            source,
+        })?;
+    Ok(values)
 }

@@ -26,10 +26,12 @@
 //! The uniform umbrella is zero on constant fields everywhere, but on a linear field only
 //! where a vertex is the centroid of its neighbours: not at a mesh's corners, nor on an
 //! irregular triangulation. So that smooth fields are not bent by the mesh, the
-//! least-squares affine function `T(x) = a + b u(x) + c v(x)` of the controls (`u`, `v`
-//! coordinates in the mesh's mean plane, every control counted once) is removed first
-//! and added back after: controls sampled from a linear function of position on a
-//! planar mesh give `ψ = 0` and the function is reproduced at every vertex (to
+//! least-squares affine function of the controls (every control counted once) is
+//! removed first and added back after: `T(x) = a + g · (x − o)` in three dimensions
+//! when the controls spread in three dimensions (their scaled covariance's determinant
+//! above [`SPREAD_3D`], as on a curved surface), else `a + b u(x) + c v(x)` with `u`,
+//! `v` coordinates in the mesh's mean plane. Controls sampled from a linear function of
+//! position then give `ψ = 0` and the function is reproduced at every vertex (to
 //! rounding), whatever the triangulation. With fewer than three controls, collinear
 //! ones, or a mesh without a mean plane (its area vectors cancel), the trend is their
 //! mean; [`ScalarDsiOptions::trend`] `= false` removes nothing.
@@ -45,6 +47,12 @@ use glam::DVec3;
 
 use super::dsi::{check_held, locate, solve_cg, solve_cholesky, Anchor, Stencil, System};
 use super::{DsiOptions, DsiReport, Solver, SurfaceError, TriMesh};
+
+/// The determinant of the controls' covariance (positions scaled by their RMS distance
+/// to their centroid, so the eigenvalues sum to 1) above which they are spread in three
+/// dimensions and the trend is affine in x, y, z; below it, in the mesh's mean plane.
+/// `1e-4` is a spread across the plane of roughly a twentieth of the spread along it.
+pub const SPREAD_3D: f64 = 1e-4;
 
 /// The default weight of a soft control ([`ScalarDsiOptions::control_weight`]).
 pub const DEFAULT_CONTROL_WEIGHT: f64 = 1.0;
@@ -449,12 +457,6 @@ fn fit_trend(mesh: &TriMesh, controls: &[ScalarControl]) -> Trend {
             (b - a).cross(c - a).length()
         })
         .sum();
-    if controls.len() < 3 || !(area.length() > 1e-9 * total) {
-        return constant;
-    }
-    let nrm = area.normalize();
-    let u = nrm.any_orthonormal_vector();
-    let v = nrm.cross(u);
     let origin = controls.iter().map(|c| c.point).sum::<DVec3>() / m;
     let radius = (controls
         .iter()
@@ -462,6 +464,39 @@ fn fit_trend(mesh: &TriMesh, controls: &[ScalarControl]) -> Trend {
         .sum::<f64>()
         / m)
         .sqrt();
+    if controls.len() >= 4 && radius > 0.0 {
+        // Controls spread in three dimensions (a curved surface): the affine function of
+        // position, when their scaled covariance is far from singular.
+        let mut cov = glam::DMat3::ZERO;
+        for c in controls {
+            let d = (c.point - origin) / radius;
+            cov += glam::DMat3::from_cols(d * d.x, d * d.y, d * d.z);
+        }
+        let cov = cov / m;
+        if cov.determinant() > SPREAD_3D {
+            let mut ata = glam::DMat4::ZERO;
+            let mut atb = glam::DVec4::ZERO;
+            for c in controls {
+                let d = (c.point - origin) / radius;
+                let row = glam::DVec4::new(1.0, d.x, d.y, d.z);
+                ata += glam::DMat4::from_cols(row * row.x, row * row.y, row * row.z, row * row.w);
+                atb += row * (c.value - mean);
+            }
+            let ata = ata / m;
+            let x = ata.inverse() * (atb / m);
+            return Trend::Affine {
+                origin,
+                value: mean + x.x,
+                gradient: DVec3::new(x.y, x.z, x.w) / radius,
+            };
+        }
+    }
+    if controls.len() < 3 || !(area.length() > 1e-9 * total) {
+        return constant;
+    }
+    let nrm = area.normalize();
+    let u = nrm.any_orthonormal_vector();
+    let v = nrm.cross(u);
     if !(radius > 0.0) {
         return constant;
     }
@@ -563,6 +598,42 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn dsi_scalar_reproduces_a_linear_field_on_a_curved_mesh() {
+        // A syncline-like trough z = 0.002 x², controls on its vertices.
+        let mut rng = SplitMix64::new(9);
+        let flat = tilted_grid(20, 20, 15.0, &mut rng);
+        let points: Vec<DVec3> = flat
+            .points
+            .iter()
+            .map(|p| DVec3::new(p.x, p.y, 0.002 * (p.x - 650_100.0).powi(2)))
+            .collect();
+        let mesh = TriMesh::new(points, flat.triangles.clone()).unwrap();
+        let controls: Vec<ScalarControl> = (0..mesh.points.len())
+            .step_by(23)
+            .map(|v| ScalarControl::soft(mesh.points[v], linear(mesh.points[v])))
+            .collect();
+        let (values, rep) = dsi_scalar(&mesh, &controls, &ScalarDsiOptions::default()).unwrap();
+        assert!(matches!(rep.trend, Trend::Affine { .. }), "{:?}", rep.trend);
+        for (v, (&p, val)) in mesh.points.iter().zip(&values).enumerate() {
+            assert!(
+                (val - linear(p)).abs() <= 1e-9,
+                "vertex {v} at {p}: {val} vs {}",
+                linear(p)
+            );
+        }
+        // Without the trend the umbrella bends the field at the corners.
+        let opts = ScalarDsiOptions::default().with_trend(false);
+        let (raw, _) = dsi_scalar(&mesh, &controls, &opts).unwrap();
+        let worst = mesh
+            .points
+            .iter()
+            .zip(&raw)
+            .map(|(&p, v)| (v - linear(p)).abs())
+            .fold(0.0, f64::max);
+        assert!(worst > 1e-6, "no trend: worst error {worst}");
     }
 
     #[test]

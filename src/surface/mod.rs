@@ -133,6 +133,7 @@ pub use dsi::{
 };
 pub use dsi_scalar::{
     dsi_scalar, ScalarControl, ScalarDsiOptions, ScalarDsiReport, Trend, DEFAULT_CONTROL_WEIGHT,
+    SPREAD_3D,
 };
 pub use mesh::{Adjacency, TriMesh};
 
