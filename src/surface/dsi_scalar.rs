@@ -491,13 +491,13 @@ fn fit_trend(mesh: &TriMesh, controls: &[ScalarControl]) -> Trend {
             };
         }
     }
-    if controls.len() < 3 || !(area.length() > 1e-9 * total) {
+    if controls.len() < 3 || area.length() <= 1e-9 * total || area.length().is_nan() {
         return constant;
     }
     let nrm = area.normalize();
     let u = nrm.any_orthonormal_vector();
     let v = nrm.cross(u);
-    if !(radius > 0.0) {
+    if radius <= 0.0 || radius.is_nan() {
         return constant;
     }
     // Normal equations in scaled plane coordinates (well conditioned).
