@@ -180,9 +180,19 @@ fn reach_gives_no_data_beyond_and_values_within() {
     });
     let reach = 150.0;
     let mut cfg = config(d, &st);
-    cfg.ribbon.carry = vec!["thick".into()];
+    // Named twice, in another case: carried once, named as the file spells it.
+    cfg.ribbon.carry = vec!["THICK".into(), "thick".into()];
     cfg.ribbon.carry_reach = Some(reach);
     let with = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    for r in &with.ribbons {
+        let names: Vec<&str> = r
+            .carried
+            .properties
+            .iter()
+            .map(|p| p.name.as_str())
+            .collect();
+        assert_eq!(names, ["attr_thick"]);
+    }
     cfg.ribbon.carry_reach = None;
     let without = pipeline::build(&cfg, &mut NoProgress).unwrap();
     let (mut beyond, mut within) = (0, 0);

@@ -164,9 +164,26 @@ pub(crate) fn carry_fields(
         .iter()
         .map(|s| ribbons.iter().any(|r| r.trace == s.trace))
         .collect();
+    let mut done: Vec<String> = Vec::new();
     for field in &rc.carry {
+        // A field named twice is carried once.
+        if done.iter().any(|d| d.eq_ignore_ascii_case(field)) {
+            continue;
+        }
+        done.push(field.clone());
         let values = station_values(cfg, tied, field, "a number")?;
-        let name = carried_name(field);
+        // The property is named as the stations file spells the field (as on the VSet).
+        let spelt = tied
+            .iter()
+            .find_map(|s| {
+                s.station
+                    .attrs
+                    .iter()
+                    .find(|(n, _)| n.eq_ignore_ascii_case(field))
+                    .map(|(n, _)| n.clone())
+            })
+            .unwrap_or_else(|| field.clone());
+        let name = carried_name(&spelt);
         let missing = values
             .iter()
             .zip(&used)
