@@ -533,3 +533,39 @@ carry_trace_fields = true
         .to_string();
     assert!(e.contains("pchip"), "{e}");
 }
+
+#[test]
+fn header_keys_with_spaces_and_colons_in_values_read_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let mut ts = georibbon::gocad::TSurf::from_triangles(
+        "r_ribbon",
+        vec![
+            glam::DVec3::new(0.0, 0.0, 0.0),
+            glam::DVec3::new(1.0, 0.0, 0.0),
+            glam::DVec3::new(0.0, 1.0, 0.0),
+        ],
+        vec![[0, 1, 2]],
+    );
+    let entries = [
+        ("*georibbon*unit", "Jeerinah Formation"),
+        ("*georibbon*note", "upper member: pyritic shale"),
+        ("*georibbon*age", "2630 Ma"),
+    ];
+    for (k, v) in entries {
+        ts.header.set(k, v);
+    }
+    let p = tmp.path().join("h.ts");
+    gocad::write_path(&p, &[Object::TSurf(ts)]).unwrap();
+    let back = gocad::read_path(&p).unwrap();
+    let Object::TSurf(b) = &back[0] else {
+        panic!("a TSurf")
+    };
+    for (k, v) in entries {
+        assert_eq!(
+            b.header.get(k),
+            Some(v),
+            "{k} in\n{}",
+            std::fs::read_to_string(&p).unwrap()
+        );
+    }
+}
