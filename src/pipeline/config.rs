@@ -6,7 +6,7 @@ use serde::Deserialize;
 
 use super::PipelineError;
 use crate::gis::{DrapeOptions, InvalidStations, Outside, Sampling, Spacing, StationOptions};
-use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation};
+use crate::orient::{Extrapolation, Interpolation, KnotSpacing, Notation, ScalarInterpolation};
 use crate::ribbon::{Sweep, WidthMode};
 use crate::skeleton::{Axis, RibKind};
 use crate::surface::Fixed;
@@ -291,6 +291,31 @@ pub struct RibbonConfig {
     /// Smooth each ribbon with DSI (border fixed) before it is written.
     #[serde(default)]
     pub smooth: bool,
+    /// Numeric station fields interpolated along each trace and written as per-vertex
+    /// properties of its ribbon (`attr_` + the field name), constant across its width.
+    #[serde(default)]
+    pub carry: Vec<String>,
+    /// How the carried fields are interpolated between stations (default `pchip`).
+    #[serde(default)]
+    pub carry_interpolation: ScalarInterpolation,
+    /// Farther than this along the trace from the nearest station with a value, a
+    /// carried field (and the lineation) has the no-data value, metres (default: no
+    /// limit).
+    pub carry_reach: Option<f64>,
+    /// A lineation to carry: the stations' plunge and trend fields, `["PLUNGE",
+    /// "TREND"]`, interpolated on the sphere into an `ESIZES 3` property.
+    pub carry_lineation: Option<Vec<String>>,
+    /// Write each trace's numeric fields as per-ribbon properties and its text fields
+    /// as `*georibbon*NAME` keys of the ribbon's GOCAD header.
+    #[serde(default)]
+    pub carry_trace_fields: bool,
+}
+
+impl RibbonConfig {
+    /// Whether anything is carried onto the ribbons.
+    pub fn carries(&self) -> bool {
+        !self.carry.is_empty() || self.carry_lineation.is_some() || self.carry_trace_fields
+    }
 }
 
 /// `[skeleton]`: slicing planes along the axis, a depth line, ribs, the skin.
@@ -322,6 +347,19 @@ pub struct SkeletonConfig {
     pub bezier_weight: Option<f64>,
     /// Points per rib (default 41).
     pub rib_samples: Option<usize>,
+    /// A scalar property to interpolate over the surface by DSI from `property_values`
+    /// (written as a property of that name).
+    pub property: Option<String>,
+    /// The control values of `property`: a CSV file with x, y, z and a value column, or
+    /// a GOCAD VSet/PLine with a property (named `property_field`, default `property`).
+    pub property_values: Option<PathBuf>,
+    /// The column or VSet property of `property_values` holding the values.
+    pub property_field: Option<String>,
+    /// Weight of each control value (default 1).
+    pub property_weight: Option<f64>,
+    /// Hard control values: the vertex nearest to each control takes its value.
+    #[serde(default)]
+    pub property_hard: bool,
 }
 
 /// `[dsi]`: smoothing of the skeleton surface.
@@ -585,6 +623,11 @@ impl Config {
                 trim_folds: false,
                 thickness: None,
                 smooth: false,
+                carry: Vec::new(),
+                carry_interpolation: ScalarInterpolation::default(),
+                carry_reach: None,
+                carry_lineation: None,
+                carry_trace_fields: false,
             },
             neighbours: NeighboursConfig::default(),
             skeleton: None,
@@ -794,6 +837,18 @@ impl Config {
                     return Err(bad("skeleton.bezier_weight", w, "must be a weight > 0"));
                 }
             }
+            if sk.property.is_some() != sk.property_values.is_some() {
+                return Err(msg(
+                    "[skeleton] property and property_values go together: the property's \
+                     name and the file of its control values"
+                        .into(),
+                ));
+            }
+            if let Some(w) = sk.property_weight {
+                if !(w.is_finite() && w >= 0.0) {
+                    return Err(bad("skeleton.property_weight", w, "must be a weight >= 0"));
+                }
+            }
             if let Some(n) = sk.rib_samples {
                 if n < 2 {
                     return Err(msg(format!(
@@ -843,6 +898,32 @@ impl Config {
                 "must be a distance > 0 metres",
             ));
         }
+        if let Some(r) = self.ribbon.carry_reach {
+            if !(r.is_finite() && r >= 0.0) {
+                return Err(bad(
+                    "ribbon.carry_reach",
+                    r,
+                    "must be a distance >= 0 metres",
+                ));
+            }
+        }
+        if let Some(l) = &self.ribbon.carry_lineation {
+            if l.len() != 2 {
+                return Err(msg(format!(
+                    "ribbon.carry_lineation = {l:?}: give two station fields, the plunge's and \
+                     the trend's, e.g. [\"PLUNGE\", \"TREND\"]"
+                )));
+            }
+        }
+        if (!self.ribbon.carry.is_empty() || self.ribbon.carry_lineation.is_some())
+            && self.inputs.stations.is_none()
+        {
+            return Err(msg(
+                "ribbon.carry and ribbon.carry_lineation carry station fields: they need \
+                 inputs.stations"
+                    .into(),
+            ));
+        }
         if let Some(s) = self.drape.spacing {
             if !(s.is_finite() && s > 0.0) {
                 return Err(bad("drape.spacing", s, "must be a distance > 0 metres"));
@@ -872,9 +953,13 @@ impl Config {
         abs(&mut self.inputs.dem);
         abs(&mut self.output.dir);
         if let Some(sk) = self.skeleton.as_mut() {
-            for d in [sk.depth_line.as_mut(), sk.slice_curve.as_mut()]
-                .into_iter()
-                .flatten()
+            for d in [
+                sk.depth_line.as_mut(),
+                sk.slice_curve.as_mut(),
+                sk.property_values.as_mut(),
+            ]
+            .into_iter()
+            .flatten()
             {
                 abs(d);
             }

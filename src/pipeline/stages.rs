@@ -206,6 +206,9 @@ pub struct ModelRibbon {
     pub flipped: bool,
     /// The closed slab, when a thickness was asked for.
     pub solid: Option<Solid>,
+    /// The station fields, lineation and trace fields carried onto it (`[ribbon] carry`,
+    /// `carry_lineation`, `carry_trace_fields`).
+    pub carried: super::Carried,
 }
 
 /// What a run produced, in memory.
@@ -244,6 +247,8 @@ pub struct ModelSkeleton {
     pub surface: TriMesh,
     /// What DSI did, when it ran.
     pub dsi: Option<DsiReport>,
+    /// `[skeleton] property`: its name and one value per vertex of the surface.
+    pub property: Option<(String, Vec<f64>)>,
 }
 
 /// Read the DEM and the traces and drape every trace with `opts`, checking and
@@ -451,6 +456,9 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             })?;
             progress.advance(1);
         }
+    }
+    if cfg.ribbon.carries() {
+        super::carry::carry_fields(cfg, &traces, &tied, &mut ribbons, &along, &mut warnings)?;
     }
     if cfg.skeleton.is_some() {
         progress.stage("building the skeleton surface", 0);
@@ -724,12 +732,20 @@ fn skeleton_of(
     } else {
         (skin, None)
     };
+    let property = match (&sk.property, &sk.property_values) {
+        (Some(name), Some(path)) => Some((
+            name.clone(),
+            super::values::surface_property(&surface, sk, name, path, warnings)?,
+        )),
+        _ => None,
+    };
     Ok(ModelSkeleton {
         horizon: sk.horizon.clone(),
         traces: chosen.iter().map(|r| r.trace).collect(),
         skeleton,
         surface,
         dsi: report,
+        property,
     })
 }
 
@@ -1224,6 +1240,7 @@ fn ribbon_of(
         trimmed,
         flipped: false,
         solid: None,
+        carried: super::Carried::default(),
     })
 }
 

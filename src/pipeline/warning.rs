@@ -52,6 +52,8 @@ pub enum WarningKind {
     NotNumeric,
     /// Curve nodes that coincide, merged into one.
     MergedNodes,
+    /// A carried station field without a value at some stations or on whole ribbons.
+    CarryMissing,
 }
 
 impl WarningKind {
@@ -87,6 +89,7 @@ impl WarningKind {
             WarningKind::Gocad => "lines of a GOCAD file skipped or read leniently",
             WarningKind::NotNumeric => "fields not kept as properties (not numeric)",
             WarningKind::MergedNodes => "duplicate nodes merged",
+            WarningKind::CarryMissing => "carried fields without a value at some stations",
         }
     }
 }
