@@ -638,10 +638,11 @@ fn check_widths(a: &RibbonArgs) -> Result<()> {
 /// [`pipeline::build`]) name, and the flags of the `ribbon`, `skeleton`, `tie` and
 /// `drape` commands that set them. Keys no command-line flag sets (`dsi.data_weight`,
 /// `skeleton.bezier_weight`, `skeleton.rib_samples`, `output.*`) keep their names.
-pub(crate) const KEY_FLAGS: [(&str, &str); 27] = [
+pub(crate) const KEY_FLAGS: [(&str, &str); 28] = [
     ("inputs.stations", "--stations"),
     ("ribbon.carry_reach", "--carry-reach"),
     ("ribbon.carry", "--carry-field"),
+    ("ribbon.carry_lineation", "--carry-lineation"),
     ("tie.buffer", "--buffer"),
     ("ribbon.width", "--width"),
     ("ribbon.up_width", "--up-width"),
@@ -828,8 +829,11 @@ mod tests {
     /// Keys the option checks may name that no command-line flag sets (a command-line
     /// configuration always holds a valid default for them; the commands check their
     /// own output names, so every `output.*` key is empty).
-    const NO_FLAG: [&str; 5] = [
+    const NO_FLAG: [&str; 8] = [
         "skeleton.bezier_weight",
+        "skeleton.property",
+        "skeleton.property_values",
+        "skeleton.property_weight",
         "skeleton.rib_samples",
         "dsi.data_weight",
         "tie.station_field",
