@@ -40,3 +40,50 @@ pub enum Error {
 
 /// `Result` with the crate's [`Error`](enum@Error).
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// The one-paragraph message of an error and its causes, as the command line prints it:
+/// the texts (outermost first) joined by ": ", each cause said once. The library's
+/// errors already say their cause in their own message, so a text that the message so
+/// far holds is not repeated; and a context that only says "reading FILE" (or
+/// "writing FILE", "running pipeline FILE") is dropped when a text under it names FILE
+/// itself, so a file is named once.
+pub fn message_of<S: AsRef<str>>(texts: &[S]) -> String {
+    let mut out = String::new();
+    for (k, text) in texts.iter().enumerate() {
+        let text = text.as_ref();
+        if out.contains(text) {
+            continue;
+        }
+        if texts[k + 1..]
+            .iter()
+            .any(|deeper| only_names_files_in(text, deeper.as_ref()))
+        {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(text);
+    }
+    out
+}
+
+/// [`message_of`] for an error and its [`source`](std::error::Error::source) chain.
+pub fn message_of_error(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut texts = vec![e.to_string()];
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        texts.push(c.to_string());
+        cur = c.source();
+    }
+    message_of(&texts)
+}
+
+/// Whether `context` is "reading FILE", "writing FILE" or "running pipeline FILE" and
+/// `deeper` names FILE.
+fn only_names_files_in(context: &str, deeper: &str) -> bool {
+    ["reading ", "writing ", "running pipeline "]
+        .iter()
+        .filter_map(|verb| context.strip_prefix(verb))
+        .any(|file| !file.is_empty() && deeper.contains(file))
+}

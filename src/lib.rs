@@ -78,7 +78,7 @@ pub mod ribbon;
 pub mod skeleton;
 pub mod surface;
 
-pub use crate::error::{Error, Result};
+pub use crate::error::{message_of, message_of_error, Error, Result};
 
 /// The README's code blocks, compiled and run as doctests so the README stays true.
 #[cfg(doctest)]

@@ -100,39 +100,11 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// The error and its causes joined by ": ", each said once: the library's errors
-/// already say their cause in their own message, so a cause whose text the message so
-/// far holds is not repeated; and a context that only says "reading FILE" (or writing,
-/// running pipeline) is dropped when the error under it names FILE itself, so a file is
-/// named once.
+/// The error and its causes joined by ": ", each said once ([`georibbon::message_of`],
+/// the one definition the Python package shares).
 fn message(e: &anyhow::Error) -> String {
     let texts: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-    let mut out = String::new();
-    for (k, text) in texts.iter().enumerate() {
-        if out.contains(text.as_str()) {
-            continue;
-        }
-        if texts[k + 1..]
-            .iter()
-            .any(|deeper| only_names_files_in(text, deeper))
-        {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(text);
-    }
-    out
-}
-
-/// Whether `context` is "reading FILE", "writing FILE" or "running pipeline FILE" and
-/// `deeper` names FILE.
-fn only_names_files_in(context: &str, deeper: &str) -> bool {
-    ["reading ", "writing ", "running pipeline "]
-        .iter()
-        .filter_map(|verb| context.strip_prefix(verb))
-        .any(|file| !file.is_empty() && deeper.contains(file))
+    georibbon::message_of(&texts)
 }
 
 #[cfg(test)]
