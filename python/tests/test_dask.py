@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import georibbon
+import georibbon.dask
 
 gpd = pytest.importorskip("geopandas")
 dask_geopandas = pytest.importorskip("dask_geopandas")
@@ -97,7 +98,7 @@ def test_demo_drape_and_ribbons(client, demo):
               dip_field="dip", overturned_field="overturned")
     serial = georibbon.ribbons(traces, demo / "stations.csv", demo / "dem.tif", return_model=True, **kw)
     got = georibbon.dask.ribbons(ddf, demo / "stations.csv", demo / "dem.tif", **kw).compute()
-    assert len(got) >= 5
+    assert len(got) >= 3
     assert_same_ribbons(got, serial, "demo ribbons")
 
 

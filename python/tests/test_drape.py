@@ -81,8 +81,9 @@ def test_real_gemgis_traces_equal_cli(cli, real, tmp_path):
     """gemgis: a float32 tiled GeoTIFF with a -3.4e38 nodata, local metres."""
     gpd = pytest.importorskip("geopandas")
     m = real / "map" / "gemgis_example01_local"
-    want = cli_drape(cli, tmp_path, m / "interfaces1_lines.shp", m / "raster1.tif", "--outside", "nearest")
-    got = georibbon.drape(m / "interfaces1_lines.shp", m / "raster1.tif", outside="nearest")
+    want = cli_drape(cli, tmp_path, m / "interfaces1_lines.shp", m / "raster1.tif", "--outside", "nearest",
+                     "--no-crs-check")
+    got = georibbon.drape(m / "interfaces1_lines.shp", m / "raster1.tif", outside="nearest", crs_check=False)
     assert_same_lines(got, want, "gemgis path")
     gdf = gpd.read_file(m / "interfaces1_lines.shp")
     got = georibbon.drape(gdf, m / "raster1.tif", outside="nearest")

@@ -63,9 +63,9 @@ def test_demo_all_and_max_angle_from_frames_equal_cli(cli, demo, tmp_path):
 def test_real_gemgis_equals_cli(cli, real, tmp_path):
     m = real / "map" / "gemgis_example01_local"
     args = ["--traces", m / "interfaces1_lines.shp", "--stations", m / "orientations1.shp",
-            "--buffer", "300", "--dip-direction-field", "azimuth", "--all"]
+            "--buffer", "300", "--dip-direction-field", "azimuth", "--all", "--no-crs-check"]
     want = cli_tie(cli, tmp_path, *args)
     got = georibbon.tie(m / "interfaces1_lines.shp", m / "orientations1.shp", buffer=300,
-                        dip_direction_field="azimuth", all=True)
+                        dip_direction_field="azimuth", all=True, crs_check=False)
     assert len(got) > 0
     assert_same_table(got, want, "gemgis tie")

@@ -85,6 +85,7 @@ def drape(
     outside: str = "error",
     sampling: str = "bilinear",
     z_offset: float = 0.0,
+    **crs: Any,
 ) -> List[np.ndarray]:
     """Drape map traces on a DEM (``georibbon drape``).
 
@@ -107,13 +108,16 @@ def drape(
         ``"bilinear"`` or ``"bicubic"``, ``--sampling``.
     z_offset
         Metres added to every elevation, ``--z-offset``.
+    traces_crs, dem_crs, model_crs, crs_check
+        With a traces file: ``--traces-crs``, ``--dem-crs``, ``--model-crs``,
+        ``crs_check=False`` for ``--no-crs-check``.
 
     Returns
     -------
     list of (n, 3) float64 arrays, one per trace part (per piece with ``"split"``).
     """
     return drape_with_index(
-        traces, dem, spacing=spacing, outside=outside, sampling=sampling, z_offset=z_offset
+        traces, dem, spacing=spacing, outside=outside, sampling=sampling, z_offset=z_offset, **crs
     )[0]
 
 
@@ -125,12 +129,21 @@ def drape_with_index(
     outside: str = "error",
     sampling: str = "bilinear",
     z_offset: float = 0.0,
+    **crs: Any,
 ):
     """:func:`drape`, with the (row, part) of each returned line."""
     _check_outside(outside)
+    unknown = sorted(set(crs) - {"traces_crs", "dem_crs", "model_crs", "crs_check"})
+    if unknown:
+        raise InputError(f"drape: unknown option(s) {', '.join(unknown)}")
     if _inputs._is_path(traces):
         # A file: the command line's own route (CRS check and reprojection included).
         opts = {"outside": outside, "sampling": sampling, "z_offset": repr(float(z_offset))}
+        for k in ("traces_crs", "dem_crs", "model_crs"):
+            if crs.get(k) is not None:
+                opts[k] = str(crs[k])
+        if crs.get("crs_check") is False:
+            opts["no_crs_check"] = "true"
         if spacing is not None:
             opts["spacing"] = repr(float(spacing))
         pieces, at, _ids, _warnings = _georibbon.drape_file(
@@ -144,6 +157,10 @@ def drape_with_index(
         raise InputError(
             f"the traces are in EPSG:{epsg} and the DEM {d.label} in EPSG:{d.epsg}: "
             f"reproject the traces first (traces.to_crs(epsg={d.epsg}))"
+        )
+    if crs:
+        raise InputError(
+            "drape: the CRS options are for a traces file; reproject a GeoDataFrame with to_crs"
         )
     pieces, line_of, _dropped = _georibbon.drape_lines(
         arrays, d, labels, spacing, outside, sampling, z_offset
@@ -414,7 +431,7 @@ def _check_widths(width, kw, stations):
 
 def _in_keyword_terms(e: Error) -> Error:
     msg = str(e)
-    for prefix in ("invalid options: ",):
+    for prefix in ("invalid options: ", "pipeline file (options): "):
         if msg.startswith(prefix):
             rest = msg[len(prefix):]
             for key, kw in _FLAG_OF.items():

@@ -195,4 +195,7 @@ def ribbons(
     for i, p in enumerate(numbered):
         halo = [dask.delayed(_near)(q, bounds[i], reach) for j, q in enumerate(numbered) if j != i]
         results.append(dask.delayed(ribbons_partition)(p, halo, stations, path, opts))
-    return dd.from_delayed(results, meta=_meta(), verify_meta=False)
+    # The columns hold arrays and dicts: keep them objects (dask would otherwise turn
+    # object columns into pyarrow strings).
+    with dask.config.set({"dataframe.convert-string": False}):
+        return dd.from_delayed(results, meta=_meta(), verify_meta=False)
