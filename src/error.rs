@@ -87,3 +87,31 @@ fn only_names_files_in(context: &str, deeper: &str) -> bool {
         .filter_map(|verb| context.strip_prefix(verb))
         .any(|file| !file.is_empty() && deeper.contains(file))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{message_of, message_of_error};
+
+    #[test]
+    fn message_of_names_a_file_once_and_each_cause_once() {
+        let texts = [
+            "reading /d/st.csv",
+            "/d/st.csv, line 138: value \"x\" is not a number",
+        ];
+        assert_eq!(
+            message_of(&texts),
+            "/d/st.csv, line 138: value \"x\" is not a number"
+        );
+        let kept = ["reading /d/a.ts", "unexpected end of data"];
+        assert_eq!(message_of(&kept), "reading /d/a.ts: unexpected end of data");
+    }
+
+    #[test]
+    fn message_of_error_skips_a_cause_its_message_says() {
+        // A GOCAD I/O error whose text holds its cause's text: said once.
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "opening /d/x.ts: gone");
+        let e = crate::gocad::GocadError::Io(io);
+        let m = message_of_error(&e);
+        assert_eq!(m.matches("opening /d/x.ts: gone").count(), 1, "{m}");
+    }
+}

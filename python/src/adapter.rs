@@ -423,7 +423,8 @@ pub fn tie_table(
         warnings: georef.warnings.clone(),
         ..TieTable::default()
     };
-    let mut traces = gis::read_traces_from(traces_path, &trace_opts).map_err(|e| fail(Area::Gis, e))?;
+    let mut traces =
+        gis::read_traces_from(traces_path, &trace_opts).map_err(|e| fail(Area::Gis, e))?;
     georef
         .reproject_traces(traces_path, &mut traces)
         .map_err(fail_pipeline)?;
@@ -477,7 +478,9 @@ pub fn tie_table(
             TiePoint::new(s.x, s.y).with_strike(strike)
         })
         .collect();
-    let topts = TieOptions::new(buffer).with_max_angle(max_angle).with_all(all);
+    let topts = TieOptions::new(buffer)
+        .with_max_angle(max_angle)
+        .with_all(all);
     let pts: Vec<Vec<DVec3>> = lines.iter().map(|l| l.2.clone()).collect();
     let ties = gis::ties_per_station(&pts, &points, &topts);
     let trace_id = |t: &gis::Trace| -> String {
@@ -513,7 +516,9 @@ pub fn tie_table(
             table.y.push(st.y);
             table.foot_x.push(t.foot.x);
             table.foot_y.push(t.foot.y);
-            table.foot_z.push(if dem.is_some() { t.foot.z } else { f64::NAN });
+            table
+                .foot_z
+                .push(if dem.is_some() { t.foot.z } else { f64::NAN });
         }
     }
     table.warnings.extend(report.messages(stations_path));
@@ -522,8 +527,10 @@ pub fn tie_table(
 
 /// The station reader's options from the CLI's station flags.
 fn station_options(opts: &HashMap<String, String>) -> Result<gis::StationOptions, Failure> {
-    let invalid: gis::InvalidStations =
-        choice("invalid", opts.get("invalid").map_or("error", String::as_str))?;
+    let invalid: gis::InvalidStations = choice(
+        "invalid",
+        opts.get("invalid").map_or("error", String::as_str),
+    )?;
     let mut o = gis::StationOptions::new().with_invalid(invalid);
     if let Some(v) = opts.get("dip_field") {
         o = o.with_dip_field(v.clone());
@@ -543,7 +550,8 @@ fn station_options(opts: &HashMap<String, String>) -> Result<gis::StationOptions
     if let Some(f) = opts.get("orientation_field") {
         let notation = choice(
             "notation",
-            opts.get("notation").map_or("dip-direction/dip", String::as_str),
+            opts.get("notation")
+                .map_or("dip-direction/dip", String::as_str),
         )?;
         o = o.with_orientation_field(f.clone(), notation);
     }
@@ -581,7 +589,12 @@ pub fn obj_of(o: &Object) -> Obj {
             kind: "TSurf",
             name: t.header.name.clone(),
             points: t.points.clone(),
-            triangles: Some(t.parts.iter().flat_map(|p| p.triangles.iter().copied()).collect()),
+            triangles: Some(
+                t.parts
+                    .iter()
+                    .flat_map(|p| p.triangles.iter().copied())
+                    .collect(),
+            ),
             segments: None,
             properties: props_of(&t.properties),
         },
@@ -590,7 +603,12 @@ pub fn obj_of(o: &Object) -> Obj {
             name: l.header.name.clone(),
             points: l.points.clone(),
             triangles: None,
-            segments: Some(l.parts.iter().flat_map(|p| p.segments.iter().copied()).collect()),
+            segments: Some(
+                l.parts
+                    .iter()
+                    .flat_map(|p| p.segments.iter().copied())
+                    .collect(),
+            ),
             properties: props_of(&l.properties),
         },
         Object::VSet(v) => Obj {
@@ -616,7 +634,10 @@ fn object_of(o: &Obj) -> Result<Object, Failure> {
         "PLine" => {
             let mut l = gocad::PLine::new(&o.name);
             l.points = o.points.clone();
-            l.parts = vec![gocad::ILine::new(0..n, o.segments.clone().unwrap_or_default())];
+            l.parts = vec![gocad::ILine::new(
+                0..n,
+                o.segments.clone().unwrap_or_default(),
+            )];
             Object::PLine(l)
         }
         _ => Object::VSet(gocad::VSet::new(&o.name, o.points.clone())),
@@ -689,8 +710,16 @@ pub fn build_model(text: &str, base: &Path, name: &Path) -> Result<BuiltModel, F
         .collect();
     Ok(BuiltModel {
         ribbon_traces,
-        ribbons: objs.ribbons.into_iter().map(|t| wrap(Object::TSurf(t))).collect(),
-        solids: objs.solids.into_iter().map(|t| wrap(Object::TSurf(t))).collect(),
+        ribbons: objs
+            .ribbons
+            .into_iter()
+            .map(|t| wrap(Object::TSurf(t)))
+            .collect(),
+        solids: objs
+            .solids
+            .into_iter()
+            .map(|t| wrap(Object::TSurf(t)))
+            .collect(),
         traces: wrap(Object::PLine(objs.traces)),
         stations: wrap(Object::VSet(objs.stations)),
         skeleton: objs.skeleton.map(|s| {

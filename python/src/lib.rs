@@ -283,7 +283,17 @@ fn tie_table<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let opts = options.unwrap_or_default();
     let t = py
-        .detach(|| adapter::tie_table(&traces, &stations, dem.as_deref(), buffer, max_angle, all, &opts))
+        .detach(|| {
+            adapter::tie_table(
+                &traces,
+                &stations,
+                dem.as_deref(),
+                buffer,
+                max_angle,
+                all,
+                &opts,
+            )
+        })
         .map_err(to_py)?;
     let d = PyDict::new(py);
     d.set_item("station_id", t.station_id)?;
@@ -489,7 +499,8 @@ fn gocad_write<'py>(
     objects: Vec<ObjIn<'py>>,
 ) -> PyResult<()> {
     let objs: Vec<adapter::Obj> = objects.iter().map(obj_from_py).collect::<PyResult<_>>()?;
-    py.detach(|| adapter::gocad_write(&path, &objs)).map_err(to_py)
+    py.detach(|| adapter::gocad_write(&path, &objs))
+        .map_err(to_py)
 }
 
 /// Smooth a triangle mesh by Discrete Smooth Interpolation; returns the new vertices.
@@ -558,7 +569,11 @@ impl Curve {
     }
 
     /// Points at the parameters `t` (a 1D array): an `(n, 3)` array.
-    fn eval_many<'py>(&self, py: Python<'py>, t: PyReadonlyArray1<'py, f64>) -> Bound<'py, PyArray2<f64>> {
+    fn eval_many<'py>(
+        &self,
+        py: Python<'py>,
+        t: PyReadonlyArray1<'py, f64>,
+    ) -> Bound<'py, PyArray2<f64>> {
         let ts = t.as_array().to_vec();
         let pts = py.detach(|| self.inner.eval_many(&ts));
         points_to_py(py, &pts)
@@ -604,7 +619,10 @@ impl Curve {
     }
 
     /// The exact NURBS: `(degree, knots, control_points (m, 3), weights (m,))`.
-    fn to_nurbs<'py>(&self, py: Python<'py>) -> (usize, Vec<f64>, Bound<'py, PyArray2<f64>>, Vec<f64>) {
+    fn to_nurbs<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (usize, Vec<f64>, Bound<'py, PyArray2<f64>>, Vec<f64>) {
         let n = self.inner.to_nurbs();
         (n.0, n.1, points_to_py(py, &n.2), n.3)
     }
