@@ -866,10 +866,11 @@ impl CurveHandle {
         );
         if let Some(tol) = num("merge_duplicates")? {
             let (kept, idx) = curve::merge_duplicate_nodes(&pts, tol, spec.closed).map_err(c)?;
-            for v in [&mut weights, &mut tension, &mut bias, &mut continuity] {
-                if let Some(x) = v {
-                    *x = idx.iter().map(|&i| x[i]).collect();
-                }
+            for x in [&mut weights, &mut tension, &mut bias, &mut continuity]
+                .into_iter()
+                .flatten()
+            {
+                *x = idx.iter().map(|&i| x[i]).collect();
             }
             pts = kept;
         }

@@ -93,6 +93,27 @@ fn indices_to_py<'py, const K: usize>(
         .into_pyarray(py)
 }
 
+/// A map line from the x, y columns of an `(n, k >= 2)` array: straight from the
+/// buffer when it is C-contiguous (the usual NumPy layout), else row by row.
+fn line_of(v: &numpy::ndarray::ArrayView2<'_, f64>) -> geo::LineString<f64> {
+    let k = v.ncols();
+    if k < 2 {
+        return geo::LineString(Vec::new());
+    }
+    let coords: Vec<geo::Coord<f64>> = match v.as_slice() {
+        Some(flat) => flat
+            .chunks_exact(k)
+            .map(|r| geo::Coord { x: r[0], y: r[1] })
+            .collect(),
+        None => v
+            .rows()
+            .into_iter()
+            .map(|r| geo::Coord { x: r[0], y: r[1] })
+            .collect(),
+    };
+    geo::LineString(coords)
+}
+
 /// Points from an `(n, 2)` or `(n, 3)` float array.
 fn points_from_py(a: &PyReadonlyArray2<'_, f64>, what: &str) -> PyResult<Vec<glam::DVec3>> {
     let v = a.as_array();
@@ -202,6 +223,7 @@ impl Dem {
 /// Returns the draped pieces as `(m, 3)` arrays and, for each piece, the index of its
 /// line (with `outside="split"` a line may give several pieces or none).
 #[pyfunction]
+#[allow(clippy::type_complexity)]
 #[pyo3(signature = (lines, dem, labels=None, spacing=None, outside="error", sampling="bilinear", z_offset=0.0))]
 #[allow(clippy::too_many_arguments)]
 fn drape_lines<'py>(
@@ -226,12 +248,7 @@ fn drape_lines<'py>(
                 v.ncols()
             )));
         }
-        let coords: Vec<geo::Coord<f64>> = v
-            .rows()
-            .into_iter()
-            .map(|r| geo::Coord { x: r[0], y: r[1] })
-            .collect();
-        geo_lines.push(geo::LineString(coords));
+        geo_lines.push(line_of(&v));
     }
     let out = py
         .detach(|| adapter::drape_all(&dem.inner, &geo_lines, labels.as_deref(), &opts))
@@ -271,6 +288,7 @@ fn drape_file<'py>(
 /// The rows of `georibbon tie` as columns (a dict of lists).
 #[pyfunction]
 #[pyo3(signature = (traces, stations, buffer, dem=None, max_angle=None, all=false, options=None))]
+#[allow(clippy::too_many_arguments)]
 fn tie_table<'py>(
     py: Python<'py>,
     traces: std::path::PathBuf,
@@ -641,18 +659,8 @@ fn _time_drape_rust(
     repeats: usize,
 ) -> PyResult<Vec<f64>> {
     let opts = adapter::drape_options(spacing, "error", "bilinear", 0.0).map_err(to_py)?;
-    let geo_lines: Vec<geo::LineString<f64>> = lines
-        .iter()
-        .map(|a| {
-            geo::LineString(
-                a.as_array()
-                    .rows()
-                    .into_iter()
-                    .map(|r| geo::Coord { x: r[0], y: r[1] })
-                    .collect(),
-            )
-        })
-        .collect();
+    let geo_lines: Vec<geo::LineString<f64>> =
+        lines.iter().map(|a| line_of(&a.as_array())).collect();
     py.detach(|| {
         let mut times = Vec::with_capacity(repeats);
         for _ in 0..repeats {
