@@ -49,13 +49,14 @@ def make_walk(n):
     return np.column_stack([fold(x, lo_x, hi_x), fold(y, lo_y, hi_y)])
 
 
-def main(repeats: int = 9) -> dict:
+def main(repeats: int = 21) -> dict:
     dem = make_dem()
     walk = make_walk(1_000_000)
     spacing = 1e12  # longer than every segment: the input vertices only
-    rust = _georibbon._time_drape_rust([walk], dem, spacing, repeats)
-    py = []
+    # Interleaved, so a busy machine slows both alike.
+    rust, py = [], []
     for _ in range(repeats):
+        rust.extend(_georibbon._time_drape_rust([walk], dem, spacing, 1))
         t0 = time.perf_counter()
         out = georibbon.drape([walk], dem, spacing=spacing)
         py.append(time.perf_counter() - t0)
@@ -63,7 +64,8 @@ def main(repeats: int = 9) -> dict:
     assert np.array_equal(out[0][:, :2], walk)
     r, p = statistics.median(rust), statistics.median(py)
     print(f"drape of 1e6 vertices: Rust {r * 1e3:.1f} ms, from Python {p * 1e3:.1f} ms, "
-          f"ratio {p / r:.3f} (medians of {repeats})")
+          f"ratio {p / r:.3f} (medians of {repeats}; minima {min(rust) * 1e3:.1f} and "
+          f"{min(py) * 1e3:.1f} ms, ratio {min(py) / min(rust):.3f})")
     return {"rust_s": r, "python_s": p, "ratio": p / r}
 
 
