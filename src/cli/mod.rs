@@ -97,76 +97,23 @@ pub fn main() -> ExitCode {
     match result {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {}", plain_io_text(&message(&e)));
+            eprintln!("error: {}", message(&e));
             ExitCode::from(2)
         }
     }
 }
 
-/// The error and its causes joined by ": ", each said once: the library's errors
-/// already say their cause in their own message, so a cause whose text the message so
-/// far holds is not repeated; and a context that only says "reading FILE" (or writing,
-/// running pipeline) is dropped when the error under it names FILE itself, so a file is
-/// named once.
+/// The error and its causes joined by ": ", each said once ([`georibbon::message_of`],
+/// the one definition the Python package shares).
 fn message(e: &anyhow::Error) -> String {
     let texts: Vec<String> = e.chain().map(|c| c.to_string()).collect();
-    let mut out = String::new();
-    for (k, text) in texts.iter().enumerate() {
-        if out.contains(text.as_str()) {
-            continue;
-        }
-        if texts[k + 1..]
-            .iter()
-            .any(|deeper| only_names_files_in(text, deeper))
-        {
-            continue;
-        }
-        if !out.is_empty() {
-            out.push_str(": ");
-        }
-        out.push_str(text);
-    }
-    out
-}
-
-/// The operating system's error texts in a user's words: `Is a directory (os error
-/// 21)` is "is a folder, not a file", `Not a directory (os error 20)` says that a part
-/// of the path is a file, `Permission denied` says what to check; the ` (os error N)`
-/// codes are dropped.
-fn plain_io_text(msg: &str) -> String {
-    let mut m = msg
-        .replace("Is a directory (os error 21)", "is a folder, not a file")
-        .replace(
-            "Not a directory (os error 20)",
-            "not a directory: a part of the path is a file, not a folder",
-        )
-        .replace(
-            "Permission denied (os error 13)",
-            "Permission denied (check the file's and its folders' permissions)",
-        );
-    while let Some(at) = m.find(" (os error ") {
-        let Some(len) = m[at..].find(')') else { break };
-        let code = &m[at + " (os error ".len()..at + len];
-        if !code.chars().all(|c| c.is_ascii_digit()) {
-            break;
-        }
-        m.replace_range(at..=at + len, "");
-    }
-    m
-}
-
-/// Whether `context` is "reading FILE", "writing FILE" or "running pipeline FILE" and
-/// `deeper` names FILE.
-fn only_names_files_in(context: &str, deeper: &str) -> bool {
-    ["reading ", "writing ", "running pipeline "]
-        .iter()
-        .filter_map(|verb| context.strip_prefix(verb))
-        .any(|file| !file.is_empty() && deeper.contains(file))
+    georibbon::message_of(&texts)
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{message, plain_io_text};
+    use super::message;
+    use georibbon::plain_io_text;
 
     #[test]
     fn system_error_texts_in_plain_words() {
