@@ -36,6 +36,9 @@ pub enum Error {
     /// Writing another 3D format failed.
     #[error(transparent)]
     Export(#[from] crate::export::ExportError),
+    /// A surface patch (skin, Coons patch, tessellation) could not be built.
+    #[error(transparent)]
+    Patch(#[from] crate::patch::PatchError),
 }
 
 /// `Result` with the crate's [`Error`](enum@Error).

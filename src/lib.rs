@@ -73,6 +73,7 @@ pub mod fsutil;
 pub mod gis;
 pub mod gocad;
 pub mod orient;
+pub mod patch;
 pub mod pipeline;
 pub mod ribbon;
 pub mod skeleton;

@@ -43,6 +43,7 @@ use glam::DVec3;
 
 mod bezier;
 mod c2;
+mod compat;
 mod g2;
 mod hermite;
 mod nurbs;
@@ -54,6 +55,8 @@ mod sample;
 
 pub use bezier::Bezier;
 pub use c2::{C2Spline, EndCondition};
+pub(crate) use compat::BandLu;
+pub use compat::{basis_derivatives, find_span, greville, make_compatible};
 pub use g2::G2Spline;
 pub use hermite::{C1Options, C1Spline, Shape, TangentMethod};
 pub use nurbs::Nurbs;

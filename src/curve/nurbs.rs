@@ -289,7 +289,7 @@ impl Nurbs {
         Ok(self.insert_unchecked(t))
     }
 
-    fn insert_unchecked(&self, t: f64) -> Nurbs {
+    pub(crate) fn insert_unchecked(&self, t: f64) -> Nurbs {
         let p = self.degree;
         let k = self.find_span(t);
         let u = &self.knots;
