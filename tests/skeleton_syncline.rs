@@ -458,3 +458,150 @@ fn skeleton_syncline_estimated_depth_matches_closed_form() {
         );
     }
 }
+
+/// Distance from `p` to triangle `abc` (closest point by region tests).
+fn dist_to_triangle(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (p - (a + ab * (d1 / (d1 - d3)))).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (p - (a + ac * (d2 / (d2 - d6)))).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        let w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+        return (p - (b + (c - b) * w)).length();
+    }
+    let denom = 1.0 / (va + vb + vc);
+    (p - (a + ab * (vb * denom) + ac * (vc * denom))).length()
+}
+
+/// Distances to the horizon of `n` points spread uniformly by area over a triangle
+/// mesh: (median, p90, max).
+fn mesh_distances(
+    m: &Model,
+    pts: &[DVec3],
+    tris: &[[usize; 3]],
+    n: usize,
+    seed: u64,
+) -> (f64, f64, f64) {
+    let mut rng = SplitMix64::new(seed);
+    let mut cum = Vec::with_capacity(tris.len());
+    let mut acc = 0.0;
+    for t in tris {
+        acc += (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).length();
+        cum.push(acc);
+    }
+    let mut d: Vec<f64> = (0..n)
+        .map(|_| {
+            let k = cum.partition_point(|c| *c < rng.range(0.0, acc)).min(tris.len() - 1);
+            let (mut a, mut b) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
+            if a + b > 1.0 {
+                (a, b) = (1.0 - a, 1.0 - b);
+            }
+            let t = tris[k];
+            let p = pts[t[0]] + (pts[t[1]] - pts[t[0]]) * a + (pts[t[2]] - pts[t[0]]) * b;
+            m.distance(p)
+        })
+        .collect();
+    d.sort_by(f64::total_cmp);
+    (d[n / 2], d[n * 9 / 10], d[n - 1])
+}
+
+/// The NURBS skin of the noise-free, true-depth skeleton against the triangle loft of
+/// the same ribs (41 samples each), both sampled at 3000 points spread by area (the
+/// NURBS through its tessellation at 0.05 m, so within 5 cm of the exact surface):
+/// the loft's polygons cut the ribs' chords and its straight rib-to-rib edges the
+/// curved outcrops, where the NURBS follows the ribs' exact curves and a cubic across
+/// [measured: loft median 1.94 m, p90 3.78 m, max 4.97 m; NURBS median 1.30 m, p90
+/// 3.46 m, max 4.53 m]. The 1 m tessellation is checked against the exact surface at
+/// 300 random parameters, and faces upward everywhere.
+#[test]
+fn skeleton_syncline_nurbs_skin_against_the_triangle_loft() {
+    use georibbon::patch::SkinOptions;
+    use georibbon::skeleton::nurbs_skin;
+    let m = Model::new();
+    let tr = traces(&m, 0.0, 1);
+    let opts = SkeletonOptions::default()
+        .with_axis(AxisChoice::Given(true_axis()))
+        .with_depth_line(m.trough());
+    let sk = build_skeleton(&tr, &opts).unwrap();
+    let loft = mesh_distances(&m, &sk.skin.points, &sk.skin.triangles, 3000, 5);
+    let fine = nurbs_skin(&sk, &SkinOptions::default(), 0.05).unwrap();
+    let t = &fine.tessellation;
+    let nurbs = mesh_distances(&m, &t.points, &t.triangles, 3000, 5);
+    eprintln!(
+        "distance to the horizon: triangle loft median {:.3} m, p90 {:.3} m, max {:.3} m; \
+         NURBS skin median {:.3} m, p90 {:.3} m, max {:.3} m ({} triangles at 0.05 m)",
+        loft.0,
+        loft.1,
+        loft.2,
+        nurbs.0,
+        nurbs.1,
+        nurbs.2,
+        t.triangles.len()
+    );
+    assert!(
+        nurbs.0 <= loft.0 && nurbs.1 <= loft.1 && nurbs.2 <= loft.2,
+        "NURBS {nurbs:?} vs loft {loft:?}"
+    );
+    // The skin passes through every rib at the rib's own parameters: to rounding, which
+    // at these UTM coordinates (northing 4.1e6 m, one ulp = 2^-31 m = 4.7e-10 m) is a
+    // few ulps of each of the two de Boor evaluations compared (8 ulps = 3.7e-9 m
+    // allowed); the 1e-9 bound at ordinary coordinates is `patch::skin`'s unit test.
+    let ulp = 2f64.powi(-31);
+    let s = &fine.skinned;
+    for (rib, v) in sk.ribs.iter().zip(&s.v_params) {
+        let (t0, t1) = rib.curve.domain();
+        for k in 0..=100 {
+            let f = k as f64 / 100.0;
+            let d = (s.surface.eval(f, *v) - rib.curve.eval(t0 + f * (t1 - t0))).length();
+            assert!(d < 8.0 * ulp, "rib of plane {}: {d:e} m off at {f}", rib.plane);
+        }
+    }
+    // Tessellation to 1 m: within 1 m of the exact surface at random parameters.
+    let coarse = nurbs_skin(&sk, &SkinOptions::default(), 1.0).unwrap();
+    let ct = &coarse.tessellation;
+    assert!(ct.bound <= 1.0, "bound {}", ct.bound);
+    let mut rng = SplitMix64::new(9);
+    let mut worst: f64 = 0.0;
+    for _ in 0..300 {
+        let (u, v) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
+        let x = s.surface.eval(u, v);
+        let d = ct
+            .triangles
+            .iter()
+            .map(|tr| dist_to_triangle(x, ct.points[tr[0]], ct.points[tr[1]], ct.points[tr[2]]))
+            .fold(f64::INFINITY, f64::min);
+        worst = worst.max(d);
+    }
+    eprintln!(
+        "tessellation at 1 m: {} triangles, worst of 300 random surface points {worst:.3} m",
+        ct.triangles.len()
+    );
+    assert!(worst <= 1.0, "a surface point is {worst} m from the 1 m tessellation");
+    let p = &ct.points;
+    let down = ct
+        .triangles
+        .iter()
+        .filter(|t| (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).z <= 0.0)
+        .count();
+    assert_eq!(down, 0, "triangles facing down (flipped: {})", coarse.flipped);
+}

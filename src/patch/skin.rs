@@ -123,20 +123,24 @@ pub fn skin(sections: &[Nurbs], opts: &SkinOptions) -> Result<Skinned, PatchErro
     let rational = comp
         .iter()
         .any(|c| c.homogeneous().iter().any(|h| h.w != c.homogeneous()[0].w));
+    // Solved relative to the first control point (small numbers at map coordinates:
+    // the rounding of the solve stays far below that of the coordinates).
+    let origin = pts[0][0];
+    let shift = |h: DVec4, sign: f64| DVec4::new(h.x + sign * origin.x * h.w, h.y + sign * origin.y * h.w, h.z + sign * origin.z * h.w, h.w);
     let mut ctrl = vec![DVec4::ZERO; nu * k];
     let mut col = vec![DVec4::ZERO; k];
     for i in 0..nu {
         for (s, c) in comp.iter().enumerate() {
             let h = c.homogeneous()[i];
             // Polynomial sections: weight 1 exactly (a B-spline, not a rational one).
-            col[s] = if rational { h } else { h / h.w };
+            col[s] = shift(if rational { h } else { h / h.w }, -1.0);
         }
         lu.solve(&mut col);
         for (j, h) in col.iter().enumerate() {
             let h = if rational {
-                *h
+                shift(*h, 1.0)
             } else {
-                DVec4::new(h.x, h.y, h.z, 1.0)
+                shift(DVec4::new(h.x, h.y, h.z, 1.0), 1.0)
             };
             if !(h.w > 0.0) {
                 return Err(PatchError::NonPositiveWeight { i, j, weight: h.w });

@@ -6,7 +6,7 @@ use glam::DVec3;
 use super::depth::{in_plane, RibEnds};
 use super::slice::ProfileFrame;
 use super::SkeletonError;
-use crate::curve::{sample_by_arc_length, Bezier, C2Spline, EndCondition, RationalBezier};
+use crate::curve::{sample_by_arc_length, Bezier, C2Spline, EndCondition, Nurbs, RationalBezier};
 
 /// Absolute accuracy of the ribs' arc-length sampling, metres.
 pub const RIB_ACCURACY: f64 = 1e-6;
@@ -56,6 +56,8 @@ pub struct Rib {
     pub points: Vec<DVec3>,
     /// The surface points it joins (with the traces' normals and directions there).
     pub ends: RibEnds,
+    /// The rib's exact curve as a NURBS (on the curve's own parameter), for skinning.
+    pub curve: Nurbs,
 }
 
 /// The spline rib's curve (see [`RibKind::Spline`]): through `ends.first`, `depth`,
@@ -96,12 +98,13 @@ pub(crate) fn build_rib(
     samples: usize,
 ) -> Result<Rib, SkeletonError> {
     let (a, b) = (ends.first.point, ends.last.point);
-    let (nodes, samples) = match kind {
+    let (nodes, samples, curve) = match kind {
         RibKind::Spline => {
             let c = spline_rib_curve(frame, &ends, depth)?;
             (
                 vec![a, depth, b],
                 sample_by_arc_length(&c, samples, RIB_ACCURACY)?,
+                c.to_nurbs(),
             )
         }
         RibKind::Bezier if weight == 1.0 => {
@@ -109,6 +112,7 @@ pub(crate) fn build_rib(
             (
                 vec![a, middle, b],
                 sample_by_arc_length(&c, samples, RIB_ACCURACY)?,
+                c.to_nurbs(),
             )
         }
         RibKind::Bezier => {
@@ -116,6 +120,7 @@ pub(crate) fn build_rib(
             (
                 vec![a, middle, b],
                 sample_by_arc_length(&c, samples, RIB_ACCURACY)?,
+                c.to_nurbs(),
             )
         }
     };
@@ -124,6 +129,7 @@ pub(crate) fn build_rib(
         nodes,
         points: samples.into_iter().map(|s| s.point).collect(),
         ends,
+        curve,
     })
 }
 

@@ -135,6 +135,7 @@ mod tests {
         };
         Rib {
             plane: 0,
+            curve: crate::curve::Nurbs::from_polyline(&points).unwrap(),
             nodes: vec![],
             ends: RibEnds {
                 first: cut(points[0], DVec3::new(1.0, 0.0, 0.5) * normal_sign),
