@@ -506,12 +506,16 @@ fn mesh_distances(
     let mut cum = Vec::with_capacity(tris.len());
     let mut acc = 0.0;
     for t in tris {
-        acc += (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]).length();
+        acc += (pts[t[1]] - pts[t[0]])
+            .cross(pts[t[2]] - pts[t[0]])
+            .length();
         cum.push(acc);
     }
     let mut d: Vec<f64> = (0..n)
         .map(|_| {
-            let k = cum.partition_point(|c| *c < rng.range(0.0, acc)).min(tris.len() - 1);
+            let k = cum
+                .partition_point(|c| *c < rng.range(0.0, acc))
+                .min(tris.len() - 1);
             let (mut a, mut b) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
             if a + b > 1.0 {
                 (a, b) = (1.0 - a, 1.0 - b);
@@ -573,7 +577,11 @@ fn skeleton_syncline_nurbs_skin_against_the_triangle_loft() {
         for k in 0..=100 {
             let f = k as f64 / 100.0;
             let d = (s.surface.eval(f, *v) - rib.curve.eval(t0 + f * (t1 - t0))).length();
-            assert!(d < 8.0 * ulp, "rib of plane {}: {d:e} m off at {f}", rib.plane);
+            assert!(
+                d < 8.0 * ulp,
+                "rib of plane {}: {d:e} m off at {f}",
+                rib.plane
+            );
         }
     }
     // Tessellation to 1 m: within 1 m of the exact surface at random parameters.
@@ -596,12 +604,19 @@ fn skeleton_syncline_nurbs_skin_against_the_triangle_loft() {
         "tessellation at 1 m: {} triangles, worst of 300 random surface points {worst:.3} m",
         ct.triangles.len()
     );
-    assert!(worst <= 1.0, "a surface point is {worst} m from the 1 m tessellation");
+    assert!(
+        worst <= 1.0,
+        "a surface point is {worst} m from the 1 m tessellation"
+    );
     let p = &ct.points;
     let down = ct
         .triangles
         .iter()
         .filter(|t| (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]).z <= 0.0)
         .count();
-    assert_eq!(down, 0, "triangles facing down (flipped: {})", coarse.flipped);
+    assert_eq!(
+        down, 0,
+        "triangles facing down (flipped: {})",
+        coarse.flipped
+    );
 }

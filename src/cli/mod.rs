@@ -14,6 +14,7 @@ mod gocad_info;
 mod info;
 mod numfmt;
 mod ogr_info;
+mod patch;
 mod render;
 mod run;
 mod skeleton;
@@ -62,6 +63,9 @@ pub enum Command {
     /// Build one horizon's 3D surface: slicing planes along the axis, ribs through the
     /// depth line, skinned and smoothed by DSI.
     Skeleton(skeleton::SkeletonArgs),
+    /// Build a surface patch: a Coons patch from four boundary curves, tessellated to a
+    /// tolerance (and the exact surface as IGES, OBJ free-form, its control net).
+    Patch(patch::PatchArgs),
     /// Draw GOCAD objects as an SVG or PNG picture, in map view or in perspective,
     /// optionally over a DEM's hillshade.
     Render(render::RenderArgs),
@@ -88,6 +92,7 @@ pub fn main() -> ExitCode {
             skeleton::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
         }
         Command::Render(a) => render::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
+        Command::Patch(a) => patch::run(a, cli.quiet).map(|()| ExitCode::SUCCESS),
         Command::Completions(a) => completions::completions(a).map(|()| ExitCode::SUCCESS),
         Command::Man(a) => completions::man(a, cli.quiet).map(|()| ExitCode::SUCCESS),
     };

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use georibbon::gocad::Object;
 use georibbon::pipeline::{self, Config, Report, SkeletonConfig};
-use georibbon::skeleton::RibKind;
+use georibbon::skeleton::{nurbs_skin, RibKind, SkinKind, DEFAULT_SKIN_TOLERANCE};
 
 use super::run::{check_report_path, print_report, write_report, Bars, StationFields};
 
@@ -86,6 +86,17 @@ pub struct SkeletonArgs {
     /// Also write the ribbons as a GOCAD TSurf.
     #[arg(long, value_name = "RIBBONS.ts")]
     pub ribbons_out: Option<PathBuf>,
+    /// How the ribs are skinned: `triangles` (the ribs' samples lofted, smoothed by
+    /// DSI) or `nurbs` (one exact NURBS surface through the ribs' curves, written
+    /// tessellated to --tolerance; not smoothed by DSI: it is smooth already).
+    #[arg(long, value_enum, default_value_t = SkinKind::Triangles)]
+    pub skin: SkinKind,
+    /// Chordal tolerance of the NURBS skin's tessellation, metres (with --skin nurbs).
+    #[arg(long, value_name = "METRES", default_value_t = DEFAULT_SKIN_TOLERANCE)]
+    pub tolerance: f64,
+    /// The NURBS skin's exact outputs (with --skin nurbs).
+    #[command(flatten)]
+    pub exact: super::patch::ExactOutputs,
     /// Also write a JSON report: counts, files written, every warning with its kind,
     /// every untied station (formats/report.md).
     #[arg(long, value_name = "FILE.json")]
@@ -110,7 +121,26 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     sk.depth_line = a.depth_line.clone();
     sk.rib = a.rib;
     cfg.skeleton = Some(sk);
-    cfg.dsi.enabled = !a.no_dsi;
+    cfg.dsi.enabled = !a.no_dsi && a.skin == SkinKind::Triangles;
+    let exact_given = [
+        &a.exact.net_out,
+        &a.exact.net_lines_out,
+        &a.exact.iges_out,
+        &a.exact.obj_out,
+    ]
+    .iter()
+    .any(|o| o.is_some());
+    if a.skin == SkinKind::Triangles && exact_given {
+        anyhow::bail!(
+            "--net-out, --net-lines-out, --iges-out and --obj-out write the NURBS skin: give --skin nurbs"
+        );
+    }
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
+        anyhow::bail!(
+            "--tolerance {}: expected a finite number of metres > 0",
+            a.tolerance
+        );
+    }
     cfg.check().map_err(super::run::in_flag_terms)?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let named = [
@@ -124,8 +154,18 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
             georibbon::export::check_output_name(p, &[kind], &georibbon::export::Format::ALL)?;
         }
     }
+    a.exact.check_names()?;
     let mut bars = Bars::new(quiet);
-    let model = pipeline::build(&cfg, &mut bars)?;
+    let mut model = pipeline::build(&cfg, &mut bars)?;
+    let mut exact = None;
+    if a.skin == SkinKind::Nurbs {
+        if let Some(ms) = model.skeleton.as_mut() {
+            let ns = nurbs_skin(&ms.skeleton, &Default::default(), a.tolerance)?;
+            ms.surface = ns.tessellation.to_mesh()?;
+            let label = ms.horizon.clone().unwrap_or_else(|| cfg.name.clone());
+            exact = Some((ns.skinned.surface, format!("{label}_surface")));
+        }
+    }
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
     let Some(sk) = objs.skeleton else {
         anyhow::bail!("no skeleton was built");
@@ -145,7 +185,12 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
             objs.ribbons.into_iter().map(Object::TSurf).collect(),
         ));
     }
-    let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
+    let mut files = Vec::new();
+    if let Some((surface, name)) = &exact {
+        a.exact
+            .plan(surface, name, model.crs.as_ref(), &mut planned, &mut files)?;
+    }
+    let outputs = pipeline::write_outputs_and_files(planned, files, &inputs, &mut bars)?;
     drop(bars);
     let mut report = Report::new(&model, outputs);
     write_report(&mut report, a.report.as_ref(), "skeleton")?;

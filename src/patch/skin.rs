@@ -126,7 +126,14 @@ pub fn skin(sections: &[Nurbs], opts: &SkinOptions) -> Result<Skinned, PatchErro
     // Solved relative to the first control point (small numbers at map coordinates:
     // the rounding of the solve stays far below that of the coordinates).
     let origin = pts[0][0];
-    let shift = |h: DVec4, sign: f64| DVec4::new(h.x + sign * origin.x * h.w, h.y + sign * origin.y * h.w, h.z + sign * origin.z * h.w, h.w);
+    let shift = |h: DVec4, sign: f64| {
+        DVec4::new(
+            h.x + sign * origin.x * h.w,
+            h.y + sign * origin.y * h.w,
+            h.z + sign * origin.z * h.w,
+            h.w,
+        )
+    };
     let mut ctrl = vec![DVec4::ZERO; nu * k];
     let mut col = vec![DVec4::ZERO; k];
     for i in 0..nu {

@@ -295,4 +295,87 @@ mod tests {
         );
         assert!(t.starts_with(&counts), "{t}");
     }
+
+    /// Parse an IGES file's parameter section back into numbers (fields of the first
+    /// entity, Hollerith-free).
+    fn iges_params(text: &str) -> Vec<f64> {
+        let data: String = text
+            .lines()
+            .filter(|l| l.as_bytes()[72] == b'P')
+            .map(|l| &l[..64])
+            .collect();
+        data.trim_end()
+            .trim_end_matches(';')
+            .split(',')
+            .map(|f| f.trim().parse::<f64>().unwrap())
+            .collect()
+    }
+
+    #[test]
+    fn iges_parameters_read_back_exactly() {
+        let s = crate::patch::tests::test_surface();
+        let text = write_iges(&s, "skin", "20261221.120000");
+        let f = iges_params(&text);
+        let (k1, k2, m1, m2) = (f[1] as usize, f[2] as usize, f[3] as usize, f[4] as usize);
+        assert_eq!((f[0], k1 + 1, k2 + 1, m1, m2), (128.0, 4, 5, 2, 3));
+        assert_eq!(f[7], 0.0, "rational: PROP3 = 0");
+        let mut at = 10;
+        let mut take = |n: usize| {
+            let v = f[at..at + n].to_vec();
+            at += n;
+            v
+        };
+        assert_eq!(take(k1 + m1 + 2), s.knots_u());
+        assert_eq!(take(k2 + m2 + 2), s.knots_v());
+        assert_eq!(take((k1 + 1) * (k2 + 1)), s.weights());
+        let xyz = take(3 * (k1 + 1) * (k2 + 1));
+        for (k, c) in s.control_points().iter().enumerate() {
+            assert_eq!(
+                [xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]],
+                c.to_array(),
+                "point {k}"
+            );
+        }
+        assert_eq!(take(4), vec![0.0, 1.0, 0.0, 2.0]);
+    }
+
+    #[test]
+    fn obj_freeform_lists_the_net_and_knots_as_written() {
+        let s = crate::patch::tests::test_surface();
+        let text = write_obj_freeform(&s, "skin");
+        let mut v: Vec<Vec<f64>> = Vec::new();
+        let (mut deg, mut surf, mut pu, mut pv) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut cstype = String::new();
+        let mut ended = false;
+        for l in text.lines() {
+            let mut w = l.split_whitespace();
+            let nums = |w: std::str::SplitWhitespace| -> Vec<f64> {
+                w.map(|x| x.parse().unwrap()).collect()
+            };
+            match w.next() {
+                Some("v") => v.push(nums(w)),
+                Some("cstype") => cstype = w.collect::<Vec<_>>().join(" "),
+                Some("deg") => deg = nums(w),
+                Some("surf") => surf = nums(w),
+                Some("parm") => match w.next() {
+                    Some("u") => pu = nums(w),
+                    Some("v") => pv = nums(w),
+                    other => panic!("parm {other:?}"),
+                },
+                Some("end") => ended = true,
+                _ => {}
+            }
+        }
+        assert_eq!(cstype, "rat bspline");
+        assert_eq!(deg, vec![2.0, 3.0]);
+        assert_eq!(&surf[..4], &[0.0, 1.0, 0.0, 2.0]);
+        let idx: Vec<usize> = surf[4..].iter().map(|x| *x as usize).collect();
+        assert_eq!(idx, (1..=20).collect::<Vec<_>>());
+        assert_eq!(pu, s.knots_u());
+        assert_eq!(pv, s.knots_v());
+        for ((p, w), line) in s.control_points().iter().zip(s.weights()).zip(&v) {
+            assert_eq!(line, &vec![p.x, p.y, p.z, w]);
+        }
+        assert!(ended);
+    }
 }

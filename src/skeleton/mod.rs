@@ -80,7 +80,7 @@ use glam::DVec3;
 
 pub use axis::{estimate_axis, Axis, AxisEstimate};
 pub use depth::{RibEnds, DEPTH_SMOOTHING_SPACINGS};
-pub use nurbs::{nurbs_skin, NurbsSkin, DEFAULT_SKIN_TOLERANCE};
+pub use nurbs::{nurbs_skin, NurbsSkin, SkinKind, DEFAULT_SKIN_TOLERANCE};
 pub use rib::{Rib, RibKind, RIB_ACCURACY};
 pub use skin::Skin;
 pub use slice::{

@@ -67,3 +67,17 @@ pub fn nurbs_skin(
         flipped,
     })
 }
+
+/// How the ribs are skinned (`--skin` on the command line).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[non_exhaustive]
+pub enum SkinKind {
+    /// The ribs' samples lofted into triangles, smoothed by DSI (the default).
+    #[default]
+    Triangles,
+    /// One exact NURBS surface through the ribs' curves ([`nurbs_skin`]), tessellated
+    /// to a tolerance.
+    Nurbs,
+}
