@@ -312,3 +312,139 @@ fn skeleton_bad_input_is_named_and_nothing_is_written() {
         ],
     );
 }
+
+/// The numbers of an IGES file's parameter section (its one entity).
+fn iges_params(text: &str) -> Vec<f64> {
+    let data: String = text
+        .lines()
+        .filter(|l| l.len() == 80 && l.as_bytes()[72] == b'P')
+        .map(|l| &l[..64])
+        .collect();
+    data.trim_end()
+        .trim_end_matches(';')
+        .split(',')
+        .map(|f| f.trim().parse::<f64>().expect("IGES real"))
+        .collect()
+}
+
+#[test]
+fn skeleton_skin_nurbs_writes_the_exact_surface_and_its_net() {
+    let dir = tempfile::tempdir().expect("tmp");
+    let p = write_map(dir.path(), 0.0);
+    let out = dir.path().join("nurbs.ts");
+    let (net, lines, igs, obj) = (
+        dir.path().join("net.vs"),
+        dir.path().join("net.pl"),
+        dir.path().join("skin.igs"),
+        dir.path().join("skin.obj"),
+    );
+    let mut args = base_args(&p, &out);
+    for a in [
+        "--horizon",
+        "S",
+        "--depth-line",
+        p[3].to_str().unwrap(),
+        "--axis",
+        "0/10",
+        "--skin",
+        "nurbs",
+        "--tolerance",
+        "0.5",
+        "--net-out",
+        net.to_str().unwrap(),
+        "--net-lines-out",
+        lines.to_str().unwrap(),
+        "--iges-out",
+        igs.to_str().unwrap(),
+        "--obj-out",
+        obj.to_str().unwrap(),
+    ] {
+        args.push(a.to_string());
+    }
+    let (code, _, stderr) = run(&args);
+    assert_eq!(code, 0, "{stderr}");
+    // The tessellation: as close to the horizon as the triangle skin's bounds, facing up.
+    let (pts, tris) = surface(&out);
+    let mut off: Vec<f64> = pts
+        .iter()
+        .map(|q| (q.z - horizon(q.x, q.y)).abs())
+        .collect();
+    off.sort_by(f64::total_cmp);
+    let (median, p90) = (common::percentile(&off, 0.5), common::percentile(&off, 0.9));
+    eprintln!(
+        "NURBS skin: {} triangles, vertical offset median {median:.2} m, p90 {p90:.2} m",
+        tris.len()
+    );
+    assert!(median < 8.0 && p90 < 15.0, "median {median}, p90 {p90}");
+    for t in &tris {
+        let n = (pts[t[1]] - pts[t[0]]).cross(pts[t[2]] - pts[t[0]]);
+        assert!(n.z > 0.0, "triangle {t:?} faces down");
+    }
+    // The net as a VSet with weights, and as a PLine grid of rows and columns.
+    let vs = gocad::read_path(&net).expect("net");
+    let Object::VSet(vs) = &vs[0] else {
+        panic!("not a VSet")
+    };
+    let w = vs.property("weight").expect("weight property");
+    assert!(
+        w.values.iter().all(|w| *w == 1.0),
+        "spline ribs: a polynomial surface"
+    );
+    // The IGES control points and the OBJ vertices are the VSet's points.
+    let f = iges_params(&std::fs::read_to_string(&igs).expect("igs"));
+    let (k1, k2, m1, m2) = (f[1] as usize, f[2] as usize, f[3] as usize, f[4] as usize);
+    let n = (k1 + 1) * (k2 + 1);
+    assert_eq!(n, vs.points.len());
+    let lp = gocad::read_path(&lines).expect("net lines");
+    assert_eq!(
+        lp[0].part_count(),
+        (k1 + 1) + (k2 + 1),
+        "one line per row and column"
+    );
+    let xyz = &f[14 + k1 + k2 + m1 + m2 + n..];
+    for (k, q) in vs.points.iter().enumerate() {
+        assert_eq!(
+            [xyz[3 * k], xyz[3 * k + 1], xyz[3 * k + 2]],
+            q.to_array(),
+            "point {k}"
+        );
+    }
+    let text = std::fs::read_to_string(&obj).expect("obj");
+    let ov: Vec<Vec<f64>> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("v "))
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(ov.len(), n);
+    for (a, b) in ov.iter().zip(&vs.points) {
+        assert_eq!(a, &b.to_array().to_vec());
+    }
+    assert!(text.contains("\ncstype bspline\n") && text.contains(&format!("\ndeg {m1} {m2}\n")));
+
+    // Bad names are refused before anything is built, and nothing is written.
+    for (flag, name, want) in [
+        ("--iges-out", "skin.stp", ".igs, .iges"),
+        ("--net-out", "net.pl", "name it .vs"),
+        ("--obj-out", "skin.vtk", ".obj"),
+    ] {
+        let bad = dir.path().join(name);
+        let mut args = base_args(&p, &dir.path().join("again.ts"));
+        for a in [
+            "--horizon",
+            "S",
+            "--skin",
+            "nurbs",
+            flag,
+            bad.to_str().unwrap(),
+        ] {
+            args.push(a.to_string());
+        }
+        fails(&args, dir.path(), &[name, want]);
+    }
+    // The exact outputs need --skin nurbs.
+    let mut args = base_args(&p, &dir.path().join("again.ts"));
+    for a in ["--horizon", "S", "--iges-out", igs.to_str().unwrap()] {
+        args.push(a.to_string());
+    }
+    fails(&args, dir.path(), &["--skin nurbs"]);
+}
