@@ -287,6 +287,9 @@ fn every_output_kind_written_with_its_manifest() {
         }));
     }
 
+    // Exact surfaces as IGES entity 128: a rational skin and a polynomial Coons patch.
+    manifest.extend(iges_entries(&out));
+
     let text = serde_json::to_string_pretty(&json!({ "files": manifest })).unwrap();
     std::fs::write(out.join("manifest.json"), text).unwrap();
     // The manifest lists every file once, and each exists.
@@ -296,4 +299,65 @@ fn every_output_kind_written_with_its_manifest() {
         assert!(seen.insert(rel.to_string()), "{rel} listed twice");
         assert!(out.join(rel).is_file(), "{rel} missing");
     }
+}
+
+/// Write two IGES files (a skin of rational Bézier ribs at UTM coordinates, and a Coons
+/// patch of four polylines) with manifest entries holding their degrees, knots,
+/// weights and control points, for the independent reader to compare.
+fn iges_entries(out: &Path) -> Vec<Value> {
+    use georibbon::curve::{Nurbs, RationalBezier};
+    use georibbon::patch::{self, NurbsSurface};
+    use glam::DVec3;
+    let dir = out.join("iges");
+    std::fs::create_dir_all(&dir).unwrap();
+    let ribs: Vec<Nurbs> = (0..7)
+        .map(|k| {
+            let y = 4_100_000.0 + 130.0 * k as f64 + 7.0 * (k * k) as f64;
+            let pts = [
+                DVec3::new(500_000.0, y, 620.0),
+                DVec3::new(500_700.0 + 10.0 * k as f64, y, -150.0 - 3.0 * k as f64),
+                DVec3::new(501_400.0, y, 600.5),
+            ];
+            RationalBezier::new(&pts, &[1.0, 1.2 + 0.05 * k as f64, 1.0])
+                .unwrap()
+                .to_nurbs()
+        })
+        .collect();
+    let skin = patch::skin(&ribs, &patch::SkinOptions::default()).unwrap().surface;
+    let line = |a: DVec3, b: DVec3, f: f64| Nurbs::from_polyline(&[a, a.lerp(b, f) + DVec3::Z * 5.0, b]).unwrap();
+    let c = [
+        DVec3::new(0.0, 0.0, 0.0),
+        DVec3::new(100.0, 0.0, 5.0),
+        DVec3::new(100.0, 80.0, 0.0),
+        DVec3::new(0.0, 90.0, 10.0),
+    ];
+    let coons = patch::coons(
+        &[line(c[0], c[1], 0.3), line(c[1], c[2], 0.6), line(c[2], c[3], 0.5), line(c[3], c[0], 0.2)],
+        1e-9,
+    )
+    .unwrap();
+    let entry = |name: &str, s: &NurbsSurface| {
+        let p = dir.join(name);
+        let text = patch::write_iges(s, name, "20261221.120000");
+        georibbon::fsutil::write_atomic(&p, |w| {
+            use std::io::Write;
+            w.write_all(text.as_bytes())
+        })
+        .unwrap();
+        json!({
+            "path": p.strip_prefix(out).unwrap().to_string_lossy(),
+            "format": "iges",
+            "kind": "bspline_surface",
+            "rational": s.is_rational(),
+            "degree_u": s.degree_u(),
+            "degree_v": s.degree_v(),
+            "count_u": s.count_u(),
+            "count_v": s.count_v(),
+            "knots_u": s.knots_u(),
+            "knots_v": s.knots_v(),
+            "weights": s.weights(),
+            "control_points": s.control_points().iter().map(|p| p.to_array()).collect::<Vec<_>>(),
+        })
+    };
+    vec![entry("skin.igs", &skin), entry("coons.igs", &coons)]
 }

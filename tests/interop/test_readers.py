@@ -303,3 +303,26 @@ def test_glb_passes_the_khronos_validator(f):
     assert r.returncode == 0, r.stdout + r.stderr
     report = json.loads(r.stdout)
     assert report["errors"] == 0 and report["warnings"] == 0, report
+
+
+# --- IGES entity 128 in pyiges --------------------------------------------------------
+
+
+@pytest.mark.parametrize("f", _ids("iges"), ids=lambda f: f["path"])
+def test_iges_surface_in_pyiges(f):
+    import numpy as np
+    import pyiges
+
+    iges = pyiges.read(str(OUT / f["path"]))
+    surfaces = iges.bspline_surfaces()
+    assert len(surfaces) == 1, f"{f['path']}: {len(surfaces)} surfaces"
+    s = surfaces[0]
+    assert (s.k1 + 1, s.k2 + 1) == (f["count_u"], f["count_v"])
+    assert (s.m1, s.m2) == (f["degree_u"], f["degree_v"])
+    # PROP3: 1 polynomial, 0 rational.
+    assert s.flag3 == (not f["rational"])
+    # The same numbers, exactly: IGES reals are written as shortest round-trip decimals.
+    assert np.array_equal(s.knot1, np.array(f["knots_u"])), (s.knot1, f["knots_u"])
+    assert np.array_equal(s.knot2, np.array(f["knots_v"])), (s.knot2, f["knots_v"])
+    assert np.array_equal(s.weights, np.array(f["weights"]))
+    assert np.array_equal(s.control_points(), np.array(f["control_points"]))
