@@ -198,3 +198,64 @@ const P90: f64 = 80.0;
 const MAX: f64 = 200.0;
 /// Bound on the angle between the estimated and the model's axis, degrees.
 const ANGLE: f64 = 3.0;
+
+/// `[skeleton] skin = "nurbs"` in the demo's pipeline file: the written surface is the
+/// exact skin's tessellation (within `skin_tolerance`, not smoothed), as close to
+/// top_A as the lofted skin's bounds, and every triangle faces the way-up side.
+#[test]
+fn demo_skeleton_nurbs_skin_from_the_pipeline_file() {
+    let base = common::demo_dir();
+    let path = base.join("pipeline.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.contains("[skeleton]\n"),
+        "the demo has a [skeleton] table"
+    );
+    let text = text.replace(
+        "[skeleton]\n",
+        "[skeleton]\nskin = \"nurbs\"\nskin_tolerance = 2.0\n",
+    );
+    let mut cfg = pipeline::Config::from_toml(&text, &path).unwrap();
+    cfg.resolve_paths(&base);
+    let model = pipeline::build(&cfg, &mut NoProgress).unwrap();
+    let truth = DemoModel::default();
+    let sk = model.skeleton.as_ref().expect("the demo has a [skeleton]");
+    let n = sk.nurbs.as_ref().expect("skin = \"nurbs\"");
+    assert!(sk.dsi.is_none(), "the NURBS skin is not smoothed");
+    assert_eq!(sk.surface.points, n.tessellation.points);
+    assert!(
+        n.tessellation.bound <= 2.0,
+        "bound {}",
+        n.tessellation.bound
+    );
+    let d = distances(&truth, horizon("top_A"), &sk.surface.points);
+    let (med, p90, max) = (
+        percentile(&d, 0.5),
+        percentile(&d, 0.9),
+        percentile(&d, 1.0),
+    );
+    eprintln!(
+        "top_A NURBS skin: {} x {} control points, {} triangles at 2 m; median {med:.2} m, \
+         p90 {p90:.2} m, max {max:.2} m",
+        n.skinned.surface.count_u(),
+        n.skinned.surface.count_v(),
+        sk.surface.triangles.len()
+    );
+    assert!(
+        med < MED && p90 < P90 && max < MAX,
+        "median {med}, p90 {p90}, max {max}"
+    );
+    let mesh = &sk.surface;
+    let away = mesh
+        .triangles
+        .iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|v| mesh.points[v]);
+            (b - a)
+                .cross(c - a)
+                .dot(truth.fold.gradient((a + b + c) / 3.0))
+                <= 0.0
+        })
+        .count();
+    assert_eq!(away, 0, "of {} triangles", mesh.triangles.len());
+}

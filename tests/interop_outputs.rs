@@ -323,8 +323,12 @@ fn iges_entries(out: &Path) -> Vec<Value> {
                 .to_nurbs()
         })
         .collect();
-    let skin = patch::skin(&ribs, &patch::SkinOptions::default()).unwrap().surface;
-    let line = |a: DVec3, b: DVec3, f: f64| Nurbs::from_polyline(&[a, a.lerp(b, f) + DVec3::Z * 5.0, b]).unwrap();
+    let skin = patch::skin(&ribs, &patch::SkinOptions::default())
+        .unwrap()
+        .surface;
+    let line = |a: DVec3, b: DVec3, f: f64| {
+        Nurbs::from_polyline(&[a, a.lerp(b, f) + DVec3::Z * 5.0, b]).unwrap()
+    };
     let c = [
         DVec3::new(0.0, 0.0, 0.0),
         DVec3::new(100.0, 0.0, 5.0),
@@ -332,7 +336,12 @@ fn iges_entries(out: &Path) -> Vec<Value> {
         DVec3::new(0.0, 90.0, 10.0),
     ];
     let coons = patch::coons(
-        &[line(c[0], c[1], 0.3), line(c[1], c[2], 0.6), line(c[2], c[3], 0.5), line(c[3], c[0], 0.2)],
+        &[
+            line(c[0], c[1], 0.3),
+            line(c[1], c[2], 0.6),
+            line(c[2], c[3], 0.5),
+            line(c[3], c[0], 0.2),
+        ],
         1e-9,
     )
     .unwrap();

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use georibbon::gocad::Object;
 use georibbon::pipeline::{self, Config, Report, SkeletonConfig};
-use georibbon::skeleton::{nurbs_skin, RibKind, SkinKind, DEFAULT_SKIN_TOLERANCE};
+use georibbon::skeleton::{RibKind, SkinKind, DEFAULT_SKIN_TOLERANCE};
 
 use super::run::{check_report_path, print_report, write_report, Bars, StationFields};
 
@@ -120,8 +120,10 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     sk.slices = a.slices;
     sk.depth_line = a.depth_line.clone();
     sk.rib = a.rib;
+    sk.skin = a.skin;
+    sk.skin_tolerance = Some(a.tolerance);
     cfg.skeleton = Some(sk);
-    cfg.dsi.enabled = !a.no_dsi && a.skin == SkinKind::Triangles;
+    cfg.dsi.enabled = !a.no_dsi;
     let exact_given = [
         &a.exact.net_out,
         &a.exact.net_lines_out,
@@ -156,16 +158,13 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     }
     a.exact.check_names()?;
     let mut bars = Bars::new(quiet);
-    let mut model = pipeline::build(&cfg, &mut bars)?;
-    let mut exact = None;
-    if a.skin == SkinKind::Nurbs {
-        if let Some(ms) = model.skeleton.as_mut() {
-            let ns = nurbs_skin(&ms.skeleton, &Default::default(), a.tolerance)?;
-            ms.surface = ns.tessellation.to_mesh()?;
-            let label = ms.horizon.clone().unwrap_or_else(|| cfg.name.clone());
-            exact = Some((ns.skinned.surface, format!("{label}_surface")));
-        }
-    }
+    let model = pipeline::build(&cfg, &mut bars)?;
+    let exact = model.skeleton.as_ref().and_then(|ms| {
+        let label = ms.horizon.clone().unwrap_or_else(|| cfg.name.clone());
+        ms.nurbs
+            .as_ref()
+            .map(|n| (n.skinned.surface.clone(), format!("{label}_surface")))
+    });
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
     let Some(sk) = objs.skeleton else {
         anyhow::bail!("no skeleton was built");

@@ -322,6 +322,13 @@ pub struct SkeletonConfig {
     pub bezier_weight: Option<f64>,
     /// Points per rib (default 41).
     pub rib_samples: Option<usize>,
+    /// How the ribs are skinned: `triangles` (default: the loft, smoothed by DSI) or
+    /// `nurbs` (one exact NURBS surface through the ribs' curves, tessellated to
+    /// `skin_tolerance`, not smoothed).
+    #[serde(default)]
+    pub skin: crate::skeleton::SkinKind,
+    /// Chordal tolerance of the NURBS skin's tessellation, metres (default 1).
+    pub skin_tolerance: Option<f64>,
 }
 
 /// `[dsi]`: smoothing of the skeleton surface.
@@ -799,6 +806,15 @@ impl Config {
                     return Err(msg(format!(
                         "skeleton.rib_samples = {n}: a rib needs at least 2 points"
                     )));
+                }
+            }
+            if let Some(t) = sk.skin_tolerance {
+                if !(t.is_finite() && t > 0.0) {
+                    return Err(bad(
+                        "skeleton.skin_tolerance",
+                        t,
+                        "must be a number of metres > 0",
+                    ));
                 }
             }
         }

@@ -220,6 +220,14 @@ pub enum PipelineError {
         /// What went wrong.
         source: crate::skeleton::SkeletonError,
     },
+    /// A surface patch (the NURBS skin) could not be built.
+    #[error("{what}: {source}")]
+    Patch {
+        /// Which surface.
+        what: String,
+        /// What went wrong.
+        source: crate::patch::PatchError,
+    },
     /// A surface could not be smoothed.
     #[error("smoothing {what}: {source}")]
     Surface {

@@ -241,6 +241,9 @@ pub struct ModelSkeleton {
     pub surface: TriMesh,
     /// What DSI did, when it ran.
     pub dsi: Option<DsiReport>,
+    /// The exact skin, with `[skeleton] skin = "nurbs"` (then `surface` is its
+    /// tessellation, not smoothed).
+    pub nurbs: Option<crate::skeleton::NurbsSkin>,
 }
 
 /// Read the DEM and the traces and drape every trace with `opts`, checking and
@@ -707,7 +710,31 @@ fn skeleton_of(
         what: format!("the skeleton surface of {what}"),
         source,
     })?;
-    let (surface, report) = if cfg.dsi.enabled {
+    let nurbs = if sk.skin == crate::skeleton::SkinKind::Nurbs {
+        let tolerance = sk
+            .skin_tolerance
+            .unwrap_or(crate::skeleton::DEFAULT_SKIN_TOLERANCE);
+        Some(
+            crate::skeleton::nurbs_skin(&skeleton, &Default::default(), tolerance).map_err(
+                |source| PipelineError::Patch {
+                    what: format!("the NURBS skin of {what}"),
+                    source,
+                },
+            )?,
+        )
+    } else {
+        None
+    };
+    let (surface, report) = if let Some(n) = &nurbs {
+        let mesh = n
+            .tessellation
+            .to_mesh()
+            .map_err(|source| PipelineError::Surface {
+                what: format!("the NURBS skin of {what}"),
+                source,
+            })?;
+        (mesh, None)
+    } else if cfg.dsi.enabled {
         let (m, rep) = dsi(&skin, &dsi_options(cfg)).map_err(|source| PipelineError::Surface {
             what: format!("the skeleton surface of {what}"),
             source,
@@ -722,6 +749,7 @@ fn skeleton_of(
         skeleton,
         surface,
         dsi: report,
+        nurbs,
     })
 }
 
