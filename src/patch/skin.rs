@@ -149,7 +149,7 @@ pub fn skin(sections: &[Nurbs], opts: &SkinOptions) -> Result<Skinned, PatchErro
             } else {
                 shift(DVec4::new(h.x, h.y, h.z, 1.0), 1.0)
             };
-            if !(h.w > 0.0) {
+            if h.w.is_nan() || h.w <= 0.0 {
                 return Err(PatchError::NonPositiveWeight { i, j, weight: h.w });
             }
             ctrl[j * nu + i] = h;

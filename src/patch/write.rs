@@ -58,7 +58,7 @@ fn section(tokens: &[String], width: usize, letter: char, tail: &str) -> Vec<Str
 /// characters) and the file name recorded in the Global section; `date` is the
 /// generation time written there (`YYYYMMDD.HHNNSS`).
 pub fn write_iges(surface: &NurbsSurface, name: &str, date: &str) -> String {
-    let start = vec![
+    let start = [
         "georibbon: one rational B-spline surface (IGES entity 128), x = east, y = north, z = up, metres".to_string(),
     ];
     let start: Vec<String> = start
