@@ -258,4 +258,11 @@ fn demo_skeleton_nurbs_skin_from_the_pipeline_file() {
         })
         .count();
     assert_eq!(away, 0, "of {} triangles", mesh.triangles.len());
+
+    // A tolerance that is not a positive number of metres is refused, naming the key.
+    let bad = text.replace("skin_tolerance = 2.0", "skin_tolerance = 0.0");
+    let e = pipeline::Config::from_toml(&bad, &path)
+        .and_then(|c| c.check().map(|()| c))
+        .expect_err("skin_tolerance = 0");
+    assert!(e.to_string().contains("skeleton.skin_tolerance"), "{e}");
 }
