@@ -254,20 +254,72 @@ impl Nurbs {
         ))
     }
 
-    /// Insert every knot of `knots` (sorted or not; repeats allowed) by Boehm's
-    /// algorithm: knot refinement. The curve is unchanged.
+    /// Insert every knot of `knots` (sorted or not; repeats allowed) in one pass
+    /// (knot refinement, Piegl & Tiller's A5.4: Boehm's insertion for all knots at
+    /// once). The curve is unchanged.
     ///
     /// # Errors
     /// [`CurveError::InvalidOption`] for a knot outside the open domain or one whose
     /// multiplicity would exceed the degree.
     pub fn refined(&self, knots: &[f64]) -> Result<Nurbs, CurveError> {
-        let mut c = self.clone();
-        let mut sorted = knots.to_vec();
-        sorted.sort_by(f64::total_cmp);
-        for &t in &sorted {
-            c = c.insert_knot(t)?;
+        if knots.is_empty() {
+            return Ok(self.clone());
         }
-        Ok(c)
+        let mut x = knots.to_vec();
+        x.sort_by(f64::total_cmp);
+        let (lo, hi) = self.domain();
+        let p = self.degree();
+        let u = self.knots();
+        for (v, m) in runs(&x) {
+            let have = u.iter().filter(|&&k| k == v).count();
+            if !(v > lo && v < hi) || have + m > p {
+                return Err(CurveError::InvalidOption {
+                    option: "knot to insert",
+                    value: v.to_string(),
+                    reason: "must lie inside the domain and have multiplicity below the degree",
+                });
+            }
+        }
+        let pw = self.homogeneous();
+        let n = pw.len() - 1;
+        let m = n + p + 1;
+        let r = x.len() - 1;
+        let a = find_span(u, p, x[0]);
+        let b = find_span(u, p, x[r]) + 1;
+        let mut q = vec![DVec4::ZERO; n + r + 2];
+        let mut ub = vec![0.0; m + r + 2];
+        q[..=a - p].copy_from_slice(&pw[..=a - p]);
+        for j in b - 1..=n {
+            q[j + r + 1] = pw[j];
+        }
+        ub[..=a].copy_from_slice(&u[..=a]);
+        for j in b + p..=m {
+            ub[j + r + 1] = u[j];
+        }
+        let mut i = b + p - 1;
+        let mut k = b + p + r;
+        for j in (0..=r).rev() {
+            while x[j] <= u[i] && i > a {
+                q[k - p - 1] = pw[i - p - 1];
+                ub[k] = u[i];
+                k -= 1;
+                i -= 1;
+            }
+            q[k - p - 1] = q[k - p];
+            for l in 1..=p {
+                let ind = k - p + l;
+                let alfa = ub[k + l] - x[j];
+                if alfa == 0.0 {
+                    q[ind - 1] = q[ind];
+                } else {
+                    let alfa = alfa / (ub[k + l] - u[i + l - p]);
+                    q[ind - 1] = q[ind - 1] * alfa + q[ind] * (1.0 - alfa);
+                }
+            }
+            ub[k] = x[j];
+            k -= 1;
+        }
+        Ok(Nurbs::from_parts_unchecked(p, ub, q))
     }
 
     /// Raise the degree by `times`: the same curve as a NURBS of degree
@@ -485,6 +537,15 @@ mod tests {
             c.refined(&[1.0, 1.0, 1.0]).is_err(),
             "multiplicity 4 > degree 3"
         );
+        // The same as inserting them one by one.
+        let mut one = c.clone();
+        for t in [0.3, 0.3, 1.0, 2.0, 2.0, 2.0, 3.9] {
+            one = one.insert_knot(t).unwrap();
+        }
+        assert_eq!(one.knots(), r.knots());
+        for (a, b) in one.homogeneous().iter().zip(r.homogeneous()) {
+            assert!((*a - *b).length() < 1e-12, "{a} vs {b}");
+        }
         let m = c.reparameterized(10.0, 12.0).unwrap();
         assert_eq!(m.domain(), (10.0, 12.0));
         let d = max_diff(&c, &m, |t| 10.0 + t * 0.5);
