@@ -189,4 +189,29 @@ fn patch_coons_bad_input_is_named_and_nothing_is_written() {
         ],
         &["p.step", ".igs, .iges"],
     );
+    // A curve with a repeated vertex (vertices 2 and 3, 1-based).
+    let dup = write_line(
+        dir.path(),
+        "dup.pl",
+        &[
+            DVec3::new(500_000.0, 4_100_000.0, 300.0),
+            DVec3::new(500_400.0, 4_100_020.0, 310.0),
+            DVec3::new(500_400.0, 4_100_020.0, 310.0),
+            DVec3::new(500_800.0, 4_100_050.0, 320.0),
+        ],
+    );
+    fails(
+        &[
+            "patch",
+            "coons",
+            "--curves",
+            dup.to_str().unwrap(),
+            f[1],
+            f[2],
+            f[3],
+            "-o",
+            o,
+        ],
+        &["dup.pl: vertices 2 and 3 coincide at (500400, 4100020, 310)"],
+    );
 }

@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use georibbon::curve::Nurbs;
 use georibbon::export::{check_output_name, Format};
 use georibbon::gocad::{CoordinateSystem, Object, PLine, TSurf, VSet};
@@ -174,8 +174,16 @@ fn coons(a: &CoonsArgs) -> Result<()> {
     let mut curves = Vec::with_capacity(4);
     for p in &a.curves {
         let pts = pipeline::read_points(p)?;
-        let c = Nurbs::from_polyline(&pts)
-            .with_context(|| format!("{}: the curve's vertices", p.display()))?;
+        let c = Nurbs::from_polyline(&pts).map_err(|e| match e {
+            // Vertices numbered 1-based, as every message does.
+            georibbon::curve::CurveError::DuplicateNode { index, x, y, z } => anyhow::anyhow!(
+                "{}: vertices {index} and {} coincide at ({x}, {y}, {z}); remove or merge \
+                 duplicate consecutive vertices",
+                p.display(),
+                index + 1
+            ),
+            other => anyhow::Error::new(other).context(format!("{}: the curve", p.display())),
+        })?;
         curves.push(c);
     }
     let surface = patch::coons(&curves, a.corner_tolerance).map_err(|e| match e {
