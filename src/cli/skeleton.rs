@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use georibbon::gocad::Object;
 use georibbon::pipeline::{self, Config, Report, SkeletonConfig};
-use georibbon::skeleton::RibKind;
+use georibbon::skeleton::{RibKind, SkinKind, DEFAULT_SKIN_TOLERANCE};
 
 use super::run::{check_report_path, print_report, write_report, Bars, StationFields};
 
@@ -86,6 +86,17 @@ pub struct SkeletonArgs {
     /// Also write the ribbons as a GOCAD TSurf.
     #[arg(long, value_name = "RIBBONS.ts")]
     pub ribbons_out: Option<PathBuf>,
+    /// How the ribs are skinned: `triangles` (the ribs' samples lofted, smoothed by
+    /// DSI) or `nurbs` (one exact NURBS surface through the ribs' curves, written
+    /// tessellated to --tolerance; not smoothed by DSI: it is smooth already).
+    #[arg(long, value_enum, default_value_t = SkinKind::Triangles)]
+    pub skin: SkinKind,
+    /// Chordal tolerance of the NURBS skin's tessellation, metres (with --skin nurbs).
+    #[arg(long, value_name = "METRES", default_value_t = DEFAULT_SKIN_TOLERANCE)]
+    pub tolerance: f64,
+    /// The NURBS skin's exact outputs (with --skin nurbs).
+    #[command(flatten)]
+    pub exact: super::patch::ExactOutputs,
     /// Also write a JSON report: counts, files written, every warning with its kind,
     /// every untied station (formats/report.md).
     #[arg(long, value_name = "FILE.json")]
@@ -109,8 +120,29 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
     sk.slices = a.slices;
     sk.depth_line = a.depth_line.clone();
     sk.rib = a.rib;
+    sk.skin = a.skin;
+    sk.skin_tolerance = Some(a.tolerance);
     cfg.skeleton = Some(sk);
     cfg.dsi.enabled = !a.no_dsi;
+    let exact_given = [
+        &a.exact.net_out,
+        &a.exact.net_lines_out,
+        &a.exact.iges_out,
+        &a.exact.obj_out,
+    ]
+    .iter()
+    .any(|o| o.is_some());
+    if a.skin == SkinKind::Triangles && exact_given {
+        anyhow::bail!(
+            "--net-out, --net-lines-out, --iges-out and --obj-out write the NURBS skin: give --skin nurbs"
+        );
+    }
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0) {
+        anyhow::bail!(
+            "--tolerance {}: expected a finite number of metres > 0",
+            a.tolerance
+        );
+    }
     cfg.check().map_err(super::run::in_flag_terms)?;
     check_report_path(a.report.as_ref(), &cfg.inputs.paths())?;
     let named = [
@@ -124,8 +156,15 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
             georibbon::export::check_output_name(p, &[kind], &georibbon::export::Format::ALL)?;
         }
     }
+    a.exact.check_names()?;
     let mut bars = Bars::new(quiet);
     let model = pipeline::build(&cfg, &mut bars).map_err(super::run::in_flag_terms)?;
+    let exact = model.skeleton.as_ref().and_then(|ms| {
+        let label = ms.horizon.clone().unwrap_or_else(|| cfg.name.clone());
+        ms.nurbs
+            .as_ref()
+            .map(|n| (n.skinned.surface.clone(), format!("{label}_surface")))
+    });
     let objs = pipeline::to_gocad(&model, &cfg.name)?;
     let Some(sk) = objs.skeleton else {
         anyhow::bail!("no skeleton was built");
@@ -145,7 +184,12 @@ pub fn run(a: &SkeletonArgs, quiet: bool, verbose: bool) -> Result<()> {
             objs.ribbons.into_iter().map(Object::TSurf).collect(),
         ));
     }
-    let outputs = pipeline::write_outputs(planned, &inputs, &mut bars)?;
+    let mut files = Vec::new();
+    if let Some((surface, name)) = &exact {
+        a.exact
+            .plan(surface, name, model.crs.as_ref(), &mut planned, &mut files)?;
+    }
+    let outputs = pipeline::write_outputs_and_files(planned, files, &inputs, &mut bars)?;
     drop(bars);
     let mut report = Report::new(&model, outputs);
     write_report(&mut report, a.report.as_ref(), "skeleton")?;
