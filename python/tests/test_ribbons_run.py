@@ -100,3 +100,18 @@ def test_dsi_equals_cli(cli, demo, tmp_path):
     # DSI with the border fixed keeps the border vertices bit for bit and moves others.
     moved = sum(int((g.vertices != m.vertices).any()) for g, m in zip(got, georibbon.gocad.read(src)))
     assert moved > 0
+
+
+def test_carried_fields_equal_cli(cli, demo, tmp_path):
+    # Issue 15 from Python: a station field carried along the ribbons (PCHIP over arc
+    # length, no value beyond the reach) equals `georibbon ribbon --carry-field`.
+    out = tmp_path / "carried.ts"
+    cli("ribbon", "--traces", demo / "traces.shp", "--stations", demo / "stations.csv",
+        "--dem", demo / "dem.tif", *DEMO_FLAGS, "--carry-field", "dip_direction",
+        "--carry-reach", "300", "--carry-interpolation", "linear", "-o", out, "--quiet")
+    want = georibbon.gocad.read(out)
+    got = georibbon.ribbons(demo / "traces.shp", demo / "stations.csv", demo / "dem.tif",
+                            carry="dip_direction", carry_reach=300, carry_interpolation="linear",
+                            **DEMO_KW)
+    assert all("attr_dip_direction" in m.properties for m in want), [sorted(m.properties) for m in want]
+    assert_same_meshes(got, want, "demo ribbons carrying dip_direction")

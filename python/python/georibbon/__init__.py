@@ -326,6 +326,7 @@ def _config_tables(
         "from_geometry", "window",
         # [ribbon]
         "up_width", "row_spacing", "sweep", "width_mode", "trim_folds", "thickness",
+        "carry", "carry_interpolation", "carry_reach", "carry_lineation", "carry_trace_fields",
         # [neighbours]
         "neighbour_distance", "align_neighbours",
         # the model's name
@@ -394,6 +395,11 @@ def _config_tables(
             "width_mode": g("width_mode"),
             "trim_folds": g("trim_folds"),
             "thickness": g("thickness"),
+            "carry": _carried(g("carry")),
+            "carry_interpolation": g("carry_interpolation"),
+            "carry_reach": g("carry_reach"),
+            "carry_lineation": None if g("carry_lineation") is None else list(g("carry_lineation")),
+            "carry_trace_fields": g("carry_trace_fields"),
         },
         "neighbours": {
             "distance": g("neighbour_distance"),
@@ -407,6 +413,15 @@ def _config_tables(
             "trace_field": g("trace_field"),
         }
     return tables
+
+
+def _carried(fields: Any) -> Optional[List[str]]:
+    """``carry=`` as the pipeline's list of station fields (one name or several)."""
+    if fields is None:
+        return None
+    if isinstance(fields, str):
+        return [fields]
+    return [str(f) for f in fields]
 
 
 def _check_widths(width, kw, stations):
@@ -487,7 +502,11 @@ def ribbons(
     ``decay_distance``, ``trim_folds``, ``horizon_field``, ``neighbour_distance``,
     ``align_neighbours``, ``thickness``, ``knots``, ``sweep``, ``spacing``,
     ``outside``, ``sampling``, ``z_offset``, ``overturned_field``, ``station_id_field``,
-    ``orientation_field``, ``notation``, ``invalid``, the CRS options.
+    ``orientation_field``, ``notation``, ``invalid``, the CRS options; and the carried
+    measurements (``georibbon ribbon --carry-field``): ``carry`` (a station field name
+    or a list of them, written as ``attr_NAME`` vertex properties), ``carry_interpolation``
+    (``"pchip"``, ``"linear"``, ``"nearest"``), ``carry_reach`` (metres),
+    ``carry_lineation`` (``(PLUNGE_FIELD, TREND_FIELD)``), ``carry_trace_fields``.
 
     With ``return_model=True`` the whole model of :func:`build` is returned instead.
     """
