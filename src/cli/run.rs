@@ -638,11 +638,12 @@ fn check_widths(a: &RibbonArgs) -> Result<()> {
 /// [`pipeline::build`]) name, and the flags of the `ribbon`, `skeleton`, `tie` and
 /// `drape` commands that set them. Keys no command-line flag sets (`dsi.data_weight`,
 /// `skeleton.bezier_weight`, `skeleton.rib_samples`, `output.*`) keep their names.
-pub(crate) const KEY_FLAGS: [(&str, &str); 28] = [
+pub(crate) const KEY_FLAGS: [(&str, &str); 29] = [
     ("inputs.stations", "--stations"),
     ("ribbon.carry_reach", "--carry-reach"),
     ("ribbon.carry", "--carry-field"),
     ("ribbon.carry_lineation", "--carry-lineation"),
+    ("skeleton.skin_tolerance", "--tolerance"),
     ("tie.buffer", "--buffer"),
     ("ribbon.width", "--width"),
     ("ribbon.up_width", "--up-width"),
