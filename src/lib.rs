@@ -77,6 +77,7 @@ pub mod pipeline;
 pub mod ribbon;
 pub mod skeleton;
 pub mod surface;
+pub mod synthetic;
 
 pub use crate::error::{Error, Result};
 

@@ -30,6 +30,11 @@ pub struct Cli {
     /// one line with their count).
     #[arg(long, short, global = true, conflicts_with = "quiet")]
     pub verbose: bool,
+    /// Worker threads for the stages that run across traces, stations and objects
+    /// (default: RAYON_NUM_THREADS, else one per core; overrides a pipeline's
+    /// `[run] threads`). The outputs are the same bytes with any number.
+    #[arg(long, global = true, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    pub threads: Option<u16>,
     /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
@@ -74,8 +79,20 @@ pub enum Command {
 /// Parse the command line, run it, and map the outcome to an exit code.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
+    let threads = cli.threads.map(usize::from);
+    if let Some(n) = threads {
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("error: --threads {n}: cannot start the threads: {e}");
+            return ExitCode::from(2);
+        }
+    }
     let result = match &cli.command {
-        Command::Run(a) => run::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
+        Command::Run(a) => {
+            run::run(a, threads, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
+        }
         Command::Drape(a) => run::drape(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Ribbon(a) => run::ribbon(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Tie(a) => tie::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),

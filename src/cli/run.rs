@@ -347,7 +347,7 @@ impl Bars {
             bar.set_draw_target(ProgressDrawTarget::hidden());
         }
         bar.set_style(
-            ProgressStyle::with_template("{spinner} {msg} {pos}/{len}")
+            ProgressStyle::with_template("{spinner} {msg} [{bar:30}] {pos}/{len} {elapsed}")
                 .unwrap_or_else(|_| ProgressStyle::default_bar()),
         );
         Self { bar }
@@ -473,10 +473,10 @@ pub(crate) fn print_report(r: &Report, quiet: bool, verbose: bool) {
 }
 
 /// Run `georibbon run`.
-pub fn run(a: &RunArgs, quiet: bool, verbose: bool) -> Result<()> {
+pub fn run(a: &RunArgs, threads: Option<usize>, quiet: bool, verbose: bool) -> Result<()> {
     check_report_path(a.report.as_ref(), &[&a.pipeline])?;
     let mut bars = Bars::new(quiet);
-    let mut r = pipeline::run(&a.pipeline, a.out_dir.as_deref(), &mut bars)
+    let mut r = pipeline::run_with(&a.pipeline, a.out_dir.as_deref(), threads, &mut bars)
         .with_context(|| format!("running pipeline {}", a.pipeline.display()))?;
     drop(bars);
     write_report(&mut r, a.report.as_ref(), "run")?;

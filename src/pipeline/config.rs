@@ -51,6 +51,37 @@ pub struct Config {
     /// Outputs.
     #[serde(default)]
     pub output: OutputConfig,
+    /// How the run uses the machine: threads, streaming.
+    #[serde(default)]
+    pub run: RunConfig,
+}
+
+/// `[run]`: how a run uses the machine. Neither key changes a byte of the outputs.
+#[derive(Debug, Clone, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct RunConfig {
+    /// Worker threads for the stages that run across traces, stations and output
+    /// objects; `None` (the default): rayon's choice (`RAYON_NUM_THREADS`, else one per
+    /// core). The CLI's `--threads N` overrides it.
+    #[serde(default)]
+    pub threads: Option<usize>,
+    /// Stream the ribbons to their file as they are built, a batch of traces at a time,
+    /// instead of holding every ribbon in memory (default true). Used only where it
+    /// gives the same files: GOCAD output only, unique trace ids, and no stage that
+    /// needs every ribbon at once (`[traces] horizon_field` neighbours, `[ribbon]
+    /// smooth` or `thickness`, `[skeleton]`); otherwise the run holds the model.
+    #[serde(default = "default_true")]
+    pub stream: bool,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            threads: None,
+            stream: true,
+        }
+    }
 }
 
 fn default_name() -> String {
@@ -590,6 +621,7 @@ impl Config {
             skeleton: None,
             dsi: DsiConfig::default(),
             output: OutputConfig::default(),
+            run: RunConfig::default(),
         }
     }
 
@@ -654,6 +686,11 @@ impl Config {
                      written)"
                 )));
             }
+        }
+        if self.run.threads == Some(0) {
+            return Err(msg(
+                "run.threads = 0: give at least 1 thread (or leave it out: one per core)".into(),
+            ));
         }
         let o = &self.output;
         for (key, file, kind) in [

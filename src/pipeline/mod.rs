@@ -21,17 +21,19 @@ use crate::gocad;
 mod config;
 mod georef;
 mod output;
+mod par;
 mod stages;
 mod warning;
 
 pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
-    OutputConfig, RibbonConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
+    OutputConfig, RibbonConfig, RunConfig, SkeletonConfig, StationsConfig, TieConfig,
+    TracesConfig,
 };
 pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use output::{
     check_not_input, draped_traces_for_shapefile, in_formats, numeric_attribute_properties, run,
-    run_config, stations_table, tied_stations_for_shapefile, to_gocad, write_outputs,
+    run_config, run_with, stations_table, tied_stations_for_shapefile, to_gocad, write_outputs,
     write_outputs_and_files, GocadObjects, Report, SkeletonObjects, ATTR_PREFIX,
     STATIONS_TABLE_KEYS, STATION_TIE_FIELDS,
 };

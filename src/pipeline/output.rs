@@ -3,8 +3,11 @@
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
+use rayon::prelude::*;
 
-use super::{build, Config, DrapedTrace, Model, OrientationSource, PipelineError, Progress};
+use super::par::Pool;
+use super::stages::{build_with, finish_build, prepare};
+use super::{Config, DrapedTrace, Model, OrientationSource, PipelineError, Progress};
 use crate::gis::{self, AttrValue, Station, Trace};
 use crate::gocad::{self, Object, PLine, TSurf, VSet, DEFAULT_NO_DATA};
 
@@ -173,7 +176,55 @@ pub(crate) fn ribbon_names(ids: &[(&str, usize)]) -> (Vec<String>, Option<String
     (names, note)
 }
 
-/// The GOCAD objects of a model.
+/// One ribbon's TSurf named `{id}_ribbon` with its per-vertex properties (dip,
+/// dip_azimuth, polarity, down_dip, control_distance, source, quality), and its solid's
+/// `{id}_solid` when it has one.
+fn ribbon_tsurfs(
+    crs: Option<&gocad::CoordinateSystem>,
+    mr: &super::ModelRibbon,
+    id: &str,
+) -> Result<(TSurf, Option<TSurf>), PipelineError> {
+    let r = &mr.ribbon;
+    let mut ts = TSurf::from_triangles(
+        &format!("{id}_ribbon"),
+        r.points.clone(),
+        r.triangles.clone(),
+    );
+    let per_vertex = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
+        (0..r.columns)
+            .flat_map(|c| std::iter::repeat_n(f(c), r.rows))
+            .collect()
+    };
+    let o = &r.orientations;
+    ts.add_property("dip", 1, per_vertex(&|c| o[c].dip_deg()))?;
+    ts.add_property("dip_azimuth", 1, per_vertex(&|c| o[c].dip_direction_deg()))?;
+    ts.add_property(
+        "polarity",
+        1,
+        per_vertex(&|c| if o[c].is_overturned() { -1.0 } else { 1.0 }),
+    )?;
+    ts.add_property("down_dip", 1, r.down_dip.clone())?;
+    ts.add_property(
+        "control_distance",
+        1,
+        per_vertex(&|c| mr.control_distance[c]),
+    )?;
+    ts.add_property("source", 1, per_vertex(&|_| mr.source.code()))?;
+    ts.add_property("quality", 1, per_vertex(&|c| mr.quality[c]))?;
+    ts.crs = crs.cloned();
+    let solid = mr.solid.as_ref().map(|solid| {
+        let mut ts = TSurf::from_triangles(
+            &format!("{id}_solid"),
+            solid.points.clone(),
+            solid.triangles.clone(),
+        );
+        ts.crs = crs.cloned();
+        ts
+    });
+    Ok((ts, solid))
+}
+
+/// The GOCAD objects of a model (the ribbons' made in parallel, in model order).
 pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError> {
     let mut vs = VSet::new(
         &format!("{name}_stations"),
@@ -253,45 +304,16 @@ pub fn to_gocad(model: &Model, name: &str) -> Result<GocadObjects, PipelineError
         })
         .collect();
     let (names, _) = ribbon_names(&ids);
-    for (mr, id) in model.ribbons.iter().zip(&names) {
-        let r = &mr.ribbon;
-        let mut ts = TSurf::from_triangles(
-            &format!("{id}_ribbon"),
-            r.points.clone(),
-            r.triangles.clone(),
-        );
-        let per_vertex = |f: &dyn Fn(usize) -> f64| -> Vec<f64> {
-            (0..r.columns)
-                .flat_map(|c| std::iter::repeat_n(f(c), r.rows))
-                .collect()
-        };
-        let o = &r.orientations;
-        ts.add_property("dip", 1, per_vertex(&|c| o[c].dip_deg()))?;
-        ts.add_property("dip_azimuth", 1, per_vertex(&|c| o[c].dip_direction_deg()))?;
-        ts.add_property(
-            "polarity",
-            1,
-            per_vertex(&|c| if o[c].is_overturned() { -1.0 } else { 1.0 }),
-        )?;
-        ts.add_property("down_dip", 1, r.down_dip.clone())?;
-        ts.add_property(
-            "control_distance",
-            1,
-            per_vertex(&|c| mr.control_distance[c]),
-        )?;
-        ts.add_property("source", 1, per_vertex(&|_| mr.source.code()))?;
-        ts.add_property("quality", 1, per_vertex(&|c| mr.quality[c]))?;
-        ts.crs = model.crs.clone();
+    let made: Vec<Result<(TSurf, Option<TSurf>), PipelineError>> = model
+        .ribbons
+        .par_iter()
+        .zip(names.par_iter())
+        .map(|(mr, id)| ribbon_tsurfs(model.crs.as_ref(), mr, id))
+        .collect();
+    for m in made {
+        let (ts, solid) = m?;
         surfs.push(ts);
-        if let Some(solid) = &mr.solid {
-            let mut ts = TSurf::from_triangles(
-                &format!("{id}_solid"),
-                solid.points.clone(),
-                solid.triangles.clone(),
-            );
-            ts.crs = model.crs.clone();
-            solids.push(ts);
-        }
+        solids.extend(solid);
     }
     let skeleton = match &model.skeleton {
         Some(ms) => {
@@ -510,6 +532,16 @@ pub fn run(
     out_dir: Option<&Path>,
     progress: &mut dyn Progress,
 ) -> Result<Report, PipelineError> {
+    run_with(path, out_dir, None, progress)
+}
+
+/// [`run`], with `threads` (when given) overriding `[run] threads`.
+pub fn run_with(
+    path: &Path,
+    out_dir: Option<&Path>,
+    threads: Option<usize>,
+    progress: &mut dyn Progress,
+) -> Result<Report, PipelineError> {
     let mut cfg = Config::from_path(path)?;
     let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
     cfg.resolve_paths(if base.as_os_str().is_empty() {
@@ -520,15 +552,71 @@ pub fn run(
     if let Some(d) = out_dir {
         cfg.output.dir = d.to_path_buf();
     }
+    if threads.is_some() {
+        cfg.run.threads = threads;
+    }
     run_config(&cfg, progress)
 }
 
-/// Run a configuration whose paths are resolved, and write its outputs.
+/// Run a configuration whose paths are resolved, and write its outputs, on
+/// `[run] threads` workers. With `[run] stream` (the default) and a configuration that
+/// allows it (see [`super::RunConfig::stream`]), the ribbons are written as they are
+/// built, a batch of traces at a time, so the run never holds them all; the files are
+/// the same bytes either way, and still appear only when everything succeeded.
 pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, PipelineError> {
-    let model = build(cfg, progress)?;
-    let objs = to_gocad(&model, &cfg.name)?;
+    let pool = Pool::new(cfg.run.threads)?;
+    if out_formats_checked(cfg)? && may_stream(cfg) {
+        let p = prepare(cfg, &pool, progress)?;
+        if ids_unique(&p.traces) {
+            return run_streamed(cfg, p, &pool, progress);
+        }
+        return run_model(cfg, finish_build(cfg, p, &pool, progress)?, &pool, progress);
+    }
+    let model = build_with(cfg, &pool, progress)?;
+    run_model(cfg, model, &pool, progress)
+}
+
+/// `output.formats` is not empty (else the error saying so).
+fn out_formats_checked(cfg: &Config) -> Result<bool, PipelineError> {
+    if cfg.output.formats.is_empty() {
+        return Err(PipelineError::Options {
+            message: "output.formats is empty: name at least one format (e.g. [\"gocad\"])".into(),
+        });
+    }
+    Ok(true)
+}
+
+/// Whether the configuration lets the ribbons be streamed (before the trace ids are
+/// known): see [`super::RunConfig::stream`].
+fn may_stream(cfg: &Config) -> bool {
+    cfg.run.stream
+        && !cfg.output.ribbons.is_empty()
+        && cfg.output.formats == [crate::export::Format::Gocad]
+        && cfg.traces.horizon_field.is_none()
+        && !cfg.ribbon.smooth
+        && cfg.ribbon.thickness.is_none()
+        && cfg.skeleton.is_none()
+}
+
+/// Every trace id is used once (then every ribbon's GOCAD name is its trace id).
+fn ids_unique(traces: &[DrapedTrace]) -> bool {
+    let mut seen = std::collections::HashSet::with_capacity(traces.len());
+    traces.iter().all(|t| seen.insert(t.trace.id.as_str()))
+}
+
+/// The GOCAD outputs of a model and the other files (tables, Shapefiles) except the
+/// report: (planned GOCAD outputs, files).
+type Planned = (Vec<(PathBuf, Vec<Object>)>, Vec<(PathBuf, Vec<u8>)>);
+
+/// What to write for `model`, its objects `objs`; the ribbons are left out when
+/// `ribbons` is false (they are streamed).
+fn plan(
+    cfg: &Config,
+    model: &Model,
+    objs: GocadObjects,
+    ribbons: bool,
+) -> Result<Planned, PipelineError> {
     let out = &cfg.output;
-    let inputs = cfg.inputs.paths();
     let mut planned: Vec<(PathBuf, Vec<Object>)> = Vec::new();
     if !out.stations.is_empty() && cfg.inputs.stations.is_some() {
         planned.push((
@@ -539,7 +627,7 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
     if !out.traces.is_empty() {
         planned.push((out.dir.join(&out.traces), vec![Object::PLine(objs.traces)]));
     }
-    if !out.ribbons.is_empty() {
+    if !out.ribbons.is_empty() && ribbons {
         planned.push((
             out.dir.join(&out.ribbons),
             objs.ribbons.into_iter().map(Object::TSurf).collect(),
@@ -563,22 +651,18 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             }
         }
     }
-    if out.formats.is_empty() {
-        return Err(PipelineError::Options {
-            message: "output.formats is empty: name at least one format (e.g. [\"gocad\"])".into(),
-        });
-    }
+    out_formats_checked(cfg)?;
     let planned = in_formats(planned, &out.formats);
     let mut files: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     let prj = model.crs_wkt.as_deref();
     if cfg.inputs.stations.is_some() {
         if !out.stations_csv.is_empty() {
-            files.push((out.dir.join(&out.stations_csv), stations_table(&model)?));
+            files.push((out.dir.join(&out.stations_csv), stations_table(model)?));
         }
         if !out.stations_shp.is_empty() {
             files.extend(gis::stations_shp_files(
                 &out.dir.join(&out.stations_shp),
-                &tied_stations_for_shapefile(&model),
+                &tied_stations_for_shapefile(model),
                 prj,
             )?);
         }
@@ -590,6 +674,19 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
             prj,
         )?);
     }
+    Ok((planned, files))
+}
+
+/// Write a model built in memory.
+fn run_model(
+    cfg: &Config,
+    model: Model,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<Report, PipelineError> {
+    let objs = pool.install(|| to_gocad(&model, &cfg.name))?;
+    let (planned, mut files) = plan(cfg, &model, objs, true)?;
+    let out = &cfg.output;
     if !out.report.is_empty() {
         // The report lists every file written, itself last, and is staged with them.
         let path = out.dir.join(&out.report);
@@ -599,8 +696,161 @@ pub fn run_config(cfg: &Config, progress: &mut dyn Progress) -> Result<Report, P
         let bytes = Report::new(&model, paths).to_json_bytes("run");
         files.push((path, bytes));
     }
-    let outputs = write_outputs_and_files(planned, files, &inputs, progress)?;
+    let inputs = cfg.inputs.paths();
+    let formats = check_outputs(&planned, &files, &inputs)?;
+    progress.stage("writing outputs", (planned.len() + files.len()) as u64);
+    let mut staged = crate::fsutil::StagedFiles::new();
+    stage_planned(&mut staged, &planned, formats, pool, progress)?;
+    stage_files(&mut staged, &files, progress)?;
+    let outputs = commit(staged, &planned, &files)?;
     Ok(Report::new(&model, outputs))
+}
+
+/// An error while streaming the ribbons into their file.
+enum StreamError {
+    Io(std::io::Error),
+    Pipeline(PipelineError),
+}
+
+impl From<std::io::Error> for StreamError {
+    fn from(e: std::io::Error) -> Self {
+        StreamError::Io(e)
+    }
+}
+
+/// Build the ribbons a batch of traces at a time and write each batch to the ribbons
+/// file before building the next; the stations, traces and tables as for a model.
+fn run_streamed(
+    cfg: &Config,
+    mut p: super::stages::Prepared,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<Report, PipelineError> {
+    // The stations and traces objects and tables from a model without ribbons.
+    let model = Model {
+        traces: std::mem::take(&mut p.traces),
+        tied: std::mem::take(&mut p.tied),
+        untied: std::mem::take(&mut p.untied),
+        ribbons: Vec::new(),
+        crs: p.crs.clone(),
+        crs_wkt: p.crs_wkt.clone(),
+        skeleton: None,
+        warnings: Vec::new(),
+    };
+    let objs = to_gocad(&model, &cfg.name)?;
+    let (planned, files) = plan(cfg, &model, objs, false)?;
+    p.traces = model.traces;
+    p.tied = model.tied;
+    p.untied = model.untied;
+    let out = &cfg.output;
+    let ribbons_path = out.dir.join(&out.ribbons);
+    let inputs = cfg.inputs.paths();
+    // Check the ribbons' name with the others (an empty TSurf stands for its kind).
+    let mut checked = planned.clone();
+    checked.push((
+        ribbons_path.clone(),
+        vec![Object::TSurf(TSurf::from_triangles("ribbon", Vec::new(), Vec::new()))],
+    ));
+    let report_path = (!out.report.is_empty()).then(|| out.dir.join(&out.report));
+    let mut all_files = files.clone();
+    if let Some(r) = &report_path {
+        all_files.push((r.clone(), Vec::new()));
+    }
+    let formats = check_outputs(&checked, &all_files, &inputs)?;
+    drop(checked);
+    drop(all_files);
+    let mut staged = crate::fsutil::StagedFiles::new();
+    progress.stage("writing stations and traces", planned.len() as u64);
+    stage_planned(&mut staged, &planned, formats, pool, progress)?;
+    let n = p.traces.len();
+    progress.stage("orienting, building and writing ribbons", n as u64);
+    let mut warnings = std::mem::take(&mut p.warnings);
+    let mut ids: Vec<(usize, usize)> = Vec::new(); // (trace, triangles)
+    let mut sources = [0usize; 3];
+    create_parent(&ribbons_path)?;
+    let streamed = staged.stage::<StreamError, _>(&ribbons_path, |w| {
+        let mut start = 0;
+        while start < n {
+            let end = (start + super::par::BATCH).min(n);
+            let rs = super::stages::ribbons_for(cfg, &p, start..end, pool, progress, &mut warnings)
+                .map_err(StreamError::Pipeline)?;
+            let made: Vec<Result<(TSurf, Option<TSurf>), PipelineError>> = pool.install(|| {
+                rs.par_iter()
+                    .map(|mr| ribbon_tsurfs(p.crs.as_ref(), mr, &p.traces[mr.trace].trace.id))
+                    .collect()
+            });
+            let mut objs = Vec::with_capacity(made.len());
+            for (mr, m) in rs.iter().zip(made) {
+                let (ts, _) = m.map_err(StreamError::Pipeline)?;
+                ids.push((mr.trace, mr.ribbon.triangles.len()));
+                sources[match mr.source {
+                    OrientationSource::Station => 0,
+                    OrientationSource::Attribute => 1,
+                    _ => 2,
+                }] += 1;
+                objs.push(Object::TSurf(ts));
+            }
+            drop(rs);
+            write_gocad(w, &objs, pool).map_err(|source| {
+                StreamError::Pipeline(PipelineError::Write {
+                    path: ribbons_path.clone(),
+                    source,
+                })
+            })?;
+            start = end;
+        }
+        Ok(())
+    });
+    match streamed {
+        Ok(()) => {}
+        Err(StreamError::Pipeline(e)) => return Err(e),
+        Err(StreamError::Io(source)) => {
+            return Err(PipelineError::Io {
+                path: ribbons_path,
+                source,
+            })
+        }
+    }
+    let names: Vec<(&str, usize)> = ids
+        .iter()
+        .map(|&(t, _)| {
+            let t = &p.traces[t].trace;
+            (t.id.as_str(), t.feature)
+        })
+        .collect();
+    warnings.extend(super::stages::closing_warnings(cfg, &p.untied, &names));
+    drop(names);
+    let mut outputs: Vec<PathBuf> = planned.iter().map(|(q, _)| q.clone()).collect();
+    outputs.push(ribbons_path);
+    outputs.extend(files.iter().map(|(q, _)| q.clone()));
+    outputs.extend(report_path.clone());
+    let report = Report {
+        traces: p.traces.len(),
+        tied: p.tied.len(),
+        untied: p.untied.len(),
+        ribbons: ids.len(),
+        triangles: ids.iter().map(|&(_, t)| t).sum(),
+        sources: vec![
+            (OrientationSource::Station, sources[0]),
+            (OrientationSource::Attribute, sources[1]),
+            (OrientationSource::Geometry, sources[2]),
+        ],
+        surface_triangles: 0,
+        outputs: outputs.clone(),
+        warnings,
+        untied_ids: p.untied.clone(),
+    };
+    let mut files = files;
+    if let Some(r) = report_path {
+        files.push((r, report.to_json_bytes("run")));
+    }
+    progress.stage("writing tables", files.len() as u64);
+    stage_files(&mut staged, &files, progress)?;
+    staged.commit().map_err(|source| PipelineError::Io {
+        path: outputs.first().cloned().unwrap_or_default(),
+        source,
+    })?;
+    Ok(report)
 }
 
 impl Report {
@@ -708,6 +958,22 @@ pub fn write_outputs_and_files(
     inputs: &[&PathBuf],
     progress: &mut dyn Progress,
 ) -> Result<Vec<PathBuf>, PipelineError> {
+    let formats = check_outputs(&planned, &files, inputs)?;
+    progress.stage("writing outputs", (planned.len() + files.len()) as u64);
+    let mut staged = crate::fsutil::StagedFiles::new();
+    stage_planned(&mut staged, &planned, formats, &Pool::new(None)?, progress)?;
+    stage_files(&mut staged, &files, progress)?;
+    commit(staged, &planned, &files)
+}
+
+/// Check every output before anything is written: its name says what it holds, it is
+/// no input (nor an input's sidecar, for the other files), it is no folder. Returns
+/// the format of each planned output.
+fn check_outputs(
+    planned: &[(PathBuf, Vec<Object>)],
+    files: &[(PathBuf, Vec<u8>)],
+    inputs: &[&PathBuf],
+) -> Result<Vec<crate::export::Format>, PipelineError> {
     let mut inputs_and_sidecars: Vec<PathBuf> = Vec::new();
     for i in inputs {
         inputs_and_sidecars.push((*i).clone());
@@ -716,11 +982,11 @@ pub fn write_outputs_and_files(
         }
     }
     let all_inputs: Vec<&PathBuf> = inputs_and_sidecars.iter().collect();
-    for (p, _) in &files {
+    for (p, _) in files {
         check_not_input(p, &all_inputs)?;
     }
     let mut formats = Vec::with_capacity(planned.len());
-    for (p, objs) in &planned {
+    for (p, objs) in planned {
         formats.push(
             crate::export::check_output(p, objs, &crate::export::Format::ALL)
                 .map_err(PipelineError::OutputName)?,
@@ -733,7 +999,7 @@ pub fn write_outputs_and_files(
             });
         }
     }
-    for (p, _) in &files {
+    for (p, _) in files {
         if p.is_dir() {
             return Err(PipelineError::Io {
                 path: p.clone(),
@@ -741,23 +1007,32 @@ pub fn write_outputs_and_files(
             });
         }
     }
-    progress.stage("writing outputs", (planned.len() + files.len()) as u64);
-    let mut staged = crate::fsutil::StagedFiles::new();
-    let first = planned
-        .first()
-        .map(|p| p.0.clone())
-        .or_else(|| files.first().map(|f| f.0.clone()))
-        .unwrap_or_default();
+    Ok(formats)
+}
+
+fn create_parent(p: &Path) -> Result<(), PipelineError> {
+    if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    Ok(())
+}
+
+/// Stage the planned outputs in temporary files, GOCAD formatted on `pool`'s workers.
+fn stage_planned(
+    staged: &mut crate::fsutil::StagedFiles,
+    planned: &[(PathBuf, Vec<Object>)],
+    formats: Vec<crate::export::Format>,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<(), PipelineError> {
     for ((p, objs), format) in planned.iter().zip(formats) {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
-        }
+        create_parent(p)?;
         match format {
             crate::export::Format::Gocad => staged
-                .stage::<gocad::GocadError, _>(p, |w| gocad::write(w, objs))
+                .stage::<gocad::GocadError, _>(p, |w| write_gocad(w, objs, pool))
                 .map_err(|source| PipelineError::Write {
                     path: p.clone(),
                     source,
@@ -771,13 +1046,17 @@ pub fn write_outputs_and_files(
         }
         progress.advance(1);
     }
-    for (p, bytes) in &files {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|source| PipelineError::Io {
-                path: dir.to_path_buf(),
-                source,
-            })?;
-        }
+    Ok(())
+}
+
+/// Stage other files (their bytes) in temporary files.
+fn stage_files(
+    staged: &mut crate::fsutil::StagedFiles,
+    files: &[(PathBuf, Vec<u8>)],
+    progress: &mut dyn Progress,
+) -> Result<(), PipelineError> {
+    for (p, bytes) in files {
+        create_parent(p)?;
         staged
             .stage::<std::io::Error, _>(p, |w| std::io::Write::write_all(w, bytes))
             .map_err(|source| PipelineError::Io {
@@ -786,10 +1065,69 @@ pub fn write_outputs_and_files(
             })?;
         progress.advance(1);
     }
+    Ok(())
+}
+
+/// Rename every staged file into place.
+fn commit(
+    staged: crate::fsutil::StagedFiles,
+    planned: &[(PathBuf, Vec<Object>)],
+    files: &[(PathBuf, Vec<u8>)],
+) -> Result<Vec<PathBuf>, PipelineError> {
+    let first = planned
+        .first()
+        .map(|p| p.0.clone())
+        .or_else(|| files.first().map(|f| f.0.clone()))
+        .unwrap_or_default();
     staged.commit().map_err(|source| PipelineError::Io {
         path: first,
         source,
     })
+}
+
+/// Objects with at least this many vertices are formatted straight into the writer;
+/// smaller ones are formatted in parallel into buffers, a batch at a time.
+const STRAIGHT_VERTICES: usize = 1 << 16;
+/// The vertices of one batch of small objects formatted in parallel.
+const BATCH_VERTICES: usize = 1 << 20;
+
+/// Write GOCAD objects one after the other (the bytes of [`gocad::write`]): batches of
+/// small objects are formatted to buffers on `pool`'s workers and written in order; a
+/// large object goes straight through, so no object's text is held twice.
+fn write_gocad<W: std::io::Write>(
+    w: &mut W,
+    objs: &[Object],
+    pool: &Pool,
+) -> Result<(), gocad::GocadError> {
+    let mut i = 0;
+    while i < objs.len() {
+        if objs[i].points().len() >= STRAIGHT_VERTICES {
+            gocad::write(w, &objs[i..=i])?;
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        let mut vertices = 0;
+        while j < objs.len() && objs[j].points().len() < STRAIGHT_VERTICES && vertices < BATCH_VERTICES
+        {
+            vertices += objs[j].points().len();
+            j += 1;
+        }
+        let texts: Vec<Result<Vec<u8>, gocad::GocadError>> = pool.install(|| {
+            objs[i..j]
+                .par_iter()
+                .map(|o| {
+                    let mut b = Vec::new();
+                    gocad::write(&mut b, std::slice::from_ref(o)).map(|()| b)
+                })
+                .collect()
+        });
+        for t in texts {
+            w.write_all(&t?)?;
+        }
+        i = j;
+    }
+    Ok(())
 }
 
 /// Refuse to write over an input file (same path after resolving links, and `..` through

@@ -3,10 +3,12 @@
 use std::path::Path;
 
 use glam::DVec3;
+use rayon::prelude::*;
 
 use super::config::OrientationPriority;
 use super::config::SkeletonConfig;
 use super::georef::{gocad_crs_of, CrsInputs, Georef};
+use super::par::Pool;
 use super::warning::{Warning, WarningKind};
 use super::{Config, PipelineError};
 use crate::curve::polyline_arc_lengths;
@@ -276,30 +278,59 @@ pub fn drape_traces_in(
     trace_opts: &TraceOptions,
     opts: &DrapeOptions,
 ) -> Result<(Dem, Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
+    drape_traces_with(
+        traces_path,
+        stations_path,
+        dem_path,
+        crs,
+        trace_opts,
+        opts,
+        &Pool::new(None)?,
+        &mut NoProgress,
+    )
+}
+
+/// [`drape_traces_in`] on the workers of `pool`, the traces draped in parallel and
+/// gathered in input order.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn drape_traces_with(
+    traces_path: &Path,
+    stations_path: Option<&Path>,
+    dem_path: &Path,
+    crs: &CrsInputs,
+    trace_opts: &TraceOptions,
+    opts: &DrapeOptions,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<(Dem, Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
+    progress.stage("reading the DEM", 0);
     let dem = read_dem(dem_path)?;
     let georef = Georef::new(crs, &dem, dem_path, traces_path, stations_path)?;
+    progress.stage("reading traces", 0);
     let mut traces = gis::read_traces_from(traces_path, trace_opts)?;
     georef.reproject_traces(traces_path, &mut traces)?;
     let spacing = match opts.spacing {
         gis::Spacing::Metres(s) => Some(s),
         _ => None,
     };
+    progress.stage("draping traces", traces.len() as u64);
+    let draped = pool.map_georef(&traces, progress, |_, t| {
+        georef.drape(&dem, &t.line, opts, spacing)
+    });
     let mut out = Vec::with_capacity(traces.len());
     let mut report = DrapeReport::default();
-    for t in traces {
-        let d = georef
-            .drape(&dem, &t.line, opts, spacing)
-            .map_err(|source| PipelineError::Drape {
-                trace: t.id.clone(),
-                source_ref: format!(
-                    "{}, feature {} part {}",
-                    traces_path.display(),
-                    t.feature + 1,
-                    t.part + 1
-                ),
-                dem: dem_path.to_path_buf(),
-                source,
-            })?;
+    for (t, d) in traces.into_iter().zip(draped) {
+        let d = d.map_err(|source| PipelineError::Drape {
+            trace: t.id.clone(),
+            source_ref: format!(
+                "{}, feature {} part {}",
+                traces_path.display(),
+                t.feature + 1,
+                t.part + 1
+            ),
+            dem: dem_path.to_path_buf(),
+            source,
+        })?;
         report.dropped_pieces += d.dropped;
         report.nearest_points += d.nearest;
         if d.cuts > 0 {
@@ -309,10 +340,17 @@ pub fn drape_traces_in(
             report.off_dem.push(t.id.clone());
         }
         let several = d.parts.len() > 1;
+        let pieces = d.parts.len();
+        let mut t = Some(t);
         for (piece, points) in d.parts.into_iter().enumerate() {
-            let mut trace = t.clone();
+            // The last piece takes the trace itself; the others a copy.
+            let mut trace = if piece + 1 == pieces {
+                t.take().expect("one trace per piece")
+            } else {
+                t.clone().expect("one trace per piece")
+            };
             if several {
-                trace.id = format!("{}:{piece}", t.id);
+                trace.id = format!("{}:{piece}", trace.id);
             }
             out.push(DrapedTrace {
                 trace,
@@ -333,10 +371,169 @@ pub fn drape_traces_in(
     Ok((dem, georef, out, report))
 }
 
-/// Run the stages on a configuration whose paths are already resolved.
+/// What the stages before the ribbons give: the draped traces, the tied stations, each
+/// trace's attribute values and the orientation options.
+pub(crate) struct Prepared {
+    /// Draped traces.
+    pub(crate) traces: Vec<DrapedTrace>,
+    /// Tied stations, in station order.
+    pub(crate) tied: Vec<TiedStation>,
+    /// Ids of the untied stations.
+    pub(crate) untied: Vec<String>,
+    attrs: TraceAttributes,
+    /// For each trace, the indices into `tied` of its stations (in station order).
+    by_trace: Vec<Vec<usize>>,
+    geometry: Option<GeometryOptions>,
+    along: AlongOptions,
+    /// The warnings so far, in the order a run reports them.
+    pub(crate) warnings: Vec<Warning>,
+    /// The model CRS for the GOCAD block.
+    pub(crate) crs: Option<CoordinateSystem>,
+    /// The model CRS as WKT.
+    pub(crate) crs_wkt: Option<String>,
+}
+
+/// Run the stages on a configuration whose paths are already resolved, on
+/// `[run] threads` workers (default: rayon's global pool). The result does not depend
+/// on the number of threads.
 pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, PipelineError> {
+    let pool = Pool::new(cfg.run.threads)?;
+    build_with(cfg, &pool, progress)
+}
+
+/// [`build`] on the workers of `pool`.
+pub(crate) fn build_with(
+    cfg: &Config,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<Model, PipelineError> {
+    let p = prepare(cfg, pool, progress)?;
+    finish_build(cfg, p, pool, progress)
+}
+
+/// The ribbons and what follows them (neighbours, smoothing, skeleton, solids) of a
+/// prepared run, in memory.
+pub(crate) fn finish_build(
+    cfg: &Config,
+    mut p: Prepared,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<Model, PipelineError> {
+    let mut warnings = std::mem::take(&mut p.warnings);
+    progress.stage("orienting and building ribbons", p.traces.len() as u64);
+    let mut ribbons = ribbons_for(cfg, &p, 0..p.traces.len(), pool, progress, &mut warnings)?;
+    let Prepared {
+        traces,
+        tied,
+        untied,
+        attrs,
+        crs,
+        crs_wkt,
+        ..
+    } = p;
+    if let Some(field) = &cfg.traces.horizon_field {
+        compare_neighbour_ribbons(
+            cfg,
+            field,
+            &traces,
+            &attrs.horizon,
+            &mut ribbons,
+            &mut warnings,
+        )?;
+    }
+    if cfg.ribbon.smooth {
+        let done = pool.install(|| {
+            ribbons
+                .par_iter_mut()
+                .map(|r| smooth_ribbon(cfg, &mut r.ribbon))
+                .collect::<Vec<_>>()
+        });
+        for (r, d) in ribbons.iter().zip(done) {
+            let id = &traces[r.trace].trace.id;
+            d.map_err(|source| PipelineError::Surface {
+                what: format!("the ribbon of trace {id:?}"),
+                source,
+            })?;
+        }
+    }
+    let skeleton = match &cfg.skeleton {
+        Some(sk) => Some(skeleton_of(
+            cfg,
+            sk,
+            &traces,
+            &attrs.horizon,
+            &ribbons,
+            &mut warnings,
+        )?),
+        None => None,
+    };
+    if let Some(th) = cfg.ribbon.thickness {
+        let solids = pool.install(|| {
+            ribbons
+                .par_iter()
+                .map(|r| solidify(&r.ribbon, th))
+                .collect::<Vec<_>>()
+        });
+        for (r, solid) in ribbons.iter_mut().zip(solids) {
+            let solid = solid.map_err(|source| PipelineError::Ribbon {
+                trace: traces[r.trace].trace.id.clone(),
+                source,
+            })?;
+            r.solid = Some(solid);
+        }
+    }
+    let ids: Vec<(&str, usize)> = ribbons
+        .iter()
+        .map(|mr| {
+            let t = &traces[mr.trace].trace;
+            (t.id.as_str(), t.feature)
+        })
+        .collect();
+    warnings.extend(closing_warnings(cfg, &untied, &ids));
+    Ok(Model {
+        traces,
+        tied,
+        untied,
+        ribbons,
+        crs,
+        crs_wkt,
+        skeleton,
+        warnings,
+    })
+}
+
+/// The warnings a run ends with: the untied stations, and the note on ribbon names
+/// made unique (`ids`: each ribbon's trace id and feature, in model order).
+pub(crate) fn closing_warnings(
+    cfg: &Config,
+    untied: &[String],
+    ids: &[(&str, usize)],
+) -> Vec<Warning> {
+    let mut warnings = Vec::new();
+    if !untied.is_empty() {
+        warnings.push(Warning::new(
+            WarningKind::Untied,
+            format!(
+                "{} station(s) farther than {} m from every trace were not used: {}",
+                untied.len(),
+                cfg.tie.as_ref().map_or(0.0, |t| t.buffer),
+                untied.join(", ")
+            ),
+        ));
+    }
+    if let (_, Some(note)) = super::output::ribbon_names(ids) {
+        warnings.push(Warning::new(WarningKind::Names, note));
+    }
+    warnings
+}
+
+/// Read, drape and tie; read the traces' attributes; check what orients the ribbons.
+pub(crate) fn prepare(
+    cfg: &Config,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+) -> Result<Prepared, PipelineError> {
     cfg.check()?;
-    progress.stage("reading and draping traces", 0);
     let mut trace_opts = TraceOptions::new();
     if let Some(f) = &cfg.traces.id_field {
         trace_opts = trace_opts.with_id_field(f.clone());
@@ -344,13 +541,15 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(l) = &cfg.inputs.traces_layer {
         trace_opts = trace_opts.with_layer(l.clone());
     }
-    let (dem, georef, traces, drape_report) = drape_traces_in(
+    let (dem, georef, traces, drape_report) = drape_traces_with(
         &cfg.inputs.traces,
         cfg.inputs.stations.as_deref(),
         &cfg.inputs.dem,
         &cfg.inputs.crs_inputs(),
         &trace_opts,
         &cfg.drape_options(),
+        pool,
+        progress,
     )?;
     let spacing = cfg.drape.spacing.unwrap_or(georef.cell);
     let geometry = if cfg.orient.from_geometry {
@@ -377,9 +576,20 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             .map(|m| Warning::new(WarningKind::Drape, m)),
     );
     let (tied, untied, unmatched) = match &cfg.inputs.stations {
-        Some(path) => tie_all(cfg, path, &dem, &georef, &traces, progress, &mut warnings)?,
+        Some(path) => tie_all(
+            cfg,
+            path,
+            &dem,
+            &georef,
+            &traces,
+            pool,
+            progress,
+            &mut warnings,
+        )?,
         None => (Vec::new(), Vec::new(), None),
     };
+    // The DEM is not needed past this point: free it before the ribbons.
+    drop(dem);
     let attrs = TraceAttributes::read(cfg, &traces, &mut warnings)?;
     let other_orientation = attrs.orientation.iter().any(Option::is_some) || geometry.is_some();
     if let Some(u) = unmatched {
@@ -400,7 +610,6 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
             });
         }
     }
-    progress.stage("orienting and building ribbons", traces.len() as u64);
     let mut along = AlongOptions::default()
         .with_knots(cfg.orient.knots)
         .with_interpolation(cfg.orient.interpolation)
@@ -408,97 +617,76 @@ pub fn build(cfg: &Config, progress: &mut dyn Progress) -> Result<Model, Pipelin
     if let Some(d) = cfg.orient.decay_distance {
         along = along.with_decay_distance(d);
     }
-    let mut ribbons = Vec::new();
-    for (ti, t) in traces.iter().enumerate() {
-        progress.advance(1);
-        let Some(oriented) = orient_trace(
-            cfg,
-            ti,
-            t,
-            &tied,
-            attrs.orientation[ti],
-            geometry.as_ref(),
-            &along,
-            &mut warnings,
-        )?
-        else {
-            continue;
-        };
-        let width = attrs.width[ti].unwrap_or(cfg.ribbon.width);
-        let r = ribbon_of(cfg, t, width, oriented, ti, &mut warnings)?;
-        ribbons.push(r);
-    }
-    if let Some(field) = &cfg.traces.horizon_field {
-        compare_neighbour_ribbons(
-            cfg,
-            field,
-            &traces,
-            &attrs.horizon,
-            &mut ribbons,
-            &mut warnings,
-        )?;
-    }
-    if cfg.ribbon.smooth {
-        for r in &mut ribbons {
-            let id = &traces[r.trace].trace.id;
-            smooth_ribbon(cfg, &mut r.ribbon).map_err(|source| PipelineError::Surface {
-                what: format!("the ribbon of trace {id:?}"),
-                source,
-            })?;
-        }
-    }
-    let skeleton = match &cfg.skeleton {
-        Some(sk) => Some(skeleton_of(
-            cfg,
-            sk,
-            &traces,
-            &attrs.horizon,
-            &ribbons,
-            &mut warnings,
-        )?),
-        None => None,
-    };
-    if let Some(th) = cfg.ribbon.thickness {
-        for r in &mut ribbons {
-            let solid = solidify(&r.ribbon, th).map_err(|source| PipelineError::Ribbon {
-                trace: traces[r.trace].trace.id.clone(),
-                source,
-            })?;
-            r.solid = Some(solid);
-        }
-    }
-    if !untied.is_empty() {
-        warnings.push(Warning::new(
-            WarningKind::Untied,
-            format!(
-                "{} station(s) farther than {} m from every trace were not used: {}",
-                untied.len(),
-                cfg.tie.as_ref().map_or(0.0, |t| t.buffer),
-                untied.join(", ")
-            ),
-        ));
-    }
-    let ids: Vec<(&str, usize)> = ribbons
-        .iter()
-        .map(|mr| {
-            let t = &traces[mr.trace].trace;
-            (t.id.as_str(), t.feature)
-        })
-        .collect();
-    if let (_, Some(note)) = super::output::ribbon_names(&ids) {
-        warnings.push(Warning::new(WarningKind::Names, note));
+    let mut by_trace = vec![Vec::new(); traces.len()];
+    for (i, s) in tied.iter().enumerate() {
+        by_trace[s.trace].push(i);
     }
     let crs = georef.model.as_ref().and_then(gocad_crs_of);
-    Ok(Model {
+    let crs_wkt = georef.model.as_ref().map(|c| c.wkt.clone());
+    Ok(Prepared {
         traces,
         tied,
         untied,
-        ribbons,
-        crs,
-        crs_wkt: georef.model.as_ref().map(|c| c.wkt.clone()),
-        skeleton,
+        attrs,
+        by_trace,
+        geometry,
+        along,
         warnings,
+        crs,
+        crs_wkt,
     })
+}
+
+/// One trace's ribbon (`None`: it has no orientation) with its warnings, in the order a
+/// run reports them.
+fn ribbon_for(
+    cfg: &Config,
+    p: &Prepared,
+    ti: usize,
+) -> (Result<Option<ModelRibbon>, PipelineError>, Vec<Warning>) {
+    let mut warnings = Vec::new();
+    let t = &p.traces[ti];
+    let stations: Vec<&TiedStation> = p.by_trace[ti].iter().map(|&i| &p.tied[i]).collect();
+    let r = orient_trace(
+        cfg,
+        t,
+        &stations,
+        p.attrs.orientation[ti],
+        p.geometry.as_ref(),
+        &p.along,
+        &mut warnings,
+    )
+    .and_then(|oriented| match oriented {
+        None => Ok(None),
+        Some(oriented) => {
+            let width = p.attrs.width[ti].unwrap_or(cfg.ribbon.width);
+            ribbon_of(cfg, t, width, oriented, ti, &mut warnings).map(Some)
+        }
+    });
+    (r, warnings)
+}
+
+/// The ribbons of the traces `range`, built in parallel and gathered in trace order,
+/// their warnings appended to `warnings` in that order; the first error in trace order
+/// is returned.
+pub(crate) fn ribbons_for(
+    cfg: &Config,
+    p: &Prepared,
+    range: std::ops::Range<usize>,
+    pool: &Pool,
+    progress: &mut dyn Progress,
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<ModelRibbon>, PipelineError> {
+    let idx: Vec<usize> = range.collect();
+    let built = pool.map(&idx, progress, |_, &ti| ribbon_for(cfg, p, ti));
+    let mut ribbons = Vec::new();
+    for (r, w) in built {
+        warnings.extend(w);
+        if let Some(r) = r? {
+            ribbons.push(r);
+        }
+    }
+    Ok(ribbons)
 }
 
 fn dsi_options(cfg: &Config) -> DsiOptions {
@@ -730,12 +918,17 @@ fn skeleton_of(
 /// `[tie] station_field` value matched a trace (see [`tie_stations`]).
 type TieOutcome = (Vec<TiedStation>, Vec<String>, Option<PipelineError>);
 
+/// A tied station's draped position and orientation (`None`: not tied).
+type PlacedStation = Result<Option<(DVec3, Orientation)>, PipelineError>;
+
+#[allow(clippy::too_many_arguments)]
 fn tie_all(
     cfg: &Config,
     path: &Path,
     dem: &Dem,
     georef: &Georef,
     traces: &[DrapedTrace],
+    pool: &Pool,
     progress: &mut dyn Progress,
     warnings: &mut Vec<Warning>,
 ) -> Result<TieOutcome, PipelineError> {
@@ -750,19 +943,14 @@ fn tie_all(
     );
     georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
-    progress.stage("tying stations", stations.len() as u64);
+    progress.stage("tying stations", 0);
     let (ties, unmatched) = tie_stations(cfg, traces, &stations)?;
-    let mut tied = Vec::new();
-    let mut untied = Vec::new();
-    for (i, (st, tie)) in stations.into_iter().zip(ties).enumerate() {
-        // The station's record number in its file (rows skipped under `--invalid skip`
-        // keep their numbers).
-        let index = report.records.get(i).copied().unwrap_or(i);
-        progress.advance(1);
-        let Some(tie) = tie else {
-            untied.push(st.id.clone());
-            continue;
-        };
+    progress.stage("draping tied stations", stations.len() as u64);
+    // Each tied station's orientation and draped position, in parallel.
+    let placed = pool.map_georef(&stations, progress, |i, st| -> PlacedStation {
+        if ties[i].is_none() {
+            return Ok(None);
+        }
         let orientation = Orientation::from_dip_direction_deg(st.dip_deg, st.dip_direction_deg)
             .map_err(|source| PipelineError::Station {
                 station: st.id.clone(),
@@ -779,6 +967,18 @@ fn tie_all(
                 source,
             }
         })?;
+        Ok(Some((z, orientation)))
+    });
+    let mut tied = Vec::new();
+    let mut untied = Vec::new();
+    for (i, ((st, tie), placed)) in stations.into_iter().zip(ties).zip(placed).enumerate() {
+        // The station's record number in its file (rows skipped under `--invalid skip`
+        // keep their numbers).
+        let index = report.records.get(i).copied().unwrap_or(i);
+        let (Some(tie), Some((z, orientation))) = (tie, placed?) else {
+            untied.push(st.id.clone());
+            continue;
+        };
         tied.push(TiedStation {
             index,
             position: z,
@@ -985,9 +1185,8 @@ struct Oriented {
 #[allow(clippy::too_many_arguments)]
 fn orient_trace(
     cfg: &Config,
-    ti: usize,
     t: &DrapedTrace,
-    tied: &[TiedStation],
+    stations: &[&TiedStation],
     attribute: Option<Orientation>,
     geometry: Option<&GeometryOptions>,
     along: &AlongOptions,
@@ -995,7 +1194,6 @@ fn orient_trace(
 ) -> Result<Option<Oriented>, PipelineError> {
     let at = polyline_arc_lengths(&t.points);
     let n = at.len();
-    let stations: Vec<&TiedStation> = tied.iter().filter(|s| s.trace == ti).collect();
     let use_stations = !stations.is_empty()
         && (attribute.is_none() || cfg.orient.prefer == OrientationPriority::Stations);
     let orient_err = |source| PipelineError::Orient {
