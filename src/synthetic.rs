@@ -170,7 +170,8 @@ pub fn traces(spec: &MapSpec) -> Vec<SyntheticTrace> {
                 .collect();
             let dip = rng.range(15.0, 70.0);
             // Beds dip roughly north or south, across the traces.
-            let dip_direction = if rng.uniform() < 0.5 { 0.0 } else { 180.0 } + rng.range(-25.0, 25.0);
+            let dip_direction =
+                if rng.uniform() < 0.5 { 0.0 } else { 180.0 } + rng.range(-25.0, 25.0);
             SyntheticTrace {
                 points,
                 dip,
@@ -270,7 +271,10 @@ pub fn write_vectors(
             attrs: vec![
                 ("id".to_string(), AttrValue::Text(format!("T{i}"))),
                 ("dip".to_string(), AttrValue::Number(t.dip.round())),
-                ("dip_dir".to_string(), AttrValue::Number(t.dip_direction.round())),
+                (
+                    "dip_dir".to_string(),
+                    AttrValue::Number(t.dip_direction.round()),
+                ),
             ],
             line: geo::LineString::from(t.points.clone()),
             z: None,

@@ -49,9 +49,7 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         if name.ends_with(".json") {
             // The report lists the paths written, which name the folder.
             let text = String::from_utf8(bytes).unwrap();
-            bytes = text
-                .replace(&dir.display().to_string(), "OUT")
-                .into_bytes();
+            bytes = text.replace(&dir.display().to_string(), "OUT").into_bytes();
         }
         out.insert(name, bytes);
     }
@@ -87,7 +85,12 @@ fn demo_pipeline_same_bytes_with_1_and_4_threads() {
     let flag = tmp.path().join("flag");
     run(&pipeline, &one, &[("RAYON_NUM_THREADS", "1")], &[]);
     run(&pipeline, &four, &[("RAYON_NUM_THREADS", "4")], &[]);
-    run(&pipeline, &flag, &[("RAYON_NUM_THREADS", "1")], &["--threads", "3"]);
+    run(
+        &pipeline,
+        &flag,
+        &[("RAYON_NUM_THREADS", "1")],
+        &["--threads", "3"],
+    );
     assert_same(&one, &four, "demo, RAYON_NUM_THREADS=1 vs 4");
     assert_same(&one, &flag, "demo, 1 thread vs --threads 3");
 }
@@ -139,7 +142,11 @@ fn many_traces_same_bytes_with_1_and_4_threads_streamed_or_not() {
     run(&streamed, &b, &[("RAYON_NUM_THREADS", "4")], &[]);
     run(&held, &c, &[("RAYON_NUM_THREADS", "4")], &[]);
     assert_same(&a, &b, "2100 traces, streamed, 1 vs 4 threads");
-    assert_same(&a, &c, "2100 traces, streamed (1 thread) vs held in memory (4)");
+    assert_same(
+        &a,
+        &c,
+        "2100 traces, streamed (1 thread) vs held in memory (4)",
+    );
     // The run did the work: every trace a ribbon, the stations tied.
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(a.join("report.json")).unwrap()).unwrap();
@@ -202,7 +209,10 @@ fn a_map_cut_into_two_tiles_gives_the_ribbons_of_the_whole() {
     );
     let mut tiled = ribbons[1].clone();
     for (k, v) in &ribbons[2] {
-        assert!(tiled.insert(k.clone(), v.clone()).is_none(), "{k} in both tiles");
+        assert!(
+            tiled.insert(k.clone(), v.clone()).is_none(),
+            "{k} in both tiles"
+        );
     }
     assert_eq!(
         whole.keys().collect::<Vec<_>>(),
@@ -210,6 +220,9 @@ fn a_map_cut_into_two_tiles_gives_the_ribbons_of_the_whole() {
         "the tiles' ribbons are the whole map's"
     );
     for (k, v) in whole {
-        assert!(v == &tiled[k], "ribbon {k}: the tile's object differs from the whole's");
+        assert!(
+            v == &tiled[k],
+            "ribbon {k}: the tile's object differs from the whole's"
+        );
     }
 }

@@ -90,9 +90,7 @@ pub fn main() -> ExitCode {
         }
     }
     let result = match &cli.command {
-        Command::Run(a) => {
-            run::run(a, threads, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS)
-        }
+        Command::Run(a) => run::run(a, threads, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Drape(a) => run::drape(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Ribbon(a) => run::ribbon(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),
         Command::Tie(a) => tie::run(a, cli.quiet, cli.verbose).map(|()| ExitCode::SUCCESS),

@@ -27,8 +27,7 @@ mod warning;
 
 pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
-    OutputConfig, RibbonConfig, RunConfig, SkeletonConfig, StationsConfig, TieConfig,
-    TracesConfig,
+    OutputConfig, RibbonConfig, RunConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
 pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
 pub use output::{

@@ -749,7 +749,11 @@ fn run_streamed(
     let mut checked = planned.clone();
     checked.push((
         ribbons_path.clone(),
-        vec![Object::TSurf(TSurf::from_triangles("ribbon", Vec::new(), Vec::new()))],
+        vec![Object::TSurf(TSurf::from_triangles(
+            "ribbon",
+            Vec::new(),
+            Vec::new(),
+        ))],
     ));
     let report_path = (!out.report.is_empty()).then(|| out.dir.join(&out.report));
     let mut all_files = files.clone();
@@ -1108,7 +1112,9 @@ fn write_gocad<W: std::io::Write>(
         }
         let mut j = i;
         let mut vertices = 0;
-        while j < objs.len() && objs[j].points().len() < STRAIGHT_VERTICES && vertices < BATCH_VERTICES
+        while j < objs.len()
+            && objs[j].points().len() < STRAIGHT_VERTICES
+            && vertices < BATCH_VERTICES
         {
             vertices += objs[j].points().len();
             j += 1;
