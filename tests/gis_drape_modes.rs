@@ -377,7 +377,7 @@ fn bicubic_reproduces_biquadratics_and_has_the_catmull_rom_error_on_cubics() {
         );
         assert!((a - b).abs() < 1e-9, "at ({x}, {y}): {a} vs {b}");
     }
-    dem.data[4 * 12 + 5] = NODATA;
+    dem.data.set(4 * 12 + 5, NODATA);
     let (x, y) = (2.0 * 6.3, 20.0 - 2.0 * 4.9);
     assert_eq!(dem.sample_bicubic(x, y), dem.sample_bilinear(x, y));
     // Through drape: the option selects bicubic, and the z offset is added.

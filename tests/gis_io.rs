@@ -381,7 +381,7 @@ fn dem_write_read_exact_and_nodata() {
         .unwrap()
         .with_nodata(Some(-9999.0))
         .with_crs_wkt(Some(PRJ.to_string()));
-    d.data[5] = -9999.0;
+    d.data.set(5, -9999.0);
     assert_eq!(d.epsg, Some(32611));
     for name in ["d.asc", "d.tif"] {
         let p = dir.path().join(name);

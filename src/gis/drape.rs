@@ -6,7 +6,9 @@ use std::fmt;
 
 use glam::DVec3;
 
-use super::dem::{Dem, SampleError};
+#[cfg(doc)]
+use super::dem::Dem;
+use super::dem::{DemSource, SampleError};
 
 /// The spacing of the points inserted between a line's vertices.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -104,7 +106,12 @@ impl DrapeOptions {
     /// The elevation at `(x, y)` with this interpolation and z offset, or why the DEM
     /// has no value there (this ignores [`DrapeOptions::outside`]).
     #[inline]
-    pub fn sample(&self, dem: &Dem, x: f64, y: f64) -> Result<f64, SampleError> {
+    pub fn sample<D: DemSource + ?Sized>(
+        &self,
+        dem: &D,
+        x: f64,
+        y: f64,
+    ) -> Result<f64, SampleError> {
         let z = match self.sampling {
             Sampling::Bilinear => dem.sample_bilinear(x, y)?,
             Sampling::Bicubic => dem.sample_bicubic(x, y)?,
@@ -198,15 +205,15 @@ pub struct DrapedLine {
 const MAX_POINTS_PER_SEGMENT: f64 = 1e8;
 
 /// Elevation of one map point: `(x, y, dem.sample_bilinear(x, y))`.
-pub fn drape_point(dem: &Dem, x: f64, y: f64) -> Result<DVec3, SampleError> {
+pub fn drape_point<D: DemSource + ?Sized>(dem: &D, x: f64, y: f64) -> Result<DVec3, SampleError> {
     dem.sample_bilinear(x, y).map(|z| DVec3::new(x, y, z))
 }
 
 /// Elevation of one map point with the interpolation and z offset of `opts`; where the
 /// DEM has no value, [`Outside::Nearest`] takes the nearest valid cell's value (plus the
 /// offset) and the other policies give the [`SampleError`] (a point cannot be split).
-pub fn drape_point_with(
-    dem: &Dem,
+pub fn drape_point_with<D: DemSource + ?Sized>(
+    dem: &D,
     x: f64,
     y: f64,
     opts: &DrapeOptions,
@@ -217,7 +224,7 @@ pub fn drape_point_with(
             Some((r, c)) => Ok(DVec3::new(
                 x,
                 y,
-                dem.data[r * dem.ncols + c] + opts.z_offset,
+                dem.cell(r, c).unwrap_or(f64::NAN) + opts.z_offset,
             )),
             None => Err(e),
         },
@@ -226,8 +233,8 @@ pub fn drape_point_with(
 }
 
 /// The densified map points of a line, each with where it lies on the input line.
-fn densify(
-    dem: &Dem,
+fn densify<D: DemSource + ?Sized>(
+    dem: &D,
     line: &geo::LineString<f64>,
     spacing: Spacing,
 ) -> Result<Vec<(f64, f64, LinePosition)>, DrapeError> {
@@ -235,7 +242,81 @@ fn densify(
     if pts.is_empty() {
         return Err(DrapeError::EmptyLine);
     }
-    let spacing = match spacing {
+    let spacing = resolve_spacing(dem, spacing)?;
+    let mut out = Vec::with_capacity(pts.len());
+    out.push((pts[0].x, pts[0].y, LinePosition::Vertex(0)));
+    for i in 1..pts.len() {
+        let (a, b) = (pts[i - 1], pts[i]);
+        if let Some(s) = spacing {
+            let n = steps(a, b, s)?;
+            for k in 1..n {
+                let t = k as f64 / n as f64;
+                let (x, y) = (a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
+                out.push((x, y, LinePosition::Segment(i - 1)));
+            }
+        }
+        out.push((b.x, b.y, LinePosition::Vertex(i)));
+    }
+    Ok(out)
+}
+
+/// The densified map points of a line with z = 0, into `out` (cleared first): the same
+/// points as [`densify`], without their positions.
+fn densify_into<D: DemSource + ?Sized>(
+    dem: &D,
+    line: &geo::LineString<f64>,
+    spacing: Spacing,
+    out: &mut Vec<DVec3>,
+) -> Result<(), DrapeError> {
+    out.clear();
+    let pts = &line.0;
+    if pts.is_empty() {
+        return Err(DrapeError::EmptyLine);
+    }
+    let spacing = resolve_spacing(dem, spacing)?;
+    out.reserve(pts.len());
+    out.push(DVec3::new(pts[0].x, pts[0].y, 0.0));
+    match spacing {
+        None => out.extend(pts[1..].iter().map(|c| DVec3::new(c.x, c.y, 0.0))),
+        Some(s) => {
+            for i in 1..pts.len() {
+                let (a, b) = (pts[i - 1], pts[i]);
+                let n = steps(a, b, s)?;
+                for k in 1..n {
+                    let t = k as f64 / n as f64;
+                    out.push(DVec3::new(
+                        a.x + (b.x - a.x) * t,
+                        a.y + (b.y - a.y) * t,
+                        0.0,
+                    ));
+                }
+                out.push(DVec3::new(b.x, b.y, 0.0));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The number of steps of segment `a b` at spacing `s`: `ceil(L / s)`.
+#[inline]
+fn steps(a: geo::Coord<f64>, b: geo::Coord<f64>, s: f64) -> Result<usize, DrapeError> {
+    let len = (b.x - a.x).hypot(b.y - a.y);
+    let n = (len / s).ceil();
+    if n > MAX_POINTS_PER_SEGMENT {
+        return Err(DrapeError::InvalidSpacing {
+            spacing: s,
+            why: "more than 1e8 points in one segment",
+        });
+    }
+    Ok(n as usize)
+}
+
+/// The spacing in map units, `None` for no densification.
+fn resolve_spacing<D: DemSource + ?Sized>(
+    dem: &D,
+    spacing: Spacing,
+) -> Result<Option<f64>, DrapeError> {
+    Ok(match spacing {
         Spacing::CellSize => {
             let (dx, dy) = dem.cell_size();
             Some(dx.min(dy))
@@ -250,35 +331,94 @@ fn densify(
             Some(s)
         }
         Spacing::None => None,
-    };
-    let mut out = Vec::with_capacity(pts.len());
-    out.push((pts[0].x, pts[0].y, LinePosition::Vertex(0)));
-    for i in 1..pts.len() {
-        let (a, b) = (pts[i - 1], pts[i]);
-        if let Some(s) = spacing {
-            let len = (b.x - a.x).hypot(b.y - a.y);
-            let n = (len / s).ceil();
-            if n > MAX_POINTS_PER_SEGMENT {
-                return Err(DrapeError::InvalidSpacing {
-                    spacing: s,
-                    why: "more than 1e8 points in one segment",
-                });
-            }
-            let n = n as usize;
-            for k in 1..n {
-                let t = k as f64 / n as f64;
-                let (x, y) = (a.x + (b.x - a.x) * t, a.y + (b.y - a.y) * t);
-                out.push((x, y, LinePosition::Segment(i - 1)));
-            }
-        }
-        out.push((b.x, b.y, LinePosition::Vertex(i)));
+    })
+}
+
+/// Bilinear draping in bulk ([`DemSource::sample_bilinear_into`] over the densified
+/// points) when every point has a value: the same result as the point-by-point path
+/// under every [`Outside`] policy (a line on valid cells is one piece, with consecutive
+/// repeated map points dropped under `split`, as that path does). `None` when the
+/// sampling is not bilinear or a point has no value: the caller then takes the
+/// point-by-point path, which reports or handles it.
+fn drape_fast<D: DemSource + ?Sized>(
+    dem: &D,
+    line: &geo::LineString<f64>,
+    opts: &DrapeOptions,
+) -> Result<Option<DrapedLine>, DrapeError> {
+    let mut l = Vec::new();
+    if !drape_fast_into(dem, line, opts, &mut l)? {
+        return Ok(None);
     }
-    Ok(out)
+    let mut out = DrapedLine::default();
+    if opts.outside == Outside::Split && l.len() < 2 {
+        out.dropped = 1;
+    } else {
+        out.parts.push(l);
+    }
+    Ok(Some(out))
+}
+
+/// [`drape_fast`] into a caller's buffer; `false` when the bulk path does not apply.
+fn drape_fast_into<D: DemSource + ?Sized>(
+    dem: &D,
+    line: &geo::LineString<f64>,
+    opts: &DrapeOptions,
+    l: &mut Vec<DVec3>,
+) -> Result<bool, DrapeError> {
+    if opts.sampling != Sampling::Bilinear {
+        return Ok(false);
+    }
+    densify_into(dem, line, opts.spacing, l)?;
+    if dem.sample_bilinear_into(l).is_err() {
+        return Ok(false);
+    }
+    let off = opts.z_offset;
+    for p in l.iter_mut() {
+        p.z += off;
+    }
+    if opts.outside == Outside::Split {
+        l.dedup_by(|b, a| a.x == b.x && a.y == b.y);
+    }
+    Ok(true)
+}
+
+/// [`drape`] into a caller's buffer (cleared first), reusing its allocation: the same
+/// points, or the same error. Bilinear draping of a line on valid cells samples all its
+/// points in bulk and allocates nothing once `out` is large enough.
+pub fn drape_into<D: DemSource + ?Sized>(
+    dem: &D,
+    line: &geo::LineString<f64>,
+    opts: &DrapeOptions,
+    out: &mut Vec<DVec3>,
+) -> Result<(), DrapeError> {
+    if !opts.z_offset.is_finite() {
+        return Err(DrapeError::InvalidZOffset {
+            z_offset: opts.z_offset,
+        });
+    }
+    if drape_fast_into(dem, line, opts, out)? {
+        if opts.outside == Outside::Split && out.len() < 2 {
+            return Err(DrapeError::Split {
+                pieces: 0,
+                dropped: 1,
+            });
+        }
+        return Ok(());
+    }
+    let l = drape(dem, line, opts)?;
+    out.clear();
+    out.extend_from_slice(&l);
+    Ok(())
 }
 
 /// The point of segment `valid -> invalid` nearest to `invalid` where the DEM still has
 /// a value, by bisection until the midpoint is one of the ends (to the last bit).
-fn crossing(dem: &Dem, opts: &DrapeOptions, valid: (f64, f64), invalid: (f64, f64)) -> DVec3 {
+fn crossing<D: DemSource + ?Sized>(
+    dem: &D,
+    opts: &DrapeOptions,
+    valid: (f64, f64),
+    invalid: (f64, f64),
+) -> DVec3 {
     let (mut lo, mut hi) = (valid, invalid);
     let mut z_lo = opts.sample(dem, lo.0, lo.1).unwrap_or(f64::NAN);
     for _ in 0..200 {
@@ -304,8 +444,8 @@ fn crossing(dem: &Dem, opts: &DrapeOptions, valid: (f64, f64), invalid: (f64, f6
 /// at most `spacing` apart. Every returned point's z is [`DrapeOptions::sample`] at its
 /// x, y (the DEM's bilinear or bicubic value plus the z offset); where the DEM has no
 /// value, `opts.outside` says what happens (see [`Outside`]).
-pub fn drape_parts(
-    dem: &Dem,
+pub fn drape_parts<D: DemSource + ?Sized>(
+    dem: &D,
     line: &geo::LineString<f64>,
     opts: &DrapeOptions,
 ) -> Result<DrapedLine, DrapeError> {
@@ -313,6 +453,9 @@ pub fn drape_parts(
         return Err(DrapeError::InvalidZOffset {
             z_offset: opts.z_offset,
         });
+    }
+    if let Some(d) = drape_fast(dem, line, opts)? {
+        return Ok(d);
     }
     let pts = densify(dem, line, opts.spacing)?;
     let mut out = DrapedLine::default();
@@ -337,7 +480,7 @@ pub fn drape_parts(
                             .nearest_valid_cell(x, y)
                             .ok_or(DrapeError::NoValidCell)?;
                         out.nearest += 1;
-                        dem.data[r * dem.ncols + c] + opts.z_offset
+                        dem.cell(r, c).unwrap_or(f64::NAN) + opts.z_offset
                     }
                 };
                 l.push(DVec3::new(x, y, z));
@@ -391,8 +534,8 @@ pub fn drape_parts(
 /// Under [`Outside::Split`] a line that leaves the valid area is
 /// [`DrapeError::Split`] (it has several pieces: use [`drape_parts`]); a line that stays
 /// on valid cells is returned whole.
-pub fn drape(
-    dem: &Dem,
+pub fn drape<D: DemSource + ?Sized>(
+    dem: &D,
     line: &geo::LineString<f64>,
     opts: &DrapeOptions,
 ) -> Result<Vec<DVec3>, DrapeError> {
@@ -409,7 +552,7 @@ pub fn drape(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gis::dem::GeoTransform;
+    use crate::gis::dem::{Dem, GeoTransform};
 
     fn dem() -> Dem {
         let t = GeoTransform {

@@ -52,10 +52,13 @@ pub use csv::{
     read_points_csv, read_points_csv_from, read_stations_csv, read_stations_csv_from,
     write_stations_csv, CsvOptions, CsvRow, CsvTable,
 };
-pub use dem::{Dem, DemLimits, GeoTransform, SampleError};
+pub use dem::{
+    write_geotiff_tiled, Dem, DemData, DemLimits, DemSource, GeoTransform, SampleError,
+    TiffCompression, TiledDem, TiledDemStats, TiledLayout,
+};
 pub use drape::{
-    drape, drape_parts, drape_point, drape_point_with, DrapeError, DrapeOptions, DrapedLine,
-    LinePosition, Outside, Sampling, Spacing,
+    drape, drape_into, drape_parts, drape_point, drape_point_with, DrapeError, DrapeOptions,
+    DrapedLine, LinePosition, Outside, Sampling, Spacing,
 };
 pub use error::{GisError, Location, SourceRef};
 #[cfg(feature = "gdal")]

@@ -144,7 +144,7 @@ pub(super) fn read<R: Read>(r: R, limits: &DemLimits) -> Result<Dem, GisError> {
         dx,
         dy: -dyabs,
     };
-    Ok(super::from_file_parts(ncols, nrows, t, data)?.with_nodata(nodata))
+    Ok(super::from_file_parts(ncols, nrows, t, data.into())?.with_nodata(nodata))
 }
 
 pub(super) fn write(dem: &Dem, path: &Path) -> Result<(), GisError> {
@@ -177,7 +177,8 @@ pub(super) fn write(dem: &Dem, path: &Path) -> Result<(), GisError> {
     if let Some(nd) = nodata {
         let _ = writeln!(s, "NODATA_value {nd}");
     }
-    for row in dem.data.chunks(dem.ncols) {
+    let cells: Vec<f64> = dem.data.iter().collect();
+    for row in cells.chunks(dem.ncols) {
         for (j, &v) in row.iter().enumerate() {
             if j > 0 {
                 s.push(' ');

@@ -9,7 +9,7 @@ use tiff::encoder::{colortype, TiffEncoder};
 use tiff::tags::Tag;
 use tiff::ColorType;
 
-use super::{Dem, DemLimits, GeoTransform};
+use super::{Dem, DemData, DemLimits, GeoTransform};
 use crate::gis::error::GisError;
 
 /// The sample type of a written GeoTIFF.
@@ -30,7 +30,7 @@ const GEOGRAPHIC_TYPE: u16 = 2048;
 const PROJECTED_CS_TYPE: u16 = 3072;
 const RASTER_PIXEL_IS_POINT: u16 = 2;
 
-fn tiff_err(path: &Path) -> impl Fn(tiff::TiffError) -> GisError + '_ {
+pub(crate) fn tiff_err(path: &Path) -> impl Fn(tiff::TiffError) -> GisError + '_ {
     move |source| match source {
         // The decoder's "failed to fill whole buffer" in the user's terms.
         tiff::TiffError::IoError(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
@@ -67,37 +67,60 @@ pub(crate) fn geokeys(dir: &[u16]) -> Vec<(u16, u16)> {
         .collect()
 }
 
-/// Read a GeoTIFF DEM from a seekable stream; errors carry no path (the caller adds it).
-pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, GisError> {
-    let path = PathBuf::new();
-    let path = path.as_path();
-    // The decoded image is f64-sized at most; the decoder refuses anything larger.
+/// What a GeoTIFF's tags say about the grid: size, transform, nodata, EPSG code.
+pub(crate) struct Header {
+    pub(crate) w: usize,
+    pub(crate) h: usize,
+    pub(crate) t: GeoTransform,
+    pub(crate) nodata: Option<f64>,
+    pub(crate) epsg: Option<u32>,
+    /// Float samples of 16 or 32 bits (held as f32).
+    pub(crate) nodata_f32: bool,
+}
+
+/// The decoder limits for a DEM: the decoded image is f64-sized at most.
+pub(crate) fn decoder_limits(dem_limits: &DemLimits) -> Limits {
     let max_bytes = dem_limits.max_cells.saturating_mul(8);
     let mut limits = Limits::default();
     limits.decoding_buffer_size = max_bytes;
     limits.intermediate_buffer_size = max_bytes;
+    limits
+}
+
+/// Read the georeferencing tags of the current image; errors carry no path.
+pub(crate) fn read_header<R: Read + Seek>(
+    dec: &mut Decoder<R>,
+    dem_limits: &DemLimits,
+) -> Result<Header, GisError> {
+    let path = PathBuf::new();
+    let path = path.as_path();
     let te = tiff_err(path);
-    let mut dec = Decoder::new(r).map_err(&te)?.with_limits(limits);
     let (w, h) = dec.dimensions().map_err(&te)?;
     dem_limits.check(w as usize, h as usize)?;
-    match dec.colortype().map_err(&te)? {
-        ColorType::Gray(_) => {}
+    let bits = match dec.colortype().map_err(&te)? {
+        ColorType::Gray(b) => b,
         other => {
             return Err(unsupported(
                 path,
                 format!("colour type {other:?}; a DEM needs a single band"),
             ))
         }
-    }
+    };
+    // SampleFormat 3 = IEEE float; a float of 16 or 32 bits compares nodata in f32.
+    let is_f32 = bits <= 32
+        && dec
+            .find_tag_unsigned::<u16>(Tag::SampleFormat)
+            .map_err(&te)?
+            == Some(3);
     let f64v = |tag: Tag, dec: &mut Decoder<R>| -> Result<Option<Vec<f64>>, GisError> {
         match dec.find_tag(tag).map_err(&te)? {
             Some(v) => Ok(Some(v.into_f64_vec().map_err(&te)?)),
             None => Ok(None),
         }
     };
-    let scale = f64v(Tag::ModelPixelScaleTag, &mut dec)?;
-    let tie = f64v(Tag::ModelTiepointTag, &mut dec)?;
-    let mtx = f64v(Tag::ModelTransformationTag, &mut dec)?;
+    let scale = f64v(Tag::ModelPixelScaleTag, dec)?;
+    let tie = f64v(Tag::ModelTiepointTag, dec)?;
+    let mtx = f64v(Tag::ModelTransformationTag, dec)?;
     let keys = match dec.find_tag(Tag::GeoKeyDirectoryTag).map_err(&te)? {
         Some(v) => geokeys(&v.into_u16_vec().map_err(&te)?),
         None => Vec::new(),
@@ -106,30 +129,7 @@ pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, 
         Some(v) => Some(v.into_string().map_err(&te)?),
         None => None,
     };
-    let img = dec.read_image().map_err(&te)?;
-    let (data, is_f32): (Vec<f64>, bool) = match img {
-        DecodingResult::U8(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::U16(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::U32(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::U64(v) => (v.into_iter().map(|x| x as f64).collect(), false),
-        DecodingResult::I8(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::I16(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::I32(v) => (v.into_iter().map(f64::from).collect(), false),
-        DecodingResult::I64(v) => (v.into_iter().map(|x| x as f64).collect(), false),
-        DecodingResult::F16(v) => (v.into_iter().map(|x| x.to_f64()).collect(), true),
-        DecodingResult::F32(v) => (v.into_iter().map(f64::from).collect(), true),
-        DecodingResult::F64(v) => (v, false),
-    };
     let (w, h) = (w as usize, h as usize);
-    if data.len() != w * h {
-        return Err(unsupported(
-            path,
-            format!(
-                "{} samples for {w} x {h} pixels (several bands?)",
-                data.len()
-            ),
-        ));
-    }
     let mut t = if let Some(m) = mtx {
         if m.len() < 16 {
             return Err(GisError::Dem {
@@ -216,9 +216,138 @@ pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, 
         }
         None => None,
     };
-    Ok(super::from_file_parts(w, h, t, data)?
-        .with_nodata(nodata)
-        .with_epsg(epsg))
+    Ok(Header {
+        w,
+        h,
+        t,
+        nodata,
+        epsg,
+        nodata_f32: is_f32,
+    })
+}
+
+/// Read a GeoTIFF DEM from a seekable stream; errors carry no path (the caller adds it).
+/// Samples that f32 holds exactly (floats of up to 32 bits, integers of up to 16) stay
+/// f32; the others are widened to f64.
+pub(super) fn read<R: Read + Seek>(r: R, dem_limits: &DemLimits) -> Result<Dem, GisError> {
+    let path = PathBuf::new();
+    let path = path.as_path();
+    let te = tiff_err(path);
+    let mut dec = Decoder::new(r)
+        .map_err(&te)?
+        .with_limits(decoder_limits(dem_limits));
+    let hd = read_header(&mut dec, dem_limits)?;
+    let img = dec.read_image().map_err(&te)?;
+    let data = to_dem_data(img);
+    let (w, h) = (hd.w, hd.h);
+    if data.len() != w * h {
+        return Err(unsupported(
+            path,
+            format!(
+                "{} samples for {w} x {h} pixels (several bands?)",
+                data.len()
+            ),
+        ));
+    }
+    Ok(super::from_file_parts(w, h, hd.t, data)?
+        .with_nodata(hd.nodata)
+        .with_epsg(hd.epsg))
+}
+
+/// Decoded samples in the DEM's storage: f32 when f32 holds them exactly, else f64.
+pub(crate) fn to_dem_data(img: DecodingResult) -> DemData {
+    let f32s = |v: Vec<f32>| DemData::F32(v);
+    match img {
+        DecodingResult::U8(v) => f32s(v.into_iter().map(f32::from).collect()),
+        DecodingResult::U16(v) => f32s(v.into_iter().map(f32::from).collect()),
+        DecodingResult::I8(v) => f32s(v.into_iter().map(f32::from).collect()),
+        DecodingResult::I16(v) => f32s(v.into_iter().map(f32::from).collect()),
+        DecodingResult::F16(v) => f32s(v.into_iter().map(|x| x.to_f32()).collect()),
+        DecodingResult::F32(v) => DemData::F32(v),
+        DecodingResult::U32(v) => DemData::F64(v.into_iter().map(f64::from).collect()),
+        DecodingResult::U64(v) => DemData::F64(v.into_iter().map(|x| x as f64).collect()),
+        DecodingResult::I32(v) => DemData::F64(v.into_iter().map(f64::from).collect()),
+        DecodingResult::I64(v) => DemData::F64(v.into_iter().map(|x| x as f64).collect()),
+        DecodingResult::F64(v) => DemData::F64(v),
+    }
+}
+
+/// The georeferencing tags of a written GeoTIFF: pixel scale, tiepoint, GeoKeys,
+/// GDAL_NODATA.
+pub(crate) struct GeoTags {
+    scale: [f64; 3],
+    tie: [f64; 6],
+    dir: Vec<u16>,
+    nodata_text: Option<String>,
+}
+
+impl GeoTags {
+    /// The tags of a grid with transform `t`, EPSG code and nodata value (already in
+    /// the sample type). Errors carry no path.
+    pub(crate) fn new(
+        t: &GeoTransform,
+        epsg: Option<u32>,
+        nodata: Option<f64>,
+    ) -> Result<GeoTags, GisError> {
+        let path = Path::new("");
+        let scale = [t.dx, -t.dy, 0.0];
+        let tie = [0.0, 0.0, 0.0, t.x0, t.y0, 0.0];
+        let mut keys: Vec<[u16; 4]> = Vec::new();
+        let epsg =
+            match epsg {
+                Some(e) => Some(u16::try_from(e).map_err(|_| {
+                    unsupported(path, format!("EPSG code {e} does not fit a GeoKey"))
+                })?),
+                None => None,
+            };
+        if let Some(e) = epsg {
+            // EPSG geographic 2D CRSs are numbered 4000-4999; everything else is taken as projected.
+            let geographic = (4000..5000).contains(&e);
+            keys.push([GT_MODEL_TYPE, 0, 1, if geographic { 2 } else { 1 }]);
+            keys.push([GT_RASTER_TYPE, 0, 1, 1]);
+            keys.push([
+                if geographic {
+                    GEOGRAPHIC_TYPE
+                } else {
+                    PROJECTED_CS_TYPE
+                },
+                0,
+                1,
+                e,
+            ]);
+        } else {
+            keys.push([GT_RASTER_TYPE, 0, 1, 1]);
+        }
+        let mut dir: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
+        dir.extend(keys.iter().flatten());
+        let nodata_text = nodata.map(|v| {
+            if v.is_nan() {
+                "nan".to_string()
+            } else {
+                format!("{v}")
+            }
+        });
+        Ok(GeoTags {
+            scale,
+            tie,
+            dir,
+            nodata_text,
+        })
+    }
+
+    /// Write the tags into an image directory.
+    pub(crate) fn write<W: std::io::Write + Seek, K: tiff::encoder::TiffKind>(
+        &self,
+        e: &mut tiff::encoder::DirectoryEncoder<'_, W, K>,
+    ) -> tiff::TiffResult<()> {
+        e.write_tag(Tag::ModelPixelScaleTag, &self.scale[..])?;
+        e.write_tag(Tag::ModelTiepointTag, &self.tie[..])?;
+        e.write_tag(Tag::GeoKeyDirectoryTag, &self.dir[..])?;
+        if let Some(s) = &self.nodata_text {
+            e.write_tag(Tag::GdalNodata, s.as_str())?;
+        }
+        Ok(())
+    }
 }
 
 pub(super) fn write(dem: &Dem, path: &Path, sample: TiffSampleType) -> Result<(), GisError> {
@@ -226,72 +355,33 @@ pub(super) fn write(dem: &Dem, path: &Path, sample: TiffSampleType) -> Result<()
         u32::try_from(dem.ncols).map_err(|_| unsupported(path, "more than 2^32 columns".into()))?,
         u32::try_from(dem.nrows).map_err(|_| unsupported(path, "more than 2^32 rows".into()))?,
     );
-    let t = dem.transform;
-    let scale = [t.dx, -t.dy, 0.0];
-    let tie = [0.0, 0.0, 0.0, t.x0, t.y0, 0.0];
-    let mut keys: Vec<[u16; 4]> = Vec::new();
-    let epsg = match dem.epsg {
-        Some(e) => Some(
-            u16::try_from(e)
-                .map_err(|_| unsupported(path, format!("EPSG code {e} does not fit a GeoKey")))?,
-        ),
-        None => None,
-    };
-    if let Some(e) = epsg {
-        // EPSG geographic 2D CRSs are numbered 4000-4999; everything else is taken as projected.
-        let geographic = (4000..5000).contains(&e);
-        keys.push([GT_MODEL_TYPE, 0, 1, if geographic { 2 } else { 1 }]);
-        keys.push([GT_RASTER_TYPE, 0, 1, 1]);
-        keys.push([
-            if geographic {
-                GEOGRAPHIC_TYPE
-            } else {
-                PROJECTED_CS_TYPE
-            },
-            0,
-            1,
-            e,
-        ]);
-    } else {
-        keys.push([GT_RASTER_TYPE, 0, 1, 1]);
-    }
-    let mut dir: Vec<u16> = vec![1, 1, 0, keys.len() as u16];
-    dir.extend(keys.iter().flatten());
     let nodata = dem.nodata.map(|nd| match sample {
         TiffSampleType::F32 => f64::from(nd as f32),
         TiffSampleType::F64 => nd,
     });
-    let nodata_text = nodata.map(|v| {
-        if v.is_nan() {
-            "nan".to_string()
-        } else {
-            format!("{v}")
-        }
-    });
+    let tags = GeoTags::new(&dem.transform, dem.epsg, nodata).map_err(|e| e.in_file(path))?;
     crate::fsutil::write_atomic::<GisError, _>(path, |out| {
         let te = tiff_err(path);
         let mut enc = TiffEncoder::new(out).map_err(&te)?;
         macro_rules! body {
             ($ct:ty, $data:expr) => {{
                 let mut img = enc.new_image::<$ct>(w, h).map_err(&te)?;
-                let e = img.encoder();
-                e.write_tag(Tag::ModelPixelScaleTag, &scale[..])
-                    .map_err(&te)?;
-                e.write_tag(Tag::ModelTiepointTag, &tie[..]).map_err(&te)?;
-                e.write_tag(Tag::GeoKeyDirectoryTag, &dir[..])
-                    .map_err(&te)?;
-                if let Some(s) = &nodata_text {
-                    e.write_tag(Tag::GdalNodata, s.as_str()).map_err(&te)?;
-                }
+                tags.write(img.encoder()).map_err(&te)?;
                 img.write_data($data).map_err(&te)?;
             }};
         }
         match sample {
-            TiffSampleType::F64 => body!(colortype::Gray64Float, &dem.data),
-            TiffSampleType::F32 => {
-                let v: Vec<f32> = dem.data.iter().map(|&x| x as f32).collect();
-                body!(colortype::Gray32Float, &v)
-            }
+            TiffSampleType::F64 => match dem.data.as_f64() {
+                Some(d) => body!(colortype::Gray64Float, d),
+                None => body!(colortype::Gray64Float, &dem.data.to_f64_vec()),
+            },
+            TiffSampleType::F32 => match &dem.data {
+                DemData::F32(d) => body!(colortype::Gray32Float, d),
+                DemData::F64(d) => {
+                    let v: Vec<f32> = d.iter().map(|&x| x as f32).collect();
+                    body!(colortype::Gray32Float, &v)
+                }
+            },
         }
         Ok(())
     })

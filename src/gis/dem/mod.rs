@@ -19,15 +19,23 @@
 //! nodata (so sampling exactly at a valid cell's centre next to a nodata cell works).
 
 mod ascii;
+mod data;
 #[cfg(feature = "gdal")]
 mod gdal_raster;
 mod geotiff;
+mod source;
+mod tiled;
 
 use std::fs::File;
 use std::io::{BufReader, Read, Seek};
 use std::path::Path;
 
+pub use data::DemData;
 pub use geotiff::TiffSampleType;
+pub use source::DemSource;
+pub use tiled::{write_geotiff_tiled, TiffCompression, TiledDem, TiledDemStats, TiledLayout};
+
+use glam::DVec3;
 
 use super::error::{GisError, IoContext};
 
@@ -101,9 +109,9 @@ pub(crate) fn from_file_parts(
     ncols: usize,
     nrows: usize,
     t: GeoTransform,
-    data: Vec<f64>,
+    data: DemData,
 ) -> Result<Dem, GisError> {
-    Dem::new(ncols, nrows, t, data).map_err(|e| match e {
+    Dem::from_data(ncols, nrows, t, data).map_err(|e| match e {
         GisError::InvalidInput { message, .. } => GisError::Dem {
             path: Default::default(),
             line: None,
@@ -199,6 +207,22 @@ pub enum SampleError {
         /// Column of the nodata cell.
         col: usize,
     },
+    /// The chunk (tile or strip) holding a cell the point needs could not be read or
+    /// decoded (a [`TiledDem`] decodes chunks on demand; [`TiledDem::last_error`] says why).
+    #[error(
+        "point ({x}, {y}): the DEM tile holding cell row {row}, column {col} could not be \
+         read or decoded"
+    )]
+    Unreadable {
+        /// x of the point.
+        x: f64,
+        /// y of the point.
+        y: f64,
+        /// Row of the cell.
+        row: usize,
+        /// Column of the cell.
+        col: usize,
+    },
 }
 
 /// A north-up elevation grid.
@@ -210,8 +234,9 @@ pub struct Dem {
     pub nrows: usize,
     /// Grid-to-map transform (top-left corner, cell size).
     pub transform: GeoTransform,
-    /// Cell values, row-major, row 0 = north, `nrows * ncols` long.
-    pub data: Vec<f64>,
+    /// Cell values, row-major, row 0 = north, `nrows * ncols` long, in the raster's
+    /// own sample type (f32 for a float32 raster, see [`DemData`]).
+    pub data: DemData,
     /// The nodata value, if any (NaN cells are always nodata).
     pub nodata: Option<f64>,
     /// CRS as WKT (from a `.prj` beside the file), if any.
@@ -232,12 +257,24 @@ fn not_a_raster(path: &Path, found: &'static str) -> GisError {
 
 impl Dem {
     /// A DEM from its parts, checked: sizes > 0, `data.len() == ncols * nrows`, `dx > 0`,
-    /// `dy < 0`, finite transform.
+    /// `dy < 0`, finite transform. The cells are held as f64 (see [`Dem::from_data`]
+    /// for f32 cells).
     pub fn new(
         ncols: usize,
         nrows: usize,
         transform: GeoTransform,
         data: Vec<f64>,
+    ) -> Result<Dem, GisError> {
+        Self::from_data(ncols, nrows, transform, DemData::F64(data))
+    }
+
+    /// [`Dem::new`] with the cells in either sample type (f32 cells take half the memory
+    /// and sample to the same f64 values as the same cells widened to f64).
+    pub fn from_data(
+        ncols: usize,
+        nrows: usize,
+        transform: GeoTransform,
+        data: DemData,
     ) -> Result<Dem, GisError> {
         let bad = |m: String| GisError::InvalidInput {
             what: "DEM".into(),
@@ -408,13 +445,7 @@ impl Dem {
 
     /// The outer edges of the grid.
     pub fn extent(&self) -> Extent {
-        let t = &self.transform;
-        Extent {
-            xmin: t.x0,
-            xmax: t.x0 + self.ncols as f64 * t.dx,
-            ymin: t.y0 + self.nrows as f64 * t.dy,
-            ymax: t.y0,
-        }
+        source::extent_of(&self.transform, self.ncols, self.nrows)
     }
 
     /// Whether `v` is a nodata value (equal to [`Dem::nodata`] or NaN).
@@ -425,20 +456,20 @@ impl Dem {
 
     /// The value of cell `(row, col)`, `None` when outside the grid.
     pub fn get(&self, row: usize, col: usize) -> Option<f64> {
-        (row < self.nrows && col < self.ncols).then(|| self.data[row * self.ncols + col])
+        (row < self.nrows && col < self.ncols).then(|| self.data.at(row * self.ncols + col))
     }
 
     /// The number of nodata cells.
     pub fn nodata_count(&self) -> usize {
-        self.data.iter().filter(|&&v| self.is_nodata(v)).count()
+        self.data.iter().filter(|&v| self.is_nodata(v)).count()
     }
 
     /// The smallest and largest valid values, `None` when every cell is nodata.
     pub fn z_range(&self) -> Option<(f64, f64)> {
         self.data
             .iter()
-            .filter(|&&v| !self.is_nodata(v))
-            .fold(None, |acc, &v| match acc {
+            .filter(|&v| !self.is_nodata(v))
+            .fold(None, |acc, v| match acc {
                 None => Some((v, v)),
                 Some((a, b)) => Some((a.min(v), b.max(v))),
             })
@@ -448,50 +479,26 @@ impl Dem {
     /// clamping in the outer half-cell (see the module docs).
     #[inline]
     pub fn sample_bilinear(&self, x: f64, y: f64) -> Result<f64, SampleError> {
-        let t = &self.transform;
-        let (nc, nr) = (self.ncols, self.nrows);
-        let u = (x - t.x0) / t.dx;
-        let v = (y - t.y0) / t.dy;
-        // Written so that NaN fails the test.
-        if !(u >= 0.0 && u <= nc as f64 && v >= 0.0 && v <= nr as f64) {
-            let e = self.extent();
-            return Err(SampleError::OffDem {
-                x,
-                y,
-                xmin: e.xmin,
-                xmax: e.xmax,
-                ymin: e.ymin,
-                ymax: e.ymax,
-            });
-        }
-        let fu = (u - 0.5).clamp(0.0, (nc - 1) as f64);
-        let fv = (v - 0.5).clamp(0.0, (nr - 1) as f64);
-        let c0 = (fu as usize).min(nc.saturating_sub(2));
-        let r0 = (fv as usize).min(nr.saturating_sub(2));
-        let c1 = (c0 + 1).min(nc - 1);
-        let r1 = (r0 + 1).min(nr - 1);
-        let a = fu - c0 as f64;
-        let b = fv - r0 as f64;
-        let z00 = self.data[r0 * nc + c0];
-        let z01 = self.data[r0 * nc + c1];
-        let z10 = self.data[r1 * nc + c0];
-        let z11 = self.data[r1 * nc + c1];
-        let check = |z: f64, w: f64, row: usize, col: usize| -> Result<f64, SampleError> {
-            if self.is_nodata(z) {
-                if w > 0.0 {
-                    return Err(SampleError::NoData { x, y, row, col });
-                }
-                return Ok(0.0);
+        let (t, nc, nr, nd) = (&self.transform, self.ncols, self.nrows, self.nodata);
+        match &self.data {
+            DemData::F32(d) => {
+                source::bilinear(t, nc, nr, nd, x, y, |r, c| f64::from(d[r * nc + c]))
             }
-            Ok(z)
-        };
-        let z00 = check(z00, (1.0 - a) * (1.0 - b), r0, c0)?;
-        let z01 = check(z01, a * (1.0 - b), r0, c1)?;
-        let z10 = check(z10, (1.0 - a) * b, r1, c0)?;
-        let z11 = check(z11, a * b, r1, c1)?;
-        let top = (1.0 - a) * z00 + a * z01;
-        let bot = (1.0 - a) * z10 + a * z11;
-        Ok((1.0 - b) * top + b * bot)
+            DemData::F64(d) => source::bilinear(t, nc, nr, nd, x, y, |r, c| d[r * nc + c]),
+        }
+    }
+
+    /// Set `p.z` of every point to [`Dem::sample_bilinear`] at its `p.x, p.y` (the same
+    /// values, bit for bit), in bulk: the bounds and nodata tests of a block of points
+    /// are folded into one flag, and only a block holding an invalid point is re-sampled
+    /// point by point. On the first point that cannot be sampled, its index and why (the
+    /// points before it are set).
+    pub fn sample_bilinear_into(&self, pts: &mut [DVec3]) -> Result<(), (usize, SampleError)> {
+        let (t, nc, nr, nd) = (&self.transform, self.ncols, self.nrows, self.nodata);
+        match &self.data {
+            DemData::F32(d) => source::bilinear_into_slice(d, t, nc, nr, nd, pts),
+            DemData::F64(d) => source::bilinear_into_slice(d, t, nc, nr, nd, pts),
+        }
     }
 
     /// Bicubic elevation at map position `(x, y)`: cubic convolution (Keys, `a = -0.5`,
@@ -505,30 +512,11 @@ impl Dem {
     /// clamping and its errors), so bicubic never reads nodata and is defined wherever
     /// bilinear is.
     pub fn sample_bicubic(&self, x: f64, y: f64) -> Result<f64, SampleError> {
-        let t = &self.transform;
-        let (nc, nr) = (self.ncols, self.nrows);
-        let fu = (x - t.x0) / t.dx - 0.5;
-        let fv = (y - t.y0) / t.dy - 0.5;
-        // Written so that NaN falls back.
-        if !(fu >= 1.0 && fv >= 1.0 && fu < (nc as f64 - 2.0) && fv < (nr as f64 - 2.0)) {
-            return self.sample_bilinear(x, y);
+        let nc = self.ncols;
+        match &self.data {
+            DemData::F32(d) => source::bicubic(self, x, y, |r, c| f64::from(d[r * nc + c])),
+            DemData::F64(d) => source::bicubic(self, x, y, |r, c| d[r * nc + c]),
         }
-        let (c0, r0) = (fu.floor() as usize, fv.floor() as usize);
-        let wu = keys_weights(fu - c0 as f64);
-        let wv = keys_weights(fv - r0 as f64);
-        let mut z = 0.0;
-        for (i, wr) in wv.iter().enumerate() {
-            let row = &self.data[(r0 + i - 1) * nc + c0 - 1..(r0 + i - 1) * nc + c0 + 3];
-            let mut zr = 0.0;
-            for (v, w) in row.iter().zip(&wu) {
-                if self.is_nodata(*v) {
-                    return self.sample_bilinear(x, y);
-                }
-                zr += w * v;
-            }
-            z += wr * zr;
-        }
-        Ok(z)
     }
 
     /// The valid cell whose centre is nearest to `(x, y)` (inside the DEM or off it),
@@ -537,67 +525,8 @@ impl Dem {
     /// the point (or the nearest edge cell), so the cost grows with the distance to the
     /// nearest valid cell, not with the size of the grid.
     pub fn nearest_valid_cell(&self, x: f64, y: f64) -> Option<(usize, usize)> {
-        if !(x.is_finite() && y.is_finite()) {
-            return None;
-        }
-        let t = &self.transform;
-        let (nc, nr) = (self.ncols as i64, self.nrows as i64);
-        let cell = |f: f64, n: i64| (f.floor() as i64).clamp(0, n - 1);
-        let c0 = cell((x - t.x0) / t.dx, nc);
-        let r0 = cell((y - t.y0) / t.dy, nr);
-        let step = t.dx.min(-t.dy);
-        let mut best: Option<(f64, usize, usize)> = None;
-        let consider = |r: i64, c: i64, best: &mut Option<(f64, usize, usize)>| {
-            if r < 0 || c < 0 || r >= nr || c >= nc {
-                return;
-            }
-            let (r, c) = (r as usize, c as usize);
-            if self.is_nodata(self.data[r * self.ncols + c]) {
-                return;
-            }
-            let (cx, cy) = t.cell_centre(r, c);
-            let d2 = (cx - x).powi(2) + (cy - y).powi(2);
-            if best.is_none_or(|(b, br, bc)| (d2, r, c) < (b, br, bc)) {
-                *best = Some((d2, r, c));
-            }
-        };
-        for k in 0..=nr.max(nc) {
-            // Every cell at ring k+1 or beyond has its centre at least (k + 0.5) cells
-            // from the point (the point's projection onto the grid is in the start cell).
-            if let Some((b, _, _)) = best {
-                let bound = (k as f64 - 0.5) * step;
-                if bound > 0.0 && b < bound * bound {
-                    break;
-                }
-            }
-            if k == 0 {
-                consider(r0, c0, &mut best);
-                continue;
-            }
-            for c in c0 - k..=c0 + k {
-                consider(r0 - k, c, &mut best);
-                consider(r0 + k, c, &mut best);
-            }
-            for r in r0 - k + 1..=r0 + k - 1 {
-                consider(r, c0 - k, &mut best);
-                consider(r, c0 + k, &mut best);
-            }
-        }
-        best.map(|(_, r, c)| (r, c))
+        source::nearest_valid_cell(self, x, y)
     }
-}
-
-/// The cubic convolution weights (Keys, `a = -0.5`) of the centres at offsets
-/// -1, 0, 1, 2 for a point at fraction `t` in [0, 1) past centre 0.
-#[inline]
-fn keys_weights(t: f64) -> [f64; 4] {
-    let (t2, t3) = (t * t, t * t * t);
-    [
-        0.5 * (-t3 + 2.0 * t2 - t),
-        0.5 * (3.0 * t3 - 5.0 * t2 + 2.0),
-        0.5 * (-3.0 * t3 + 4.0 * t2 + t),
-        0.5 * (t3 - t2),
-    ]
 }
 
 #[cfg(test)]
@@ -672,7 +601,7 @@ mod tests {
     #[test]
     fn dem_sample_bilinear_nodata_only_with_weight() {
         let mut d = plane_dem().with_nodata(Some(-9999.0));
-        d.data[7 + 2] = -9999.0; // row 1, col 2, centre (125, 192.5)
+        d.data.set(7 + 2, -9999.0); // row 1, col 2, centre (125, 192.5)
         let e = d.sample_bilinear(124.0, 192.0).unwrap_err();
         assert_eq!(
             e,
@@ -686,7 +615,7 @@ mod tests {
         // Exactly at the neighbouring centre (135, 192.5): zero weight on the nodata cell.
         let z = d.sample_bilinear(135.0, 192.5).unwrap();
         assert_eq!(z, d.get(1, 3).unwrap());
-        d.data[0] = f64::NAN;
+        d.data.set(0, f64::NAN);
         assert!(matches!(
             d.sample_bilinear(101.0, 199.0),
             Err(SampleError::NoData { row: 0, col: 0, .. })
