@@ -1,4 +1,7 @@
-//! Tying stations to draped traces (spatial buffering) with an R-tree over segments.
+//! Tying stations to draped traces (spatial buffering): [`tie`] searches a uniform
+//! grid of the segments ([`SegmentGrid`]) ring by ring outward from the station;
+//! [`ties_per_station`] walks an R-tree over segments with cached envelopes nearest
+//! first.
 
 use std::collections::HashSet;
 use std::fmt;
@@ -148,10 +151,12 @@ pub struct Tie {
     pub angle_deg: Option<f64>,
 }
 
-/// One trace segment in the R-tree.
+/// One trace segment in the R-tree, with its envelope computed once (the tree's bulk
+/// load compares envelopes many times per item).
 struct Seg {
     a: [f64; 2],
     b: [f64; 2],
+    env: AABB<[f64; 2]>,
     trace: usize,
     segment: usize,
 }
@@ -177,7 +182,7 @@ fn seg_distance_2(a: DVec2, b: DVec2, p: DVec2) -> f64 {
 impl RTreeObject for Seg {
     type Envelope = AABB<[f64; 2]>;
     fn envelope(&self) -> Self::Envelope {
-        AABB::from_corners(self.a, self.b)
+        self.env
     }
 }
 
@@ -262,7 +267,7 @@ fn cumulative(lines: &[Vec<DVec3>]) -> Vec<Vec<f64>> {
 /// ignored. Uses an R-tree (`rstar`) over all segments: O((n + m) log n).
 pub fn tie(lines: &[Vec<DVec3>], points: &[(f64, f64)], opts: &TieOptions) -> Vec<Option<Tie>> {
     let cum = cumulative(lines);
-    let tree = segment_tree(lines);
+    let grid = SegmentGrid::new(lines);
     let buffer = opts.buffer;
     let max_d2 = if buffer >= 0.0 { buffer * buffer } else { -1.0 };
     points
@@ -271,27 +276,216 @@ pub fn tie(lines: &[Vec<DVec3>], points: &[(f64, f64)], opts: &TieOptions) -> Ve
             if !(x.is_finite() && y.is_finite()) || max_d2 < 0.0 {
                 return None;
             }
-            let p = [x, y];
-            let mut best: Option<(f64, usize, usize)> = None;
-            for (seg, d2) in tree.nearest_neighbor_iter_with_distance_2(&p) {
-                if d2 > max_d2 {
-                    break;
+            grid.nearest(x, y, max_d2)
+                .map(|(t, s)| make_tie(lines, &cum, t, s, DVec2::new(x, y)))
+        })
+        .collect()
+}
+
+/// One segment as the grid stores it (copied into every cell its box overlaps, so a
+/// cell's segments are read from one contiguous run).
+#[derive(Clone, Copy)]
+struct GridSeg {
+    a: DVec2,
+    b: DVec2,
+    trace: u32,
+    segment: u32,
+}
+
+/// A uniform grid over the segments of the traces, for nearest-segment queries within a
+/// distance: a static, packed structure (cell starts + the segments of each cell in one
+/// array), built in two linear passes (count, fill) with no per-item allocation and
+/// queried with squared distances and no allocation.
+///
+/// Why a grid rather than a tree: the segments of densified traces are short and of
+/// nearly equal length (about the DEM cell), so a cell size of a few segment lengths
+/// puts a handful in each cell, and a query reads the cells in rings around the station
+/// until the ring's distance passes the best found or the buffer: the few cells around
+/// the station, in memory order, with no heap and no pointer chasing. The cell size is
+/// chosen from the extent and the segment count (about 2 segments per cell on average),
+/// never below the mean segment's box size, and the cell count is capped near the
+/// segment count, so memory stays linear in the segments.
+pub(crate) struct SegmentGrid {
+    x0: f64,
+    y0: f64,
+    cell: f64,
+    nx: usize,
+    ny: usize,
+    start: Vec<u32>,
+    segs: Vec<GridSeg>,
+}
+
+impl SegmentGrid {
+    pub(crate) fn new(lines: &[Vec<DVec3>]) -> SegmentGrid {
+        let (mut xmin, mut ymin) = (f64::INFINITY, f64::INFINITY);
+        let (mut xmax, mut ymax) = (f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut n = 0usize;
+        let mut span = 0.0;
+        for l in lines {
+            for w in l.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                if !(a.x.is_finite() && a.y.is_finite() && b.x.is_finite() && b.y.is_finite()) {
+                    continue;
                 }
-                match best {
-                    None => best = Some((d2, seg.trace, seg.segment)),
-                    Some((bd2, bt, bs)) => {
-                        if d2 > bd2 {
-                            break;
-                        }
-                        if (seg.trace, seg.segment) < (bt, bs) {
-                            best = Some((bd2, seg.trace, seg.segment));
+                xmin = xmin.min(a.x.min(b.x));
+                xmax = xmax.max(a.x.max(b.x));
+                ymin = ymin.min(a.y.min(b.y));
+                ymax = ymax.max(a.y.max(b.y));
+                span += (b.x - a.x).abs().max((b.y - a.y).abs());
+                n += 1;
+            }
+        }
+        if n == 0 {
+            return SegmentGrid {
+                x0: 0.0,
+                y0: 0.0,
+                cell: 1.0,
+                nx: 1,
+                ny: 1,
+                start: vec![0, 0],
+                segs: Vec::new(),
+            };
+        }
+        let (w, h) = (xmax - xmin, ymax - ymin);
+        let area_cell = ((w * h) / (n as f64 / 2.0)).sqrt();
+        let mut cell = area_cell.max(span / n as f64).max(w.max(h) / n as f64);
+        if !(cell.is_finite() && cell > 0.0) {
+            cell = 1.0;
+        }
+        // At most about 4 n cells whatever the shapes (one long trace, a line of points).
+        let cells = |c: f64| ((w / c).floor() + 1.0) * ((h / c).floor() + 1.0);
+        while cells(cell) > 4.0 * n as f64 + 16.0 {
+            cell *= 1.5;
+        }
+        let nx = (w / cell).floor() as usize + 1;
+        let ny = (h / cell).floor() as usize + 1;
+        let range = |lo: f64, hi: f64, o: f64, m: usize| {
+            let a = (((lo - o) / cell).floor().max(0.0) as usize).min(m - 1);
+            let b = (((hi - o) / cell).floor().max(0.0) as usize).min(m - 1);
+            (a, b)
+        };
+        let mut count = vec![0u32; nx * ny + 1];
+        let each = |f: &mut dyn FnMut(usize, GridSeg)| {
+            for (trace, l) in lines.iter().enumerate() {
+                for (segment, w) in l.windows(2).enumerate() {
+                    let (a, b) = (w[0].truncate(), w[1].truncate());
+                    if !(a.is_finite() && b.is_finite()) {
+                        continue;
+                    }
+                    let (i0, i1) = range(a.x.min(b.x), a.x.max(b.x), xmin, nx);
+                    let (j0, j1) = range(a.y.min(b.y), a.y.max(b.y), ymin, ny);
+                    let g = GridSeg {
+                        a,
+                        b,
+                        trace: trace as u32,
+                        segment: segment as u32,
+                    };
+                    for j in j0..=j1 {
+                        for i in i0..=i1 {
+                            f(j * nx + i, g);
                         }
                     }
                 }
             }
-            best.map(|(_, t, s)| make_tie(lines, &cum, t, s, DVec2::new(x, y)))
-        })
-        .collect()
+        };
+        each(&mut |c, _| count[c + 1] += 1);
+        for c in 0..nx * ny {
+            count[c + 1] += count[c];
+        }
+        let start = count;
+        let mut fill = start.clone();
+        let dummy = GridSeg {
+            a: DVec2::ZERO,
+            b: DVec2::ZERO,
+            trace: 0,
+            segment: 0,
+        };
+        let mut segs = vec![dummy; start[nx * ny] as usize];
+        each(&mut |c, g| {
+            segs[fill[c] as usize] = g;
+            fill[c] += 1;
+        });
+        SegmentGrid {
+            x0: xmin,
+            y0: ymin,
+            cell,
+            nx,
+            ny,
+            start,
+            segs,
+        }
+    }
+
+    /// The segment nearest to `(x, y)` within squared distance `max_d2`, as
+    /// `(trace, segment)`; equal distances go to the lowest trace, then segment. Reads
+    /// the cells in rings of growing Chebyshev distance from the station's cell and
+    /// stops when a ring cannot hold anything nearer than the best found (or within the
+    /// buffer).
+    pub(crate) fn nearest(&self, x: f64, y: f64, max_d2: f64) -> Option<(usize, usize)> {
+        if self.segs.is_empty() {
+            return None;
+        }
+        let p = DVec2::new(x, y);
+        let (nx, ny) = (self.nx as i64, self.ny as i64);
+        // The station's cell, unclamped (it may lie outside the grid).
+        let ci = ((x - self.x0) / self.cell).floor().clamp(-1e15, 1e15) as i64;
+        let cj = ((y - self.y0) / self.cell).floor().clamp(-1e15, 1e15) as i64;
+        // The first ring that reaches the grid.
+        let gap = |c: i64, n: i64| {
+            if c < 0 {
+                -c
+            } else if c >= n {
+                c - n + 1
+            } else {
+                0
+            }
+        };
+        let k0 = gap(ci, nx).max(gap(cj, ny));
+        let kmax = k0 + nx.max(ny);
+        let mut best: Option<(f64, u32, u32)> = None;
+        let scan = |i: i64, j: i64, best: &mut Option<(f64, u32, u32)>| {
+            let c = (j * nx + i) as usize;
+            let (s, e) = (self.start[c] as usize, self.start[c + 1] as usize);
+            for g in &self.segs[s..e] {
+                let d2 = seg_distance_2(g.a, g.b, p);
+                if d2 <= max_d2 && best.is_none_or(|b| (d2, g.trace, g.segment) < b) {
+                    *best = Some((d2, g.trace, g.segment));
+                }
+            }
+        };
+        for k in k0..=kmax {
+            // Every cell of ring k is at least (k - 1) cells from the station.
+            let lb = (k - 1).max(0) as f64 * self.cell;
+            let lb2 = lb * lb;
+            if lb2 > max_d2 || best.is_some_and(|b| b.0 < lb2) {
+                break;
+            }
+            let (i0, i1) = ((ci - k).max(0), (ci + k).min(nx - 1));
+            let (j0, j1) = ((cj - k).max(0), (cj + k).min(ny - 1));
+            if i0 > i1 || j0 > j1 {
+                continue;
+            }
+            if k == 0 {
+                scan(ci, cj, &mut best);
+                continue;
+            }
+            for j in [cj - k, cj + k] {
+                if (0..ny).contains(&j) {
+                    for i in i0..=i1 {
+                        scan(i, j, &mut best);
+                    }
+                }
+            }
+            for i in [ci - k, ci + k] {
+                if (0..nx).contains(&i) {
+                    for j in (cj - k + 1).max(0)..=(cj + k - 1).min(ny - 1) {
+                        scan(i, j, &mut best);
+                    }
+                }
+            }
+        }
+        best.map(|(_, t, s)| (t as usize, s as usize))
+    }
 }
 
 /// Every tie of every station: for each station, the traces whose nearest point (in
@@ -383,6 +577,7 @@ fn segment_tree(lines: &[Vec<DVec3>]) -> RTree<Seg> {
             l.windows(2).enumerate().map(move |(segment, w)| Seg {
                 a: [w[0].x, w[0].y],
                 b: [w[1].x, w[1].y],
+                env: AABB::from_corners([w[0].x, w[0].y], [w[1].x, w[1].y]),
                 trace,
                 segment,
             })

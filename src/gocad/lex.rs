@@ -78,9 +78,59 @@ pub(crate) fn parse_u64(t: &[u8]) -> Option<u64> {
     Some(v)
 }
 
+/// Exact powers of ten as f64 (10^0 ..= 10^22 are all exactly representable).
+const POW10: [f64; 23] = [
+    1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+    1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+];
+
+/// A plain decimal (`[+-]digits[.digits]`, no exponent) whose digits form an integer
+/// `m < 2^53` with at most 22 of them after the point: `m / 10^k` with both operands
+/// exact, so the one IEEE division rounds the exact quotient correctly (Clinger's fast
+/// path) and gives the same double as any correct parser. `None` for anything else
+/// (the general parser then decides).
+#[inline]
+fn parse_plain_decimal(t: &[u8]) -> Option<f64> {
+    let (neg, digits) = match t.first() {
+        Some(b'-') => (true, &t[1..]),
+        Some(b'+') => (false, &t[1..]),
+        _ => (false, t),
+    };
+    if digits.is_empty() || digits.len() > 20 {
+        return None;
+    }
+    let mut m: u64 = 0;
+    let mut frac: Option<usize> = None;
+    let mut nd = 0usize;
+    for (i, &b) in digits.iter().enumerate() {
+        let d = b.wrapping_sub(b'0');
+        if d <= 9 {
+            m = m * 10 + d as u64;
+            nd += 1;
+        } else if b == b'.' && frac.is_none() {
+            frac = Some(i + 1);
+        } else {
+            return None;
+        }
+    }
+    // At most 19 digits: m fits u64 (checked above by the length, one char may be '.').
+    if nd == 0 || nd > 19 || m >= 1 << 53 {
+        return None;
+    }
+    let k = frac.map_or(0, |f| digits.len() - f);
+    if k > 22 {
+        return None;
+    }
+    let v = m as f64 / POW10[k];
+    Some(if neg { -v } else { v })
+}
+
 /// Parse a finite float (decimal or exponent notation, also Fortran `D` exponents).
 #[inline]
 pub(crate) fn parse_f64(t: &[u8]) -> Option<f64> {
+    if let Some(v) = parse_plain_decimal(t) {
+        return Some(v);
+    }
     let v: f64 = match lexical_core::parse::<f64>(t) {
         Ok(v) => v,
         Err(_) => {
@@ -204,6 +254,60 @@ mod tests {
         );
         assert_eq!(text_value(r#"" Pdgm_Epic Local" "#), " Pdgm_Epic Local");
         assert_eq!(text_value("SKUA Local "), "SKUA Local");
+    }
+
+    #[test]
+    fn plain_decimal_fast_path_is_the_correctly_rounded_value() {
+        // Against the general parser (correctly rounded) on many decimals of the forms
+        // written by %.3f, %.6f and shortest round-trip writers.
+        let mut z: u64 = 12345;
+        for i in 0..200_000u64 {
+            z = z
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let v = ((z >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 10f64.powi((i % 16) as i32);
+            for s in [
+                format!("{v:.3}"),
+                format!("{v:.6}"),
+                format!("{v}"),
+                format!("{:.0}", v),
+                format!("{v:.12}"),
+            ] {
+                let want: f64 = s.parse().unwrap();
+                let got = parse_f64(s.as_bytes()).unwrap();
+                assert_eq!(got.to_bits(), want.to_bits(), "{s}");
+            }
+        }
+        for s in [
+            "1.",
+            ".5",
+            "-.25",
+            "+3.0",
+            "0.1",
+            "-0",
+            "9007199254740991",
+            "123456789.012345678",
+        ] {
+            let want: f64 = s.parse().unwrap();
+            assert_eq!(
+                parse_f64(s.as_bytes()).unwrap().to_bits(),
+                want.to_bits(),
+                "{s}"
+            );
+        }
+        // The fast path accepts nothing the general parser refuses.
+        for s in ["1.", ".5", "-.25", "+3.0", "-0", "+.5", "00.10"] {
+            assert_eq!(
+                lexical_core::parse::<f64>(s.as_bytes())
+                    .ok()
+                    .map(f64::to_bits),
+                parse_plain_decimal(s.as_bytes()).map(f64::to_bits),
+                "{s}"
+            );
+        }
+        for s in [".", "-", "1.2.3", "1e5x", "--1", ""] {
+            assert!(parse_plain_decimal(s.as_bytes()).is_none(), "{s}");
+        }
     }
 
     #[test]

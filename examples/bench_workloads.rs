@@ -1,0 +1,256 @@
+//! The georibbon side of `bench/compare.sh`: runs one peer workload (W1 spline, W2
+//! drape, W3 tie, W4 TSurf write/read) on the data files `bench/peers_side.py gen`
+//! wrote from the peers' own generators (so both sides work on the very same numbers),
+//! best of R runs in this process, and prints one JSON line with the seconds and a
+//! check value compare.sh compares with the peer's.
+//!
+//! `cargo run --release --example bench_workloads -- WORKLOAD DIR [--repeats R] [--threads N]`
+//! with WORKLOAD one of `w1`, `w2`, `w2_subset`, `w3`, `w4_write`, `w4_read`. With
+//! `--threads N > 1` the independent work (evaluation parameters, walk pieces, stations)
+//! is split over N scoped threads; the spline fit, the tie's tree and the GOCAD file
+//! stay on one thread.
+//!
+//! Data files are raw little-endian arrays (`*.f64`, `*.f32`, `*.i64`); sizes are in
+//! `DIR/manifest.json` (`{"w2_grid": 4000, ...}`).
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use georibbon::curve::{C2Spline, EndCondition, Parameterization};
+use georibbon::gis::{self, Dem, DemData, DrapeOptions, GeoTransform, Spacing, TieOptions};
+use georibbon::gocad::{self, Object, TSurf};
+use glam::DVec3;
+
+type Res<T> = Result<T, Box<dyn std::error::Error>>;
+
+fn raw(dir: &Path, name: &str) -> Res<Vec<u8>> {
+    let p = dir.join(name);
+    std::fs::read(&p).map_err(|e| format!("{}: {e}", p.display()).into())
+}
+fn f64s(dir: &Path, name: &str) -> Res<Vec<f64>> {
+    Ok(raw(dir, name)?
+        .chunks_exact(8)
+        .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+        .collect())
+}
+fn f32s(dir: &Path, name: &str) -> Res<Vec<f32>> {
+    Ok(raw(dir, name)?
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap_or([0; 4])))
+        .collect())
+}
+fn i64s(dir: &Path, name: &str) -> Res<Vec<i64>> {
+    Ok(raw(dir, name)?
+        .chunks_exact(8)
+        .map(|c| i64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+        .collect())
+}
+fn manifest(dir: &Path, key: &str) -> Res<f64> {
+    let p = dir.join("manifest.json");
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&p)?)?;
+    v.get(key)
+        .and_then(|x| x.as_f64())
+        .ok_or_else(|| format!("{}: no number {key:?}", p.display()).into())
+}
+
+/// Best of `reps` timings of `f`, and its last result.
+fn best<T>(reps: usize, mut f: impl FnMut() -> Res<T>) -> Res<(f64, T)> {
+    let mut b = f64::INFINITY;
+    let mut out = None;
+    for _ in 0..reps.max(1) {
+        let t0 = Instant::now();
+        let r = f()?;
+        b = b.min(t0.elapsed().as_secs_f64());
+        out = Some(r);
+    }
+    Ok((b, out.ok_or("no run")?))
+}
+
+/// Split `0..n` into `k` contiguous ranges.
+fn ranges(n: usize, k: usize) -> Vec<std::ops::Range<usize>> {
+    let k = k.max(1);
+    (0..k).map(|i| i * n / k..(i + 1) * n / k).collect()
+}
+
+fn main() -> Res<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() < 2 {
+        return Err("usage: bench_workloads WORKLOAD DIR [--repeats R] [--threads N]".into());
+    }
+    let (work, dir) = (args[0].as_str(), PathBuf::from(&args[1]));
+    let opt = |name: &str, default: usize| -> Res<usize> {
+        match args.iter().position(|a| a == name) {
+            Some(i) => Ok(args.get(i + 1).ok_or("missing value")?.parse()?),
+            None => Ok(default),
+        }
+    };
+    let reps = opt("--repeats", 3)?;
+    let threads = opt("--threads", 1)?;
+    let (secs, n, check): (f64, usize, String) = match work {
+        "w1" => {
+            let v = f64s(&dir, "w1_points.f64")?;
+            let pts: Vec<DVec3> = v
+                .chunks_exact(3)
+                .map(|c| DVec3::new(c[0], c[1], c[2]))
+                .collect();
+            let m = 10 * pts.len();
+            let mut out = vec![DVec3::ZERO; m];
+            let (s, ()) = best(reps, || {
+                let s =
+                    C2Spline::through(&pts, Parameterization::ChordLength, EndCondition::NotAKnot)?;
+                let (a, b) = s.domain();
+                let step = (b - a) / (m - 1) as f64;
+                let rs = ranges(m, threads);
+                let chunks = split_mut(&mut out, &rs);
+                std::thread::scope(|sc| {
+                    for (r, o) in rs.iter().zip(chunks) {
+                        let s = &s;
+                        let r = r.clone();
+                        sc.spawn(move || {
+                            let ts: Vec<f64> = r.clone().map(|k| a + step * k as f64).collect();
+                            let mut buf = Vec::with_capacity(ts.len());
+                            s.eval_many_into(&ts, &mut buf);
+                            o.copy_from_slice(&buf);
+                        });
+                    }
+                });
+                Ok(())
+            })?;
+            let c = out[m / 3];
+            (s, pts.len(), format!("{:.6} {:.6} {:.6}", c.x, c.y, c.z))
+        }
+        "w2" | "w2_subset" => {
+            let g = manifest(&dir, "w2_grid")? as usize;
+            let cells = f32s(&dir, "w2_dem.f32")?;
+            let t = GeoTransform {
+                x0: manifest(&dir, "w2_x0")?,
+                y0: manifest(&dir, "w2_y0")?,
+                dx: manifest(&dir, "w2_dx")?,
+                dy: -manifest(&dir, "w2_dx")?,
+            };
+            let dem = Dem::from_data(g, g, t, DemData::F32(cells))?;
+            let file = if work == "w2" {
+                "w2_walk.f64"
+            } else {
+                "w2_subset.f64"
+            };
+            let w = f64s(&dir, file)?;
+            let n = w.len() / 2;
+            let opts = DrapeOptions::new().with_spacing(Spacing::None);
+            let rs = ranges(n, threads);
+            let lines: Vec<geo::LineString<f64>> = rs
+                .iter()
+                .map(|r| {
+                    geo::LineString::from(
+                        r.clone()
+                            .map(|i| (w[2 * i], w[2 * i + 1]))
+                            .collect::<Vec<_>>(),
+                    )
+                })
+                .collect();
+            let mut bufs: Vec<Vec<DVec3>> = vec![Vec::new(); lines.len()];
+            let (s, ()) = best(reps, || {
+                std::thread::scope(|sc| {
+                    let hs: Vec<_> = lines
+                        .iter()
+                        .zip(bufs.iter_mut())
+                        .map(|(l, b)| sc.spawn(|| gis::drape_into(&dem, l, &opts, b)))
+                        .collect();
+                    for h in hs {
+                        h.join().map_err(|_| "thread panicked")??;
+                    }
+                    Ok::<(), Box<dyn std::error::Error>>(())
+                })?;
+                Ok(())
+            })?;
+            let sum: f64 = bufs.iter().flatten().map(|p| p.z).sum();
+            (s, n, format!("{:.3}", sum / n as f64))
+        }
+        "w3" => {
+            let k = manifest(&dir, "w3_lines")? as usize;
+            let v = manifest(&dir, "w3_verts")? as usize;
+            let d = manifest(&dir, "w3_buffer")?;
+            let xy = f64s(&dir, "w3_lines.f64")?;
+            let st = f64s(&dir, "w3_stations.f64")?;
+            let lines: Vec<Vec<DVec3>> = (0..k)
+                .map(|i| {
+                    (0..v)
+                        .map(|j| {
+                            let o = 2 * (i * v + j);
+                            DVec3::new(xy[o], xy[o + 1], 0.0)
+                        })
+                        .collect()
+                })
+                .collect();
+            let pts: Vec<(f64, f64)> = st.chunks_exact(2).map(|c| (c[0], c[1])).collect();
+            let opts = TieOptions::new(d);
+            let (s, ties) = best(reps, || {
+                let rs = ranges(pts.len(), threads);
+                if threads <= 1 {
+                    return Ok(gis::tie(&lines, &pts, &opts));
+                }
+                let parts: Vec<_> = std::thread::scope(|sc| {
+                    let hs: Vec<_> = rs
+                        .iter()
+                        .map(|r| {
+                            let p = &pts[r.clone()];
+                            let (l, o) = (&lines, &opts);
+                            sc.spawn(move || gis::tie(l, p, o))
+                        })
+                        .collect();
+                    hs.into_iter()
+                        .map(|h| h.join())
+                        .collect::<Result<Vec<_>, _>>()
+                })
+                .map_err(|_| "thread panicked")?;
+                Ok(parts.into_iter().flatten().collect())
+            })?;
+            let matched = ties.iter().filter(|t| t.is_some()).count();
+            (s, pts.len(), format!("matched {matched}"))
+        }
+        "w4_write" => {
+            let v = f64s(&dir, "w4_V.f64")?;
+            let f = i64s(&dir, "w4_F.i64")?;
+            let pts: Vec<DVec3> = v
+                .chunks_exact(3)
+                .map(|c| DVec3::new(c[0], c[1], c[2]))
+                .collect();
+            let tris: Vec<[usize; 3]> = f
+                .chunks_exact(3)
+                .map(|c| [c[0] as usize - 1, c[1] as usize - 1, c[2] as usize - 1])
+                .collect();
+            let n = tris.len();
+            let objs = vec![Object::TSurf(TSurf::from_triangles("x", pts, tris))];
+            let out = dir.join("georibbon_w4.ts");
+            let (s, ()) = best(reps, || Ok(gocad::write_path(&out, &objs)?))?;
+            let bytes = std::fs::metadata(&out)?.len();
+            (s, n, format!("{bytes} bytes"))
+        }
+        "w4_read" => {
+            let p = dir.join("w4_peer.ts");
+            let (s, objs) = best(reps, || Ok(gocad::read_path(&p)?))?;
+            let n = match objs.first() {
+                Some(Object::TSurf(t)) => t.triangles.len(),
+                _ => 0,
+            };
+            (s, n, format!("{n} triangles"))
+        }
+        other => return Err(format!("unknown workload {other:?}").into()),
+    };
+    println!(
+        "{}",
+        serde_json::json!({"workload": work, "n": n, "seconds": secs, "threads": threads, "check": check})
+    );
+    Ok(())
+}
+
+/// Mutable sub-slices of `v` for consecutive ranges covering it.
+fn split_mut<'a, T>(mut v: &'a mut [T], rs: &[std::ops::Range<usize>]) -> Vec<&'a mut [T]> {
+    let mut out = Vec::with_capacity(rs.len());
+    for r in rs {
+        let (a, b) = v.split_at_mut(r.len());
+        out.push(a);
+        v = b;
+    }
+    out
+}
