@@ -230,7 +230,7 @@ fn main() -> Res<()> {
             let p = dir.join("w4_peer.ts");
             let (s, objs) = best(reps, || Ok(gocad::read_path(&p)?))?;
             let n = match objs.first() {
-                Some(Object::TSurf(t)) => t.triangles.len(),
+                Some(o @ Object::TSurf(_)) => o.triangle_count(),
                 _ => 0,
             };
             (s, n, format!("{n} triangles"))

@@ -105,10 +105,9 @@ fn generate(dir: &Path, scale: f64) -> Result<(), Box<dyn std::error::Error>> {
     Ok(())
 }
 
-/// The DEM as a GeoTIFF. (Held whole while written: a tiled writer that takes rows of
-/// tiles replaces this when the library has one.)
+/// The DEM as a tiled, deflate-compressed float32 GeoTIFF, written tile by tile.
 fn write_dem(path: &Path, spec: &MapSpec) -> Result<(), Box<dyn std::error::Error>> {
-    synthetic::write_dem_geotiff(path, spec)?;
+    synthetic::write_dem_tiled(path, spec)?;
     Ok(())
 }
 

@@ -319,6 +319,30 @@ pub fn write_dem_geotiff(path: &Path, spec: &MapSpec) -> Result<(), GisError> {
     dem(spec)?.write_geotiff_with(path, TiffSampleType::F32)
 }
 
+/// Write the DEM of `spec` as a tiled, deflate-compressed float32 GeoTIFF of 256 x 256
+/// tiles, computed tile by tile (one tile in memory at a time, any size of DEM).
+pub fn write_dem_tiled(path: &Path, spec: &MapSpec) -> Result<(), GisError> {
+    let t = GeoTransform {
+        x0: spec.x0(),
+        y0: spec.y0() + spec.extent(),
+        dx: spec.cell,
+        dy: -spec.cell,
+    };
+    let layout = gis::TiledLayout::new(spec.dem_cells, spec.dem_cells, t)
+        .with_tile(256)
+        .with_compression(gis::TiffCompression::Deflate)
+        .with_epsg(Some(EPSG));
+    gis::write_geotiff_tiled(path, &layout, |r0, c0, w, h, buf| {
+        for r in 0..h {
+            for c in 0..w {
+                let (x, y) = t.cell_centre(r0 + r, c0 + c);
+                buf[r * w + c] = elevation(x, y) as f32;
+            }
+        }
+        Ok(())
+    })
+}
+
 /// The pipeline file of a synthetic map: stations tied within [`MapSpec::buffer`],
 /// ribbons 100 m down the dip in 5 rows (25 m apart), every output in `out`.
 pub fn pipeline_toml(spec: &MapSpec, dem: &Path) -> String {

@@ -123,8 +123,9 @@ fn many_traces_same_bytes_with_1_and_4_threads_streamed_or_not() {
         seed: 7,
     };
     let tmp = tempfile::tempdir().unwrap();
+    // A tiled GeoTIFF: the run samples it tile by tile (gis::TiledDem).
     let dem = tmp.path().join("dem.tif");
-    synthetic::write_dem_geotiff(&dem, &spec).unwrap();
+    synthetic::write_dem_tiled(&dem, &spec).unwrap();
     let streamed = synthetic_map(&tmp.path().join("s"), &spec, Tile::All, &dem, "");
     let held = synthetic_map(
         &tmp.path().join("m"),

@@ -34,29 +34,53 @@ fn sniff_delimiter(first: &str) -> u8 {
 /// (the parser's own position points before them, and counts only `\n`, so it is one
 /// line low on CRLF files).
 fn line_of(text: &[u8], byte: usize) -> u64 {
-    let mut i = byte.min(text.len());
-    loop {
-        while i < text.len() && matches!(text[i], b'\r' | b'\n') {
-            i += 1;
-        }
-        if i < text.len() && text[i] == b'#' {
-            while i < text.len() && !matches!(text[i], b'\r' | b'\n') {
+    LineCounter::new().line_of(text, byte)
+}
+
+/// [`line_of`] for records met in file order: counts the line ends between one record
+/// and the next only, so numbering every row of a file is linear in its size (a count
+/// from the start for each row would be quadratic).
+struct LineCounter {
+    /// Bytes of the text counted so far (always at a record's first byte, never
+    /// inside a `\r\n` pair).
+    pos: usize,
+    /// The 1-based line at `pos`.
+    lines: u64,
+}
+
+impl LineCounter {
+    fn new() -> Self {
+        LineCounter { pos: 0, lines: 1 }
+    }
+
+    fn line_of(&mut self, text: &[u8], byte: usize) -> u64 {
+        let mut i = byte.min(text.len());
+        loop {
+            while i < text.len() && matches!(text[i], b'\r' | b'\n') {
                 i += 1;
             }
-            continue;
+            if i < text.len() && text[i] == b'#' {
+                while i < text.len() && !matches!(text[i], b'\r' | b'\n') {
+                    i += 1;
+                }
+                continue;
+            }
+            break;
         }
-        break;
-    }
-    let before = &text[..i];
-    let mut lines = 1u64;
-    for (k, &b) in before.iter().enumerate() {
-        match b {
-            b'\n' => lines += 1,
-            b'\r' if before.get(k + 1) != Some(&b'\n') => lines += 1,
-            _ => {}
+        if i < self.pos {
+            *self = LineCounter::new();
         }
+        let part = &text[self.pos..i];
+        for (k, &b) in part.iter().enumerate() {
+            match b {
+                b'\n' => self.lines += 1,
+                b'\r' if part.get(k + 1) != Some(&b'\n') => self.lines += 1,
+                _ => {}
+            }
+        }
+        self.pos = i;
+        self.lines
     }
-    lines
 }
 
 /// Options of [`CsvTable::read`].
@@ -203,11 +227,12 @@ impl CsvTable {
             });
         }
         let mut rows = Vec::new();
+        let mut counter = LineCounter::new();
         for rec in rdr.byte_records() {
             let rec = rec.map_err(at_err)?;
             let line = rec
                 .position()
-                .map(|p| line_of(text, p.byte() as usize))
+                .map(|p| counter.line_of(text, p.byte() as usize))
                 .unwrap_or(0);
             let cells = rec
                 .iter()

@@ -7,6 +7,7 @@ use std::collections::HashSet;
 use std::fmt;
 
 use glam::{DVec2, DVec3};
+use rayon::prelude::*;
 use rstar::{PointDistance, RTree, RTreeObject, AABB};
 
 /// Options for [`tie`] and [`ties_per_station`].
@@ -270,8 +271,9 @@ pub fn tie(lines: &[Vec<DVec3>], points: &[(f64, f64)], opts: &TieOptions) -> Ve
     let grid = SegmentGrid::new(lines);
     let buffer = opts.buffer;
     let max_d2 = if buffer >= 0.0 { buffer * buffer } else { -1.0 };
+    // Stations are independent queries: in parallel (rayon), collected in order.
     points
-        .iter()
+        .par_iter()
         .map(|&(x, y)| {
             if !(x.is_finite() && y.is_finite()) || max_d2 < 0.0 {
                 return None;
@@ -509,7 +511,7 @@ pub fn ties_per_station(
     let buffer = opts.buffer;
     let max_d2 = if buffer >= 0.0 { buffer * buffer } else { -1.0 };
     points
-        .iter()
+        .par_iter()
         .map(|tp| {
             if !(tp.x.is_finite() && tp.y.is_finite()) || max_d2 < 0.0 {
                 return Vec::new();

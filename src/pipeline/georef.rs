@@ -126,20 +126,52 @@ fn to_model(
     }
 }
 
+/// What the run's CRS checks need of a DEM besides its grid: its CRS as read (the
+/// `.prj` or GeoTIFF WKT, the GeoKeys' EPSG code). Implemented by the in-memory
+/// [`Dem`] and the tile-on-demand [`gis::TiledDem`].
+pub trait DemInfo: gis::DemSource {
+    /// The CRS as WKT (from the `.prj`, or the GeoTIFF's citation), if any.
+    fn crs_wkt(&self) -> Option<&str>;
+    /// The EPSG code of the GeoKeys, if any.
+    fn epsg(&self) -> Option<u32>;
+}
+
+impl DemInfo for Dem {
+    fn crs_wkt(&self) -> Option<&str> {
+        self.crs_wkt.as_deref()
+    }
+    fn epsg(&self) -> Option<u32> {
+        self.epsg
+    }
+}
+
+impl DemInfo for gis::TiledDem {
+    fn crs_wkt(&self) -> Option<&str> {
+        gis::TiledDem::crs_wkt(self)
+    }
+    fn epsg(&self) -> Option<u32> {
+        gis::TiledDem::epsg(self)
+    }
+}
+
 /// The DEM's CRS: the override, else its `.prj` (read strictly), else its GeoKeys.
-pub fn dem_crs(dem: &Dem, path: &Path, over: Option<&str>) -> Result<Option<Crs>, PipelineError> {
+pub fn dem_crs<D: DemInfo + ?Sized>(
+    dem: &D,
+    path: &Path,
+    over: Option<&str>,
+) -> Result<Option<Crs>, PipelineError> {
     if let Some(t) = over {
         return Crs::parse(t)
             .map(Some)
             .map_err(|e| crs_err(format!("dem_crs = {t:?} (for {})", path.display()), e));
     }
-    if let Some(w) = &dem.crs_wkt {
+    if let Some(w) = dem.crs_wkt() {
         let prj = path.with_extension("prj");
         return Crs::parse(w)
             .map(Some)
             .map_err(|e| crs_err(format!("the CRS of {}", path.display()), e.in_file(&prj)));
     }
-    match dem.epsg {
+    match dem.epsg() {
         Some(e) => Crs::from_epsg(e)
             .map(Some)
             .map_err(|err| crs_err(format!("the GeoKeys of {} (EPSG:{e})", path.display()), err)),
@@ -158,7 +190,7 @@ fn tidy(v: f64) -> f64 {
 
 /// A hint for a geographic DEM: the WGS 84 UTM zone of its centre, or, when its
 /// extent is no longitude/latitude, that its CRS is wrong.
-fn utm_hint(dem: &Dem) -> String {
+fn utm_hint<D: DemInfo + ?Sized>(dem: &D) -> String {
     let e = dem.extent();
     if e.xmin < -180.0 || e.xmax > 360.0 || e.ymin < -90.0 || e.ymax > 90.0 {
         return format!(
@@ -270,9 +302,9 @@ impl Georef {
 
     /// Read the CRS of every input and make the transformations into the model CRS.
     /// Inputs without a CRS are taken to be in the model CRS, with a warning.
-    pub fn new(
+    pub fn new<D: DemInfo + ?Sized>(
         crs: &CrsInputs,
-        dem: &Dem,
+        dem: &D,
         dem_path: &Path,
         traces: &Path,
         stations: Option<&Path>,
@@ -425,9 +457,9 @@ impl Georef {
 
     /// The DEM's elevation at a model-CRS point under the draping options (sampling,
     /// z offset, nearest valid cell): the point itself with z.
-    pub fn sample(
+    pub fn sample<D: gis::DemSource + ?Sized>(
         &self,
-        dem: &Dem,
+        dem: &D,
         x: f64,
         y: f64,
         opts: &DrapeOptions,
@@ -455,9 +487,9 @@ impl Georef {
     /// DEM's cell size in model metres) and each point sampled at its position in the
     /// DEM's CRS. There, [`gis::Outside::Split`] cuts at the densified points (not at
     /// the exact edge of the valid cells).
-    pub fn drape(
+    pub fn drape<D: gis::DemSource + ?Sized>(
         &self,
-        dem: &Dem,
+        dem: &D,
         line: &geo::LineString<f64>,
         opts: &DrapeOptions,
         spacing: Option<f64>,
@@ -535,11 +567,11 @@ fn close_piece(part: &mut Vec<DVec3>, out: &mut gis::DrapedLine) {
     }
 }
 
-fn dem_crs_tolerant(dem: &Dem, over: Option<&str>) -> Option<Crs> {
+fn dem_crs_tolerant<D: DemInfo + ?Sized>(dem: &D, over: Option<&str>) -> Option<Crs> {
     if let Some(t) = over {
         return Crs::parse(t).ok();
     }
-    match (&dem.crs_wkt, dem.epsg) {
+    match (dem.crs_wkt(), dem.epsg()) {
         (Some(w), e) => {
             let mut c = Crs::from_wkt(w);
             c.epsg = c.epsg.or(e);

@@ -29,7 +29,7 @@ pub use config::{
     Config, DrapeConfig, DsiConfig, Inputs, NeighboursConfig, OrientConfig, OrientationPriority,
     OutputConfig, RibbonConfig, RunConfig, SkeletonConfig, StationsConfig, TieConfig, TracesConfig,
 };
-pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, Georef};
+pub use georef::{dem_crs, gocad_crs, gocad_crs_of, CrsInputs, DemInfo, Georef};
 pub use output::{
     check_not_input, draped_traces_for_shapefile, in_formats, numeric_attribute_properties, run,
     run_config, run_with, stations_table, tied_stations_for_shapefile, to_gocad, write_outputs,

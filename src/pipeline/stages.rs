@@ -120,6 +120,93 @@ pub fn read_dem(path: &Path) -> Result<Dem, PipelineError> {
     Ok(dem)
 }
 
+/// The DEM of a run: held whole, or a tiled GeoTIFF decoded tile by tile as the traces
+/// and stations touch it (a cache of decoded tiles, see [`gis::TiledDem`]). Both sample
+/// the same values.
+#[derive(Debug)]
+pub(crate) enum RunDem {
+    /// Read whole into memory ([`read_dem`]).
+    Whole(Dem),
+    /// A tiled GeoTIFF opened on demand.
+    Tiled(gis::TiledDem),
+}
+
+impl RunDem {
+    /// A tiled GeoTIFF is opened on demand; any other DEM (striped GeoTIFF, ASCII grid,
+    /// GDAL raster) is read whole, refusing one whose every cell is nodata.
+    pub(crate) fn open(path: &Path) -> Result<RunDem, PipelineError> {
+        let tiff = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("tif") || e.eq_ignore_ascii_case("tiff"));
+        if tiff {
+            if let Ok(t) = gis::TiledDem::open(path) {
+                if t.is_tiled() {
+                    return Ok(RunDem::Tiled(t));
+                }
+            }
+        }
+        Ok(RunDem::Whole(read_dem(path)?))
+    }
+}
+
+macro_rules! both {
+    ($self:ident, $d:ident => $e:expr) => {
+        match $self {
+            RunDem::Whole($d) => $e,
+            RunDem::Tiled($d) => $e,
+        }
+    };
+}
+
+impl gis::DemSource for RunDem {
+    fn ncols(&self) -> usize {
+        both!(self, d => gis::DemSource::ncols(d))
+    }
+    fn nrows(&self) -> usize {
+        both!(self, d => gis::DemSource::nrows(d))
+    }
+    fn transform(&self) -> gis::GeoTransform {
+        both!(self, d => gis::DemSource::transform(d))
+    }
+    fn nodata(&self) -> Option<f64> {
+        both!(self, d => gis::DemSource::nodata(d))
+    }
+    fn cell(&self, row: usize, col: usize) -> Option<f64> {
+        both!(self, d => gis::DemSource::cell(d, row, col))
+    }
+    fn sample_bilinear(&self, x: f64, y: f64) -> Result<f64, gis::SampleError> {
+        both!(self, d => gis::DemSource::sample_bilinear(d, x, y))
+    }
+    fn sample_bicubic(&self, x: f64, y: f64) -> Result<f64, gis::SampleError> {
+        both!(self, d => gis::DemSource::sample_bicubic(d, x, y))
+    }
+    fn sample_bilinear_into(&self, pts: &mut [DVec3]) -> Result<(), (usize, gis::SampleError)> {
+        both!(self, d => gis::DemSource::sample_bilinear_into(d, pts))
+    }
+    fn nearest_valid_cell(&self, x: f64, y: f64) -> Option<(usize, usize)> {
+        both!(self, d => gis::DemSource::nearest_valid_cell(d, x, y))
+    }
+    fn is_nodata(&self, v: f64) -> bool {
+        both!(self, d => gis::DemSource::is_nodata(d, v))
+    }
+    fn extent(&self) -> gis::dem::Extent {
+        both!(self, d => gis::DemSource::extent(d))
+    }
+    fn cell_size(&self) -> (f64, f64) {
+        both!(self, d => gis::DemSource::cell_size(d))
+    }
+}
+
+impl super::georef::DemInfo for RunDem {
+    fn crs_wkt(&self) -> Option<&str> {
+        both!(self, d => super::georef::DemInfo::crs_wkt(d))
+    }
+    fn epsg(&self) -> Option<u32> {
+        both!(self, d => super::georef::DemInfo::epsg(d))
+    }
+}
+
 /// A station tied to a trace.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TiedStation {
@@ -278,34 +365,36 @@ pub fn drape_traces_in(
     trace_opts: &TraceOptions,
     opts: &DrapeOptions,
 ) -> Result<(Dem, Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
-    drape_traces_with(
+    let dem = read_dem(dem_path)?;
+    let (georef, traces, report) = drape_traces_with(
         traces_path,
         stations_path,
+        &dem,
         dem_path,
         crs,
         trace_opts,
         opts,
         &Pool::new(None)?,
         &mut NoProgress,
-    )
+    )?;
+    Ok((dem, georef, traces, report))
 }
 
 /// [`drape_traces_in`] on the workers of `pool`, the traces draped in parallel and
 /// gathered in input order.
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn drape_traces_with(
+pub(crate) fn drape_traces_with<D: super::georef::DemInfo + ?Sized>(
     traces_path: &Path,
     stations_path: Option<&Path>,
+    dem: &D,
     dem_path: &Path,
     crs: &CrsInputs,
     trace_opts: &TraceOptions,
     opts: &DrapeOptions,
     pool: &Pool,
     progress: &mut dyn Progress,
-) -> Result<(Dem, Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
-    progress.stage("reading the DEM", 0);
-    let dem = read_dem(dem_path)?;
-    let georef = Georef::new(crs, &dem, dem_path, traces_path, stations_path)?;
+) -> Result<(Georef, Vec<DrapedTrace>, DrapeReport), PipelineError> {
+    let georef = Georef::new(crs, dem, dem_path, traces_path, stations_path)?;
     progress.stage("reading traces", 0);
     let mut traces = gis::read_traces_from(traces_path, trace_opts)?;
     georef.reproject_traces(traces_path, &mut traces)?;
@@ -315,7 +404,7 @@ pub(crate) fn drape_traces_with(
     };
     progress.stage("draping traces", traces.len() as u64);
     let draped = pool.map_georef(&traces, progress, |_, t| {
-        georef.drape(&dem, &t.line, opts, spacing)
+        georef.drape(dem, &t.line, opts, spacing)
     });
     let mut out = Vec::with_capacity(traces.len());
     let mut report = DrapeReport::default();
@@ -368,7 +457,7 @@ pub(crate) fn drape_traces_with(
             ),
         });
     }
-    Ok((dem, georef, out, report))
+    Ok((georef, out, report))
 }
 
 /// What the stages before the ribbons give: the draped traces, the tied stations, each
@@ -541,9 +630,12 @@ pub(crate) fn prepare(
     if let Some(l) = &cfg.inputs.traces_layer {
         trace_opts = trace_opts.with_layer(l.clone());
     }
-    let (dem, georef, traces, drape_report) = drape_traces_with(
+    progress.stage("opening the DEM", 0);
+    let dem = RunDem::open(&cfg.inputs.dem)?;
+    let (georef, traces, drape_report) = drape_traces_with(
         &cfg.inputs.traces,
         cfg.inputs.stations.as_deref(),
+        &dem,
         &cfg.inputs.dem,
         &cfg.inputs.crs_inputs(),
         &trace_opts,
@@ -925,7 +1017,7 @@ type PlacedStation = Result<Option<(DVec3, Orientation)>, PipelineError>;
 fn tie_all(
     cfg: &Config,
     path: &Path,
-    dem: &Dem,
+    dem: &RunDem,
     georef: &Georef,
     traces: &[DrapedTrace],
     pool: &Pool,
@@ -944,7 +1036,7 @@ fn tie_all(
     georef.reproject_stations(&mut stations)?;
     let dopts = cfg.drape_options();
     progress.stage("tying stations", 0);
-    let (ties, unmatched) = tie_stations(cfg, traces, &stations)?;
+    let (ties, unmatched) = pool.install(|| tie_stations(cfg, traces, &stations))?;
     progress.stage("draping tied stations", stations.len() as u64);
     // Each tied station's orientation and draped position, in parallel.
     let placed = pool.map_georef(&stations, progress, |i, st| -> PlacedStation {
