@@ -1037,12 +1037,15 @@ fn tie_all(
     let dopts = cfg.drape_options();
     progress.stage("tying stations", 0);
     let (ties, unmatched) = pool.install(|| tie_stations(cfg, traces, &stations))?;
-    progress.stage("draping tied stations", stations.len() as u64);
-    // Each tied station's orientation and draped position, in parallel.
-    let placed = pool.map_georef(&stations, progress, |i, st| -> PlacedStation {
-        if ties[i].is_none() {
-            return Ok(None);
-        }
+    // Each tied station's orientation and draped position, in parallel, visited in the
+    // order of the traces they are tied to (stations near each other together, so a
+    // tiled DEM decodes each tile about once, whatever the order of the stations file);
+    // the results go back to station order.
+    let mut order: Vec<usize> = (0..stations.len()).filter(|&i| ties[i].is_some()).collect();
+    order.sort_by_key(|&i| (ties[i].as_ref().map_or(0, |t| t.trace), i));
+    progress.stage("draping tied stations", order.len() as u64);
+    let placed_in_order = pool.map_georef(&order, progress, |_, &i| -> PlacedStation {
+        let st = &stations[i];
         let orientation = Orientation::from_dip_direction_deg(st.dip_deg, st.dip_direction_deg)
             .map_err(|source| PipelineError::Station {
                 station: st.id.clone(),
@@ -1061,6 +1064,10 @@ fn tie_all(
         })?;
         Ok(Some((z, orientation)))
     });
+    let mut placed: Vec<PlacedStation> = (0..stations.len()).map(|_| Ok(None)).collect();
+    for (&i, p) in order.iter().zip(placed_in_order) {
+        placed[i] = p;
+    }
     let mut tied = Vec::new();
     let mut untied = Vec::new();
     for (i, ((st, tie), placed)) in stations.into_iter().zip(ties).zip(placed).enumerate() {
