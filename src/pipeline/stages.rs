@@ -128,7 +128,7 @@ pub(crate) enum RunDem {
     /// Read whole into memory ([`read_dem`]).
     Whole(Dem),
     /// A tiled GeoTIFF opened on demand.
-    Tiled(gis::TiledDem),
+    Tiled(Box<gis::TiledDem>),
 }
 
 impl RunDem {
@@ -142,7 +142,7 @@ impl RunDem {
         if tiff {
             if let Ok(t) = gis::TiledDem::open(path) {
                 if t.is_tiled() {
-                    return Ok(RunDem::Tiled(t));
+                    return Ok(RunDem::Tiled(Box::new(t)));
                 }
             }
         }
@@ -154,7 +154,10 @@ macro_rules! both {
     ($self:ident, $d:ident => $e:expr) => {
         match $self {
             RunDem::Whole($d) => $e,
-            RunDem::Tiled($d) => $e,
+            RunDem::Tiled(b) => {
+                let $d = &**b;
+                $e
+            }
         }
     };
 }
