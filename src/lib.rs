@@ -78,6 +78,7 @@ pub mod pipeline;
 pub mod ribbon;
 pub mod skeleton;
 pub mod surface;
+pub mod synthetic;
 
 pub use crate::error::{message_of, message_of_error, plain_io_text, Error, Result};
 

@@ -478,10 +478,10 @@ pub(crate) fn print_report(r: &Report, quiet: bool, verbose: bool) {
 }
 
 /// Run `georibbon run`.
-pub fn run(a: &RunArgs, quiet: bool, verbose: bool) -> Result<()> {
+pub fn run(a: &RunArgs, threads: Option<usize>, quiet: bool, verbose: bool) -> Result<()> {
     check_report_path(a.report.as_ref(), &[&a.pipeline])?;
     let mut bars = Bars::new(quiet);
-    let mut r = pipeline::run(&a.pipeline, a.out_dir.as_deref(), &mut bars)
+    let mut r = pipeline::run_with(&a.pipeline, a.out_dir.as_deref(), threads, &mut bars)
         .map_err(|e| in_pipeline_terms(e, &a.pipeline))
         .with_context(|| format!("running pipeline {}", a.pipeline.display()))?;
     drop(bars);
