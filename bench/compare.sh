@@ -92,6 +92,12 @@ for round in $(seq 1 "$ROUNDS"); do
     done
 done
 
+# The W2 drape again, from the DEM as a tiled deflate GeoTIFF read through TiledDem (the
+# tiles decoded inside the timing); and GDAL's reading of that file, as a check.
+echo "   w2_tiled: georibbon, 1 thread" >&2
+rec w2_tiled georibbon 1 "$("$RUNNER" w2_tiled "$DATA" --repeats "$REPEATS")"
+rec check_tiled peer 1 "$("$PY" bench/peers_side.py run check_tiled "$DATA" --repeats 1)"
+
 # The national workload (georibbon only; examples/national.rs generates and runs it).
 if [ "$NATIONAL" = 1 ]; then
     if [ -f examples/national.rs ]; then
@@ -127,6 +133,7 @@ spec = [  # row, label, size, target ratio (None: no target)
     ("w1", "W1 C2 spline fit+eval", "1e5 nodes, 1e6 evals", 5.0),
     ("w2", "W2 bilinear drape", "1e6 vertices, 4000^2 f32", 8.0),
     ("w2_gemgis", "W2 drape (GemGIS subset; peer nearest)", "1e4 vertices", None),
+    ("w2_tiled", "W2 drape from tiled GeoTIFF (TiledDem, decoding incl.)", "1e6 vertices, 256^2 deflate tiles", None),
     ("w3", "W3 tie", "1e5 stations, 1e6 segs, 500 m", 10.0),
     ("w4_write", "W4 TSurf write", "1e6 triangles", 20.0),
     ("w4_read", "W4 TSurf read", "1e6 triangles", 6.0),
@@ -146,7 +153,8 @@ print("| " + " | ".join(hdr) + " |")
 print("|" + "---|" * len(hdr))
 fail = False
 for row, label, size, target in spec:
-    g1, gn, p = best(row, "georibbon", 1), best(row, "georibbon", nt), best(row, "peer", 1)
+    g1, gn = best(row, "georibbon", 1), best(row, "georibbon", nt)
+    p = best("w2" if row == "w2_tiled" else row, "peer", 1)
     if g1 is None and gn is None:
         continue
     fmt = lambda r: "%.4f" % r["seconds"] if r else "-"
@@ -162,6 +170,11 @@ for row, label, size, target in spec:
     print("| %s | %s | %s | %s | %s | %s | %s | %s | %s |" % (
         label, size, p["peer"] if p else "-", fmt(p), fmt(g1), fmt(gn),
         "%.1fx" % ratio if ratio else "-", ">= %gx" % target if target else "-", verdict))
+for row in ("w2_tiled", "check_tiled"):
+    for side in ("georibbon", "peer"):
+        r = best(row, side, 1)
+        if r:
+            print("%s (%s): %s" % (row, r.get("peer", "georibbon"), r["check"]))
 print()
 print("best of %d rounds x %s runs per process; ratio = peer / georibbon on 1 thread" % (
       max(1, len([r for r in rows if r["row"] == "w1" and r["side"] == "peer"])), reps))

@@ -137,6 +137,19 @@ def run(w, d, repeats):
         p = os.path.join(d, "w4_peer.ts")
         sec, (ids, v, t) = best_of(lambda: w4_tsurf.read_loadtxt(p), repeats)
         return "numpy.loadtxt (VRTX/TRGL lines)", len(t), sec, "%d triangles" % len(t)
+    if w == "check_tiled":
+        # GDAL (through rasterio) reads georibbon's tiled deflate GeoTIFF as the cells.
+        import rasterio
+
+        dem = np.fromfile(os.path.join(d, "w2_dem.f32"), dtype="<f4").reshape(W2_GRID, W2_GRID)
+        with rasterio.open(os.path.join(d, "w2_tiled.tif")) as ds:
+            t0 = time.perf_counter()
+            arr = ds.read(1)
+            sec = time.perf_counter() - t0
+            info = "tiled %s, blocks %s, compress %s, equal cells %s" % (
+                ds.profile.get("tiled"), ds.block_shapes[0], ds.compression,
+                bool(np.array_equal(arr, dem)))
+        return "rasterio read(1) of georibbon's tiled GeoTIFF", dem.size, sec, info
     raise SystemExit("unknown workload %r" % w)
 
 

@@ -137,6 +137,33 @@ fn main() -> Res<()> {
             let w = f64s(&dir, file)?;
             let n = w.len() / 2;
             let opts = DrapeOptions::new().with_spacing(Spacing::None);
+            if std::env::var_os("W2_KERNEL_ONLY").is_some() {
+                // The bulk sampler alone, on points already in a DVec3 buffer.
+                let mut p: Vec<DVec3> = w
+                    .chunks_exact(2)
+                    .map(|c| DVec3::new(c[0], c[1], 0.0))
+                    .collect();
+                if std::env::var_os("W2_HOT").is_some() {
+                    // The same points folded into the grid's first 64 x 64 cells (16 KiB
+                    // of rows x 64: in L1/L2): the kernel's arithmetic without misses.
+                    let span = 64.0 * t.dx;
+                    for q in &mut p {
+                        q.x = t.x0 + 5.0 + (q.x - t.x0).rem_euclid(span - 10.0);
+                        q.y = t.y0 - 5.0 - (t.y0 - q.y).rem_euclid(span - 10.0);
+                    }
+                }
+                let (s, ()) = best(reps, || {
+                    dem.sample_bilinear_into(&mut p)
+                        .map_err(|(i, e)| format!("{i}: {e}"))?;
+                    Ok(())
+                })?;
+                let sum: f64 = p.iter().map(|q| q.z).sum();
+                println!(
+                    "{}",
+                    serde_json::json!({"workload": "w2_kernel", "n": n, "seconds": s, "check": format!("{:.3}", sum / n as f64)})
+                );
+                return Ok(());
+            }
             let rs = ranges(n, threads);
             let lines: Vec<geo::LineString<f64>> = rs
                 .iter()
@@ -166,6 +193,51 @@ fn main() -> Res<()> {
             let sum: f64 = bufs.iter().flatten().map(|p| p.z).sum();
             (s, n, format!("{:.3}", sum / n as f64))
         }
+        "w2_tiled" => {
+            // The W2 DEM as a tiled deflate GeoTIFF (written once), draped through
+            // TiledDem with a 64 MiB cache: the tiles on demand against the whole grid.
+            let g = manifest(&dir, "w2_grid")? as usize;
+            let t = GeoTransform {
+                x0: manifest(&dir, "w2_x0")?,
+                y0: manifest(&dir, "w2_y0")?,
+                dx: manifest(&dir, "w2_dx")?,
+                dy: -manifest(&dir, "w2_dx")?,
+            };
+            let tif = dir.join("w2_tiled.tif");
+            let dem = Dem::from_data(g, g, t, DemData::F32(f32s(&dir, "w2_dem.f32")?))?;
+            if !tif.exists() {
+                dem.write_geotiff_tiled(&tif, 256, gis::TiffCompression::Deflate)?;
+            }
+            let w = f64s(&dir, "w2_walk.f64")?;
+            let line =
+                geo::LineString::from(w.chunks_exact(2).map(|c| (c[0], c[1])).collect::<Vec<_>>());
+            let opts = DrapeOptions::new().with_spacing(Spacing::None);
+            let mut want = Vec::new();
+            gis::drape_into(&dem, &line, &opts, &mut want)?;
+            drop(dem);
+            let mut buf = Vec::new();
+            let mut stats = None;
+            let (s, ()) = best(reps, || {
+                let td = gis::TiledDem::open_with_cache(&tif, 64 << 20)?;
+                gis::drape_into(&td, &line, &opts, &mut buf)?;
+                stats = Some(td.stats());
+                Ok(())
+            })?;
+            let same = buf.len() == want.len()
+                && buf
+                    .iter()
+                    .zip(&want)
+                    .all(|(a, b)| a.z.to_bits() == b.z.to_bits());
+            let st = stats.ok_or("no run")?;
+            (
+                s,
+                line.0.len(),
+                format!(
+                    "identical to in-memory: {same}; tiles decoded {} of {}, peak held {} (cap {})",
+                    st.decoded, st.chunks, st.peak_cached, st.capacity
+                ),
+            )
+        }
         "w3" => {
             let k = manifest(&dir, "w3_lines")? as usize;
             let v = manifest(&dir, "w3_verts")? as usize;
@@ -182,7 +254,11 @@ fn main() -> Res<()> {
                         .collect()
                 })
                 .collect();
-            let pts: Vec<(f64, f64)> = st.chunks_exact(2).map(|c| (c[0], c[1])).collect();
+            let mut pts: Vec<(f64, f64)> = st.chunks_exact(2).map(|c| (c[0], c[1])).collect();
+            if std::env::var_os("W3_ONE_STATION").is_some() {
+                // The structure's build (and the cumulative lengths) alone.
+                pts.truncate(1);
+            }
             let opts = TieOptions::new(d);
             let (s, ties) = best(reps, || {
                 let rs = ranges(pts.len(), threads);
@@ -230,7 +306,7 @@ fn main() -> Res<()> {
             let p = dir.join("w4_peer.ts");
             let (s, objs) = best(reps, || Ok(gocad::read_path(&p)?))?;
             let n = match objs.first() {
-                Some(Object::TSurf(t)) => t.triangles.len(),
+                Some(Object::TSurf(t)) => t.parts.iter().map(|p| p.triangles.len()).sum(),
                 _ => 0,
             };
             (s, n, format!("{n} triangles"))

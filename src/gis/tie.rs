@@ -302,7 +302,8 @@ struct GridSeg {
 /// puts a handful in each cell, and a query reads the cells in rings around the station
 /// until the ring's distance passes the best found or the buffer: the few cells around
 /// the station, in memory order, with no heap and no pointer chasing. The cell size is
-/// chosen from the extent and the segment count (about 2 segments per cell on average),
+/// chosen from the extent and the segment count (about one segment per two cells on average, so that the
+/// rings read hug the buffer's disk),
 /// never below the mean segment's box size, and the cell count is capped near the
 /// segment count, so memory stays linear in the segments.
 pub(crate) struct SegmentGrid {
@@ -347,7 +348,7 @@ impl SegmentGrid {
             };
         }
         let (w, h) = (xmax - xmin, ymax - ymin);
-        let area_cell = ((w * h) / (n as f64 / 2.0)).sqrt();
+        let area_cell = ((w * h) / (2.0 * n as f64)).sqrt();
         let mut cell = area_cell.max(span / n as f64).max(w.max(h) / n as f64);
         if !(cell.is_finite() && cell > 0.0) {
             cell = 1.0;
@@ -365,30 +366,7 @@ impl SegmentGrid {
             (a, b)
         };
         let mut count = vec![0u32; nx * ny + 1];
-        let each = |f: &mut dyn FnMut(usize, GridSeg)| {
-            for (trace, l) in lines.iter().enumerate() {
-                for (segment, w) in l.windows(2).enumerate() {
-                    let (a, b) = (w[0].truncate(), w[1].truncate());
-                    if !(a.is_finite() && b.is_finite()) {
-                        continue;
-                    }
-                    let (i0, i1) = range(a.x.min(b.x), a.x.max(b.x), xmin, nx);
-                    let (j0, j1) = range(a.y.min(b.y), a.y.max(b.y), ymin, ny);
-                    let g = GridSeg {
-                        a,
-                        b,
-                        trace: trace as u32,
-                        segment: segment as u32,
-                    };
-                    for j in j0..=j1 {
-                        for i in i0..=i1 {
-                            f(j * nx + i, g);
-                        }
-                    }
-                }
-            }
-        };
-        each(&mut |c, _| count[c + 1] += 1);
+        for_each_cell(lines, &range, xmin, ymin, nx, ny, |c, _| count[c + 1] += 1);
         for c in 0..nx * ny {
             count[c + 1] += count[c];
         }
@@ -401,7 +379,7 @@ impl SegmentGrid {
             segment: 0,
         };
         let mut segs = vec![dummy; start[nx * ny] as usize];
-        each(&mut |c, g| {
+        for_each_cell(lines, &range, xmin, ymin, nx, ny, |c, g| {
             segs[fill[c] as usize] = g;
             fill[c] += 1;
         });
@@ -442,6 +420,11 @@ impl SegmentGrid {
         };
         let k0 = gap(ci, nx).max(gap(cj, ny));
         let kmax = k0 + nx.max(ny);
+        // How far the station is inside its cell from the nearest cell edge: every cell
+        // of ring k >= 1 is at least (k - 1) cells plus that margin away.
+        let fx = (x - self.x0) / self.cell - ci as f64;
+        let fy = (y - self.y0) / self.cell - cj as f64;
+        let margin = fx.min(1.0 - fx).min(fy).min(1.0 - fy).clamp(0.0, 1.0) * self.cell;
         let mut best: Option<(f64, u32, u32)> = None;
         let scan = |i: i64, j: i64, best: &mut Option<(f64, u32, u32)>| {
             let c = (j * nx + i) as usize;
@@ -454,8 +437,11 @@ impl SegmentGrid {
             }
         };
         for k in k0..=kmax {
-            // Every cell of ring k is at least (k - 1) cells from the station.
-            let lb = (k - 1).max(0) as f64 * self.cell;
+            let lb = if k == 0 {
+                0.0
+            } else {
+                (k - 1) as f64 * self.cell + margin
+            };
             let lb2 = lb * lb;
             if lb2 > max_d2 || best.is_some_and(|b| b.0 < lb2) {
                 break;
@@ -485,6 +471,41 @@ impl SegmentGrid {
             }
         }
         best.map(|(_, t, s)| (t as usize, s as usize))
+    }
+}
+
+/// Call `f(cell, segment)` for every cell the box of every finite segment overlaps.
+#[inline]
+fn for_each_cell(
+    lines: &[Vec<DVec3>],
+    range: &impl Fn(f64, f64, f64, usize) -> (usize, usize),
+    xmin: f64,
+    ymin: f64,
+    nx: usize,
+    ny: usize,
+    mut f: impl FnMut(usize, GridSeg),
+) {
+    let _ = ny;
+    for (trace, l) in lines.iter().enumerate() {
+        for (segment, w) in l.windows(2).enumerate() {
+            let (a, b) = (w[0].truncate(), w[1].truncate());
+            if !(a.is_finite() && b.is_finite()) {
+                continue;
+            }
+            let (i0, i1) = range(a.x.min(b.x), a.x.max(b.x), xmin, nx);
+            let (j0, j1) = range(a.y.min(b.y), a.y.max(b.y), ymin, ny);
+            let g = GridSeg {
+                a,
+                b,
+                trace: trace as u32,
+                segment: segment as u32,
+            };
+            for j in j0..=j1 {
+                for i in i0..=i1 {
+                    f(j * nx + i, g);
+                }
+            }
+        }
     }
 }
 
@@ -662,6 +683,53 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn tie_grid_handles_long_segments_far_stations_and_huge_buffers() {
+        // Short densified traces plus a few very long segments (many cells each), a
+        // vertical and a horizontal trace (zero-width boxes), one point trace, stations
+        // far outside the grid and buffers from 0 to beyond the extent.
+        let mut r = Rng(99);
+        let mut lines: Vec<Vec<DVec3>> = (0..30)
+            .map(|_| {
+                let mut p = DVec3::new(r.next() * 5000.0, r.next() * 3000.0, 0.0);
+                (0..40)
+                    .map(|_| {
+                        let q = p;
+                        p += DVec3::new(r.next() * 20.0 - 10.0, r.next() * 20.0 - 10.0, 1.0);
+                        q
+                    })
+                    .collect()
+            })
+            .collect();
+        lines.push(vec![
+            DVec3::new(-2000.0, 100.0, 0.0),
+            DVec3::new(7000.0, 2900.0, 5.0),
+        ]);
+        lines.push(vec![
+            DVec3::new(2500.0, -500.0, 0.0),
+            DVec3::new(2500.0, 3500.0, 0.0),
+        ]);
+        lines.push(vec![
+            DVec3::new(0.0, 1500.0, 0.0),
+            DVec3::new(5000.0, 1500.0, 0.0),
+        ]);
+        lines.push(vec![DVec3::new(10.0, 10.0, 0.0)]);
+        let mut pts: Vec<(f64, f64)> = (0..400)
+            .map(|_| (r.next() * 9000.0 - 2000.0, r.next() * 7000.0 - 2000.0))
+            .collect();
+        pts.extend([(1e7, 1e7), (-1e6, 1500.0), (2500.0, 1500.0), (2500.0, 1e5)]);
+        for buffer in [0.0, 3.0, 50.0, 700.0, 1e8] {
+            let got = tie(&lines, &pts, &TieOptions::new(buffer));
+            let want = brute(&lines, &pts, buffer);
+            for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                assert_eq!(g, w, "buffer {buffer} station {i} at {:?}", pts[i]);
+            }
+        }
+        // Every station is tied with a buffer larger than the map.
+        let all = tie(&lines, &pts, &TieOptions::new(1e8));
+        assert!(all.iter().all(|t| t.is_some()));
     }
 
     #[test]
