@@ -485,7 +485,6 @@ fn for_each_cell(
     ny: usize,
     mut f: impl FnMut(usize, GridSeg),
 ) {
-    let _ = ny;
     for (trace, l) in lines.iter().enumerate() {
         for (segment, w) in l.windows(2).enumerate() {
             let (a, b) = (w[0].truncate(), w[1].truncate());

@@ -263,8 +263,9 @@ impl TiledDem {
         let failed = Cell::new(None);
         let get = |r: usize, c: usize| -> f64 {
             let idx = (r / self.chunk_h) * self.across + c / self.chunk_w;
-            match memo.get(idx, || self.chunk(idx)) {
-                Some(ch) => ch.data.at((r % self.chunk_h) * ch.w + c % self.chunk_w),
+            let at = |ch: &Chunk| ch.data.at((r % self.chunk_h) * ch.w + c % self.chunk_w);
+            match memo.read(idx, at, || self.chunk(idx)) {
+                Some(v) => v,
                 None => {
                     failed.set(Some((r, c)));
                     f64::NAN
@@ -287,10 +288,9 @@ impl TiledDem {
     }
 }
 
-/// The last few chunks one caller used.
+/// The last few chunks one caller used (no reference count touched on a hit).
 struct Memo {
-    slots: [Cell<Option<usize>>; 4],
-    chunks: [std::cell::RefCell<Option<Arc<Chunk>>>; 4],
+    slots: std::cell::RefCell<[Option<(usize, Arc<Chunk>)>; 4]>,
     next: Cell<usize>,
 }
 
@@ -298,22 +298,31 @@ impl Memo {
     fn new() -> Self {
         Memo {
             slots: Default::default(),
-            chunks: Default::default(),
             next: Cell::new(0),
         }
     }
-    fn get(&self, idx: usize, load: impl FnOnce() -> Option<Arc<Chunk>>) -> Option<Arc<Chunk>> {
-        for (s, c) in self.slots.iter().zip(&self.chunks) {
-            if s.get() == Some(idx) {
-                return c.borrow().clone();
+    /// `at` applied to chunk `idx`, from the memo or loaded with `load`.
+    #[inline]
+    fn read(
+        &self,
+        idx: usize,
+        at: impl Fn(&Chunk) -> f64,
+        load: impl FnOnce() -> Option<Arc<Chunk>>,
+    ) -> Option<f64> {
+        {
+            let slots = self.slots.borrow();
+            for (i, ch) in slots.iter().flatten() {
+                if *i == idx {
+                    return Some(at(ch));
+                }
             }
         }
         let ch = load()?;
+        let v = at(&ch);
         let k = self.next.get();
         self.next.set((k + 1) % 4);
-        self.slots[k].set(Some(idx));
-        *self.chunks[k].borrow_mut() = Some(ch.clone());
-        Some(ch)
+        self.slots.borrow_mut()[k] = Some((idx, ch));
+        Some(v)
     }
 }
 
