@@ -288,9 +288,12 @@ impl TiledDem {
     }
 }
 
+/// A memo slot: a chunk index and the decoded chunk.
+type Slot = Option<(usize, Arc<Chunk>)>;
+
 /// The last few chunks one caller used (no reference count touched on a hit).
 struct Memo {
-    slots: std::cell::RefCell<[Option<(usize, Arc<Chunk>)>; 4]>,
+    slots: std::cell::RefCell<[Slot; 4]>,
     next: Cell<usize>,
 }
 
