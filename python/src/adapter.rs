@@ -205,7 +205,7 @@ pub fn drape_all(
         dropped: 0,
     };
     for (k, line) in lines.iter().enumerate() {
-        let d = gis::drape_parts(&dem.dem, line, opts).map_err(|e| {
+        let d = gis::drape_parts(dem.dem.as_ref(), line, opts).map_err(|e| {
             let label = labels
                 .and_then(|l| l.get(k).cloned())
                 .unwrap_or_else(|| format!("line {}", k + 1));
@@ -231,7 +231,7 @@ pub fn drape_points_only(
 ) -> Result<usize, Failure> {
     let mut n = 0;
     for line in lines {
-        let d = gis::drape_parts(&dem.dem, line, opts).map_err(|e| fail(Area::Gis, e))?;
+        let d = gis::drape_parts(dem.dem.as_ref(), line, opts).map_err(|e| fail(Area::Gis, e))?;
         n += d.parts.iter().map(Vec::len).sum::<usize>();
     }
     Ok(n)
