@@ -94,3 +94,28 @@ fn man_pages_one_per_subcommand() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("not a folder"), "{err}");
 }
+
+/// Every command's `--help` is written for its reader: the library's doc comments that
+/// clap shows (the option values' descriptions) carry no rustdoc link syntax
+/// (`` [`DrapeError`] ``, `[text](path)`).
+#[test]
+fn help_texts_carry_no_rustdoc_links() {
+    let mut commands: Vec<Vec<String>> = subcommands().into_iter().map(|c| vec![c]).collect();
+    commands.push(vec!["patch".into(), "coons".into()]);
+    assert!(commands.len() > 10, "{commands:?}");
+    for c in commands {
+        let mut args: Vec<&str> = c.iter().map(String::as_str).collect();
+        args.push("--help");
+        let out = georibbon(&args);
+        assert!(out.status.success(), "georibbon {args:?}");
+        let text = String::from_utf8_lossy(&out.stdout);
+        for (n, line) in text.lines().enumerate() {
+            assert!(
+                !line.contains("[`") && !line.contains("](super)") && !line.contains("](crate"),
+                "georibbon {} --help, line {}: rustdoc link in {line:?}",
+                c.join(" "),
+                n + 1
+            );
+        }
+    }
+}

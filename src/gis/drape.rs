@@ -30,7 +30,7 @@ pub enum Spacing {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Outside {
-    /// Fail with a [`DrapeError`] naming the input vertex or segment (the default).
+    /// Fail with a `DrapeError` naming the input vertex or segment (the default).
     #[default]
     Error,
     /// Keep the pieces of the line that lie on valid cells, each its own draped line.
@@ -44,7 +44,7 @@ pub enum Outside {
     /// fewer than 2 points are dropped and counted.
     Split,
     /// Give the point the value of the nearest valid cell (by the distance from the
-    /// point to the cell's centre; see [`Dem::nearest_valid_cell`]), keeping its x, y.
+    /// point to the cell's centre; see `Dem::nearest_valid_cell`), keeping its x, y.
     Nearest,
 }
 
@@ -54,11 +54,11 @@ pub enum Outside {
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[non_exhaustive]
 pub enum Sampling {
-    /// Bilinear between the 4 surrounding cell centres ([`Dem::sample_bilinear`]).
+    /// Bilinear between the 4 surrounding cell centres (`Dem::sample_bilinear`).
     #[default]
     Bilinear,
     /// Cubic convolution (Keys, a = -0.5) over 4 x 4 centres, bilinear near nodata and
-    /// the edges ([`Dem::sample_bicubic`]).
+    /// the edges (`Dem::sample_bicubic`).
     Bicubic,
 }
 

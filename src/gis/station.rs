@@ -76,7 +76,7 @@ pub enum InvalidStations {
     /// Fail with an error naming the file, feature or line, field and value (the default).
     #[default]
     Error,
-    /// Leave the row out and list it in [`StationReport::skipped`].
+    /// Leave the row out and list it in `StationReport::skipped`.
     Skip,
 }
 

@@ -139,7 +139,7 @@ pub enum Extrapolation {
     #[default]
     Hold,
     /// Rotate from the end control's normal along the great circle towards the mean
-    /// orientation of all controls, reaching it at [`AlongOptions::decay_distance`]
+    /// orientation of all controls, reaching it at `AlongOptions::decay_distance`
     /// beyond the end and holding it past that. The fraction of the rotation at a
     /// distance `d` is the smoothstep `3u² - 2u³` of `u = d / decay_distance`, so the
     /// rotation starts and ends without a kink and is exactly halfway at half the

@@ -70,10 +70,10 @@ pub enum WidthMode {
     /// edge is at one depth below the trace whatever the dip. A column needs an in-plane
     /// length of depth / sin(plunge of its direction): the depth itself on a vertical
     /// plane, without bound as the direction becomes horizontal. Each side of a column
-    /// is therefore capped at [`RibbonOptions::max_length`] (by default
-    /// [`DEFAULT_MAX_LENGTH_FACTOR`] times that side's extent); capped columns keep
+    /// is therefore capped at `RibbonOptions::max_length` (by default
+    /// `DEFAULT_MAX_LENGTH_FACTOR` times that side's extent); capped columns keep
     /// their rows evenly spaced along the capped length, do not reach the depth, and
-    /// are listed in [`Ribbon::capped_columns`].
+    /// are listed in `Ribbon::capped_columns`.
     Depth,
 }
 

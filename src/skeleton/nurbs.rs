@@ -77,7 +77,7 @@ pub enum SkinKind {
     /// The ribs' samples lofted into triangles, smoothed by DSI (the default).
     #[default]
     Triangles,
-    /// One exact NURBS surface through the ribs' curves ([`nurbs_skin`]), tessellated
+    /// One exact NURBS surface through the ribs' curves (`nurbs_skin`), tessellated
     /// to a tolerance.
     Nurbs,
 }

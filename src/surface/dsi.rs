@@ -29,7 +29,7 @@ pub enum Fixed {
     /// surface's outline does not shrink (the default).
     #[default]
     Border,
-    /// No vertex is fixed by rule (only [`DsiOptions::fixed_vertices`]).
+    /// No vertex is fixed by rule (only `DsiOptions::fixed_vertices`).
     None,
 }
 
@@ -40,9 +40,9 @@ pub enum Fixed {
 #[non_exhaustive]
 pub enum Solver {
     /// Conjugate gradients when the data weight is > 0 and no constraint weight exceeds
-    /// [`AUTO_CG_WEIGHT_RATIO`] times it (faster, no fill-in), Cholesky otherwise
-    /// (where CG would crawl) or when CG does not converge; see the [`surface`](super)
-    /// module docs. Never reported: [`DsiReport::solver`] says which one ran.
+    /// `AUTO_CG_WEIGHT_RATIO` times it (faster, no fill-in), Cholesky otherwise
+    /// (where CG would crawl) or when CG does not converge; see the `surface`(super)
+    /// module docs. Never reported: `DsiReport::solver` says which one ran.
     #[default]
     Auto,
     /// Sparse Cholesky factorisation (faer), direct.
