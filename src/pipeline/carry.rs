@@ -222,8 +222,12 @@ pub(crate) fn carry_fields(
                 WarningKind::CarryMissing,
                 format!(
                     "carried field \"{field}\": {missing} of the {total} stations tied to a \
-                     ribbon have no value (empty or a no-value placeholder); interpolated from \
-                     the others"
+                     ribbon have no value (empty or a no-value placeholder); {}",
+                    if missing < total {
+                        "interpolated from the others"
+                    } else {
+                        "no station has one"
+                    }
                 ),
             ));
         }
