@@ -91,18 +91,21 @@ pub fn flatten(pts: &[DVec3]) -> Vec<f64> {
     flat
 }
 
-/// A DEM in memory, shared between calls (and threads).
+/// A DEM shared between calls (and threads): held whole, or a tiled GeoTIFF decoded
+/// tile by tile as the traces touch it ([`pipeline::RunDem`], as `georibbon run` opens
+/// its DEM; both sample the same values).
 #[derive(Debug, Clone)]
 pub struct DemHandle {
-    dem: Arc<Dem>,
+    dem: Arc<pipeline::RunDem>,
     /// The file it was read from.
     pub path: Option<String>,
 }
 
 impl DemHandle {
-    /// Read a DEM with the reader of the CLI ([`pipeline::read_dem`]).
+    /// Open a DEM as the CLI's pipeline does ([`pipeline::RunDem::open`]: a tiled
+    /// GeoTIFF on demand, any other DEM read whole by [`pipeline::read_dem`]).
     pub fn open(path: &Path) -> Result<Self, Failure> {
-        let dem = pipeline::read_dem(path).map_err(fail_pipeline)?;
+        let dem = pipeline::RunDem::open(path).map_err(fail_pipeline)?;
         Ok(DemHandle {
             dem: Arc::new(dem),
             path: Some(path.display().to_string()),
@@ -131,30 +134,42 @@ impl DemHandle {
             .with_crs_wkt(crs_wkt)
             .with_epsg(epsg);
         Ok(DemHandle {
-            dem: Arc::new(dem),
+            dem: Arc::new(pipeline::RunDem::Whole(dem)),
             path: None,
         })
     }
 
     /// `(ncols, nrows)`.
     pub fn shape(&self) -> (usize, usize) {
-        (self.dem.ncols, self.dem.nrows)
+        use georibbon::gis::DemSource;
+        (self.dem.ncols(), self.dem.nrows())
     }
 
     /// `[x0, y0, dx, dy]`.
     pub fn transform(&self) -> [f64; 4] {
-        let t = self.dem.transform;
+        use georibbon::gis::DemSource;
+        let t = self.dem.transform();
         [t.x0, t.y0, t.dx, t.dy]
     }
 
     /// The EPSG code.
     pub fn epsg(&self) -> Option<u32> {
-        self.dem.epsg
+        use georibbon::pipeline::DemInfo;
+        self.dem.epsg()
     }
 
     /// The CRS WKT.
     pub fn crs_wkt(&self) -> Option<String> {
-        self.dem.crs_wkt.clone()
+        use georibbon::pipeline::DemInfo;
+        self.dem.crs_wkt().map(str::to_string)
+    }
+
+    /// For a tiled GeoTIFF opened on demand: (tiles in the file, tiles decoded so far,
+    /// the most held at once); `None` for a DEM held whole.
+    pub fn tiles(&self) -> Option<(usize, u64, usize)> {
+        self.dem
+            .tile_stats()
+            .map(|s| (s.chunks, s.decoded, s.peak_cached))
     }
 
     /// The file, or `(array)`.

@@ -217,6 +217,14 @@ impl Dem {
     fn label(&self) -> String {
         self.inner.label()
     }
+
+    /// For a tiled GeoTIFF opened by path (decoded tile by tile as traces touch it):
+    /// `(tiles in the file, tiles decoded so far, most tiles held at once)`; `None` for
+    /// a DEM held whole.
+    #[getter]
+    fn tiles(&self) -> Option<(usize, u64, usize)> {
+        self.inner.tiles()
+    }
 }
 
 /// Drape lines (each an `(n, 2)` or `(n, 3)` array of map coordinates) on a DEM.

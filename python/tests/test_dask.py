@@ -115,3 +115,40 @@ def test_generated_map_of_10000_traces(client, tmp_path):
     got = georibbon.dask.ribbons(ddf, stations, dem, **kw).compute()
     assert len(got) == len(traces), "every trace has an orientation (stations or attributes)"
     assert_same_ribbons(got, serial, "generated map ribbons")
+
+
+def test_workers_decode_only_the_tiles_their_traces_touch(client, tmp_path):
+    # A tiled GeoTIFF opened by path is decoded tile by tile as traces touch it (as
+    # `georibbon run` opens its DEM), so a worker whose partition covers one corner of
+    # the map decodes that corner's tiles only; the values are those of the DEM held
+    # whole, to the last bit.
+    rasterio = pytest.importorskip("rasterio")
+    from rasterio.transform import from_origin
+
+    n, cell, x0, y0 = 1024, 10.0, 500_000.0, 4_110_240.0
+    rows, cols = np.mgrid[0:n, 0:n]
+    z = (800.0 + 0.05 * cols - 0.03 * rows + 20.0 * np.sin(cols / 37.0)).astype("float32")
+    transform = from_origin(x0, y0, cell, cell)
+    path = tmp_path / "tiled.tif"
+    with rasterio.open(path, "w", driver="GTiff", width=n, height=n, count=1, dtype="float32",
+                       crs="EPSG:32613", transform=transform, tiled=True, blockxsize=128,
+                       blockysize=128, compress="deflate") as ds:
+        ds.write(z, 1)
+    rng = np.random.default_rng(7)
+    # 200 short traces in the south-west 1.5 km x 1.5 km (of 10 km x 10 km).
+    start = np.column_stack([rng.uniform(x0 + 50, x0 + 1500, 200),
+                             rng.uniform(y0 - n * cell + 50, y0 - n * cell + 1500, 200)])
+    lines = [shapely.LineString([s, s + [40.0, 25.0], s + [80.0, 10.0]]) for s in start]
+    traces = spatially_sorted(gpd.GeoDataFrame({"name": [f"t{i}" for i in range(200)]},
+                                               geometry=lines))
+    dem = georibbon.open_dem(path)
+    total, decoded, _ = dem.tiles
+    assert (total, decoded) == (64, 0), dem.tiles
+    serial = georibbon.drape_frame(traces, dem)
+    _, decoded, peak = dem.tiles
+    assert 0 < decoded <= 9 and peak <= 9, f"{dem.tiles}: the corner's tiles only"
+    whole = georibbon.drape_frame(traces, (z, transform))
+    assert_same_draped(serial, whole, "tiled DEM vs the DEM held whole")
+    ddf = dask_geopandas.from_geopandas(traces, npartitions=2)
+    got = georibbon.dask.drape(ddf, path).compute()
+    assert_same_draped(got, whole, "dask drape on the tiled DEM")

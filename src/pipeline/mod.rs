@@ -42,7 +42,7 @@ pub use output::{
 pub use stages::{
     build, drape_traces, drape_traces_in, read_dem, read_points, read_stations, DrapeReport,
     DrapedTrace, Model, ModelRibbon, ModelSkeleton, NoProgress, OrientationSource, Progress,
-    TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
+    RunDem, TiedStation, NO_VALUE_NUMBERS, NO_VALUE_TEXTS,
 };
 pub use values::{read_values, ValuePoints};
 pub use warning::{summarise, Warning, WarningKind};

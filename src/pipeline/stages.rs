@@ -125,9 +125,10 @@ pub fn read_dem(path: &Path) -> Result<Dem, PipelineError> {
 
 /// The DEM of a run: held whole, or a tiled GeoTIFF decoded tile by tile as the traces
 /// and stations touch it (a cache of decoded tiles, see [`gis::TiledDem`]). Both sample
-/// the same values.
+/// the same values. The Python package opens its DEMs by path the same way, so a Dask
+/// worker decodes only the tiles its traces touch.
 #[derive(Debug)]
-pub(crate) enum RunDem {
+pub enum RunDem {
     /// Read whole into memory ([`read_dem`]).
     Whole(Dem),
     /// A tiled GeoTIFF opened on demand.
@@ -137,7 +138,7 @@ pub(crate) enum RunDem {
 impl RunDem {
     /// A tiled GeoTIFF is opened on demand; any other DEM (striped GeoTIFF, ASCII grid,
     /// GDAL raster) is read whole, refusing one whose every cell is nodata.
-    pub(crate) fn open(path: &Path) -> Result<RunDem, PipelineError> {
+    pub fn open(path: &Path) -> Result<RunDem, PipelineError> {
         let tiff = path
             .extension()
             .and_then(|e| e.to_str())
@@ -150,6 +151,14 @@ impl RunDem {
             }
         }
         Ok(RunDem::Whole(read_dem(path)?))
+    }
+
+    /// The decoding counts of a tiled DEM (`None` for one held whole).
+    pub fn tile_stats(&self) -> Option<gis::TiledDemStats> {
+        match self {
+            RunDem::Whole(_) => None,
+            RunDem::Tiled(t) => Some(t.stats()),
+        }
     }
 }
 

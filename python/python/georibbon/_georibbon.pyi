@@ -65,6 +65,10 @@ class Dem:
     @property
     def label(self) -> str:
         """The file, or "(array)"."""
+    @property
+    def tiles(self) -> Optional[Tuple[int, int, int]]:
+        """For a tiled GeoTIFF opened by path: (tiles in the file, tiles decoded so far,
+        most held at once); None for a DEM held whole."""
 
 def drape_lines(
     lines: Sequence[F64],

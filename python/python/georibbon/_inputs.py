@@ -124,7 +124,9 @@ _DEM_CACHE: dict = {}
 
 
 def open_dem_cached(path: str) -> "_core.Dem":
-    """The DEM at `path`, read once per process (and again when the file changes)."""
+    """The DEM at `path`, opened once per process (and again when the file changes); a
+    tiled GeoTIFF is decoded tile by tile as the traces touch it, so a worker decodes
+    only the tiles of its partition."""
     p = os.path.abspath(os.fspath(path))
     try:
         st = os.stat(p)
