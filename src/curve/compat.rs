@@ -450,25 +450,7 @@ pub fn make_compatible(curves: &[Nurbs]) -> Result<Vec<Nurbs>, CurveError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn sample() -> Nurbs {
-        let pts = [
-            DVec3::new(0.0, 0.0, 0.0),
-            DVec3::new(1.0, 2.0, 0.0),
-            DVec3::new(2.0, -1.0, 1.0),
-            DVec3::new(4.0, 0.5, 0.0),
-            DVec3::new(5.0, 2.0, -1.0),
-            DVec3::new(6.0, 0.0, 0.0),
-        ];
-        let w = [1.0, 0.5, 2.0, 1.0, 3.0, 1.0];
-        Nurbs::from_points(
-            3,
-            vec![0.0, 0.0, 0.0, 0.0, 1.0, 2.5, 4.0, 4.0, 4.0, 4.0],
-            &pts,
-            &w,
-        )
-        .unwrap()
-    }
+    use crate::curve::nurbs::tests::sample;
 
     fn max_diff(a: &Nurbs, b: &Nurbs, map: impl Fn(f64) -> f64) -> f64 {
         let (t0, t1) = a.domain();

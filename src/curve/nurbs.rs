@@ -397,10 +397,11 @@ impl ParamCurve for Nurbs {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn sample() -> Nurbs {
+    /// A rational cubic with an interior knot of each kind (shared with `compat`'s tests).
+    pub(crate) fn sample() -> Nurbs {
         let pts = [
             DVec3::new(0.0, 0.0, 0.0),
             DVec3::new(1.0, 2.0, 0.0),
