@@ -78,18 +78,38 @@ impl std::fmt::Display for CornerMismatch {
             }
             write!(
                 f,
-                "curve {} ends at ({}, {}, {}) but curve {} starts at ({}, {}, {}), {d} m apart",
+                "curve {} ends at ({}, {}, {}) but curve {} starts at ({}, {}, {}), {} m apart",
                 a + 1,
-                pa.x,
-                pa.y,
-                pa.z,
+                mm(pa.x),
+                mm(pa.y),
+                mm(pa.z),
                 b + 1,
-                pb.x,
-                pb.y,
-                pb.z
+                mm(pb.x),
+                mm(pb.y),
+                mm(pb.z),
+                mm(*d)
             )?;
         }
         Ok(())
+    }
+}
+
+/// Metres to the millimetre for a message, without trailing zeros (`110`, `4100700.25`).
+fn mm(v: f64) -> String {
+    // A distance under a millimetre keeps its own digits (never "0 m apart").
+    if v.abs() < 1e-3 && v != 0.0 {
+        return format!("{v:.1e}");
+    }
+    let t = format!("{:.3}", v + 0.0);
+    let t = if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    };
+    if t == "-0" {
+        "0".to_string()
+    } else {
+        t
     }
 }
 
@@ -445,6 +465,20 @@ mod tests {
             worst < 1e-8,
             "bilinear at UTM coordinates off by {worst:e} m"
         );
+    }
+
+    #[test]
+    fn corner_messages_give_metres_to_the_millimetre() {
+        for (v, want) in [
+            (110.0, "110"),
+            (505493.91379538644, "505493.914"),
+            (-0.0001, "-1.0e-4"),
+            (-0.0, "0"),
+            (3905.2692243216297, "3905.269"),
+            (0.25, "0.25"),
+        ] {
+            assert_eq!(mm(v), want, "{v}");
+        }
     }
 
     #[test]
