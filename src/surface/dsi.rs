@@ -339,7 +339,7 @@ impl PointDistance for TriangleObject {
 /// The point of triangle `abc` nearest to `q`: its barycentric coordinates (summing to
 /// 1, each in [0, 1]) and position. Region tests as in Ericson, *Real-Time Collision
 /// Detection* §5.1.5; a triangle of zero area falls back to its three sides.
-fn closest_on_triangle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> ([f64; 3], DVec3) {
+pub fn closest_on_triangle(q: DVec3, a: DVec3, b: DVec3, c: DVec3) -> ([f64; 3], DVec3) {
     let (ab, ac, aq) = (b - a, c - a, q - a);
     let (d1, d2) = (ab.dot(aq), ac.dot(aq));
     if d1 <= 0.0 && d2 <= 0.0 {

@@ -128,8 +128,8 @@ mod dsi_scalar;
 mod mesh;
 
 pub use dsi::{
-    dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver, AUTO_CG_WEIGHT_RATIO,
-    CHOLESKY_MEMORY_LIMIT, DEFAULT_DATA_WEIGHT,
+    closest_on_triangle, dsi, Constraint, DsiOptions, DsiReport, Fixed, Solver,
+    AUTO_CG_WEIGHT_RATIO, CHOLESKY_MEMORY_LIMIT, DEFAULT_DATA_WEIGHT,
 };
 pub use dsi_scalar::{
     dsi_scalar, ScalarControl, ScalarDsiOptions, ScalarDsiReport, Trend, DEFAULT_CONTROL_WEIGHT,
