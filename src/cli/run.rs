@@ -581,15 +581,7 @@ pub fn drape(a: &DrapeArgs, quiet: bool, verbose: bool) -> Result<()> {
     warnings.extend(drape_warnings.iter().cloned());
     let mut rep = Report {
         traces: lines.len(),
-        tied: 0,
-        untied: 0,
-        ribbons: 0,
-        triangles: 0,
-        sources: Vec::new(),
-        surface_triangles: 0,
-        outputs,
-        warnings,
-        untied_ids: Vec::new(),
+        ..report_of(outputs, warnings)
     };
     write_report(&mut rep, a.report.as_ref(), "drape")?;
     if !quiet {

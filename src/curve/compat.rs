@@ -120,6 +120,19 @@ pub(crate) struct BandLu {
 }
 
 impl BandLu {
+    /// Factor the collocation matrix of the degree-`q` B-spline basis on `knots` at
+    /// `params` (row i: the basis functions at `params[i]`); `None` when singular.
+    pub(crate) fn collocation(knots: &[f64], q: usize, params: &[f64]) -> Option<BandLu> {
+        let rows: Vec<(usize, Vec<f64>)> = params
+            .iter()
+            .map(|&t| {
+                let s = find_span(knots, q, t);
+                (s - q, basis_derivatives(knots, q, s, t, 0).swap_remove(0))
+            })
+            .collect();
+        BandLu::factor(&rows)
+    }
+
     /// Factor the `n x n` matrix given by its rows: `rows[i] = (first column, values)`.
     /// `None` when a pivot vanishes (the parameters do not satisfy Schoenberg–Whitney).
     pub(crate) fn factor(rows: &[(usize, Vec<f64>)]) -> Option<BandLu> {
@@ -343,14 +356,7 @@ impl Nurbs {
         }
         let g = greville(&knots, q);
         let n = g.len();
-        let rows: Vec<(usize, Vec<f64>)> = g
-            .iter()
-            .map(|&t| {
-                let s = find_span(&knots, q, t);
-                (s - q, basis_derivatives(&knots, q, s, t, 0).swap_remove(0))
-            })
-            .collect();
-        let lu = BandLu::factor(&rows).ok_or_else(|| {
+        let lu = BandLu::collocation(&knots, q, &g).ok_or_else(|| {
             CurveError::InvalidNurbs("degree elevation: singular collocation system".into())
         })?;
         let mut rhs: Vec<DVec4> = g.iter().map(|&t| self.eval_homogeneous(t)).collect();

@@ -4,7 +4,7 @@
 use glam::DVec4;
 
 use super::{NurbsSurface, PatchError};
-use crate::curve::{basis_derivatives, find_span, make_compatible, BandLu, Nurbs};
+use crate::curve::{make_compatible, BandLu, Nurbs};
 
 /// How the cross parameters `v_k` of the sections are spaced.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -110,14 +110,7 @@ pub fn skin(sections: &[Nurbs], opts: &SkinOptions) -> Result<Skinned, PatchErro
         knots.push(v[j..j + q].iter().sum::<f64>() / q as f64);
     }
     knots.extend(std::iter::repeat_n(1.0, q + 1));
-    let rows: Vec<(usize, Vec<f64>)> = v
-        .iter()
-        .map(|&t| {
-            let s = find_span(&knots, q, t);
-            (s - q, basis_derivatives(&knots, q, s, t, 0).swap_remove(0))
-        })
-        .collect();
-    let lu = BandLu::factor(&rows).ok_or_else(|| {
+    let lu = BandLu::collocation(&knots, q, &v).ok_or_else(|| {
         PatchError::InvalidSurface("the cross interpolation system is singular".into())
     })?;
     let rational = comp
